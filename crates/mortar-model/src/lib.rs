@@ -1,0 +1,20 @@
+#![doc = include_str!("../README.md")]
+#![cfg_attr(docsrs, feature(doc_cfg))]
+
+pub mod air_voids;
+mod error;
+pub mod friction;
+pub mod law;
+pub mod modulus;
+pub mod paper;
+pub mod radius;
+pub mod strength;
+
+pub use air_voids::{AirVoidFit, AirVoidLaw};
+pub use error::{MortarError, Result};
+pub use friction::{CohesionLaw, CoordinationFactor, HopkinsFriction, TemperatureRange};
+pub use law::{MortarLaw, MortarState};
+pub use modulus::ModulusLaw;
+pub use paper::{PaperLaw, PaperLawParams};
+pub use radius::{BondGeometry, BondLengthLaw, Enlargement};
+pub use strength::{CriticalStrainLaw, StrengthLimit, TensileStrengthLaw};

@@ -1,0 +1,3 @@
+//! Case functions, one module per crate under test.
+
+pub mod mortar;

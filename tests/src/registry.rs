@@ -1,0 +1,12 @@
+//! The one list of verification and benchmark cases (LAMMPS-style: one registration
+//! place; a case lives in `src/cases/<crate>.rs`).
+
+use crate::case::Case;
+use crate::cases;
+
+/// Every case of the workspace, verification and benchmark, in a stable order.
+pub fn cases() -> Vec<Case> {
+    let mut all = Vec::new();
+    all.extend(cases::mortar::cases());
+    all
+}
