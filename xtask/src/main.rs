@@ -15,9 +15,15 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-/// The checks of `cargo xtask ci` and `.ci/run`, in order: (label, cargo arguments,
-/// extra environment).
-const CI_STEPS: &[(&str, &[&str], &[(&str, &str)])] = &[
+/// One check: a label, the cargo arguments, extra environment variables.
+type Step = (
+    &'static str,
+    &'static [&'static str],
+    &'static [(&'static str, &'static str)],
+);
+
+/// The checks of `cargo xtask ci` and `.ci/run`, in order.
+const CI_STEPS: &[Step] = &[
     ("format", &["fmt", "--all", "--check"], &[]),
     (
         "clippy",

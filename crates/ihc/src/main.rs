@@ -1,1 +1,76 @@
-fn main() {}
+//! `ihc`: the command line of the induction-heating-assisted compaction workspace.
+//!
+//! `ihc mortar [--from -10 --to 160 --step 10] [--out DIR]` tabulates the mortar laws of
+//! Zhou et al. (2018) over temperature and writes `mortar.csv` and `mortar.png`. A bad
+//! argument gets a one-line error and exit code 2; an I/O failure exit code 1.
+
+mod cli;
+mod mortar_report;
+mod plot;
+
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = match cli::Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+                let _ = e.print();
+                return ExitCode::SUCCESS;
+            }
+            // clap's first line is the error itself; the usage lines follow
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("error: invalid arguments");
+            eprintln!("{first} (see `ihc --help`)");
+            return ExitCode::from(2);
+        }
+    };
+    match cli.command {
+        cli::Command::Mortar(args) => mortar(&args),
+    }
+}
+
+fn mortar(args: &cli::MortarArgs) -> ExitCode {
+    let params_text = match &args.params {
+        None => None,
+        Some(p) => match std::fs::read_to_string(p) {
+            Ok(t) => Some(t),
+            Err(e) => {
+                eprintln!("error: cannot read --params {}: {e}", p.display());
+                return ExitCode::from(2);
+            }
+        },
+    };
+    let built = mortar_report::law_from_toml(params_text.as_deref()).and_then(|law| {
+        Ok((
+            mortar_report::build(args, &law)?,
+            mortar_report::build_dense(args, &law)?,
+        ))
+    });
+    let (report, dense) = match built {
+        Ok(r) => r,
+        Err(mortar_report::UsageError(msg)) => {
+            eprintln!("error: {msg}");
+            return ExitCode::from(2);
+        }
+    };
+    print!("{}", mortar_report::table(&report));
+    if let Err(e) = std::fs::create_dir_all(&args.out) {
+        eprintln!("error: cannot create --out {}: {e}", args.out.display());
+        return ExitCode::from(1);
+    }
+    let csv_path = args.out.join("mortar.csv");
+    if let Err(e) = std::fs::write(&csv_path, mortar_report::csv(&report)) {
+        eprintln!("error: cannot write {}: {e}", csv_path.display());
+        return ExitCode::from(1);
+    }
+    let png_path = args.out.join("mortar.png");
+    if let Err(e) = plot::mortar_png(&dense, &png_path) {
+        eprintln!("error: {e}");
+        return ExitCode::from(1);
+    }
+    println!("wrote {} and {}", csv_path.display(), png_path.display());
+    ExitCode::SUCCESS
+}

@@ -1,1 +1,8 @@
-mod smoke {}
+//! The one integration-test binary of the workspace's cross-crate tests.
+//!
+//! - `cases`: every registered verification case at quick fidelity must pass every row
+//!   (the same functions `cargo xtask verify` runs at full size).
+//! - `records`: the record schema and the driver's selection rules.
+
+mod cases;
+mod records;
