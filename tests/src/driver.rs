@@ -224,16 +224,7 @@ pub fn machine() -> String {
     let cores = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(1);
-    let mem_gib = std::fs::read_to_string("/proc/meminfo")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("MemTotal"))
-                .and_then(|l| l.split_whitespace().nth(1))
-                .and_then(|kb| kb.parse::<f64>().ok())
-        })
-        .map(|kb| kb / 1024.0 / 1024.0)
-        .unwrap_or(0.0);
+    let mem_gib = proc_kib("/proc/meminfo", "MemTotal").unwrap_or(0.0) / 1024.0 / 1024.0;
     format!(
         "{cpu}, {cores} logical cores, {mem_gib:.0} GiB, {}",
         std::env::consts::OS
@@ -242,16 +233,17 @@ pub fn machine() -> String {
 
 /// Peak resident memory of this process so far, in bytes (Linux `VmHWM`; 0 elsewhere).
 pub fn peak_rss_bytes() -> f64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("VmHWM"))
-                .and_then(|l| l.split_whitespace().nth(1))
-                .and_then(|kb| kb.parse::<f64>().ok())
-        })
-        .map(|kb| kb * 1024.0)
-        .unwrap_or(0.0)
+    proc_kib("/proc/self/status", "VmHWM").unwrap_or(0.0) * 1024.0
+}
+
+/// The value of a `Key:   1234 kB` line of a Linux `/proc` file, in KiB.
+fn proc_kib(file: &str, key: &str) -> Option<f64> {
+    std::fs::read_to_string(file).ok().and_then(|s| {
+        s.lines()
+            .find(|l| l.starts_with(key))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|kb| kb.parse::<f64>().ok())
+    })
 }
 
 /// The markdown page of all records: machine, command, date, then one table per case.

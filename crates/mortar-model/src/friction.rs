@@ -268,20 +268,26 @@ impl CohesionLaw {
     /// friction angle `friction_angle` (rad, in `[0, π/2)`).
     pub fn cohesion(&self, effective_strength: f64, friction_angle: f64) -> Result<f64> {
         let st = input("effective_strength", effective_strength, false)?;
-        let phi = input("friction_angle", friction_angle, false)?;
-        if phi >= std::f64::consts::FRAC_PI_2 {
-            return Err(MortarError::InvalidInput {
-                name: "friction_angle",
-                value: phi,
-                reason: "must be below 90° (π/2 rad)",
-            });
-        }
+        let phi = friction_angle_input(friction_angle)?;
         Ok(match *self {
             CohesionLaw::MohrCoulombTension => st * (1.0 + phi.sin()) / (2.0 * phi.cos()),
             CohesionLaw::RatioOfTensile { ratio } => ratio * st,
             CohesionLaw::Constant { cohesion } => cohesion,
         })
     }
+}
+
+/// Checks a friction angle argument: finite, in `[0, π/2)` rad.
+fn friction_angle_input(friction_angle: f64) -> Result<f64> {
+    let phi = input("friction_angle", friction_angle, false)?;
+    if phi >= std::f64::consts::FRAC_PI_2 {
+        return Err(MortarError::InvalidInput {
+            name: "friction_angle",
+            value: phi,
+            reason: "must be below 90° (π/2 rad)",
+        });
+    }
+    Ok(phi)
 }
 
 /// Mohr–Coulomb shear strength `τ_c = c + σ·tan φ` in Pa.
@@ -299,13 +305,6 @@ pub fn shear_strength(cohesion: f64, compressive_stress: f64, friction_angle: f6
             reason: "must be finite",
         });
     }
-    let phi = input("friction_angle", friction_angle, false)?;
-    if phi >= std::f64::consts::FRAC_PI_2 {
-        return Err(MortarError::InvalidInput {
-            name: "friction_angle",
-            value: phi,
-            reason: "must be below 90° (π/2 rad)",
-        });
-    }
+    let phi = friction_angle_input(friction_angle)?;
     Ok((c + compressive_stress * phi.tan()).max(0.0))
 }

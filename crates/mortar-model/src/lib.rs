@@ -2,6 +2,7 @@
 #![cfg_attr(docsrs, feature(doc_cfg))]
 
 pub mod air_voids;
+mod decay;
 mod error;
 pub mod friction;
 pub mod law;

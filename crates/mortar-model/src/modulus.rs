@@ -11,7 +11,7 @@
 //! ≈ 4.147 MPa`. `L` is the distance between the centroids of the two bonded particles
 //! (m) and `K` a stiffness per unit bond area (Pa/m), PFC's `pb_kn` and `pb_ks`.
 
-use crate::error::{Result, finite, input, positive, temperature};
+use crate::error::{Result, input};
 use serde::{Deserialize, Serialize};
 
 /// Eq. (2): `E*(T) = e0·exp(−alpha·T)`.
@@ -38,15 +38,17 @@ impl ModulusLaw {
     /// Validates the coefficients: `e0 > 0`, `alpha_per_c` finite (a negative α, a
     /// modulus rising with temperature, is allowed for other materials).
     pub fn validate(&self) -> Result<()> {
-        positive("modulus.e0", self.e0)?;
-        finite("modulus.alpha_per_c", self.alpha_per_c)?;
-        Ok(())
+        crate::decay::validate(
+            "modulus.e0",
+            self.e0,
+            "modulus.alpha_per_c",
+            self.alpha_per_c,
+        )
     }
 
     /// Eq. (2): dynamic modulus `E*` at `temperature_c` (°C), in Pa.
     pub fn modulus(&self, temperature_c: f64) -> Result<f64> {
-        let t = temperature(temperature_c)?;
-        Ok(self.e0 * (-self.alpha_per_c * t).exp())
+        crate::decay::eval(self.e0, self.alpha_per_c, temperature_c)
     }
 }
 

@@ -18,7 +18,7 @@
 //! Table 3's). Set your own σ0, β (e.g. from direct-tension tests of your mortar) and
 //! eq. (5) picks whichever limit is lower; [`StrengthLimit`] says which.
 
-use crate::error::{Result, finite, input, positive, temperature};
+use crate::error::{Result, input};
 use serde::{Deserialize, Serialize};
 
 /// Eq. (4): `σ_c(T) = sigma0·exp(−beta·T)`.
@@ -45,15 +45,17 @@ impl Default for TensileStrengthLaw {
 impl TensileStrengthLaw {
     /// Validates: `sigma0 > 0`, `beta_per_c` finite.
     pub fn validate(&self) -> Result<()> {
-        positive("tensile_strength.sigma0", self.sigma0)?;
-        finite("tensile_strength.beta_per_c", self.beta_per_c)?;
-        Ok(())
+        crate::decay::validate(
+            "tensile_strength.sigma0",
+            self.sigma0,
+            "tensile_strength.beta_per_c",
+            self.beta_per_c,
+        )
     }
 
     /// Eq. (4): tensile strength `σ_c` at `temperature_c` (°C), in Pa.
     pub fn strength(&self, temperature_c: f64) -> Result<f64> {
-        let t = temperature(temperature_c)?;
-        Ok(self.sigma0 * (-self.beta_per_c * t).exp())
+        crate::decay::eval(self.sigma0, self.beta_per_c, temperature_c)
     }
 }
 
@@ -80,15 +82,17 @@ impl Default for CriticalStrainLaw {
 impl CriticalStrainLaw {
     /// Validates: `eps0 > 0`, `decay_per_c` finite.
     pub fn validate(&self) -> Result<()> {
-        positive("critical_strain.eps0", self.eps0)?;
-        finite("critical_strain.decay_per_c", self.decay_per_c)?;
-        Ok(())
+        crate::decay::validate(
+            "critical_strain.eps0",
+            self.eps0,
+            "critical_strain.decay_per_c",
+            self.decay_per_c,
+        )
     }
 
     /// Eq. (6): critical strain `ε̄_r` at `temperature_c` (°C), dimensionless.
     pub fn strain(&self, temperature_c: f64) -> Result<f64> {
-        let t = temperature(temperature_c)?;
-        Ok(self.eps0 * (-self.decay_per_c * t).exp())
+        crate::decay::eval(self.eps0, self.decay_per_c, temperature_c)
     }
 }
 
