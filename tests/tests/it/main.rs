@@ -3,6 +3,8 @@
 //! - `cases`: every registered verification case at quick fidelity must pass every row
 //!   (the same functions `cargo xtask verify` runs at full size).
 //! - `records`: the record schema and the driver's selection rules.
+//! - `tidy`: the workspace conventions every crate must keep.
 
 mod cases;
 mod records;
+mod tidy;
