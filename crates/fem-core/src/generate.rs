@@ -1,0 +1,299 @@
+//! Structured mesh generators: a rectangle of triangles and a box of tetrahedra, with
+//! optional geometric grading toward one face (the heated surface).
+//!
+//! Each square is split into two triangles along its `(min, min)–(max, max)` diagonal; each
+//! cube into six tetrahedra around its main diagonal (Kuhn/Freudenthal), which is
+//! conforming across cubes. Boundary facets are tagged by the face they lie on:
+//! [`XMIN`] = 1, [`XMAX`] = 2, [`YMIN`] = 3, [`YMAX`] = 4, [`ZMIN`] = 5, [`ZMAX`] = 6.
+//! Every cell gets region tag 1; retag with [`Mesh::retag_regions`] (layers).
+//!
+//! Grading: along the graded axis the `n` element sizes form a geometric progression
+//! whose largest-to-smallest ratio is `ratio`, the smallest at the chosen face.
+
+use crate::error::{FemError, Result, positive};
+use crate::mesh::{Dim, Mesh};
+use nalgebra::Point3;
+use serde::{Deserialize, Serialize};
+
+/// Boundary tag of the face `x = x_min`.
+pub const XMIN: u32 = 1;
+/// Boundary tag of the face `x = x_max`.
+pub const XMAX: u32 = 2;
+/// Boundary tag of the face `y = y_min`.
+pub const YMIN: u32 = 3;
+/// Boundary tag of the face `y = y_max`.
+pub const YMAX: u32 = 4;
+/// Boundary tag of the face `z = z_min` (3D).
+pub const ZMIN: u32 = 5;
+/// Boundary tag of the face `z = z_max` (3D).
+pub const ZMAX: u32 = 6;
+
+/// Geometric grading of the element sizes along one axis.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Grading {
+    /// 0 = x, 1 = y, 2 = z.
+    pub axis: usize,
+    /// `true`: smallest elements at the maximum face of the axis; `false`: at the minimum.
+    pub toward_max: bool,
+    /// Largest over smallest element size along the axis (≥ 1; 1 is uniform).
+    pub ratio: f64,
+}
+
+/// Node coordinates along one axis from `lo` to `hi` in `n` elements.
+pub fn axis_nodes(lo: f64, hi: f64, n: usize, grading: Option<(bool, f64)>) -> Vec<f64> {
+    let w: Vec<f64> = match grading {
+        Some((toward_max, ratio)) if n > 1 && ratio != 1.0 => {
+            let r = ratio.powf(1.0 / (n as f64 - 1.0));
+            let mut w: Vec<f64> = (0..n).map(|i| r.powi(i as i32)).collect();
+            if toward_max {
+                w.reverse();
+            }
+            w
+        }
+        _ => vec![1.0; n],
+    };
+    let total: f64 = w.iter().sum();
+    let mut x = Vec::with_capacity(n + 1);
+    let mut acc = 0.0;
+    x.push(lo);
+    for wi in &w[..n - 1] {
+        acc += wi;
+        x.push(lo + (hi - lo) * acc / total);
+    }
+    x.push(hi);
+    x
+}
+
+fn check_grading(g: &Option<Grading>, dims: usize) -> Result<()> {
+    if let Some(g) = g {
+        if g.axis >= dims {
+            return Err(FemError::InvalidParameter {
+                field: "grading.axis",
+                value: g.axis as f64,
+                reason: "must be 0 (x), 1 (y) or 2 (z, 3D only)",
+            });
+        }
+        if !(g.ratio.is_finite() && g.ratio >= 1.0) {
+            return Err(FemError::InvalidParameter {
+                field: "grading.ratio",
+                value: g.ratio,
+                reason: "must be finite and >= 1",
+            });
+        }
+    }
+    Ok(())
+}
+
+fn check_count(field: &'static str, n: usize) -> Result<()> {
+    if n == 0 || n > 1 << 20 {
+        return Err(FemError::InvalidParameter {
+            field,
+            value: n as f64,
+            reason: "must be in 1..=2^20",
+        });
+    }
+    Ok(())
+}
+
+fn axes(lo: &[f64], hi: &[f64], n: &[usize], grading: &Option<Grading>) -> Result<Vec<Vec<f64>>> {
+    let names = ["length_x", "length_y", "length_z"];
+    let mut out = Vec::new();
+    for a in 0..lo.len() {
+        positive(names[a], hi[a] - lo[a])?;
+        let g = grading
+            .filter(|g| g.axis == a)
+            .map(|g| (g.toward_max, g.ratio));
+        out.push(axis_nodes(lo[a], hi[a], n[a], g));
+    }
+    Ok(out)
+}
+
+/// A rectangle `[x0, x1] × [y0, y1]` of `2·nx·ny` triangles.
+pub fn rectangle(
+    min: [f64; 2],
+    max: [f64; 2],
+    n: [usize; 2],
+    grading: Option<Grading>,
+) -> Result<Mesh> {
+    check_count("nx", n[0])?;
+    check_count("ny", n[1])?;
+    check_grading(&grading, 2)?;
+    let ax = axes(&min, &max, &n, &grading)?;
+    let (nx, ny) = (n[0], n[1]);
+    let id = |i: usize, j: usize| j * (nx + 1) + i;
+    let mut nodes = Vec::with_capacity((nx + 1) * (ny + 1));
+    for j in 0..=ny {
+        for i in 0..=nx {
+            nodes.push(Point3::new(ax[0][i], ax[1][j], 0.0));
+        }
+    }
+    let mut cells = Vec::with_capacity(6 * nx * ny);
+    for j in 0..ny {
+        for i in 0..nx {
+            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            cells.extend_from_slice(&[a, b, c, a, c, d]);
+        }
+    }
+    let mut facets = Vec::new();
+    let mut tags = Vec::new();
+    for i in 0..nx {
+        facets.extend_from_slice(&[id(i, 0), id(i + 1, 0)]);
+        tags.push(YMIN);
+        facets.extend_from_slice(&[id(i, ny), id(i + 1, ny)]);
+        tags.push(YMAX);
+    }
+    for j in 0..ny {
+        facets.extend_from_slice(&[id(0, j), id(0, j + 1)]);
+        tags.push(XMIN);
+        facets.extend_from_slice(&[id(nx, j), id(nx, j + 1)]);
+        tags.push(XMAX);
+    }
+    let ncell = 2 * nx * ny;
+    Mesh::new(Dim::Two, nodes, cells, vec![1; ncell], facets, tags)
+}
+
+/// A box `[x0, x1] × [y0, y1] × [z0, z1]` of `6·nx·ny·nz` tetrahedra.
+pub fn cuboid(
+    min: [f64; 3],
+    max: [f64; 3],
+    n: [usize; 3],
+    grading: Option<Grading>,
+) -> Result<Mesh> {
+    for (f, v) in ["nx", "ny", "nz"].into_iter().zip(n) {
+        check_count(f, v)?;
+    }
+    check_grading(&grading, 3)?;
+    let ax = axes(&min, &max, &n, &grading)?;
+    let (nx, ny, nz) = (n[0], n[1], n[2]);
+    let id = |i: usize, j: usize, k: usize| (k * (ny + 1) + j) * (nx + 1) + i;
+    let mut nodes = Vec::with_capacity((nx + 1) * (ny + 1) * (nz + 1));
+    for k in 0..=nz {
+        for j in 0..=ny {
+            for i in 0..=nx {
+                nodes.push(Point3::new(ax[0][i], ax[1][j], ax[2][k]));
+            }
+        }
+    }
+    // The six Kuhn tetrahedra: from corner 000 add the axes in each order to reach 111.
+    const PERMS: [[usize; 3]; 6] = [
+        [0, 1, 2],
+        [0, 2, 1],
+        [1, 0, 2],
+        [1, 2, 0],
+        [2, 0, 1],
+        [2, 1, 0],
+    ];
+    let mut cells = Vec::with_capacity(24 * nx * ny * nz);
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                for (p, perm) in PERMS.iter().enumerate() {
+                    let mut c = [i, j, k];
+                    let mut tet = [id(i, j, k); 4];
+                    for (s, &a) in perm.iter().enumerate() {
+                        c[a] += 1;
+                        tet[s + 1] = id(c[0], c[1], c[2]);
+                    }
+                    // odd permutations give negative volume: swap two vertices
+                    if matches!(p, 1 | 2 | 5) {
+                        tet.swap(2, 3);
+                    }
+                    cells.extend_from_slice(&tet);
+                }
+            }
+        }
+    }
+    let mut facets = Vec::new();
+    let mut tags = Vec::new();
+    // A face quad (a, b, c, d) in the order min-min, max-min, max-max, min-max of its two
+    // free axes is split along a–c, as the Kuhn tetrahedra split it.
+    let mut quad = |q: [usize; 4], tag: u32| {
+        facets.extend_from_slice(&[q[0], q[1], q[2], q[0], q[2], q[3]]);
+        tags.push(tag);
+        tags.push(tag);
+    };
+    for k in 0..nz {
+        for j in 0..ny {
+            for (i, tag) in [(0, XMIN), (nx, XMAX)] {
+                quad(
+                    [
+                        id(i, j, k),
+                        id(i, j + 1, k),
+                        id(i, j + 1, k + 1),
+                        id(i, j, k + 1),
+                    ],
+                    tag,
+                );
+            }
+        }
+    }
+    for k in 0..nz {
+        for i in 0..nx {
+            for (j, tag) in [(0, YMIN), (ny, YMAX)] {
+                quad(
+                    [
+                        id(i, j, k),
+                        id(i + 1, j, k),
+                        id(i + 1, j, k + 1),
+                        id(i, j, k + 1),
+                    ],
+                    tag,
+                );
+            }
+        }
+    }
+    for j in 0..ny {
+        for i in 0..nx {
+            for (k, tag) in [(0, ZMIN), (nz, ZMAX)] {
+                quad(
+                    [
+                        id(i, j, k),
+                        id(i + 1, j, k),
+                        id(i + 1, j + 1, k),
+                        id(i, j + 1, k),
+                    ],
+                    tag,
+                );
+            }
+        }
+    }
+    let ncell = 6 * nx * ny * nz;
+    Mesh::new(Dim::Three, nodes, cells, vec![1; ncell], facets, tags)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rectangle_and_box_measures_and_tags() {
+        let m = rectangle([0.0, 0.0], [2.0, 1.0], [4, 3], None).unwrap();
+        assert_eq!(m.n_cells(), 24);
+        assert!((m.measure() - 2.0).abs() < 1e-14);
+        let top: f64 = m.facets_with_tag(YMAX).map(|f| m.facet_measure(f)).sum();
+        assert!((top - 2.0).abs() < 1e-14);
+        let b = cuboid([0.0; 3], [1.0, 2.0, 0.5], [2, 3, 4], None).unwrap();
+        assert_eq!(b.n_cells(), 6 * 24);
+        assert!((b.measure() - 1.0).abs() < 1e-13);
+        for (tag, area) in [(XMIN, 1.0), (YMAX, 0.5), (ZMAX, 2.0)] {
+            let a: f64 = b.facets_with_tag(tag).map(|f| b.facet_measure(f)).sum();
+            assert!((a - area).abs() < 1e-13, "tag {tag}: {a}");
+        }
+    }
+
+    #[test]
+    fn grading_puts_the_smallest_element_at_the_chosen_face() {
+        let x = axis_nodes(0.0, 1.0, 4, Some((true, 8.0)));
+        // sizes ∝ 8, 4, 2, 1 (ratio 2 per element), sum 15
+        let expect = [0.0, 8.0 / 15.0, 12.0 / 15.0, 14.0 / 15.0, 1.0];
+        for (a, b) in x.iter().zip(expect) {
+            assert!((a - b).abs() < 1e-14);
+        }
+        let g = Grading {
+            axis: 2,
+            toward_max: true,
+            ratio: 0.5,
+        };
+        assert!(cuboid([0.0; 3], [1.0; 3], [1, 1, 2], Some(g)).is_err());
+    }
+}

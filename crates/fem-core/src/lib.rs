@@ -1,0 +1,29 @@
+#![doc = include_str!("../README.md")]
+#![cfg_attr(docsrs, feature(doc_cfg))]
+// Element kernels index several parallel arrays by local basis number; index loops read
+// like the formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
+pub mod assembly;
+pub mod element;
+mod error;
+pub mod field;
+pub mod generate;
+pub mod gmsh;
+pub mod locate;
+pub mod mesh;
+pub mod quadrature;
+pub mod solver;
+pub mod space;
+pub mod sparse;
+pub mod vtk;
+
+pub use element::{Lagrange, Order, ReferenceElement};
+pub use error::{FemError, Result};
+pub use field::{Constant, FnField, Moving, ScalarField};
+pub use generate::{Grading, cuboid, rectangle};
+pub use locate::{FeFunction, Location, Locator, PointCache};
+pub use mesh::{Dim, Mesh};
+pub use solver::{LinearSolver, Preconditioner, SolveInfo, SolverKind, SolverOptions};
+pub use space::FunctionSpace;
+pub use sparse::CscMatrix;
