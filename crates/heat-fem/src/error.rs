@@ -1,0 +1,89 @@
+//! The error type of the crate.
+
+use fem_core::FemError;
+
+/// Everything that can go wrong in `heat-fem`. Each variant names the field, region,
+/// boundary or step and the offending value.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum HeatError {
+    /// A parameter is out of its admissible range (found at construction).
+    #[error("invalid parameter `{field}` = {value}: {reason}")]
+    InvalidParameter {
+        /// Name of the parameter, e.g. `material.density`.
+        field: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// What the value must satisfy.
+        reason: &'static str,
+    },
+    /// A cell region of the mesh has no material.
+    #[error("region {region} of the mesh has no material")]
+    MissingMaterial {
+        /// The region tag.
+        region: u32,
+    },
+    /// A boundary condition names a tag that no facet of the mesh carries.
+    #[error("boundary condition on tag {tag}: no facet of the mesh has this tag")]
+    UnknownBoundary {
+        /// The tag.
+        tag: u32,
+    },
+    /// The nonlinear (radiation, temperature-dependent conductivity) iteration of a step
+    /// did not converge.
+    #[error(
+        "step {step} (t = {time} s): Picard iteration did not converge, change {change:.3e} K after {iterations} iterations"
+    )]
+    NotConverged {
+        /// Step number (1-based).
+        step: usize,
+        /// Time at the end of the step, s.
+        time: f64,
+        /// Last maximum temperature change, K.
+        change: f64,
+        /// Iterations done.
+        iterations: usize,
+    },
+    /// A non-finite temperature appeared.
+    #[error("step {step} (t = {time} s): non-finite temperature at DOF {dof}")]
+    NonFinite {
+        /// Step number.
+        step: usize,
+        /// Time, s.
+        time: f64,
+        /// The DOF.
+        dof: usize,
+    },
+    /// An error of the finite-element core (mesh, assembly, solver).
+    #[error(transparent)]
+    Fem(#[from] FemError),
+}
+
+/// `Result` with [`HeatError`].
+pub type Result<T> = std::result::Result<T, HeatError>;
+
+/// Checks that `value` is finite and strictly positive; names `field` otherwise.
+pub(crate) fn positive(field: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(HeatError::InvalidParameter {
+            field,
+            value,
+            reason: "must be finite and > 0",
+        })
+    }
+}
+
+/// Checks that `value` is finite; names `field` otherwise.
+pub(crate) fn finite(field: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(HeatError::InvalidParameter {
+            field,
+            value,
+            reason: "must be finite",
+        })
+    }
+}

@@ -1,0 +1,18 @@
+#![doc = include_str!("../README.md")]
+#![cfg_attr(docsrs, feature(doc_cfg))]
+// Element kernels index several parallel arrays by local basis number.
+#![allow(clippy::needless_range_loop)]
+
+pub mod boundary;
+mod error;
+pub mod history;
+pub mod material;
+pub mod problem;
+pub mod transient;
+
+pub use boundary::{Boundary, convection_alford, convection_pavecool};
+pub use error::{HeatError, Result};
+pub use history::TemperatureHistory;
+pub use material::{Conductivity, Material};
+pub use problem::{HeatProblem, MassKind};
+pub use transient::{HeatSolver, Scheme, StepInfo};

@@ -1,0 +1,447 @@
+//! The heat-conduction problem and its finite-element operators.
+//!
+//! Strong form, on `Ω` with per-region ρ, c, k (Carslaw & Jaeger 1959, §1.6):
+//!
+//! ```text
+//! ρc ∂T/∂t = ∇·(k(T) ∇T) + q(x, t)        in Ω
+//! ```
+//!
+//! with the boundary conditions of [`crate::boundary`]. Weak form: find `T_h ∈ V_h`
+//! (`T_h = T_D` on Dirichlet facets) such that for all `v ∈ V_h` vanishing there,
+//!
+//! ```text
+//! ∫ ρc ∂T/∂t v + ∫ k ∇T·∇v + ∫_Γs (h + h_r) T v = ∫ q v + ∫_Γs (h T_air + h_r T_sky) v + ∫_Γq q_s v
+//! ```
+//!
+//! i.e. `M T' + A(T) T = b(T, t)` with the mass `M_ij = ∫ρc φ_j φ_i`, the operator
+//! `A = K(T) + R(T)` (conduction plus surface exchange) and the load `b`.
+//! The lumped mass is the HRZ diagonal (Hinton, Rock & Zienkiewicz 1976):
+//! `m_i = M_ii · Σ_jk M_jk / Σ_j M_jj`, positive for P1 and P2.
+
+use crate::boundary::{Boundary, radiation_coefficient};
+use crate::error::{HeatError, Result, positive};
+use crate::material::Material;
+use fem_core::assembly::{self, add_facet_matrix, add_facet_vector};
+use fem_core::{CscMatrix, FunctionSpace, LinearSolver, ScalarField, SolverOptions};
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+/// Consistent or lumped heat-capacity matrix.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum MassKind {
+    /// `M_ij = ∫ ρc φ_j φ_i`: more accurate, but undershoots (a discrete maximum principle
+    /// violation) when `Δt` is below about `h²/(6α)` (backward Euler, 1D P1; research
+    /// note §3, Fujii 1973).
+    Consistent,
+    /// HRZ diagonal lumping: no lower bound on `Δt`.
+    #[default]
+    Lumped,
+}
+
+/// A transient heat-conduction problem on a function space.
+#[derive(Clone)]
+pub struct HeatProblem {
+    pub(crate) space: Arc<FunctionSpace>,
+    pub(crate) materials: BTreeMap<u32, Material>,
+    pub(crate) boundaries: Vec<Boundary>,
+    pub(crate) source: Option<Arc<dyn ScalarField>>,
+    pub(crate) source_speed: f64,
+    pub(crate) mass_kind: MassKind,
+    pub(crate) solver: SolverOptions,
+    pub(crate) picard_tol: f64,
+    pub(crate) picard_max: usize,
+    pub(crate) fixed: Vec<bool>,
+    pub(crate) dirichlet: Vec<f64>,
+    pub(crate) mass: CscMatrix,
+    pub(crate) linear: bool,
+    /// `K + R_conv` when linear.
+    pub(crate) constant_operator: Option<CscMatrix>,
+    /// `∫ h T_air v + ∫ q_s v` (constant part of the boundary load).
+    pub(crate) boundary_load: Vec<f64>,
+    pub(crate) min_cell_size: f64,
+}
+
+impl std::fmt::Debug for HeatProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("HeatProblem")
+            .field("dofs", &self.space.n_dofs())
+            .field("materials", &self.materials)
+            .field("boundaries", &self.boundaries)
+            .field("mass_kind", &self.mass_kind)
+            .field("linear", &self.linear)
+            .finish()
+    }
+}
+
+impl HeatProblem {
+    /// A problem on `space` with a material for every region tag of the mesh and the
+    /// given boundary conditions (facets without a condition are insulated). Validated.
+    pub fn new(
+        space: Arc<FunctionSpace>,
+        materials: BTreeMap<u32, Material>,
+        boundaries: Vec<Boundary>,
+    ) -> Result<HeatProblem> {
+        for m in materials.values() {
+            m.validate()?;
+        }
+        let mesh = space.mesh().clone();
+        for &r in mesh.regions() {
+            if !materials.contains_key(&r) {
+                return Err(HeatError::MissingMaterial { region: r });
+            }
+        }
+        for b in &boundaries {
+            b.validate()?;
+            if !mesh.facet_tags().contains(&b.tag()) {
+                return Err(HeatError::UnknownBoundary { tag: b.tag() });
+            }
+        }
+        let n = space.n_dofs();
+        let mut fixed = vec![false; n];
+        let mut dirichlet = vec![0.0; n];
+        for b in &boundaries {
+            if let Boundary::Dirichlet { tag, temperature } = b {
+                for d in space.boundary_dofs(*tag) {
+                    fixed[d] = true;
+                    dirichlet[d] = *temperature;
+                }
+            }
+        }
+        let linear = materials.values().all(|m| !m.conductivity.is_nonlinear())
+            && boundaries.iter().all(|b| !b.is_nonlinear());
+        let min_cell_size = (0..mesh.n_cells())
+            .map(|c| mesh.cell_size(c))
+            .fold(f64::INFINITY, f64::min);
+        let mass0 = assembly::pattern(&space);
+        let mut p = HeatProblem {
+            space,
+            materials,
+            boundaries,
+            source: None,
+            source_speed: 0.0,
+            mass_kind: MassKind::default(),
+            solver: SolverOptions::default(),
+            picard_tol: 1e-6,
+            picard_max: 50,
+            fixed,
+            dirichlet,
+            mass: mass0,
+            linear,
+            constant_operator: None,
+            boundary_load: vec![],
+            min_cell_size,
+        };
+        p.rebuild()?;
+        Ok(p)
+    }
+
+    fn rebuild(&mut self) -> Result<()> {
+        let mats = &self.materials;
+        let consistent = assembly::mass(&self.space, |r, _| mats[&r].rho_c())?;
+        self.mass = match self.mass_kind {
+            MassKind::Consistent => consistent,
+            MassKind::Lumped => {
+                let diag = consistent.diagonal();
+                let total: f64 = consistent.values().iter().sum();
+                let trace: f64 = diag.iter().sum();
+                let mut m = consistent.zeros_like();
+                for (i, d) in diag.iter().enumerate() {
+                    if let Some(k) = m.position(i, i) {
+                        m.values_mut()[k] = d * total / trace;
+                    }
+                }
+                m
+            }
+        };
+        let n = self.space.n_dofs();
+        let mut g = vec![0.0; n];
+        for b in &self.boundaries {
+            match *b {
+                Boundary::Flux { tag, flux } => add_facet_vector(
+                    &self.space,
+                    tag,
+                    2 * self.space.order().degree(),
+                    &mut g,
+                    |fv, out| {
+                        for q in 0..fv.weights.len() {
+                            for i in 0..fv.n {
+                                out[i] += fv.weights[q] * flux * fv.phi[q * fv.n + i];
+                            }
+                        }
+                    },
+                )?,
+                Boundary::Surface { tag, h, air, .. } => add_facet_vector(
+                    &self.space,
+                    tag,
+                    2 * self.space.order().degree(),
+                    &mut g,
+                    |fv, out| {
+                        for q in 0..fv.weights.len() {
+                            for i in 0..fv.n {
+                                out[i] += fv.weights[q] * h * air * fv.phi[q * fv.n + i];
+                            }
+                        }
+                    },
+                )?,
+                Boundary::Dirichlet { .. } => {}
+            }
+        }
+        self.boundary_load = g;
+        self.constant_operator = if self.linear {
+            Some(self.operator_matrix(&vec![0.0; n])?)
+        } else {
+            None
+        };
+        Ok(())
+    }
+
+    /// The same problem with a volumetric heat source `q(x, t)`, W/m³, moving at
+    /// `speed` m/s (0 for a fixed source; used to warn when a step moves the source by
+    /// more than the smallest element).
+    pub fn with_source(mut self, source: Arc<dyn ScalarField>, speed: f64) -> Result<HeatProblem> {
+        if !(speed.is_finite() && speed >= 0.0) {
+            return Err(HeatError::InvalidParameter {
+                field: "source speed",
+                value: speed,
+                reason: "must be finite and >= 0",
+            });
+        }
+        self.source = Some(source);
+        self.source_speed = speed;
+        Ok(self)
+    }
+
+    /// The same problem with a consistent or lumped heat-capacity matrix.
+    pub fn with_mass(mut self, kind: MassKind) -> Result<HeatProblem> {
+        self.mass_kind = kind;
+        self.rebuild()?;
+        Ok(self)
+    }
+
+    /// The same problem solved with `solver`.
+    pub fn with_solver(mut self, solver: SolverOptions) -> HeatProblem {
+        self.solver = solver;
+        self
+    }
+
+    /// The same problem with the Picard tolerance `tol` (K, maximum change) and
+    /// iteration limit of nonlinear steps.
+    pub fn with_picard(mut self, tol: f64, max_iter: usize) -> Result<HeatProblem> {
+        self.picard_tol = positive("picard tolerance", tol)?;
+        self.picard_max = max_iter.max(1);
+        Ok(self)
+    }
+
+    /// The function space.
+    pub fn space(&self) -> &Arc<FunctionSpace> {
+        &self.space
+    }
+    /// The heat-capacity matrix (consistent or lumped), J/K.
+    pub fn mass_matrix(&self) -> &CscMatrix {
+        &self.mass
+    }
+    /// Whether the problem is linear (constant k, no radiation).
+    pub fn is_linear(&self) -> bool {
+        self.linear
+    }
+    /// Smallest element size (longest edge of the smallest cell), m.
+    pub fn min_cell_size(&self) -> f64 {
+        self.min_cell_size
+    }
+
+    /// `A(T) = K(T) + R(T)`.
+    pub(crate) fn operator_matrix(&self, t: &[f64]) -> Result<CscMatrix> {
+        let mats = &self.materials;
+        let deg = 2 * (self.space.order().degree() - 1) + if self.linear { 0 } else { 2 };
+        let mut a = assembly::assemble_matrix(&self.space, deg, |cv, a| {
+            let n = cv.n;
+            let k = &mats[&cv.region].conductivity;
+            for q in 0..cv.weights.len() {
+                let kq = if k.is_nonlinear() {
+                    k.at(cv.value_at(t, q))
+                } else {
+                    k.at(0.0)
+                };
+                let wk = cv.weights[q] * kq;
+                let g = &cv.grad[q * n..(q + 1) * n];
+                for i in 0..n {
+                    for j in 0..n {
+                        a[i * n + j] +=
+                            wk * (g[i][0] * g[j][0] + g[i][1] * g[j][1] + g[i][2] * g[j][2]);
+                    }
+                }
+            }
+        })?;
+        let fdeg = 2 * self.space.order().degree() + if self.linear { 0 } else { 2 };
+        for b in &self.boundaries {
+            if let Boundary::Surface {
+                tag,
+                h,
+                emissivity,
+                sky,
+                ..
+            } = *b
+            {
+                add_facet_matrix(&self.space, tag, fdeg, &mut a, |fv, out| {
+                    for q in 0..fv.weights.len() {
+                        let hr = if emissivity > 0.0 {
+                            radiation_coefficient(emissivity, fv.value_at(t, q), sky)
+                        } else {
+                            0.0
+                        };
+                        let w = fv.weights[q] * (h + hr);
+                        let p = &fv.phi[q * fv.n..(q + 1) * fv.n];
+                        for i in 0..fv.n {
+                            for j in 0..fv.n {
+                                out[i * fv.n + j] += w * p[i] * p[j];
+                            }
+                        }
+                    }
+                })?;
+            }
+        }
+        Ok(a)
+    }
+
+    /// The boundary load `b_Γ(T)`: constant part plus `∫ h_r(T) T_sky v`.
+    pub(crate) fn boundary_rhs(&self, t: &[f64]) -> Result<Vec<f64>> {
+        let mut g = self.boundary_load.clone();
+        let fdeg = 2 * self.space.order().degree() + 2;
+        for b in &self.boundaries {
+            if let Boundary::Surface {
+                tag,
+                emissivity,
+                sky,
+                ..
+            } = *b
+                && emissivity > 0.0
+            {
+                add_facet_vector(&self.space, tag, fdeg, &mut g, |fv, out| {
+                    for q in 0..fv.weights.len() {
+                        let hr = radiation_coefficient(emissivity, fv.value_at(t, q), sky);
+                        for i in 0..fv.n {
+                            out[i] += fv.weights[q] * hr * sky * fv.phi[q * fv.n + i];
+                        }
+                    }
+                })?;
+            }
+        }
+        Ok(g)
+    }
+
+    /// The source load `∫ q(x, t) v`, or zeros.
+    pub(crate) fn source_rhs(&self, time: f64) -> Result<Vec<f64>> {
+        match &self.source {
+            Some(s) => Ok(assembly::load(&self.space, s.as_ref(), time)?),
+            None => Ok(vec![0.0; self.space.n_dofs()]),
+        }
+    }
+
+    /// Solves `S x = r` with the Dirichlet values imposed by symmetric elimination.
+    pub(crate) fn solve_with_dirichlet(
+        &self,
+        mut s: CscMatrix,
+        mut r: Vec<f64>,
+    ) -> Result<Vec<f64>> {
+        let coupling = s.eliminate(&self.fixed);
+        lift(&coupling, &self.fixed, &self.dirichlet, &mut r);
+        let solver = LinearSolver::new(&s, self.solver)?;
+        Ok(solver.solve(&r)?)
+    }
+
+    /// Total power of the volumetric source at time `t`, `∫ q dV` (W; W/m in 2D).
+    pub fn source_power(&self, time: f64) -> Result<f64> {
+        Ok(self.source_rhs(time)?.iter().sum())
+    }
+
+    /// Heat flowing out through the non-Dirichlet boundaries for the field `t` (DOF
+    /// values, °C): `∫ h(T − T_air) + εσ(T_K⁴ − T_sky⁴) dS − ∫ q_s dS`, W (W/m in 2D).
+    pub fn boundary_loss(&self, t: &[f64]) -> f64 {
+        let deg = 2 * self.space.order().degree() + 4;
+        let mut total = 0.0;
+        for b in &self.boundaries {
+            match *b {
+                Boundary::Surface {
+                    tag,
+                    h,
+                    air,
+                    emissivity,
+                    sky,
+                } => {
+                    total += assembly::integrate_facets(&self.space, tag, deg, t, |_, u| {
+                        let rad = emissivity
+                            * crate::boundary::STEFAN_BOLTZMANN
+                            * ((u + crate::boundary::KELVIN).powi(4)
+                                - (sky + crate::boundary::KELVIN).powi(4));
+                        h * (u - air) + rad
+                    });
+                }
+                Boundary::Flux { tag, flux } => {
+                    total -= assembly::integrate_facets(&self.space, tag, 0, t, |_, _| flux);
+                }
+                Boundary::Dirichlet { .. } => {}
+            }
+        }
+        total
+    }
+
+    /// Heat stored relative to 0 °C, `Σ (M T)_i = ∫ ρc T dV` (J; J/m in 2D).
+    pub fn stored_heat(&self, t: &[f64]) -> f64 {
+        let mut mt = vec![0.0; t.len()];
+        self.mass.mul_vec_sym(t, &mut mt);
+        mt.iter().sum()
+    }
+
+    /// The steady state `A(T) T = b(T) + F(t)` (sources taken at time `time`), solved by
+    /// Picard iteration from the uniform guess `guess` °C.
+    pub fn solve_steady(&self, time: f64, guess: f64) -> Result<Vec<f64>> {
+        let n = self.space.n_dofs();
+        let mut t = vec![guess; n];
+        for (i, v) in t.iter_mut().enumerate() {
+            if self.fixed[i] {
+                *v = self.dirichlet[i];
+            }
+        }
+        let f = self.source_rhs(time)?;
+        for it in 0..self.picard_max {
+            let a = match &self.constant_operator {
+                Some(a) => a.clone(),
+                None => self.operator_matrix(&t)?,
+            };
+            let mut r = self.boundary_rhs(&t)?;
+            r.iter_mut().zip(&f).for_each(|(x, y)| *x += y);
+            let new = self.solve_with_dirichlet(a, r)?;
+            let change = new
+                .iter()
+                .zip(&t)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            t = new;
+            if self.linear || change < self.picard_tol {
+                return Ok(t);
+            }
+            if it + 1 == self.picard_max {
+                return Err(HeatError::NotConverged {
+                    step: 0,
+                    time,
+                    change,
+                    iterations: it + 1,
+                });
+            }
+        }
+        Ok(t)
+    }
+}
+
+/// `r ← r − C g` on free rows, `r_D = g` on fixed rows.
+pub(crate) fn lift(coupling: &CscMatrix, fixed: &[bool], g: &[f64], r: &mut [f64]) {
+    let mut cg = vec![0.0; r.len()];
+    let gd: Vec<f64> = g
+        .iter()
+        .zip(fixed)
+        .map(|(v, f)| if *f { *v } else { 0.0 })
+        .collect();
+    coupling.mul_vec(&gd, &mut cg);
+    for i in 0..r.len() {
+        r[i] = if fixed[i] { g[i] } else { r[i] - cg[i] };
+    }
+}

@@ -1,0 +1,314 @@
+//! Time integration of `M T' + A(T) T = b(T, t)`.
+//!
+//! With `Δt = t¹ − t⁰` (Hairer & Wanner 1996, §IV.3 and §V.1; Thomée 2006, ch. 7–8):
+//!
+//! ```text
+//! backward Euler   (M/Δt + A¹) T¹ = M/Δt T⁰ + b¹
+//! Crank–Nicolson   (M/Δt + ½A¹) T¹ = M/Δt T⁰ − ½A⁰T⁰ + ½(b⁰ + b¹)
+//! BDF2             (a₀M/Δt + A¹) T¹ = M/Δt (a₁T⁰ − a₂T⁻¹) + b¹,
+//!                  ω = Δt/Δt_prev, a₀ = (1+2ω)/(1+ω), a₁ = 1+ω, a₂ = ω²/(1+ω)
+//! ```
+//!
+//! (`A¹ = A(T¹)`, `b¹ = b(T¹, t¹)`; Picard iteration on `T¹` when the problem is
+//! nonlinear.) Crank–Nicolson is A- but not L-stable: its amplification factor tends to
+//! −1 for stiff modes, so discontinuous data (a coil switching on, a sudden surface
+//! condition) ring for many steps when `Δt` is far above the diffusive time `h²/α`. The
+//! damped start (Rannacher 1984; Luskin & Rannacher 1982) takes the first
+//! `damped_steps` steps with backward Euler. BDF2 starts with one backward-Euler step.
+//!
+//! [`HeatSolver::step`] takes the step the caller
+//! chooses, and BDF2 accepts a varying step.
+
+use crate::error::{HeatError, Result};
+use crate::history::TemperatureHistory;
+use crate::problem::{HeatProblem, lift};
+use fem_core::{CscMatrix, LinearSolver, ScalarField};
+use serde::{Deserialize, Serialize};
+
+/// Time-integration scheme.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Scheme {
+    /// First order, L-stable.
+    BackwardEuler,
+    /// Second order, A-stable; the first `damped_steps` steps are backward Euler.
+    CrankNicolson {
+        /// Backward-Euler steps at the start (0: plain Crank–Nicolson; 2–4 recommended).
+        damped_steps: usize,
+    },
+    /// Second-order backward differentiation, L-stable (variable step; BE first step).
+    Bdf2,
+}
+
+/// What one step did.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct StepInfo {
+    /// Picard iterations (1 for a linear problem).
+    pub iterations: usize,
+    /// Warnings, e.g. a moving source that jumps more than an element in one step.
+    pub warnings: Vec<String>,
+}
+
+/// The state of a transient solve: time, temperatures (°C at the DOFs), history.
+pub struct HeatSolver {
+    problem: HeatProblem,
+    scheme: Scheme,
+    time: f64,
+    steps: usize,
+    t: Vec<f64>,
+    t_prev: Option<(Vec<f64>, f64)>,
+    /// `A⁰T⁰ − b⁰` at the current time (Crank–Nicolson), if known.
+    explicit: Option<Vec<f64>>,
+    /// Factorised system of a linear problem, keyed by (mass factor, θ) bits.
+    cached: Option<((u64, u64), LinearSolver, CscMatrix)>,
+}
+
+impl std::fmt::Debug for HeatSolver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("HeatSolver")
+            .field("scheme", &self.scheme)
+            .field("time", &self.time)
+            .field("steps", &self.steps)
+            .finish()
+    }
+}
+
+impl HeatSolver {
+    /// Starts at time `t0` (s) from the initial temperature field `initial` (°C), sampled at
+    /// the DOF points; Dirichlet DOFs take their boundary values.
+    pub fn new(
+        problem: HeatProblem,
+        scheme: Scheme,
+        initial: &dyn ScalarField,
+        t0: f64,
+    ) -> Result<HeatSolver> {
+        crate::error::finite("t0", t0)?;
+        let mut t: Vec<f64> = problem
+            .space
+            .dof_points()
+            .iter()
+            .map(|p| initial.value(p, t0))
+            .collect();
+        for (i, v) in t.iter_mut().enumerate() {
+            if problem.fixed[i] {
+                *v = problem.dirichlet[i];
+            }
+            if !v.is_finite() {
+                return Err(HeatError::NonFinite {
+                    step: 0,
+                    time: t0,
+                    dof: i,
+                });
+            }
+        }
+        Ok(HeatSolver {
+            problem,
+            scheme,
+            time: t0,
+            steps: 0,
+            t,
+            t_prev: None,
+            explicit: None,
+            cached: None,
+        })
+    }
+
+    /// Current time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+    /// Temperatures at the DOFs, °C.
+    pub fn temperature(&self) -> &[f64] {
+        &self.t
+    }
+    /// The problem.
+    pub fn problem(&self) -> &HeatProblem {
+        &self.problem
+    }
+
+    /// Advances by `dt` s.
+    pub fn step(&mut self, dt: f64) -> Result<StepInfo> {
+        crate::error::positive("dt", dt)?;
+        let p = &self.problem;
+        let mut info = StepInfo::default();
+        let jump = p.source_speed * dt;
+        if p.source.is_some() && jump > p.min_cell_size {
+            info.warnings.push(format!(
+                "step {}: the source moves {jump:.3e} m in one step, more than the smallest element ({:.3e} m); the heat track is not resolved",
+                self.steps + 1,
+                p.min_cell_size
+            ));
+        }
+        let t1 = self.time + dt;
+        // (mass factor c_m, θ, history vector h) so that (c_m M/Δt + θA¹)T¹ = M/Δt h + θb¹ − (1−θ)(A⁰T⁰ − b⁰)
+        let (cm, theta, hist): (f64, f64, Vec<f64>) = match self.scheme {
+            Scheme::BackwardEuler => (1.0, 1.0, self.t.clone()),
+            Scheme::CrankNicolson { damped_steps } if self.steps < damped_steps => {
+                (1.0, 1.0, self.t.clone())
+            }
+            Scheme::CrankNicolson { .. } => (1.0, 0.5, self.t.clone()),
+            Scheme::Bdf2 => match &self.t_prev {
+                None => (1.0, 1.0, self.t.clone()),
+                Some((tp, dtp)) => {
+                    let w = dt / dtp;
+                    let a0 = (1.0 + 2.0 * w) / (1.0 + w);
+                    let a1 = 1.0 + w;
+                    let a2 = w * w / (1.0 + w);
+                    (
+                        a0,
+                        1.0,
+                        self.t
+                            .iter()
+                            .zip(tp)
+                            .map(|(x, y)| a1 * x - a2 * y)
+                            .collect(),
+                    )
+                }
+            },
+        };
+        let n = self.t.len();
+        let mut base = vec![0.0; n];
+        p.mass.mul_vec_sym(&hist, &mut base);
+        base.iter_mut().for_each(|v| *v /= dt);
+        if theta < 1.0 {
+            let e = match self.explicit.take() {
+                Some(e) => e,
+                None => explicit_part(p, &self.t, self.time)?,
+            };
+            for i in 0..n {
+                base[i] -= (1.0 - theta) * e[i];
+            }
+        }
+        let f1 = p.source_rhs(t1)?;
+        let mut guess = self.t.clone();
+        let mut change = f64::INFINITY;
+        let mut it = 0;
+        while it < p.picard_max {
+            it += 1;
+            let b1 = {
+                let mut g = p.boundary_rhs(&guess)?;
+                g.iter_mut().zip(&f1).for_each(|(x, y)| *x += y);
+                g
+            };
+            let mut r: Vec<f64> = base.iter().zip(&b1).map(|(x, y)| x + theta * y).collect();
+            let new = if p.linear {
+                let key = ((cm / dt).to_bits(), theta.to_bits());
+                if self.cached.as_ref().is_none_or(|c| c.0 != key) {
+                    let a = p
+                        .constant_operator
+                        .as_ref()
+                        .ok_or(HeatError::InvalidParameter {
+                            field: "operator",
+                            value: 0.0,
+                            reason: "linear problem without its operator",
+                        })?;
+                    let mut s =
+                        p.mass
+                            .lin_comb(cm / dt, theta, a)
+                            .ok_or(HeatError::InvalidParameter {
+                                field: "operator pattern",
+                                value: 0.0,
+                                reason: "mass and operator patterns differ",
+                            })?;
+                    let coupling = s.eliminate(&p.fixed);
+                    let solver = LinearSolver::new(&s, p.solver)?;
+                    self.cached = Some((key, solver, coupling));
+                }
+                let (_, solver, coupling) =
+                    self.cached.as_ref().ok_or(HeatError::InvalidParameter {
+                        field: "cache",
+                        value: 0.0,
+                        reason: "missing factor",
+                    })?;
+                lift(coupling, &p.fixed, &p.dirichlet, &mut r);
+                let mut x = guess.clone();
+                solver.solve_into(&r, &mut x)?;
+                x
+            } else {
+                let a = p.operator_matrix(&guess)?;
+                let s = p
+                    .mass
+                    .lin_comb(cm / dt, theta, &a)
+                    .ok_or(HeatError::InvalidParameter {
+                        field: "operator pattern",
+                        value: 0.0,
+                        reason: "mass and operator patterns differ",
+                    })?;
+                p.solve_with_dirichlet(s, r)?
+            };
+            if let Some(i) = new.iter().position(|v| !v.is_finite()) {
+                return Err(HeatError::NonFinite {
+                    step: self.steps + 1,
+                    time: t1,
+                    dof: i,
+                });
+            }
+            change = new
+                .iter()
+                .zip(&guess)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            guess = new;
+            if p.linear || change < p.picard_tol {
+                break;
+            }
+        }
+        if !p.linear && change >= p.picard_tol {
+            return Err(HeatError::NotConverged {
+                step: self.steps + 1,
+                time: t1,
+                change,
+                iterations: it,
+            });
+        }
+        info.iterations = it;
+        let old = std::mem::replace(&mut self.t, guess);
+        self.t_prev = Some((old, dt));
+        self.time = t1;
+        self.steps += 1;
+        // the explicit part at the new time is needed by a following Crank–Nicolson step
+        self.explicit = None;
+        Ok(info)
+    }
+
+    /// Takes `n` steps of `dt`, pushing the state into `history` every `every` steps
+    /// (and the initial state if the history is empty). Returns the warnings met.
+    pub fn run(
+        &mut self,
+        dt: f64,
+        n: usize,
+        every: usize,
+        history: &mut TemperatureHistory,
+    ) -> Result<Vec<String>> {
+        if history.is_empty() {
+            history.push(self.time, self.t.clone())?;
+        }
+        let mut warnings = Vec::new();
+        for k in 0..n {
+            let info = self.step(dt)?;
+            if warnings.is_empty() {
+                warnings.extend(info.warnings);
+            }
+            if (k + 1) % every.max(1) == 0 {
+                history.push(self.time, self.t.clone())?;
+            }
+        }
+        Ok(warnings)
+    }
+}
+
+/// `A(T)T − b(T, t)`.
+fn explicit_part(p: &HeatProblem, t: &[f64], time: f64) -> Result<Vec<f64>> {
+    let a = match &p.constant_operator {
+        Some(a) => a.clone(),
+        None => p.operator_matrix(t)?,
+    };
+    let mut at = vec![0.0; t.len()];
+    a.mul_vec_sym(t, &mut at);
+    let mut b = p.boundary_rhs(t)?;
+    let f = p.source_rhs(time)?;
+    b.iter_mut().zip(&f).for_each(|(x, y)| *x += y);
+    Ok(at.iter().zip(&b).map(|(x, y)| x - y).collect())
+}

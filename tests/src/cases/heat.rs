@@ -1,0 +1,529 @@
+//! Verification and benchmark cases of `fem-core` and `heat-fem`.
+//!
+//! Each case compares against a closed form written here, independent of the solver:
+//! manufactured solutions (Roache 2002), the constant-flux half-space and the convective
+//! slab series (Carslaw & Jaeger 1959, §2.9 and §3.11), and energy conservation.
+
+use crate::case::{Case, CaseError, Context, Kind};
+use crate::record::Row;
+use fem_core::assembly;
+use fem_core::generate::{self, Grading};
+use fem_core::{Constant, FnField, FunctionSpace, Mesh, Order, ScalarField};
+use heat_fem::{Boundary, HeatProblem, HeatSolver, MassKind, Material, Scheme};
+use nalgebra::Point3;
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+/// The cases of the heat solver.
+pub fn cases() -> Vec<Case> {
+    let v = |name, summary, run| Case {
+        name,
+        krate: "heat-fem",
+        kind: Kind::Verify,
+        summary,
+        run,
+    };
+    vec![
+        v(
+            "heat-mms-p1",
+            "Steady manufactured solution sin·sin(·sin) in 2D and 3D, P1: observed L2 order of convergence in h (expected 2).",
+            mms_p1,
+        ),
+        v(
+            "heat-mms-p2",
+            "Steady manufactured solution in 2D and 3D, P2: observed L2 order in h (expected 3).",
+            mms_p2,
+        ),
+        v(
+            "heat-mms-be",
+            "Transient manufactured solution exact in space (P2), backward Euler: observed order in Δt (expected 1).",
+            mms_be,
+        ),
+        v(
+            "heat-mms-cn",
+            "Transient manufactured solution exact in space, Crank–Nicolson with a 2-step damped start: order in Δt (expected 2).",
+            mms_cn,
+        ),
+        v(
+            "heat-mms-bdf2",
+            "Transient manufactured solution exact in space, BDF2 with a backward-Euler start: order in Δt (expected 2).",
+            mms_bdf2,
+        ),
+        v(
+            "heat-semi-infinite-flux",
+            "Half-space under constant surface flux against ΔT = (2q√(αt)/k)·ierfc(z/2√(αt)) (Carslaw & Jaeger §2.9).",
+            semi_infinite_flux,
+        ),
+        v(
+            "heat-slab-convection",
+            "Slab cooled by convection on one face against the Fourier series (Carslaw & Jaeger §3.11), Bi = 0.1 and 10.",
+            slab_convection,
+        ),
+        v(
+            "heat-energy-balance",
+            "Moving Gaussian source under convection and radiation: ∫q dV dt = ∫ρcΔT dV + boundary losses.",
+            energy_balance,
+        ),
+    ]
+}
+
+fn err(doing: &str) -> impl Fn(heat_fem::HeatError) -> CaseError + '_ {
+    move |e| CaseError::from_err(doing, e)
+}
+
+fn ferr(doing: &str) -> impl Fn(fem_core::FemError) -> CaseError + '_ {
+    move |e| CaseError::from_err(doing, e)
+}
+
+fn unit_material() -> BTreeMap<u32, Material> {
+    BTreeMap::from([(
+        1,
+        Material::new(1.0, 1.0, 1.0).expect("unit material is valid"),
+    )])
+}
+
+/// `√(∫ (u_h − u)²)` with a rule exact to degree `2p + 4`.
+fn l2_error(
+    space: &FunctionSpace,
+    uh: &[f64],
+    exact: &(dyn Fn(&Point3<f64>) -> f64 + Sync),
+) -> Result<f64, CaseError> {
+    let deg = 2 * space.order().degree() + 4;
+    let e2 = assembly::integrate(space, deg, |cv, q| {
+        let d = cv.value_at(uh, q) - exact(&cv.points[q]);
+        d * d
+    })
+    .map_err(ferr("L2 error"))?;
+    Ok(e2.sqrt())
+}
+
+/// L2 errors of the steady problem −Δu = f, u = 0 on ∂Ω, u = Π sin(π x_k), on meshes of
+/// `ns` cells per side.
+fn mms_steady(three_d: bool, order: Order, ns: &[usize]) -> Result<Vec<f64>, CaseError> {
+    let d = if three_d { 3.0 } else { 2.0 };
+    let exact = move |p: &Point3<f64>| {
+        let s = (PI * p.x).sin() * (PI * p.y).sin();
+        if three_d { s * (PI * p.z).sin() } else { s }
+    };
+    let mut errs = Vec::new();
+    for &n in ns {
+        let mesh: Mesh = if three_d {
+            generate::cuboid([0.0; 3], [1.0; 3], [n, n, n], None)
+        } else {
+            generate::rectangle([0.0; 2], [1.0; 2], [n, n], None)
+        }
+        .map_err(ferr("mesh"))?;
+        let tags: Vec<u32> = if three_d {
+            (1..=6).collect()
+        } else {
+            (1..=4).collect()
+        };
+        let space = Arc::new(FunctionSpace::new(Arc::new(mesh), order));
+        let bcs = tags
+            .iter()
+            .map(|&tag| Boundary::Dirichlet {
+                tag,
+                temperature: 0.0,
+            })
+            .collect();
+        let source = Arc::new(FnField(move |p: &Point3<f64>, _t: f64| {
+            d * PI * PI * exact(p)
+        }));
+        let problem = HeatProblem::new(space.clone(), unit_material(), bcs)
+            .and_then(|p| p.with_source(source, 0.0))
+            .map_err(err("problem"))?;
+        let u = problem
+            .solve_steady(0.0, 0.0)
+            .map_err(err("steady solve"))?;
+        errs.push(l2_error(&space, &u, &exact)?);
+    }
+    Ok(errs)
+}
+
+fn order_of(errs: &[f64], ratio: f64) -> f64 {
+    let n = errs.len();
+    (errs[n - 2] / errs[n - 1]).ln() / ratio.ln()
+}
+
+fn mms_space(ctx: &Context, order: Order) -> Result<Vec<Row>, CaseError> {
+    let p = order.degree() as f64;
+    let (n2, n3): (Vec<usize>, Vec<usize>) = match (order, ctx.full()) {
+        (Order::P1, false) => (vec![8, 16, 32], vec![4, 8]),
+        (Order::P1, true) => (vec![16, 32, 64, 128], vec![8, 16, 32]),
+        (Order::P2, false) => (vec![4, 8, 16], vec![2, 4]),
+        (Order::P2, true) => (vec![8, 16, 32, 64], vec![4, 8, 16]),
+    };
+    let e2 = mms_steady(false, order, &n2)?;
+    let e3 = mms_steady(true, order, &n3)?;
+    let o2 = order_of(&e2, 2.0);
+    let o3 = order_of(&e3, 2.0);
+    // The L2 error of Lagrange P_p is O(h^{p+1}) (Ciarlet 1978, Thm 3.2.7 + Aubin–Nitsche);
+    // on the coarse 3D meshes of the quick run the asymptotic regime is only approached,
+    // hence ±0.2 around p + 1 (the full run's finer meshes tighten the figure, not the bound).
+    let tol = 0.2;
+    Ok(vec![
+        Row::range(
+            "l2_order_2d",
+            o2,
+            Some(p + 1.0 - tol),
+            Some(p + 1.0 + tol),
+            "1",
+        ),
+        Row::range(
+            "l2_order_3d",
+            o3,
+            Some(p + 1.0 - tol),
+            Some(p + 1.0 + tol),
+            "1",
+        ),
+        Row::measured("l2_error_2d_finest", e2[e2.len() - 1], "1"),
+        Row::measured("l2_error_3d_finest", e3[e3.len() - 1], "1"),
+    ])
+}
+
+fn mms_p1(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    mms_space(ctx, Order::P1)
+}
+
+fn mms_p2(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    mms_space(ctx, Order::P2)
+}
+
+/// `u(x, t) = g(t)·x(1 − x)`, `g = 1 + sin 2t`, is in the P2 space at every t, so the
+/// semi-discrete Galerkin solution (consistent mass) is exact and the error at t = 1 is
+/// that of the time integrator alone. Source `f = g'φ − gφ'' = 2cos(2t)·φ + 2g`.
+fn mms_time(ctx: &Context, scheme: Scheme, expected: f64) -> Result<Vec<Row>, CaseError> {
+    let g = |t: f64| 1.0 + (2.0 * t).sin();
+    let phi = |p: &Point3<f64>| p.x * (1.0 - p.x);
+    let mesh =
+        Arc::new(generate::rectangle([0.0; 2], [1.0; 2], [2, 2], None).map_err(ferr("mesh"))?);
+    let space = Arc::new(FunctionSpace::new(mesh, Order::P2));
+    let bcs = vec![
+        Boundary::Dirichlet {
+            tag: generate::XMIN,
+            temperature: 0.0,
+        },
+        Boundary::Dirichlet {
+            tag: generate::XMAX,
+            temperature: 0.0,
+        },
+    ];
+    let source = Arc::new(FnField(move |p: &Point3<f64>, t: f64| {
+        2.0 * (2.0 * t).cos() * phi(p) + 2.0 * g(t)
+    }));
+    let problem = HeatProblem::new(space.clone(), unit_material(), bcs)
+        .and_then(|p| p.with_source(source, 0.0))
+        .and_then(|p| p.with_mass(MassKind::Consistent))
+        .map_err(err("problem"))?;
+    // BDF2's backward-Euler start adds a second O(Δt²) term that settles slowly: the
+    // sequence starts at 80 steps so that the observed order is within 0.05 of p
+    let steps: Vec<usize> = if ctx.full() {
+        vec![80, 160, 320, 640, 1280]
+    } else {
+        vec![80, 160, 320]
+    };
+    let mut errs = Vec::new();
+    for &n in &steps {
+        let init = FnField(move |p: &Point3<f64>, _t: f64| g(0.0) * phi(p));
+        let mut s = HeatSolver::new(problem.clone(), scheme, &init, 0.0).map_err(err("solver"))?;
+        let dt = 1.0 / n as f64;
+        for _ in 0..n {
+            s.step(dt).map_err(err("step"))?;
+        }
+        let e = space
+            .dof_points()
+            .iter()
+            .zip(s.temperature())
+            .fold(0.0f64, |m, (p, u)| m.max((u - g(1.0) * phi(p)).abs()));
+        errs.push(e);
+    }
+    let o = order_of(&errs, 2.0);
+    // the nodal error at t = 1 is C·Δt^p + O(Δt^{p+1}); at these steps the higher term
+    // shifts the observed order by a few hundredths: ±0.1 around p
+    Ok(vec![
+        Row::range(
+            "time_order",
+            o,
+            Some(expected - 0.1),
+            Some(expected + 0.1),
+            "1",
+        ),
+        Row::measured("max_error_finest", errs[errs.len() - 1], "1"),
+    ])
+}
+
+fn mms_be(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    mms_time(ctx, Scheme::BackwardEuler, 1.0)
+}
+
+fn mms_cn(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    mms_time(ctx, Scheme::CrankNicolson { damped_steps: 2 }, 2.0)
+}
+
+fn mms_bdf2(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    mms_time(ctx, Scheme::Bdf2, 2.0)
+}
+
+/// Complementary error function, `|ε| < 1.2e-7` relative (Press et al., Numerical
+/// Recipes, 2nd ed., §6.2, `erfcc`, a Chebyshev fit).
+pub fn erfc(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let ans = t
+        * (-z * z - 1.265_512_23
+            + t * (1.000_023_68
+                + t * (0.374_091_96
+                    + t * (0.096_784_18
+                        + t * (-0.186_288_06
+                            + t * (0.278_868_07
+                                + t * (-1.135_203_98
+                                    + t * (1.488_515_87
+                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
+            .exp();
+    if x >= 0.0 { ans } else { 2.0 - ans }
+}
+
+/// `ierfc z = e^{−z²}/√π − z·erfc z`.
+fn ierfc(z: f64) -> f64 {
+    (-z * z).exp() / PI.sqrt() - z * erfc(z)
+}
+
+fn semi_infinite_flux(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    // asphalt-like: k = 2 W/(m·K), ρc = 2·10⁶ J/(m³·K), α = 1e-6 m²/s; q = 1 kW/m² for 600 s
+    let (k, rho, c, q, t_end) = (2.0, 2000.0, 1000.0, 1000.0, 600.0);
+    let alpha = k / (rho * c);
+    let depth = 0.3; // 12 √(αt): the far face sees < 1e-30 of the surface rise
+    let (n, ratio, steps) = if ctx.full() {
+        (120, 20.0, 1200)
+    } else {
+        (40, 20.0, 300)
+    };
+    let grading = Grading {
+        axis: 0,
+        toward_max: true,
+        ratio,
+    };
+    let mesh = Arc::new(
+        generate::rectangle([0.0, 0.0], [depth, 0.01], [n, 1], Some(grading))
+            .map_err(ferr("mesh"))?,
+    );
+    let space = Arc::new(FunctionSpace::new(mesh, Order::P2));
+    let mats = BTreeMap::from([(1, Material::new(k, rho, c).map_err(err("material"))?)]);
+    let bcs = vec![Boundary::Flux {
+        tag: generate::XMAX,
+        flux: q,
+    }];
+    let problem = HeatProblem::new(space.clone(), mats, bcs).map_err(err("problem"))?;
+    let mut s = HeatSolver::new(
+        problem,
+        Scheme::CrankNicolson { damped_steps: 4 },
+        &Constant(0.0),
+        0.0,
+    )
+    .map_err(err("solver"))?;
+    let dt = t_end / steps as f64;
+    for _ in 0..steps {
+        s.step(dt).map_err(err("step"))?;
+    }
+    let u = fem_core::FeFunction::new(
+        space.clone(),
+        Arc::new(fem_core::Locator::new(space.mesh().clone())),
+        s.temperature().to_vec(),
+    )
+    .map_err(ferr("field"))?;
+    let sq = (alpha * t_end).sqrt();
+    let mut rows = Vec::new();
+    for z in [0.0, 0.01, 0.02] {
+        let exact = 2.0 * q * sq / k * ierfc(z / (2.0 * sq));
+        let v = u.value(&Point3::new(depth - z, 0.005, 0.0), t_end);
+        // the 1 % bound; the discretisation error here is ~1e-3 (quick) or less
+        rows.push(Row::relative(
+            &format!("temperature_rise_depth_{}mm", (z * 1000.0) as i32),
+            v,
+            exact,
+            0.01,
+            "K",
+        ));
+    }
+    Ok(rows)
+}
+
+/// Roots `ζ_n tan ζ_n = Bi` in `((n−1)π, (n−1)π + π/2)`, by bisection.
+fn slab_roots(bi: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| {
+            let (mut a, mut b) = (i as f64 * PI + 1e-12, i as f64 * PI + PI / 2.0 - 1e-12);
+            let f = |z: f64| z * z.sin() - bi * z.cos();
+            for _ in 0..200 {
+                let m = 0.5 * (a + b);
+                if f(a) * f(m) <= 0.0 { b = m } else { a = m }
+            }
+            0.5 * (a + b)
+        })
+        .collect()
+}
+
+/// `θ/θ0 = Σ C_n e^{−ζ_n² Fo} cos(ζ_n x/L)`, `C_n = 4 sin ζ_n / (2ζ_n + sin 2ζ_n)`.
+pub fn slab_series(bi: f64, fo: f64, x_over_l: f64) -> f64 {
+    slab_roots(bi, 200)
+        .iter()
+        .map(|&z| {
+            4.0 * z.sin() / (2.0 * z + (2.0 * z).sin()) * (-z * z * fo).exp() * (z * x_over_l).cos()
+        })
+        .sum()
+}
+
+fn slab_convection(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    // L = 1, k = 1, ρc = 1: Fo = t, Bi = h; insulated at x = 0, convection at x = 1
+    let (n, steps_per_unit) = if ctx.full() { (80, 4000) } else { (20, 400) };
+    let mesh =
+        Arc::new(generate::rectangle([0.0, 0.0], [1.0, 0.05], [n, 1], None).map_err(ferr("mesh"))?);
+    let space = Arc::new(FunctionSpace::new(mesh, Order::P2));
+    let loc = Arc::new(fem_core::Locator::new(space.mesh().clone()));
+    let mut rows = Vec::new();
+    for bi in [0.1, 10.0] {
+        let bcs = vec![Boundary::convection(generate::XMAX, bi, 0.0)];
+        let problem =
+            HeatProblem::new(space.clone(), unit_material(), bcs).map_err(err("problem"))?;
+        // the sudden exposure at t = 0 is discontinuous data: damped start
+        let mut s = HeatSolver::new(
+            problem,
+            Scheme::CrankNicolson { damped_steps: 4 },
+            &Constant(1.0),
+            0.0,
+        )
+        .map_err(err("solver"))?;
+        let dt = 1.0 / steps_per_unit as f64;
+        let mut done = 0;
+        for fo in [0.2, 0.5] {
+            let target = (fo * steps_per_unit as f64).round() as usize;
+            while done < target {
+                s.step(dt).map_err(err("step"))?;
+                done += 1;
+            }
+            let u = fem_core::FeFunction::new(space.clone(), loc.clone(), s.temperature().to_vec())
+                .map_err(ferr("field"))?;
+            for (name, x) in [("centre", 0.0), ("surface", 1.0)] {
+                let v = u.value(&Point3::new(x, 0.025, 0.0), s.time());
+                // the 1 % bound on θ/θ0
+                rows.push(Row::relative(
+                    &format!("theta_bi{bi}_fo{fo}_{name}"),
+                    v,
+                    slab_series(bi, fo, x),
+                    0.01,
+                    "1",
+                ));
+            }
+        }
+    }
+    Ok(rows)
+}
+
+fn energy_balance(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    // a 2D section (x along the travel, y up) of a 0.4 × 0.1 m asphalt layer, source
+    // q = Q0·exp(−(x − x0 − vt)²/r²)·exp(−(0.1 − y)/δ) moving at v, convection and radiation
+    // on top, insulated elsewhere
+    let (k, rho, c) = (2.0, 2000.0, 1000.0);
+    let (q0, r, delta, v, x0, t_end) = (2.0e6, 0.01, 0.01, 0.002, 0.1, 100.0);
+    let (nx, ny, steps) = if ctx.full() {
+        (160, 40, 400)
+    } else {
+        (80, 20, 100)
+    };
+    let mesh = Arc::new(
+        generate::rectangle(
+            [0.0, 0.0],
+            [0.4, 0.1],
+            [nx, ny],
+            Some(Grading {
+                axis: 1,
+                toward_max: true,
+                ratio: 4.0,
+            }),
+        )
+        .map_err(ferr("mesh"))?,
+    );
+    let space = Arc::new(FunctionSpace::new(mesh, Order::P1));
+    let mats = BTreeMap::from([(1, Material::new(k, rho, c).map_err(err("material"))?)]);
+    let bcs = vec![Boundary::Surface {
+        tag: generate::YMAX,
+        h: heat_fem::convection_alford(8.0 / 3.6),
+        air: 10.0,
+        emissivity: 0.95,
+        sky: 10.0,
+    }];
+    let source = Arc::new(fem_core::Moving::new(
+        FnField(move |p: &Point3<f64>, _t: f64| {
+            q0 * (-(p.x * p.x) / (r * r)).exp() * (-(0.1 - p.y) / delta).exp()
+        }),
+        nalgebra::Vector3::new(v, 0.0, 0.0),
+        Point3::new(x0, 0.0, 0.0),
+    ));
+    let problem = HeatProblem::new(space.clone(), mats, bcs)
+        .and_then(|p| p.with_source(source, v))
+        .map_err(err("problem"))?;
+    let mut s =
+        HeatSolver::new(problem, Scheme::Bdf2, &Constant(20.0), 0.0).map_err(err("solver"))?;
+    let e0 = s.problem().stored_heat(s.temperature());
+    let dt = t_end / steps as f64;
+    let mut loss = 0.0;
+    let mut l_prev = s.problem().boundary_loss(s.temperature());
+    for _ in 0..steps {
+        s.step(dt).map_err(err("step"))?;
+        let l = s.problem().boundary_loss(s.temperature());
+        loss += 0.5 * dt * (l_prev + l); // trapezoid in time
+        l_prev = l;
+    }
+    let stored = s.problem().stored_heat(s.temperature()) - e0;
+    // closed form: ∫∫ q dx dy = Q0·r√π·δ(1 − e^{−0.1/δ}) (the Gaussian is > 0.1 m from the
+    // ends at all times, its tails there < e^{−100})
+    let power = q0 * r * PI.sqrt() * delta * (1.0 - (-0.1f64 / delta).exp());
+    let input = power * t_end;
+    Ok(vec![
+        // the 0.5 % bound
+        Row::relative(
+            "energy_in_vs_stored_plus_lost",
+            stored + loss,
+            input,
+            0.005,
+            "J/m",
+        ),
+        Row::measured("stored", stored, "J/m"),
+        Row::measured("lost_through_surface", loss, "J/m"),
+    ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closed_forms_match_tabulated_values() {
+        // erfc(1) = 0.157 299 207 05 (Abramowitz & Stegun, Table 7.1)
+        assert!((erfc(1.0) - 0.157_299_207_05).abs() < 2e-8);
+        assert!((erfc(-0.5) - 1.520_499_877_8).abs() < 2e-7);
+        // first slab root for Bi = 10: ζ₁ = 1.4289 (Incropera, Table 5.1)
+        assert!((slab_roots(10.0, 1)[0] - 1.4289).abs() < 1e-4);
+        // at Fo = 0 the series is the uniform initial state (away from the surface)
+        assert!((slab_series(1.0, 0.0, 0.5) - 1.0).abs() < 1e-2);
+    }
+
+    #[test]
+    fn every_heat_case_passes_at_quick_fidelity() {
+        let ctx = Context::quick();
+        for case in cases() {
+            let rows = (case.run)(&ctx).unwrap_or_else(|e| panic!("{}: {e}", case.name));
+            for r in &rows {
+                assert!(
+                    r.ok(),
+                    "{}: {} = {} fails {:?}",
+                    case.name,
+                    r.quantity,
+                    r.value,
+                    r.check
+                );
+            }
+        }
+    }
+}
