@@ -1,0 +1,228 @@
+//! Bodies: a structure of arrays, global ids apart from storage indices.
+//!
+//! Every body is a rigid body; in this version its collision geometry is one sphere
+//! centred on its centre of mass (mass `m = ρ·4πR³/3`, moment of inertia `I = 2mR²/5`).
+//! Storage index `i` addresses the arrays; the global id is the body's name across
+//! checkpoints, output and (later) subdomains, and [`BodySet::index_of`] maps it back.
+
+use crate::error::{DemError, Result, finite_vec, positive};
+use crate::material::MaterialTable;
+use nalgebra::{Point3, Vector3};
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+
+/// Flags of a body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct BodyFlags {
+    /// Not integrated: position and velocity stay as set (it still feels forces).
+    pub fixed: bool,
+    /// A copy of a body owned by another subdomain: it takes part in contacts with
+    /// owned bodies but is neither integrated nor paired with other ghosts.
+    pub ghost: bool,
+}
+
+/// How to make one spherical body; validated by [`BodySet::insert`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyBuilder {
+    radius: f64,
+    position: Vector3<f64>,
+    velocity: Vector3<f64>,
+    angular_velocity: Vector3<f64>,
+    material: usize,
+    flags: BodyFlags,
+    id: Option<u64>,
+}
+
+impl BodyBuilder {
+    /// A sphere of radius `radius` (m) at the origin, at rest, material 0.
+    pub fn sphere(radius: f64) -> BodyBuilder {
+        BodyBuilder {
+            radius,
+            position: Vector3::zeros(),
+            velocity: Vector3::zeros(),
+            angular_velocity: Vector3::zeros(),
+            material: 0,
+            flags: BodyFlags::default(),
+            id: None,
+        }
+    }
+    /// Centre position, m.
+    pub fn position(mut self, p: Point3<f64>) -> Self {
+        self.position = p.coords;
+        self
+    }
+    /// Velocity, m/s.
+    pub fn velocity(mut self, v: Vector3<f64>) -> Self {
+        self.velocity = v;
+        self
+    }
+    /// Angular velocity, rad/s.
+    pub fn angular_velocity(mut self, w: Vector3<f64>) -> Self {
+        self.angular_velocity = w;
+        self
+    }
+    /// Material id in the [`MaterialTable`].
+    pub fn material(mut self, id: usize) -> Self {
+        self.material = id;
+        self
+    }
+    /// Fixed (not integrated) or free.
+    pub fn fixed(mut self, fixed: bool) -> Self {
+        self.flags.fixed = fixed;
+        self
+    }
+    /// A ghost copy of a body owned elsewhere.
+    pub fn ghost(mut self, ghost: bool) -> Self {
+        self.flags.ghost = ghost;
+        self
+    }
+    /// Global id (default: one more than the largest so far).
+    pub fn id(mut self, id: u64) -> Self {
+        self.id = Some(id);
+        self
+    }
+}
+
+/// All bodies, one array per field.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct BodySet {
+    pub(crate) id: Vec<u64>,
+    pub(crate) position: Vec<Vector3<f64>>,
+    pub(crate) velocity: Vec<Vector3<f64>>,
+    pub(crate) angular_velocity: Vec<Vector3<f64>>,
+    pub(crate) force: Vec<Vector3<f64>>,
+    pub(crate) torque: Vec<Vector3<f64>>,
+    pub(crate) radius: Vec<f64>,
+    pub(crate) mass: Vec<f64>,
+    pub(crate) inertia: Vec<f64>,
+    pub(crate) material: Vec<u32>,
+    pub(crate) flags: Vec<BodyFlags>,
+    /// Energy removed by local and global damping from each body, J.
+    pub(crate) damping_dissipated: Vec<f64>,
+    next_id: u64,
+    #[serde(skip)]
+    index: HashMap<u64, usize>,
+}
+
+impl BodySet {
+    /// An empty set.
+    pub fn new() -> BodySet {
+        BodySet::default()
+    }
+
+    /// Adds a body; returns its storage index. Refuses a non-positive radius,
+    /// non-finite vectors, an unknown material or a repeated id.
+    pub fn insert(&mut self, b: BodyBuilder, materials: &MaterialTable) -> Result<usize> {
+        let r = positive("body.radius", b.radius)?;
+        finite_vec("body.position", &b.position)?;
+        finite_vec("body.velocity", &b.velocity)?;
+        finite_vec("body.angular_velocity", &b.angular_velocity)?;
+        let mat = materials.get(b.material)?;
+        let id = b.id.unwrap_or(self.next_id);
+        if self.index.contains_key(&id) {
+            return Err(DemError::DuplicateId { id });
+        }
+        let m = mat.density * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+        let i = self.id.len();
+        self.id.push(id);
+        self.position.push(b.position);
+        self.velocity.push(b.velocity);
+        self.angular_velocity.push(b.angular_velocity);
+        self.force.push(Vector3::zeros());
+        self.torque.push(Vector3::zeros());
+        self.radius.push(r);
+        self.mass.push(m);
+        self.inertia.push(0.4 * m * r * r);
+        self.material.push(b.material as u32);
+        self.flags.push(b.flags);
+        self.damping_dissipated.push(0.0);
+        self.index.insert(id, i);
+        self.next_id = self.next_id.max(id + 1);
+        Ok(i)
+    }
+
+    /// Rebuilds the id → index map (after deserialising).
+    pub(crate) fn reindex(&mut self) {
+        self.index = self.id.iter().enumerate().map(|(i, &g)| (g, i)).collect();
+    }
+
+    /// Number of bodies.
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+    /// Whether there are no bodies.
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+    /// Storage index of global id `id`.
+    pub fn index_of(&self, id: u64) -> Option<usize> {
+        self.index.get(&id).copied()
+    }
+    /// Global id of body `i`.
+    pub fn id(&self, i: usize) -> u64 {
+        self.id[i]
+    }
+    /// Centre of body `i`, m.
+    pub fn position(&self, i: usize) -> Point3<f64> {
+        Point3::from(self.position[i])
+    }
+    /// Velocity of body `i`, m/s.
+    pub fn velocity(&self, i: usize) -> Vector3<f64> {
+        self.velocity[i]
+    }
+    /// Angular velocity of body `i`, rad/s.
+    pub fn angular_velocity(&self, i: usize) -> Vector3<f64> {
+        self.angular_velocity[i]
+    }
+    /// Total force on body `i` at the last evaluation (contacts, gravity, damping), N.
+    pub fn force(&self, i: usize) -> Vector3<f64> {
+        self.force[i]
+    }
+    /// Total torque on body `i` at the last evaluation, N·m.
+    pub fn torque(&self, i: usize) -> Vector3<f64> {
+        self.torque[i]
+    }
+    /// Radius of body `i`, m.
+    pub fn radius(&self, i: usize) -> f64 {
+        self.radius[i]
+    }
+    /// Physical mass of body `i`, kg (before mass scaling).
+    pub fn mass(&self, i: usize) -> f64 {
+        self.mass[i]
+    }
+    /// Physical moment of inertia of body `i`, kg·m².
+    pub fn inertia(&self, i: usize) -> f64 {
+        self.inertia[i]
+    }
+    /// Material id of body `i`.
+    pub fn material(&self, i: usize) -> usize {
+        self.material[i] as usize
+    }
+    /// Flags of body `i`.
+    pub fn flags(&self, i: usize) -> BodyFlags {
+        self.flags[i]
+    }
+    /// All centres (storage order), m.
+    pub fn positions(&self) -> &[Vector3<f64>] {
+        &self.position
+    }
+    /// All velocities (storage order), m/s.
+    pub fn velocities(&self) -> &[Vector3<f64>] {
+        &self.velocity
+    }
+    /// All radii (storage order), m.
+    pub fn radii(&self) -> &[f64] {
+        &self.radius
+    }
+
+    /// Sets the velocity of body `i` (m/s, finite).
+    pub fn set_velocity(&mut self, i: usize, v: Vector3<f64>) -> Result<()> {
+        self.velocity[i] = finite_vec("body.velocity", &v)?;
+        Ok(())
+    }
+    /// Sets the angular velocity of body `i` (rad/s, finite).
+    pub fn set_angular_velocity(&mut self, i: usize, w: Vector3<f64>) -> Result<()> {
+        self.angular_velocity[i] = finite_vec("body.angular_velocity", &w)?;
+        Ok(())
+    }
+}

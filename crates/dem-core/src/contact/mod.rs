@@ -1,0 +1,272 @@
+//! Contacts: the law trait, the per-contact history and the shared force kernel.
+//!
+//! A contact joins body `i` to body `j` (or to a wall). Its unit normal `n` points from
+//! `i` towards `j`; the overlap is `δ = R_i + R_j − |x_j − x_i|` (against a plane,
+//! `δ = R_i − d`, `d` the centre–plane distance). The contact point lies at
+//! `a_i = R_i − δ/2` from the centre of `i` along `n` (`a_i = R_i − δ` on a plane) and at
+//! `a_j = R_j − δ/2` from `j` along `−n`. The velocity of `j` relative to `i` there is
+//!
+//! `v_c = (v_j + ω_j × (−a_j n)) − (v_i + ω_i × (a_i n))`,  `δ̇ = −v_c·n`,
+//! `v_t = v_c − (v_c·n) n`.
+//!
+//! A [`ContactLaw`] gives the normal force `F_n(δ, δ̇)` (repulsive positive) and the
+//! tangential stiffness and dashpot `k_t(δ)`, `γ_t(δ)`. The kernel (`respond`), the
+//! same for every law, then does (Cundall & Strack 1979; LIGGGHTS `tangential history`):
+//!
+//! 1. rotate the tangential spring force `F_s` into the current tangent plane, keeping its
+//!    length: `F_s ← |F_s|·(F_s − (F_s·n)n)/|F_s − (F_s·n)n|`;
+//! 2. increment it: `F_s ← F_s + k_t·v_t·Δt`;
+//! 3. Coulomb: if `|F_s| > μ·max(F_n, 0)`, scale `F_s` to that length (the slider slips;
+//!    the dashpot is dropped while slipping) and `F_t = F_s`; else `F_t = F_s + γ_t v_t`;
+//! 4. force on `i`: `F = −F_n n + F_t`; on `j`: `−F`; torques `a_i n × F_t` on `i` and
+//!    `a_j n × F_t` on `j`;
+//! 5. rolling resistance (constant directional torque, Ai et al. 2011 model A; LIGGGHTS
+//!    `rolling_friction cdt`): `M_r = −μ_r·R*·max(F_n, 0)·ω̂_r` on `i` and `−M_r` on `j`,
+//!    with `ω_r = ω_i − ω_j`.
+//!
+//! Dissipation is booked per contact: dashpots `γ δ̇²Δt` and `γ_t|v_t|²Δt`, the slider
+//! `μF_n·s` with `s = (|F_s,trial| − μF_n)/k_t` the slip, rolling `|M_r||ω_r|Δt`.
+
+pub mod hertz;
+pub mod linear;
+
+pub use hertz::HertzMindlin;
+pub use linear::{LinearSpringDashpot, LinearStiffness};
+
+use crate::material::{Material, MaterialPair};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// What a law is told about a new contact, to compute its [`Coefficients`].
+#[derive(Debug, Clone, Copy)]
+pub struct PairProperties {
+    /// Radius of body `i`, m.
+    pub radius_i: f64,
+    /// Inertial mass of body `i` (after mass scaling), kg.
+    pub mass_i: f64,
+    /// Material of body `i`.
+    pub material_i: Material,
+    /// Radius (m), inertial mass (kg) and material of body `j`; `None` for a wall.
+    pub body_j: Option<(f64, f64, Material)>,
+    /// Reduced radius `R* = R_iR_j/(R_i + R_j)` (`R_i` against a wall), m.
+    pub radius_eff: f64,
+    /// Reduced inertial mass `m* = m_im_j/(m_i + m_j)` (`m_i` against a wall), kg.
+    pub mass_eff: f64,
+    /// The mixed material pair.
+    pub pair: MaterialPair,
+}
+
+/// The constants of one contact, computed once when the contact is first found.
+/// Their meaning is the law's (linear: N/m and N·s/m; Hertz: prefactors of `δ^{3/2}`,
+/// `δ^{1/2}`, `δ^{1/4}`).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Coefficients {
+    /// Normal stiffness or its prefactor.
+    pub kn: f64,
+    /// Tangential stiffness or its prefactor.
+    pub kt: f64,
+    /// Normal dashpot or its prefactor.
+    pub gn: f64,
+    /// Tangential dashpot or its prefactor.
+    pub gt: f64,
+    /// Sliding friction `μ`.
+    pub friction: f64,
+    /// Rolling friction `μ_r`.
+    pub rolling_friction: f64,
+    /// Reduced radius `R*`, m.
+    pub radius_eff: f64,
+    /// Critical time step of this contact, s.
+    pub critical_dt: f64,
+}
+
+/// A contact law: normal force and tangential stiffness as functions of the overlap.
+/// Adding a law is one file implementing this trait and one variant of
+/// [`ContactModel`]; the kernel and the integrator do not change.
+pub trait ContactLaw: Send + Sync {
+    /// The constants of a new contact.
+    fn coefficients(&self, p: &PairProperties) -> Coefficients;
+    /// `(elastic, damping)` parts of the normal force (N, repulsive positive) at overlap
+    /// `overlap` (m, > 0) and overlap rate `rate` (m/s, > 0 approaching).
+    fn normal(&self, c: &Coefficients, overlap: f64, rate: f64) -> (f64, f64);
+    /// `(k_t, γ_t)`: tangential stiffness (N/m) and dashpot (N·s/m) at `overlap`.
+    fn tangential(&self, c: &Coefficients, overlap: f64) -> (f64, f64);
+    /// Elastic energy stored in the normal spring at `overlap`, J.
+    fn normal_energy(&self, c: &Coefficients, overlap: f64) -> f64;
+    /// Name used in messages.
+    fn name(&self) -> &'static str;
+}
+
+/// The contact law of a run: the one place where laws are dispatched.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum ContactModel {
+    /// Linear spring–dashpot ([`linear`]).
+    Linear(LinearSpringDashpot),
+    /// Hertz–Mindlin ([`hertz`]).
+    HertzMindlin(HertzMindlin),
+}
+
+impl ContactModel {
+    /// The law as a trait object (for cold paths; the force loop is monomorphised).
+    pub fn law(&self) -> &dyn ContactLaw {
+        match self {
+            ContactModel::Linear(l) => l,
+            ContactModel::HertzMindlin(h) => h,
+        }
+    }
+}
+
+/// The changing state of one contact, and its force output of the current step.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ContactState {
+    /// Tangential spring force `F_s` (history), N, on body `i`.
+    pub shear: Vector3<f64>,
+    /// Overlap at the last force evaluation, m (0 when apart).
+    pub overlap: f64,
+    /// Normal force at the last evaluation, N (repulsive positive).
+    pub normal_force: f64,
+    /// Energy dissipated by this contact since it was created, J.
+    pub dissipated: f64,
+    /// Work done on the body by the wall of a wall contact, J (0 for pairs).
+    pub wall_work: f64,
+    /// Force on body `i`, N.
+    pub force: Vector3<f64>,
+    /// Torque on body `i`, N·m.
+    pub torque_i: Vector3<f64>,
+    /// Torque on body `j`, N·m.
+    pub torque_j: Vector3<f64>,
+}
+
+/// A list of contacts (pairs of bodies, or a body and a wall), structure of arrays,
+/// sorted by `(i, j)`: the order fixes the order of force summation per body.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ContactList {
+    pub(crate) pairs: Vec<[u32; 2]>,
+    pub(crate) coeff: Vec<Coefficients>,
+    pub(crate) state: Vec<ContactState>,
+}
+
+impl ContactList {
+    /// Number of listed pairs (touching or within the skin).
+    pub fn len(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// Whether the list is empty.
+    pub fn is_empty(&self) -> bool {
+        self.pairs.is_empty()
+    }
+
+    /// Storage indices `(i, j)` of entry `k` (`j` is a wall index in a wall list).
+    pub fn pair(&self, k: usize) -> (usize, usize) {
+        let [i, j] = self.pairs[k];
+        (i as usize, j as usize)
+    }
+
+    /// State (history and force) of entry `k`.
+    pub fn state(&self, k: usize) -> &ContactState {
+        &self.state[k]
+    }
+
+    /// Constants of entry `k`.
+    pub fn coefficients(&self, k: usize) -> &Coefficients {
+        &self.coeff[k]
+    }
+
+    /// Number of entries with a positive overlap.
+    pub fn touching(&self) -> usize {
+        self.state.iter().filter(|s| s.overlap > 0.0).count()
+    }
+}
+
+/// Kinematics of one touching contact, as the kernel sees it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Kinematics {
+    pub n: Vector3<f64>,
+    pub overlap: f64,
+    pub a_i: f64,
+    pub a_j: f64,
+    pub v_c: Vector3<f64>,
+    pub w_rel: Vector3<f64>,
+}
+
+/// The shared contact kernel (steps 1–5 of the module docs). Writes force, torques,
+/// history and dissipation into `s`.
+#[inline(always)]
+pub(crate) fn respond<L: ContactLaw>(
+    law: &L,
+    c: &Coefficients,
+    s: &mut ContactState,
+    k: &Kinematics,
+    dt: f64,
+) {
+    let n = k.n;
+    let vn = k.v_c.dot(&n);
+    let rate = -vn;
+    let vt = k.v_c - n * vn;
+    let (fe, fd) = law.normal(c, k.overlap, rate);
+    let f_n = fe + fd;
+    let mut diss = fd * rate * dt;
+
+    // 1. rotate the history into the tangent plane, keeping its length.
+    let mut fs = s.shear;
+    let along = fs.dot(&n);
+    if along != 0.0 {
+        let len2 = fs.norm_squared();
+        fs -= n * along;
+        let l2 = fs.norm_squared();
+        if l2 > 0.0 {
+            fs *= (len2 / l2).sqrt();
+        }
+    }
+    // 2. increment.
+    let (kt, gt) = law.tangential(c, k.overlap);
+    fs += vt * (kt * dt);
+    // 3. Coulomb slider.
+    let limit = c.friction * f_n.max(0.0);
+    let fs_len2 = fs.norm_squared();
+    let ft = if fs_len2 > limit * limit {
+        let fs_len = fs_len2.sqrt();
+        if kt > 0.0 {
+            diss += limit * (fs_len - limit) / kt;
+        }
+        fs *= limit / fs_len;
+        fs
+    } else {
+        diss += gt * vt.norm_squared() * dt;
+        fs + vt * gt
+    };
+    s.shear = fs;
+    // 4. force and torques.
+    let lever = n.cross(&ft);
+    s.force = ft - n * f_n;
+    s.torque_i = lever * k.a_i;
+    s.torque_j = lever * k.a_j;
+    // 5. rolling resistance.
+    if c.rolling_friction > 0.0 {
+        let w2 = k.w_rel.norm_squared();
+        if w2 > 0.0 {
+            let w = w2.sqrt();
+            let m = c.rolling_friction * c.radius_eff * f_n.max(0.0);
+            let mr = k.w_rel * (-m / w);
+            s.torque_i += mr;
+            s.torque_j -= mr;
+            diss += m * w * dt;
+        }
+    }
+    s.overlap = k.overlap;
+    s.normal_force = f_n;
+    s.dissipated += diss;
+}
+
+/// Clears the force and history of a contact that has just come apart.
+#[inline(always)]
+pub(crate) fn separate(s: &mut ContactState) {
+    if s.overlap > 0.0 || s.shear != Vector3::zeros() {
+        s.shear = Vector3::zeros();
+        s.overlap = 0.0;
+        s.normal_force = 0.0;
+        s.force = Vector3::zeros();
+        s.torque_i = Vector3::zeros();
+        s.torque_j = Vector3::zeros();
+    }
+}

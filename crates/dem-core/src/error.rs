@@ -1,0 +1,132 @@
+//! The error type of the crate.
+
+/// Everything that can go wrong in `dem-core`. Each variant names the field, body or
+/// file concerned and the offending value.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum DemError {
+    /// A parameter is out of its admissible range (found at construction).
+    #[error("invalid parameter `{field}` = {value}: {reason}")]
+    InvalidParameter {
+        /// Dotted name of the field, e.g. `material.young_modulus`.
+        field: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// What the value must satisfy.
+        reason: &'static str,
+    },
+    /// A material id that the material table does not hold.
+    #[error("unknown material id {id}: the table holds {count} materials")]
+    UnknownMaterial {
+        /// The rejected id.
+        id: usize,
+        /// Number of materials in the table.
+        count: usize,
+    },
+    /// Two bodies with the same global id.
+    #[error("duplicate global body id {id}")]
+    DuplicateId {
+        /// The repeated id.
+        id: u64,
+    },
+    /// A force, torque, velocity or position became NaN or infinite.
+    #[error("non-finite {quantity} of body {body} (global id) at step {step}")]
+    NonFinite {
+        /// Which quantity: `force`, `torque`, `position`, …
+        quantity: &'static str,
+        /// Global id of the body.
+        body: u64,
+        /// The step at which it was found.
+        step: u64,
+    },
+    /// The time step exceeds the critical step of a contact and the policy refuses it.
+    #[error("time step {dt} s exceeds the critical step {critical} s of {limit}")]
+    TimeStepAboveCritical {
+        /// The requested step, s.
+        dt: f64,
+        /// The critical step, s.
+        critical: f64,
+        /// Which contact sets the limit.
+        limit: String,
+    },
+    /// A checkpoint that cannot be read back (truncated, corrupt, other version).
+    #[error("checkpoint {path}: {reason}")]
+    Checkpoint {
+        /// The file.
+        path: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// An I/O failure while writing or reading a file.
+    #[error("i/o on {path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// `Result` with [`DemError`].
+pub type Result<T> = std::result::Result<T, DemError>;
+
+/// Checks that `value` is finite and strictly positive; names `field` otherwise.
+pub(crate) fn positive(field: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(DemError::InvalidParameter {
+            field,
+            value,
+            reason: "must be finite and > 0",
+        })
+    }
+}
+
+/// Checks that `value` is finite and not negative; names `field` otherwise.
+pub(crate) fn non_negative(field: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(DemError::InvalidParameter {
+            field,
+            value,
+            reason: "must be finite and >= 0",
+        })
+    }
+}
+
+/// Checks that `value` lies in `[low, high]`; names `field` otherwise.
+pub(crate) fn in_range(
+    field: &'static str,
+    value: f64,
+    low: f64,
+    high: f64,
+    reason: &'static str,
+) -> Result<f64> {
+    if value.is_finite() && value >= low && value <= high {
+        Ok(value)
+    } else {
+        Err(DemError::InvalidParameter {
+            field,
+            value,
+            reason,
+        })
+    }
+}
+
+/// Checks that every component of a vector is finite; names `field` otherwise.
+pub(crate) fn finite_vec(
+    field: &'static str,
+    v: &nalgebra::Vector3<f64>,
+) -> Result<nalgebra::Vector3<f64>> {
+    match v.iter().find(|x| !x.is_finite()) {
+        None => Ok(*v),
+        Some(&bad) => Err(DemError::InvalidParameter {
+            field,
+            value: bad,
+            reason: "every component must be finite",
+        }),
+    }
+}

@@ -1,0 +1,21 @@
+#![doc = include_str!("../README.md")]
+#![cfg_attr(docsrs, feature(doc_cfg))]
+
+pub mod body;
+pub mod contact;
+mod error;
+pub mod integrate;
+pub mod io;
+pub mod material;
+pub mod search;
+pub mod wall;
+mod world;
+
+pub use body::{BodyBuilder, BodyFlags, BodySet};
+pub use contact::{ContactLaw, ContactList, ContactModel, HertzMindlin, LinearSpringDashpot};
+pub use error::{DemError, Result};
+pub use integrate::{Damping, TimeStepPolicy};
+pub use material::{Material, MaterialPair, MaterialTable, PairOverride};
+pub use nalgebra as na;
+pub use wall::{PlaneWall, Wall, WallKind, WallSet};
+pub use world::{Energy, Params, Timings, Warning, World, step};

@@ -1,0 +1,881 @@
+//! The state of a run ([`World`]), its parameters ([`Params`]) and the one [`step`].
+
+use crate::body::{BodyBuilder, BodySet};
+use crate::contact::{
+    ContactLaw, ContactList, ContactModel, ContactState, Kinematics, PairProperties, respond,
+    separate,
+};
+use crate::error::{DemError, Result, finite_vec, non_negative, positive};
+use crate::integrate::{Damping, TimeStepPolicy};
+use crate::material::MaterialTable;
+use crate::search;
+use crate::wall::{Wall, WallKind, WallSet};
+use nalgebra::Vector3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::time::{Duration, Instant};
+
+/// Contacts per parallel work item; fixed so the work split never changes results
+/// (each contact is computed alone; only its storage slot is shared).
+const CHUNK: usize = 2048;
+
+/// Parameters of a run: everything [`step`] needs that is not state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Params {
+    dt: f64,
+    gravity: Vector3<f64>,
+    model: ContactModel,
+    skin: f64,
+    damping: Damping,
+    policy: TimeStepPolicy,
+}
+
+impl Params {
+    /// Time step `dt` (s, > 0) and contact law; no gravity, no damping, skin 0,
+    /// steps above the critical one refused.
+    pub fn new(dt: f64, model: ContactModel) -> Result<Params> {
+        Ok(Params {
+            dt: positive("params.dt", dt)?,
+            gravity: Vector3::zeros(),
+            model,
+            skin: 0.0,
+            damping: Damping::none(),
+            policy: TimeStepPolicy::Refuse,
+        })
+    }
+    /// Gravitational acceleration, m/s².
+    pub fn with_gravity(mut self, g: Vector3<f64>) -> Result<Params> {
+        self.gravity = finite_vec("params.gravity", &g)?;
+        Ok(self)
+    }
+    /// Verlet skin (m, ≥ 0): the list is rebuilt when a body moved more than half of it.
+    pub fn with_skin(mut self, skin: f64) -> Result<Params> {
+        self.skin = non_negative("params.skin", skin)?;
+        Ok(self)
+    }
+    /// Damping options.
+    pub fn with_damping(mut self, d: Damping) -> Params {
+        self.damping = d;
+        self
+    }
+    /// What to do above the critical step.
+    pub fn with_policy(mut self, p: TimeStepPolicy) -> Params {
+        self.policy = p;
+        self
+    }
+    /// The same parameters with another time step (s, > 0).
+    pub fn with_dt(mut self, dt: f64) -> Result<Params> {
+        self.dt = positive("params.dt", dt)?;
+        Ok(self)
+    }
+    /// Time step, s.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    /// Gravity, m/s².
+    pub fn gravity(&self) -> Vector3<f64> {
+        self.gravity
+    }
+    /// Contact law.
+    pub fn model(&self) -> &ContactModel {
+        &self.model
+    }
+    /// Verlet skin, m.
+    pub fn skin(&self) -> f64 {
+        self.skin
+    }
+    /// Damping.
+    pub fn damping(&self) -> Damping {
+        self.damping
+    }
+}
+
+/// Something the run noticed and went on with.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
+pub enum Warning {
+    /// The time step exceeded the critical step of a contact ([`TimeStepPolicy::Warn`]).
+    TimeStepAboveCritical {
+        /// The time step, s.
+        dt: f64,
+        /// The critical step, s.
+        critical: f64,
+        /// Which contact set it.
+        limit: String,
+        /// The step at which it was found.
+        step: u64,
+    },
+}
+
+/// Wall-clock time spent in each stage since the world was made (not saved).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Timings {
+    /// Neighbour search and contact-list rebuilds.
+    pub search: Duration,
+    /// Contact forces.
+    pub contacts: Duration,
+    /// Force summation per body, damping, Verlet kicks and drift.
+    pub integration: Duration,
+}
+
+/// The energy account of a run, J. [`Energy::total`] is conserved up to the
+/// time-integration error.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Energy {
+    /// `Σ m̃v²/2`.
+    pub kinetic_translational: f64,
+    /// `Σ Ĩω²/2`.
+    pub kinetic_rotational: f64,
+    /// Energy in the contact springs (normal and tangential).
+    pub elastic: f64,
+    /// Gravitational potential `−Σ m g·x` (zero at the origin).
+    pub gravitational: f64,
+    /// Dissipated by contact dashpots, sliders and rolling resistance.
+    pub dissipated_contacts: f64,
+    /// Dissipated by local and global damping.
+    pub dissipated_damping: f64,
+    /// Work done on the bodies by moving walls.
+    pub wall_work: f64,
+}
+
+impl Energy {
+    /// Kinetic + elastic + gravitational + dissipated − wall work.
+    pub fn total(&self) -> f64 {
+        self.kinetic_translational
+            + self.kinetic_rotational
+            + self.elastic
+            + self.gravitational
+            + self.dissipated_contacts
+            + self.dissipated_damping
+            - self.wall_work
+    }
+}
+
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+struct Verlet {
+    reference: Vec<Vector3<f64>>,
+    skin: f64,
+    builds: u64,
+    stale: bool,
+    recompute: bool,
+}
+
+/// Contact indices per body, in contact order: the fixed order of force summation.
+#[derive(Debug, Clone, Default)]
+struct Csr {
+    start: Vec<u32>,
+    entries: Vec<u32>,
+    wall_start: Vec<u32>,
+}
+
+/// The whole state of a run: bodies, walls, contacts with their history, time,
+/// counters, energy account. Serialisable (see [`crate::io::checkpoint`]).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct World {
+    materials: MaterialTable,
+    bodies: BodySet,
+    walls: WallSet,
+    contacts: ContactList,
+    wall_contacts: ContactList,
+    verlet: Verlet,
+    time: f64,
+    steps: u64,
+    mass_scale: f64,
+    retired_dissipated: f64,
+    retired_wall_work: f64,
+    warnings: Vec<Warning>,
+    primed: bool,
+    #[serde(skip)]
+    csr: Csr,
+    #[serde(skip)]
+    timings: Timings,
+}
+
+impl World {
+    /// An empty world with these materials.
+    pub fn new(materials: MaterialTable) -> World {
+        World {
+            materials,
+            bodies: BodySet::new(),
+            walls: WallSet::new(),
+            contacts: ContactList::default(),
+            wall_contacts: ContactList::default(),
+            verlet: Verlet {
+                stale: true,
+                ..Verlet::default()
+            },
+            time: 0.0,
+            steps: 0,
+            mass_scale: 1.0,
+            retired_dissipated: 0.0,
+            retired_wall_work: 0.0,
+            warnings: Vec::new(),
+            primed: false,
+            csr: Csr::default(),
+            timings: Timings::default(),
+        }
+    }
+
+    /// Adds a body; returns its storage index.
+    pub fn add_body(&mut self, b: BodyBuilder) -> Result<usize> {
+        let i = self.bodies.insert(b, &self.materials)?;
+        self.verlet.stale = true;
+        self.primed = false;
+        Ok(i)
+    }
+
+    /// Adds a wall; returns its index.
+    pub fn add_wall(&mut self, w: WallKind) -> Result<usize> {
+        self.materials.get(w.material())?;
+        self.walls.walls.push(w);
+        self.verlet.stale = true;
+        self.primed = false;
+        Ok(self.walls.len() - 1)
+    }
+
+    /// Sets the mass-scaling factor `s` (> 0): inertial mass `s·m` and inertia `s·I`.
+    pub fn set_mass_scale(&mut self, s: f64) -> Result<()> {
+        self.mass_scale = positive("world.mass_scale", s)?;
+        self.verlet.stale = true;
+        self.verlet.recompute = true;
+        self.primed = false;
+        Ok(())
+    }
+
+    /// The mass-scaling factor.
+    pub fn mass_scale(&self) -> f64 {
+        self.mass_scale
+    }
+    /// Materials.
+    pub fn materials(&self) -> &MaterialTable {
+        &self.materials
+    }
+    /// Bodies.
+    pub fn bodies(&self) -> &BodySet {
+        &self.bodies
+    }
+    /// Bodies, to set velocities (positions are moved only by [`step`]).
+    pub fn bodies_mut(&mut self) -> &mut BodySet {
+        self.primed = false;
+        &mut self.bodies
+    }
+    /// Walls.
+    pub fn walls(&self) -> &WallSet {
+        &self.walls
+    }
+    /// Body–body contact list (touching pairs and pairs within the skin).
+    pub fn contacts(&self) -> &ContactList {
+        &self.contacts
+    }
+    /// Body–wall contact list.
+    pub fn wall_contacts(&self) -> &ContactList {
+        &self.wall_contacts
+    }
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    /// Number of contact-list builds so far.
+    pub fn list_builds(&self) -> u64 {
+        self.verlet.builds
+    }
+    /// Warnings recorded so far.
+    pub fn warnings(&self) -> &[Warning] {
+        &self.warnings
+    }
+    /// Time spent per stage since this world was made or loaded.
+    pub fn timings(&self) -> Timings {
+        self.timings
+    }
+
+    /// Mean coordination number: `2·(touching body pairs)/(owned bodies)`; wall
+    /// contacts are not counted.
+    pub fn mean_coordination(&self) -> f64 {
+        let owned = self.bodies.flags.iter().filter(|f| !f.ghost).count();
+        if owned == 0 {
+            return 0.0;
+        }
+        2.0 * self.contacts.touching() as f64 / owned as f64
+    }
+
+    /// Touching contacts (body and wall) per body, storage order.
+    pub fn contact_counts(&self) -> Vec<u32> {
+        let mut c = vec![0u32; self.bodies.len()];
+        for (k, s) in self.contacts.state.iter().enumerate() {
+            if s.overlap > 0.0 {
+                let [i, j] = self.contacts.pairs[k];
+                c[i as usize] += 1;
+                c[j as usize] += 1;
+            }
+        }
+        for (k, s) in self.wall_contacts.state.iter().enumerate() {
+            if s.overlap > 0.0 {
+                c[self.wall_contacts.pairs[k][0] as usize] += 1;
+            }
+        }
+        c
+    }
+
+    /// The energy account under `params` (the law gives the spring energies).
+    pub fn energy(&self, params: &Params) -> Energy {
+        let law = params.model.law();
+        let s = self.mass_scale;
+        let b = &self.bodies;
+        let mut e = Energy::default();
+        for i in 0..b.len() {
+            if b.flags[i].ghost {
+                continue;
+            }
+            e.kinetic_translational += 0.5 * s * b.mass[i] * b.velocity[i].norm_squared();
+            e.kinetic_rotational += 0.5 * s * b.inertia[i] * b.angular_velocity[i].norm_squared();
+            e.gravitational -= b.mass[i] * params.gravity.dot(&b.position[i]);
+            e.dissipated_damping += b.damping_dissipated[i];
+        }
+        for list in [&self.contacts, &self.wall_contacts] {
+            for (c, st) in list.coeff.iter().zip(&list.state) {
+                e.dissipated_contacts += st.dissipated;
+                e.wall_work += st.wall_work;
+                if st.overlap > 0.0 {
+                    e.elastic += law.normal_energy(c, st.overlap);
+                    let (kt, _) = law.tangential(c, st.overlap);
+                    if kt > 0.0 {
+                        e.elastic += 0.5 * st.shear.norm_squared() / kt;
+                    }
+                }
+            }
+        }
+        e.dissipated_contacts += self.retired_dissipated;
+        e.wall_work += self.retired_wall_work;
+        e
+    }
+
+    /// The smallest critical step of the listed contacts and which contact sets it
+    /// (`None` before the first step or with no contacts listed).
+    pub fn critical_timestep(&self, params: &Params) -> Option<(f64, String)> {
+        let name = params.model.law().name();
+        let mut best: Option<(f64, String)> = None;
+        for (list, wall) in [(&self.contacts, false), (&self.wall_contacts, true)] {
+            let Some((k, c)) = list
+                .coeff
+                .iter()
+                .enumerate()
+                .min_by(|a, b| a.1.critical_dt.total_cmp(&b.1.critical_dt))
+            else {
+                continue;
+            };
+            if best.as_ref().is_none_or(|b| c.critical_dt < b.0) {
+                let [i, j] = list.pairs[k];
+                let what = if wall {
+                    format!(
+                        "{name} contact of body {} with wall {j}",
+                        self.bodies.id[i as usize]
+                    )
+                } else {
+                    format!(
+                        "{name} contact of bodies {} and {}",
+                        self.bodies.id[i as usize], self.bodies.id[j as usize]
+                    )
+                };
+                best = Some((c.critical_dt, what));
+            }
+        }
+        best
+    }
+
+    /// An estimate of the critical step before any contact exists: every body against
+    /// a copy of itself and against every wall, s (`∞` without bodies).
+    pub fn estimate_critical_timestep(&self, params: &Params) -> f64 {
+        let law = params.model.law();
+        let mut dt = f64::INFINITY;
+        for i in 0..self.bodies.len() {
+            dt = dt.min(
+                law.coefficients(&self.pair_properties(i, Some(i)))
+                    .critical_dt,
+            );
+            for w in &self.walls.walls {
+                let mut p = self.pair_properties(i, None);
+                p.pair = *self.materials.pair(self.bodies.material(i), w.material());
+                dt = dt.min(law.coefficients(&p).critical_dt);
+            }
+        }
+        dt
+    }
+
+    /// A short report of the run's settings and state (mass scaling is named here).
+    pub fn summary(&self, params: &Params) -> String {
+        format!(
+            "{} bodies, {} walls, {} listed pairs ({} touching), t = {} s after {} steps, \
+             dt = {} s, skin = {} m, mass scaling s = {}, damping local {} global {} 1/s, law {}",
+            self.bodies.len(),
+            self.walls.len(),
+            self.contacts.len(),
+            self.contacts.touching(),
+            self.time,
+            self.steps,
+            params.dt,
+            params.skin,
+            self.mass_scale,
+            params.damping.local,
+            params.damping.global,
+            params.model.law().name()
+        )
+    }
+
+    /// Rebuilds derived, unsaved data after deserialising.
+    pub(crate) fn restore(&mut self) {
+        self.bodies.reindex();
+        self.build_csr();
+    }
+
+    fn pair_properties(&self, i: usize, j: Option<usize>) -> PairProperties {
+        let b = &self.bodies;
+        let s = self.mass_scale;
+        let mi = s * b.mass[i];
+        let mat_i = *self.materials.by_id(b.material(i));
+        match j {
+            Some(j) => {
+                let mj = s * b.mass[j];
+                let (ri, rj) = (b.radius[i], b.radius[j]);
+                let mass_eff = match (b.flags[i].fixed, b.flags[j].fixed) {
+                    (true, false) => mj,
+                    (false, true) => mi,
+                    _ => mi * mj / (mi + mj),
+                };
+                let mat_j = *self.materials.by_id(b.material(j));
+                PairProperties {
+                    radius_i: ri,
+                    mass_i: mi,
+                    material_i: mat_i,
+                    body_j: Some((rj, mj, mat_j)),
+                    radius_eff: ri * rj / (ri + rj),
+                    mass_eff,
+                    pair: *self.materials.pair(b.material(i), b.material(j)),
+                }
+            }
+            None => PairProperties {
+                radius_i: b.radius[i],
+                mass_i: mi,
+                material_i: mat_i,
+                body_j: None,
+                radius_eff: b.radius[i],
+                mass_eff: mi,
+                pair: *self.materials.pair(b.material(i), b.material(i)),
+            },
+        }
+    }
+
+    fn needs_rebuild(&self, p: &Params) -> bool {
+        if self.verlet.stale || self.verlet.skin != p.skin {
+            return true;
+        }
+        let half = 0.5 * p.skin;
+        if self.walls.walls.iter().any(|w| w.travel() > half) {
+            return true;
+        }
+        let lim = half * half;
+        let (pos, refp) = (&self.bodies.position, &self.verlet.reference);
+        pos.par_iter()
+            .with_min_len(4096)
+            .zip(refp.par_iter())
+            .any(|(x, r)| (x - r).norm_squared() > lim)
+    }
+
+    fn rebuild(&mut self, law: &dyn ContactLaw, p: &Params) -> Result<()> {
+        let t0 = Instant::now();
+        let b = &self.bodies;
+        let pairs = search::body_pairs(&b.position, &b.radius, &b.flags, p.skin);
+        let wall_pairs =
+            search::wall_pairs(&b.position, &b.radius, &b.flags, &self.walls.walls, p.skin);
+        let recompute = self.verlet.recompute;
+        let old = std::mem::take(&mut self.contacts);
+        let (list, d, _) = merge(old, pairs, recompute, |[i, j]| {
+            law.coefficients(&self.pair_properties(i as usize, Some(j as usize)))
+        });
+        self.contacts = list;
+        self.retired_dissipated += d;
+        let old = std::mem::take(&mut self.wall_contacts);
+        let (list, d, w) = merge(old, wall_pairs, recompute, |[i, k]| {
+            let mut prop = self.pair_properties(i as usize, None);
+            let mw = self.walls.walls[k as usize].material();
+            prop.pair = *self.materials.pair(self.bodies.material(i as usize), mw);
+            law.coefficients(&prop)
+        });
+        self.wall_contacts = list;
+        self.retired_dissipated += d;
+        self.retired_wall_work += w;
+        self.build_csr();
+        self.verlet.reference.clone_from(&self.bodies.position);
+        self.verlet.skin = p.skin;
+        self.verlet.builds += 1;
+        self.verlet.stale = false;
+        self.verlet.recompute = false;
+        for w in &mut self.walls.walls {
+            w.mark_built();
+        }
+        self.timings.search += t0.elapsed();
+        if let Some((critical, limit)) = self.critical_timestep(p)
+            && p.dt > critical
+        {
+            match p.policy {
+                TimeStepPolicy::Refuse => {
+                    return Err(DemError::TimeStepAboveCritical {
+                        dt: p.dt,
+                        critical,
+                        limit,
+                    });
+                }
+                TimeStepPolicy::Warn => {
+                    if !self
+                        .warnings
+                        .iter()
+                        .any(|w| matches!(w, Warning::TimeStepAboveCritical { .. }))
+                    {
+                        self.warnings.push(Warning::TimeStepAboveCritical {
+                            dt: p.dt,
+                            critical,
+                            limit,
+                            step: self.steps,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn build_csr(&mut self) {
+        let n = self.bodies.len();
+        let mut start = vec![0u32; n + 1];
+        for &[i, j] in &self.contacts.pairs {
+            start[i as usize + 1] += 1;
+            start[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            start[k + 1] += start[k];
+        }
+        let mut fill = start.clone();
+        let mut entries = vec![0u32; 2 * self.contacts.len()];
+        for (k, &[i, j]) in self.contacts.pairs.iter().enumerate() {
+            entries[fill[i as usize] as usize] = 2 * k as u32;
+            fill[i as usize] += 1;
+            entries[fill[j as usize] as usize] = 2 * k as u32 + 1;
+            fill[j as usize] += 1;
+        }
+        let mut wall_start = vec![0u32; n + 1];
+        for &[i, _] in &self.wall_contacts.pairs {
+            wall_start[i as usize + 1] += 1;
+        }
+        for k in 0..n {
+            wall_start[k + 1] += wall_start[k];
+        }
+        self.csr = Csr {
+            start,
+            entries,
+            wall_start,
+        };
+    }
+}
+
+/// Merges a fresh sorted pair list into the old one: kept pairs keep history and
+/// constants, new pairs get constants from `make`, dropped pairs retire their
+/// dissipated energy and wall work (returned).
+fn merge(
+    old: ContactList,
+    pairs: Vec<[u32; 2]>,
+    recompute: bool,
+    make: impl Fn([u32; 2]) -> crate::contact::Coefficients,
+) -> (ContactList, f64, f64) {
+    let mut coeff = Vec::with_capacity(pairs.len());
+    let mut state = Vec::with_capacity(pairs.len());
+    let (mut dissipated, mut work) = (0.0, 0.0);
+    let mut k = 0;
+    for &p in &pairs {
+        while k < old.pairs.len() && old.pairs[k] < p {
+            dissipated += old.state[k].dissipated;
+            work += old.state[k].wall_work;
+            k += 1;
+        }
+        if k < old.pairs.len() && old.pairs[k] == p {
+            coeff.push(if recompute { make(p) } else { old.coeff[k] });
+            state.push(old.state[k]);
+            k += 1;
+        } else {
+            coeff.push(make(p));
+            state.push(ContactState::default());
+        }
+    }
+    for s in &old.state[k..] {
+        dissipated += s.dissipated;
+        work += s.wall_work;
+    }
+    (
+        ContactList {
+            pairs,
+            coeff,
+            state,
+        },
+        dissipated,
+        work,
+    )
+}
+
+/// Advances `world` by one step of `params.dt` (velocity Verlet; see
+/// [`crate::integrate`]). Stops with an error naming the body and step when a force,
+/// torque or position becomes non-finite, and (by default) when the step exceeds the
+/// critical step of a contact.
+pub fn step(params: &Params, world: &mut World) -> Result<()> {
+    match &params.model {
+        ContactModel::Linear(l) => step_with(l, params, world),
+        ContactModel::HertzMindlin(h) => step_with(h, params, world),
+    }
+}
+
+fn step_with<L: ContactLaw>(law: &L, p: &Params, w: &mut World) -> Result<()> {
+    if !w.primed {
+        w.rebuild(law, p)?;
+        contact_forces(law, p, w);
+        sum_forces(p, w, false)?;
+        w.primed = true;
+    }
+    let t0 = Instant::now();
+    kick_drift(p, w)?;
+    for wall in &mut w.walls.walls {
+        wall.advance(p.dt);
+    }
+    w.steps += 1;
+    w.time = w.steps as f64 * p.dt;
+    let t1 = Instant::now();
+    w.timings.integration += t1 - t0;
+    if w.needs_rebuild(p) {
+        w.rebuild(law, p)?;
+    }
+    contact_forces(law, p, w);
+    sum_forces(p, w, true)
+}
+
+fn kick_drift(p: &Params, w: &mut World) -> Result<()> {
+    let half = 0.5 * p.dt;
+    let dt = p.dt;
+    let s = w.mass_scale;
+    let b = &mut w.bodies;
+    let (force, torque, mass, inertia, flags) =
+        (&b.force, &b.torque, &b.mass, &b.inertia, &b.flags);
+    let ok = b
+        .position
+        .par_iter_mut()
+        .with_min_len(4096)
+        .zip(b.velocity.par_iter_mut())
+        .zip(b.angular_velocity.par_iter_mut())
+        .enumerate()
+        .map(|(i, ((x, v), om))| {
+            if flags[i].fixed || flags[i].ghost {
+                return true;
+            }
+            *v += force[i] * (half / (s * mass[i]));
+            *om += torque[i] * (half / (s * inertia[i]));
+            *x += *v * dt;
+            x.iter().all(|c| c.is_finite())
+        })
+        .reduce(|| true, |a, b| a && b);
+    if !ok {
+        let i = (0..b.len())
+            .find(|&i| !b.position[i].iter().all(|c| c.is_finite()))
+            .unwrap_or(0);
+        return Err(DemError::NonFinite {
+            quantity: "position",
+            body: b.id[i],
+            step: w.steps + 1,
+        });
+    }
+    Ok(())
+}
+
+fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
+    let t0 = Instant::now();
+    let dt = p.dt;
+    let b = &w.bodies;
+    let (pos, vel, omega, rad) = (&b.position, &b.velocity, &b.angular_velocity, &b.radius);
+    let ContactList {
+        pairs,
+        coeff,
+        state,
+    } = &mut w.contacts;
+    let (pairs, coeff) = (&*pairs, &*coeff);
+    state
+        .par_chunks_mut(CHUNK)
+        .enumerate()
+        .for_each(|(ci, chunk)| {
+            let base = ci * CHUNK;
+            for (o, s) in chunk.iter_mut().enumerate() {
+                let k = base + o;
+                let [i, j] = pairs[k];
+                let (i, j) = (i as usize, j as usize);
+                let d = pos[j] - pos[i];
+                let sum = rad[i] + rad[j];
+                let d2 = d.norm_squared();
+                if d2 >= sum * sum {
+                    separate(s);
+                    continue;
+                }
+                let dist = d2.sqrt();
+                let n = if dist > 0.0 { d / dist } else { Vector3::z() };
+                let overlap = sum - dist;
+                let a_i = rad[i] - 0.5 * overlap;
+                let a_j = rad[j] - 0.5 * overlap;
+                let v_c = (vel[j] - omega[j].cross(&n) * a_j) - (vel[i] + omega[i].cross(&n) * a_i);
+                let kin = Kinematics {
+                    n,
+                    overlap,
+                    a_i,
+                    a_j,
+                    v_c,
+                    w_rel: omega[i] - omega[j],
+                };
+                respond(law, &coeff[k], s, &kin, dt);
+            }
+        });
+    let walls = &w.walls.walls;
+    let ContactList {
+        pairs,
+        coeff,
+        state,
+    } = &mut w.wall_contacts;
+    let (pairs, coeff) = (&*pairs, &*coeff);
+    state
+        .par_chunks_mut(CHUNK)
+        .enumerate()
+        .for_each(|(ci, chunk)| {
+            let base = ci * CHUNK;
+            for (o, s) in chunk.iter_mut().enumerate() {
+                let k = base + o;
+                let [i, wk] = pairs[k];
+                let i = i as usize;
+                let probe = walls[wk as usize].probe(&pos[i]);
+                let overlap = rad[i] - probe.distance;
+                if overlap <= 0.0 {
+                    separate(s);
+                    continue;
+                }
+                let n = probe.normal;
+                let a_i = rad[i] - overlap;
+                let v_c = probe.velocity - (vel[i] + omega[i].cross(&n) * a_i);
+                let kin = Kinematics {
+                    n,
+                    overlap,
+                    a_i,
+                    a_j: 0.0,
+                    v_c,
+                    w_rel: omega[i],
+                };
+                respond(law, &coeff[k], s, &kin, dt);
+                s.wall_work += s.force.dot(&probe.velocity) * dt;
+            }
+        });
+    w.timings.contacts += t0.elapsed();
+}
+
+fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
+    let t0 = Instant::now();
+    let half = 0.5 * p.dt;
+    let dt = p.dt;
+    let g = p.gravity;
+    let damp = p.damping;
+    let s = w.mass_scale;
+    let csr = &w.csr;
+    let (cs, ws) = (&w.contacts.state, &w.wall_contacts.state);
+    let b = &mut w.bodies;
+    let (mass, inertia, flags) = (&b.mass, &b.inertia, &b.flags);
+    let ok = b
+        .force
+        .par_iter_mut()
+        .with_min_len(2048)
+        .zip(b.torque.par_iter_mut())
+        .zip(b.velocity.par_iter_mut())
+        .zip(b.angular_velocity.par_iter_mut())
+        .zip(b.damping_dissipated.par_iter_mut())
+        .enumerate()
+        .map(|(i, ((((f_out, t_out), v), om), diss))| {
+            let mut f = g * mass[i];
+            let mut t = Vector3::zeros();
+            let (a, e) = (csr.start[i] as usize, csr.start[i + 1] as usize);
+            for &entry in &csr.entries[a..e] {
+                let c = &cs[(entry >> 1) as usize];
+                if entry & 1 == 0 {
+                    f += c.force;
+                    t += c.torque_i;
+                } else {
+                    f -= c.force;
+                    t += c.torque_j;
+                }
+            }
+            let (a, e) = (csr.wall_start[i] as usize, csr.wall_start[i + 1] as usize);
+            for c in &ws[a..e] {
+                f += c.force;
+                t += c.torque_i;
+            }
+            let movable = !(flags[i].fixed || flags[i].ghost);
+            if movable && (damp.local > 0.0 || damp.global > 0.0) {
+                let mut fd = Vector3::zeros();
+                let mut td = Vector3::zeros();
+                if damp.local > 0.0 {
+                    for k in 0..3 {
+                        fd[k] = -damp.local * f[k].abs() * sign(v[k]);
+                        td[k] = -damp.local * t[k].abs() * sign(om[k]);
+                    }
+                }
+                if damp.global > 0.0 {
+                    fd -= *v * (damp.global * s * mass[i]);
+                    td -= *om * (damp.global * s * inertia[i]);
+                }
+                *diss -= (fd.dot(v) + td.dot(om)) * dt;
+                f += fd;
+                t += td;
+            }
+            *f_out = f;
+            *t_out = t;
+            let finite = f.iter().chain(t.iter()).all(|c| c.is_finite());
+            if kick && movable {
+                *v += f * (half / (s * mass[i]));
+                *om += t * (half / (s * inertia[i]));
+            }
+            finite
+        })
+        .reduce(|| true, |a, b| a && b);
+    w.timings.integration += t0.elapsed();
+    if !ok {
+        let b = &w.bodies;
+        let bad = |v: &Vector3<f64>| !v.iter().all(|c| c.is_finite());
+        let (i, q) = (0..b.len())
+            .find_map(|i| {
+                if bad(&b.force[i]) {
+                    Some((i, "force"))
+                } else if bad(&b.torque[i]) {
+                    Some((i, "torque"))
+                } else {
+                    None
+                }
+            })
+            .unwrap_or((0, "force"));
+        return Err(DemError::NonFinite {
+            quantity: q,
+            body: b.id[i],
+            step: w.steps,
+        });
+    }
+    Ok(())
+}
+
+#[inline(always)]
+fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
