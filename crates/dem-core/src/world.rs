@@ -2,8 +2,8 @@
 
 use crate::body::{BodyBuilder, BodySet};
 use crate::contact::{
-    ContactLaw, ContactList, ContactModel, ContactState, Kinematics, PairProperties, respond,
-    separate,
+    ContactLaw, ContactList, ContactModel, ContactState, Kinematics, PairProperties, release,
+    respond,
 };
 use crate::error::{DemError, Result, finite_vec, non_negative, positive};
 use crate::integrate::{Damping, TimeStepPolicy};
@@ -320,9 +320,8 @@ impl World {
         c
     }
 
-    /// The energy account under `params` (the law gives the spring energies).
+    /// The energy account under `params` (gravity comes from there).
     pub fn energy(&self, params: &Params) -> Energy {
-        let law = params.model.law();
         let s = self.mass_scale;
         let b = &self.bodies;
         let mut e = Energy::default();
@@ -336,16 +335,10 @@ impl World {
             e.dissipated_damping += b.damping_dissipated[i];
         }
         for list in [&self.contacts, &self.wall_contacts] {
-            for (c, st) in list.coeff.iter().zip(&list.state) {
+            for st in &list.state {
                 e.dissipated_contacts += st.dissipated;
                 e.wall_work += st.wall_work;
-                if st.overlap > 0.0 {
-                    e.elastic += law.normal_energy(c, st.overlap);
-                    let (kt, _) = law.tangential(c, st.overlap);
-                    if kt > 0.0 {
-                        e.elastic += 0.5 * st.shear.norm_squared() / kt;
-                    }
-                }
+                e.elastic += st.elastic;
             }
         }
         e.dissipated_contacts += self.retired_dissipated;
@@ -353,10 +346,68 @@ impl World {
         e
     }
 
-    /// The smallest critical step of the listed contacts and which contact sets it
-    /// (`None` before the first step or with no contacts listed).
+    /// The critical step of the listed contacts and what sets it (`None` before the
+    /// first step or with no contacts listed). Linear laws: the per-body bound
+    /// `2(√(1+ζ²) − ζ)/ω_max`, `ω²_max = max_i Σ_c k_c(1/m̃_i + 1/√(m̃_i m̃_j))` over the
+    /// listed contacts (touching or within the skin), `ζ` the largest damping ratio
+    /// among them; other laws: the smallest per-contact step (Rayleigh for Hertz).
     pub fn critical_timestep(&self, params: &Params) -> Option<(f64, String)> {
-        let name = params.model.law().name();
+        let law = params.model.law();
+        let name = law.name();
+        let b = &self.bodies;
+        let s = self.mass_scale;
+        if law.constant_stiffness() {
+            let n = b.len();
+            let mut bound = vec![0.0f64; n];
+            let mut zeta = vec![0.0f64; n];
+            let mut count = vec![0u32; n];
+            let movable = |i: usize| !(b.flags[i].fixed || b.flags[i].ghost);
+            for (c, &[i, j]) in self.contacts.coeff.iter().zip(&self.contacts.pairs) {
+                let (i, j) = (i as usize, j as usize);
+                let (mi, mj) = (s * b.mass[i], s * b.mass[j]);
+                let m_eff = match (movable(i), movable(j)) {
+                    (true, false) => mi,
+                    (false, true) => mj,
+                    _ => mi * mj / (mi + mj),
+                };
+                let z = c.gn / (2.0 * (c.kn * m_eff).sqrt());
+                let cross = c.kn / (mi * mj).sqrt();
+                for (a, ma, other) in [(i, mi, movable(j)), (j, mj, movable(i))] {
+                    bound[a] += c.kn / ma + if other { cross } else { 0.0 };
+                    zeta[a] = zeta[a].max(z);
+                    count[a] += 1;
+                }
+            }
+            for (c, &[i, _]) in self
+                .wall_contacts
+                .coeff
+                .iter()
+                .zip(&self.wall_contacts.pairs)
+            {
+                let i = i as usize;
+                let mi = s * b.mass[i];
+                bound[i] += c.kn / mi;
+                zeta[i] = zeta[i].max(c.gn / (2.0 * (c.kn * mi).sqrt()));
+                count[i] += 1;
+            }
+            let mut best: Option<(f64, usize)> = None;
+            for i in (0..n).filter(|&i| movable(i) && bound[i] > 0.0) {
+                let z = zeta[i];
+                let dt = 2.0 / bound[i].sqrt() * ((1.0 + z * z).sqrt() - z);
+                if best.is_none_or(|(d, _)| dt < d) {
+                    best = Some((dt, i));
+                }
+            }
+            return best.map(|(dt, i)| {
+                (
+                    dt,
+                    format!(
+                        "the {name} contacts of body {} ({} listed)",
+                        b.id[i], count[i]
+                    ),
+                )
+            });
+        }
         let mut best: Option<(f64, String)> = None;
         for (list, wall) in [(&self.contacts, false), (&self.wall_contacts, true)] {
             let Some((k, c)) = list
@@ -370,14 +421,11 @@ impl World {
             if best.as_ref().is_none_or(|b| c.critical_dt < b.0) {
                 let [i, j] = list.pairs[k];
                 let what = if wall {
-                    format!(
-                        "{name} contact of body {} with wall {j}",
-                        self.bodies.id[i as usize]
-                    )
+                    format!("{name} contact of body {} with wall {j}", b.id[i as usize])
                 } else {
                     format!(
                         "{name} contact of bodies {} and {}",
-                        self.bodies.id[i as usize], self.bodies.id[j as usize]
+                        b.id[i as usize], b.id[j as usize]
                     )
                 };
                 best = Some((c.critical_dt, what));
@@ -592,13 +640,29 @@ fn merge(
     let mut coeff = Vec::with_capacity(pairs.len());
     let mut state = Vec::with_capacity(pairs.len());
     let (mut dissipated, mut work) = (0.0, 0.0);
+    let mut kept = Vec::with_capacity(pairs.len());
     let mut k = 0;
-    for &p in &pairs {
-        while k < old.pairs.len() && old.pairs[k] < p {
+    // A dropped pair that was touching at the last evaluation stays listed until the
+    // force loop has seen it apart and closed its energy books (matters for skin 0).
+    let mut retire = |k: usize,
+                      kept: &mut Vec<[u32; 2]>,
+                      coeff: &mut Vec<crate::contact::Coefficients>,
+                      state: &mut Vec<ContactState>| {
+        if old.state[k].overlap > 0.0 {
+            kept.push(old.pairs[k]);
+            coeff.push(old.coeff[k]);
+            state.push(old.state[k]);
+        } else {
             dissipated += old.state[k].dissipated;
             work += old.state[k].wall_work;
+        }
+    };
+    for &p in &pairs {
+        while k < old.pairs.len() && old.pairs[k] < p {
+            retire(k, &mut kept, &mut coeff, &mut state);
             k += 1;
         }
+        kept.push(p);
         if k < old.pairs.len() && old.pairs[k] == p {
             coeff.push(if recompute { make(p) } else { old.coeff[k] });
             state.push(old.state[k]);
@@ -608,13 +672,12 @@ fn merge(
             state.push(ContactState::default());
         }
     }
-    for s in &old.state[k..] {
-        dissipated += s.dissipated;
-        work += s.wall_work;
+    for k in k..old.pairs.len() {
+        retire(k, &mut kept, &mut coeff, &mut state);
     }
     (
         ContactList {
-            pairs,
+            pairs: kept,
             coeff,
             state,
         },
@@ -718,7 +781,12 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
                 let sum = rad[i] + rad[j];
                 let d2 = d.norm_squared();
                 if d2 >= sum * sum {
-                    separate(s);
+                    if s.overlap > 0.0 {
+                        let n = d / d2.sqrt();
+                        let v_c = (vel[j] - omega[j].cross(&n) * rad[j])
+                            - (vel[i] + omega[i].cross(&n) * rad[i]);
+                        release(s, &v_c, &(omega[i] - omega[j]), dt);
+                    }
                     continue;
                 }
                 let dist = d2.sqrt();
@@ -756,11 +824,15 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
                 let i = i as usize;
                 let probe = walls[wk as usize].probe(&pos[i]);
                 let overlap = rad[i] - probe.distance;
+                let n = probe.normal;
                 if overlap <= 0.0 {
-                    separate(s);
+                    if s.overlap > 0.0 {
+                        let v_c = probe.velocity - (vel[i] + omega[i].cross(&n) * rad[i]);
+                        s.wall_work += 0.5 * dt * s.force.dot(&probe.velocity);
+                        release(s, &v_c, &omega[i], dt);
+                    }
                     continue;
                 }
-                let n = probe.normal;
                 let a_i = rad[i] - overlap;
                 let v_c = probe.velocity - (vel[i] + omega[i].cross(&n) * a_i);
                 let kin = Kinematics {
@@ -771,8 +843,9 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
                     v_c,
                     w_rel: omega[i],
                 };
+                let f_prev = s.force;
                 respond(law, &coeff[k], s, &kin, dt);
-                s.wall_work += s.force.dot(&probe.velocity) * dt;
+                s.wall_work += 0.5 * dt * (f_prev + s.force).dot(&probe.velocity);
             }
         });
     w.timings.contacts += t0.elapsed();

@@ -20,7 +20,10 @@
 //!
 //! Elastic energy `k_n δ²/2 + |F_s|²/(2k_t)`. Critical step of one contact (central
 //! difference with a dashpot; e.g. Belytschko, Liu & Moran 2000, §6.3):
-//! `Δt_c = (2/ω)·(√(1 + ζ²) − ζ)`, `ω = √(k_n/m*)`.
+//! `Δt_c = (2/ω)·(√(1 + ζ²) − ζ)`, `ω = √(k_n/m*)`. In an assembly the engine bounds
+//! the highest frequency per body (Gershgorin) instead:
+//! `ω²_max ≤ max_i Σ_c k_c·(1/m_i + 1/√(m_i m_j))`, over the listed contacts of `i`
+//! (a wall contributes `k_c/m_i`); for one pair of equal spheres both agree.
 
 use super::{Coefficients, ContactLaw, PairProperties};
 use crate::error::{Result, positive};
@@ -127,5 +130,9 @@ impl ContactLaw for LinearSpringDashpot {
 
     fn name(&self) -> &'static str {
         "linear spring-dashpot"
+    }
+
+    fn constant_stiffness(&self) -> bool {
+        true
     }
 }

@@ -24,8 +24,11 @@
 //!    `rolling_friction cdt`): `M_r = −μ_r·R*·max(F_n, 0)·ω̂_r` on `i` and `−M_r` on `j`,
 //!    with `ω_r = ω_i − ω_j`.
 //!
-//! Dissipation is booked per contact: dashpots `γ δ̇²Δt` and `γ_t|v_t|²Δt`, the slider
-//! `μF_n·s` with `s = (|F_s,trial| − μF_n)/k_t` the slip, rolling `|M_r||ω_r|Δt`.
+//! Dissipation is booked per contact as the work done on it minus the change of its
+//! stored energy: `ΔW = (Δt/2)·[(F_prev + F)·v_c − (M_r,prev + M_r)·ω_r]` (the
+//! trapezoid that velocity Verlet applies), `ΔD = ΔW − (U − U_prev)`, with
+//! `U = U_n(δ) + |F_s|²/(2k_t)`. It covers dashpots, the slider and rolling resistance
+//! together and is second order in `Δt`.
 
 pub mod hertz;
 pub mod linear;
@@ -94,6 +97,12 @@ pub trait ContactLaw: Send + Sync {
     fn normal_energy(&self, c: &Coefficients, overlap: f64) -> f64;
     /// Name used in messages.
     fn name(&self) -> &'static str;
+    /// Whether the critical step follows from a constant stiffness `kn` (linear laws:
+    /// the per-body bound of [`crate::World::critical_timestep`]) rather than from
+    /// [`Coefficients::critical_dt`] alone (Hertz: the Rayleigh step).
+    fn constant_stiffness(&self) -> bool {
+        false
+    }
 }
 
 /// The contact law of a run: the one place where laws are dispatched.
@@ -126,6 +135,10 @@ pub struct ContactState {
     pub normal_force: f64,
     /// Energy dissipated by this contact since it was created, J.
     pub dissipated: f64,
+    /// Energy stored in its springs at the last evaluation, J.
+    pub elastic: f64,
+    /// Rolling-resistance torque on body `i` at the last evaluation, N·m.
+    pub rolling: Vector3<f64>,
     /// Work done on the body by the wall of a wall contact, J (0 for pairs).
     pub wall_work: f64,
     /// Force on body `i`, N.
@@ -190,7 +203,7 @@ pub(crate) struct Kinematics {
 }
 
 /// The shared contact kernel (steps 1–5 of the module docs). Writes force, torques,
-/// history and dissipation into `s`.
+/// history, stored energy and dissipation into `s`.
 #[inline(always)]
 pub(crate) fn respond<L: ContactLaw>(
     law: &L,
@@ -205,7 +218,6 @@ pub(crate) fn respond<L: ContactLaw>(
     let vt = k.v_c - n * vn;
     let (fe, fd) = law.normal(c, k.overlap, rate);
     let f_n = fe + fd;
-    let mut diss = fd * rate * dt;
 
     // 1. rotate the history into the tangent plane, keeping its length.
     let mut fs = s.shear;
@@ -225,37 +237,54 @@ pub(crate) fn respond<L: ContactLaw>(
     let limit = c.friction * f_n.max(0.0);
     let fs_len2 = fs.norm_squared();
     let ft = if fs_len2 > limit * limit {
-        let fs_len = fs_len2.sqrt();
-        if kt > 0.0 {
-            diss += limit * (fs_len - limit) / kt;
-        }
-        fs *= limit / fs_len;
+        fs *= limit / fs_len2.sqrt();
         fs
     } else {
-        diss += gt * vt.norm_squared() * dt;
         fs + vt * gt
     };
     s.shear = fs;
     // 4. force and torques.
     let lever = n.cross(&ft);
-    s.force = ft - n * f_n;
+    let force = ft - n * f_n;
     s.torque_i = lever * k.a_i;
     s.torque_j = lever * k.a_j;
     // 5. rolling resistance.
+    let mut rolling = Vector3::zeros();
     if c.rolling_friction > 0.0 {
         let w2 = k.w_rel.norm_squared();
         if w2 > 0.0 {
-            let w = w2.sqrt();
             let m = c.rolling_friction * c.radius_eff * f_n.max(0.0);
-            let mr = k.w_rel * (-m / w);
-            s.torque_i += mr;
-            s.torque_j -= mr;
-            diss += m * w * dt;
+            rolling = k.w_rel * (-m / w2.sqrt());
+            s.torque_i += rolling;
+            s.torque_j -= rolling;
         }
     }
+    // Energy: the work done on the contact over the step (trapezoid in the force, as
+    // velocity Verlet applies it) minus the change of the energy stored in its springs.
+    let stored = law.normal_energy(c, k.overlap)
+        + if kt > 0.0 {
+            0.5 * fs.norm_squared() / kt
+        } else {
+            0.0
+        };
+    let work = 0.5 * dt * ((s.force + force).dot(&k.v_c) - (s.rolling + rolling).dot(&k.w_rel));
+    s.dissipated += work - (stored - s.elastic);
+    s.force = force;
+    s.rolling = rolling;
+    s.elastic = stored;
     s.overlap = k.overlap;
     s.normal_force = f_n;
-    s.dissipated += diss;
+}
+
+/// Closes the books of a contact that has just come apart (its last force acted for
+/// half of this step; its stored energy is released) and clears force and history.
+#[inline(always)]
+pub(crate) fn release(s: &mut ContactState, v_c: &Vector3<f64>, w_rel: &Vector3<f64>, dt: f64) {
+    let work = 0.5 * dt * (s.force.dot(v_c) - s.rolling.dot(w_rel));
+    s.dissipated += work + s.elastic;
+    s.elastic = 0.0;
+    s.rolling = Vector3::zeros();
+    separate(s);
 }
 
 /// Clears the force and history of a contact that has just come apart.

@@ -1,0 +1,6 @@
+//! Integration tests of dem-core: determinism, checkpoints, conservation, extremes.
+
+mod conservation;
+mod determinism;
+mod extremes;
+mod scenes;
