@@ -8,5 +8,6 @@ use crate::cases;
 pub fn cases() -> Vec<Case> {
     let mut all = Vec::new();
     all.extend(cases::mortar::cases());
+    all.extend(cases::dem::cases());
     all
 }

@@ -1,3 +1,4 @@
 //! Case functions, one module per crate under test.
 
+pub mod dem;
 pub mod mortar;
