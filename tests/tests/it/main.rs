@@ -1,1 +1,2 @@
+//! The one integration-test binary of the workspace.
 mod smoke {}
