@@ -1,5 +1,5 @@
 //! Case functions, one module per crate under test.
 
-pub mod heat;
 pub mod dem;
+pub mod heat;
 pub mod mortar;

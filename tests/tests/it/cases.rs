@@ -65,8 +65,8 @@ fn case_names_are_unique_and_well_formed() {
         assert!(
             a.name
                 .chars()
-                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-' || c == '*'),
-            "case name '{}' must be lowercase-kebab",
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-' || c == '.'),
+            "case name '{}' must be lowercase-kebab (digits and '.' allowed: it is a file name)",
             a.name
         );
         assert!(!a.summary.is_empty(), "{} has no summary", a.name);
