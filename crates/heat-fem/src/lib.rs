@@ -4,13 +4,18 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod boundary;
+pub mod column;
 mod error;
 pub mod history;
 pub mod material;
 pub mod problem;
 pub mod transient;
 
+#[cfg(test)]
+mod tests;
+
 pub use boundary::{Boundary, convection_alford, convection_pavecool};
+pub use column::{Column, Layer};
 pub use error::{HeatError, Result};
 pub use history::TemperatureHistory;
 pub use material::{Conductivity, Material};

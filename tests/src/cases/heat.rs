@@ -61,6 +61,11 @@ pub fn cases() -> Vec<Case> {
             slab_convection,
         ),
         v(
+            "heat-cooling-field",
+            "50 mm lift at 140 °C on an asphalt base, 10 °C air, 8 km/h wind: mid-depth slope of log10(T − T_air) over 0–50 min, 1D column and 3D, in the measured range −0.012…−0.008 /min (ter Huerne 2004).",
+            cooling_field,
+        ),
+        v(
             "heat-energy-balance",
             "Moving Gaussian source under convection and radiation: ∫q dV dt = ∫ρcΔT dV + boundary losses.",
             energy_balance,
@@ -491,6 +496,161 @@ fn energy_balance(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         ),
         Row::measured("stored", stored, "J/m"),
         Row::measured("lost_through_surface", loss, "J/m"),
+    ])
+}
+
+/// Least-squares slope of `y` against `x`.
+fn slope(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
+    sxy / sxx
+}
+
+/// The cooling scene of `heat-cooling-field`: lift and base, the surface condition.
+struct CoolingScene {
+    lift: f64,
+    base: f64,
+    lift_c: f64,
+    base_c: f64,
+    air: f64,
+    top: Boundary,
+}
+
+impl CoolingScene {
+    fn new() -> CoolingScene {
+        let air = 10.0;
+        CoolingScene {
+            lift: 0.05,
+            base: 0.30,
+            lift_c: 140.0,
+            base_c: 15.0,
+            air,
+            // 8 km/h wind (PaveCool's default), Alford/Barber h; ε = 0.95, sky at air
+            // temperature (PaveCool's daytime sky)
+            top: Boundary::Surface {
+                tag: generate::ZMAX,
+                h: heat_fem::convection_alford(8.0 / 3.6),
+                air,
+                emissivity: 0.95,
+                sky: air,
+            },
+        }
+    }
+}
+
+fn cooling_field(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let sc = CoolingScene::new();
+    let lift_mat = Material::pavecool_dense_graded();
+    let base_mat = Material::pavecool_asphalt_base();
+    let dt: f64 = if ctx.full() { 5.0 } else { 20.0 };
+    let minutes: Vec<f64> = (0..=50).map(f64::from).collect();
+    // 1D column
+    let (nl, nb) = if ctx.full() { (50, 120) } else { (25, 60) };
+    let layers = [
+        heat_fem::Layer {
+            thickness: sc.lift,
+            material: lift_mat.clone(),
+            elements: nl,
+        },
+        heat_fem::Layer {
+            thickness: sc.base,
+            material: base_mat.clone(),
+            elements: nb,
+        },
+    ];
+    let mut col = heat_fem::Column::new(
+        &layers,
+        Some(sc.top.clone()),
+        None,
+        MassKind::Lumped,
+        Scheme::Bdf2,
+        sc.lift_c,
+    )
+    .map_err(err("column"))?;
+    // the base starts colder: re-initialise through a source-free first state
+    let col_t: Vec<f64> = col
+        .depths()
+        .iter()
+        .map(|&z| {
+            if z <= sc.lift + 1e-12 {
+                sc.lift_c
+            } else {
+                sc.base_c
+            }
+        })
+        .collect();
+    col = col.with_initial(&col_t).map_err(err("column initial"))?;
+    let mut y1 = Vec::new();
+    let per_min = (60.0 / dt).round() as usize;
+    for m in 0..=50 {
+        if m > 0 {
+            for _ in 0..per_min {
+                col.step(dt).map_err(err("column step"))?;
+            }
+        }
+        y1.push((col.temperature_at(sc.lift / 2.0) - sc.air).log10());
+    }
+    let s1 = slope(&minutes, &y1);
+    // 3D: a 0.2 × 0.2 m patch of the same layers; uniform in z with a node plane at the
+    // lift–base interface (nz a multiple of 7 for 50 mm on 300 mm)
+    let nz = if ctx.full() { 140 } else { 35 };
+    let top_z = sc.lift + sc.base;
+    let mut mesh =
+        generate::cuboid([0.0; 3], [0.2, 0.2, top_z], [2, 2, nz], None).map_err(ferr("mesh"))?;
+    let lift_bottom = sc.base;
+    mesh.retag_regions(|c, _| if c.z > lift_bottom { 1 } else { 2 });
+    let space = Arc::new(FunctionSpace::new(Arc::new(mesh), Order::P1));
+    let mats = BTreeMap::from([(1, lift_mat), (2, base_mat)]);
+    let problem =
+        HeatProblem::new(space.clone(), mats, vec![sc.top.clone()]).map_err(err("problem"))?;
+    let (lc, bc) = (sc.lift_c, sc.base_c);
+    let init =
+        FnField(move |p: &Point3<f64>, _t: f64| if p.z >= lift_bottom - 1e-12 { lc } else { bc });
+    let mut s = HeatSolver::new(problem, Scheme::Bdf2, &init, 0.0).map_err(err("solver"))?;
+    let loc = Arc::new(fem_core::Locator::new(space.mesh().clone()));
+    let probe = Point3::new(0.1, 0.1, top_z - sc.lift / 2.0);
+    let mut y3 = Vec::new();
+    for m in 0..=50 {
+        if m > 0 {
+            for _ in 0..per_min {
+                s.step(dt).map_err(err("step"))?;
+            }
+        }
+        let u = fem_core::FeFunction::new(space.clone(), loc.clone(), s.temperature().to_vec())
+            .map_err(ferr("field"))?;
+        y3.push((u.value(&probe, 0.0) - sc.air).log10());
+    }
+    let s3 = slope(&minutes, &y3);
+    // ter Huerne (2004), App. I: fitted slopes −0.0093 … −0.0105 /min at mid-depth of
+    // 50 mm layers; the research note accepts −0.012 … −0.008 /min since the weather of
+    // the measurements is not known
+    Ok(vec![
+        Row::range(
+            "log10_slope_column_per_min",
+            s1,
+            Some(-0.012),
+            Some(-0.008),
+            "1/min",
+        ),
+        Row::range(
+            "log10_slope_3d_per_min",
+            s3,
+            Some(-0.012),
+            Some(-0.008),
+            "1/min",
+        ),
+        Row::measured(
+            "mid_depth_after_50_min_column",
+            10f64.powf(y1[50]) + sc.air,
+            "°C",
+        ),
+        Row::measured(
+            "mid_depth_after_50_min_3d",
+            10f64.powf(y3[50]) + sc.air,
+            "°C",
+        ),
     ])
 }
 

@@ -1,0 +1,236 @@
+//! Tests at the extremes: consistent-mass undershoot, Crank–Nicolson ringing, Péclet
+//! numbers of 10⁵, conductivity varying tenfold; and the 1D column against the FE model.
+
+use crate::*;
+use fem_core::{Constant, FnField, FunctionSpace, Order, generate};
+use nalgebra::Point3;
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+fn strip(n: usize, len: f64, order: Order) -> Arc<FunctionSpace> {
+    let mesh =
+        Arc::new(generate::rectangle([0.0, 0.0], [len, len / n as f64], [n, 1], None).unwrap());
+    Arc::new(FunctionSpace::new(mesh, order))
+}
+
+fn mats(k: f64, rho: f64, c: f64) -> BTreeMap<u32, Material> {
+    BTreeMap::from([(1, Material::new(k, rho, c).unwrap())])
+}
+
+fn column(mass: MassKind, scheme: Scheme) -> Column {
+    // 20 elements of h = 5 mm, α = 1e-6: the monotonicity bound is h²/(6α) = 4.17 s
+    let layer = Layer {
+        thickness: 0.1,
+        material: Material::new(2.0, 2000.0, 1000.0).unwrap(),
+        elements: 20,
+    };
+    let top = Boundary::Dirichlet {
+        tag: 0,
+        temperature: 100.0,
+    };
+    Column::new(&[layer], Some(top), None, mass, scheme, 0.0).unwrap()
+}
+
+#[test]
+fn consistent_mass_undershoots_below_the_bound_and_lumped_never() {
+    let min_after = |mass, dt| {
+        let mut c = column(mass, Scheme::BackwardEuler);
+        c.step(dt).unwrap();
+        c.temperature()
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min)
+    };
+    let bound = 0.005f64.powi(2) / (6.0 * 1e-6);
+    // below the bound: negative temperatures (undershoot) from a 0 °C start
+    assert!(min_after(MassKind::Consistent, 0.25 * bound) < -1e-3);
+    // at and above it: an M-matrix, no undershoot
+    assert!(min_after(MassKind::Consistent, bound * 1.0001) >= -1e-12);
+    assert!(min_after(MassKind::Consistent, 4.0 * bound) >= -1e-12);
+    // lumped: monotone for any step
+    assert!(min_after(MassKind::Lumped, 1e-3 * bound) >= -1e-12);
+    // the FE solver shows the same undershoot with consistent mass on a 2D strip
+    let space = strip(20, 0.1, Order::P1);
+    let bc = vec![Boundary::Dirichlet {
+        tag: generate::XMIN,
+        temperature: 100.0,
+    }];
+    let p = HeatProblem::new(space, mats(2.0, 2000.0, 1000.0), bc).unwrap();
+    for (mass, negative) in [(MassKind::Consistent, true), (MassKind::Lumped, false)] {
+        let mut s = HeatSolver::new(
+            p.clone().with_mass(mass).unwrap(),
+            Scheme::BackwardEuler,
+            &Constant(0.0),
+            0.0,
+        )
+        .unwrap();
+        s.step(0.25 * bound).unwrap();
+        let min = s
+            .temperature()
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(min < -1e-3, negative, "{mass:?}: min {min}");
+    }
+}
+
+#[test]
+fn crank_nicolson_rings_far_above_the_diffusive_time_and_the_damped_start_removes_it() {
+    // surface jumps to 100 °C; Δt = 400 h²/α: plain CN oscillates (values outside
+    // [0, 100], the maximum principle of the exact solution), 4 BE start steps do not
+    let overshoot = |scheme| {
+        let mut c = column(MassKind::Lumped, scheme);
+        let dt = 400.0 * 0.005f64.powi(2) / 1e-6;
+        let mut worst: f64 = 0.0;
+        for _ in 0..10 {
+            c.step(dt).unwrap();
+            for &t in c.temperature() {
+                worst = worst.max(-t).max(t - 100.0);
+            }
+        }
+        worst
+    };
+    let plain = overshoot(Scheme::CrankNicolson { damped_steps: 0 });
+    let damped = overshoot(Scheme::CrankNicolson { damped_steps: 4 });
+    let bdf2 = overshoot(Scheme::Bdf2);
+    // measured: plain 88 K, damped 0.09 K, BDF2 3.3 K. Plain CN's stiff modes are
+    // multiplied by ≈ −1 each step; after 4 BE steps only mid-frequency modes remain
+    // (z = λΔt ≈ 2–10, factor (1 − z/2)/(1 + z/2) of modulus < 1): a residue below 0.5 %
+    // of the 100 K jump. BDF2 is L-stable but not monotone: a small, decaying ring.
+    assert!(plain > 10.0, "plain CN overshoot {plain} K");
+    assert!(damped < 0.5, "damped CN overshoot {damped} K");
+    assert!(bdf2 < plain / 10.0, "BDF2 overshoot {bdf2} K");
+}
+
+#[test]
+fn source_at_peclet_1e5_warns_when_a_step_jumps_an_element_and_stays_finite() {
+    // asphalt α = 1e-6 m²/s, v = 1 m/s, L = 0.1 m: Pe = vL/α = 1e5; h = 2.5 mm
+    let mesh = Arc::new(generate::rectangle([0.0, 0.0], [0.1, 0.02], [40, 8], None).unwrap());
+    let space = Arc::new(FunctionSpace::new(mesh, Order::P1));
+    let src = Arc::new(fem_core::Moving::new(
+        FnField(|p: &Point3<f64>, _t: f64| {
+            1e8 * (-(p.x * p.x + (p.y - 0.02).powi(2)) / 1e-5).exp()
+        }),
+        nalgebra::Vector3::new(1.0, 0.0, 0.0),
+        Point3::new(0.0, 0.0, 0.0),
+    ));
+    let bc = vec![Boundary::convection(generate::YMAX, 19.0, 20.0)];
+    let p = HeatProblem::new(space, mats(2.0, 2000.0, 1000.0), bc)
+        .unwrap()
+        .with_source(src, 1.0)
+        .unwrap();
+    let mut s = HeatSolver::new(p.clone(), Scheme::BackwardEuler, &Constant(20.0), 0.0).unwrap();
+    let info = s.step(0.01).unwrap(); // 10 mm per step > 2.5 mm
+    assert_eq!(info.warnings.len(), 1, "{:?}", info.warnings);
+    assert!(info.warnings[0].contains("more than the smallest element"));
+    let mut s = HeatSolver::new(p, Scheme::BackwardEuler, &Constant(20.0), 0.0).unwrap();
+    for _ in 0..50 {
+        let info = s.step(1e-3).unwrap(); // 1 mm per step: resolved
+        assert!(info.warnings.is_empty());
+    }
+    // lumped backward Euler is monotone: heating only, no value below the start
+    let t = s.temperature();
+    assert!(t.iter().all(|v| v.is_finite() && *v >= 20.0 - 1e-9));
+    assert!(t.iter().cloned().fold(0.0, f64::max) > 20.1);
+}
+
+#[test]
+fn conductivity_varying_tenfold_matches_the_kirchhoff_solution() {
+    // k(T) = 0.5 + 0.045·T on [0, 100] °C (0.5 → 5 W/(m·K)); steady, T(0) = 0, T(1) = 100.
+    // Kirchhoff: Φ(T) = ∫₀ᵀ k = 0.5T + 0.0225T² is linear in x: Φ(T(x)) = Φ(100)·x.
+    let exact = |x: f64| (-0.5 + (0.25 + 4.0 * 0.0225 * 275.0 * x).sqrt()) / (2.0 * 0.0225);
+    let bc = || {
+        vec![
+            Boundary::Dirichlet {
+                tag: generate::XMIN,
+                temperature: 0.0,
+            },
+            Boundary::Dirichlet {
+                tag: generate::XMAX,
+                temperature: 100.0,
+            },
+        ]
+    };
+    let m = Material {
+        density: 1.0,
+        heat_capacity: 1.0,
+        conductivity: Conductivity::Table(vec![(0.0, 0.5), (100.0, 5.0)]),
+    };
+    let solve = |n| {
+        let space = strip(n, 1.0, Order::P2);
+        let p = HeatProblem::new(space.clone(), BTreeMap::from([(1, m.clone())]), bc())
+            .unwrap()
+            .with_picard(1e-10, 100)
+            .unwrap();
+        assert!(!p.is_linear());
+        let t = p.solve_steady(0.0, 50.0).unwrap();
+        let e = space
+            .dof_points()
+            .iter()
+            .zip(&t)
+            .fold(0.0f64, |a, (pt, v)| a.max((v - exact(pt.x)).abs()));
+        (p, t, e)
+    };
+    let (_, _, e40) = solve(40);
+    let (p, t, e80) = solve(80);
+    // measured 0.056 K and 0.014 K: the profile ~ √(x + 0.0101) is steep near x = 0, so P2
+    // is still pre-asymptotic there; require < 0.02 K and at least the rate of order 1.8
+    assert!(e80 < 0.02, "max error {e80} K");
+    assert!(e40 / e80 > 2f64.powf(1.8), "errors {e40}, {e80}");
+    // the transient nonlinear solve reaches the same steady state
+    let mut s = HeatSolver::new(p, Scheme::Bdf2, &Constant(0.0), 0.0).unwrap();
+    for _ in 0..200 {
+        s.step(0.05).unwrap();
+    }
+    for (a, b) in s.temperature().iter().zip(&t) {
+        assert!((a - b).abs() < 1e-3, "{a} vs {b}");
+    }
+}
+
+#[test]
+fn column_agrees_with_the_fe_strip_under_convection_and_radiation() {
+    let mat = Material::pavecool_dense_graded();
+    let top = Boundary::Surface {
+        tag: generate::XMAX,
+        h: convection_alford(2.22),
+        air: 10.0,
+        emissivity: 0.95,
+        sky: 10.0,
+    };
+    let layer = Layer {
+        thickness: 0.05,
+        material: mat.clone(),
+        elements: 25,
+    };
+    let mut col = Column::new(
+        &[layer],
+        Some(top.clone()),
+        None,
+        MassKind::Lumped,
+        Scheme::Bdf2,
+        135.0,
+    )
+    .unwrap();
+    let space = strip(25, 0.05, Order::P1);
+    let p = HeatProblem::new(space.clone(), BTreeMap::from([(1, mat)]), vec![top]).unwrap();
+    let mut s = HeatSolver::new(p, Scheme::Bdf2, &Constant(135.0), 0.0).unwrap();
+    for _ in 0..60 {
+        col.step(10.0).unwrap();
+        s.step(10.0).unwrap();
+    }
+    let loc = Arc::new(fem_core::Locator::new(space.mesh().clone()));
+    let u = fem_core::FeFunction::new(space, loc, s.temperature().to_vec()).unwrap();
+    use fem_core::ScalarField;
+    for depth in [0.0, 0.025, 0.05] {
+        let fe = u.value(&Point3::new(0.05 - depth, 0.001, 0.0), 0.0);
+        // the same P1 discretisation, except that the strip's lumped mass is split 1/3–2/3
+        // between the two nodes of its end stations (the diagonals of its triangles):
+        // a difference of about 1e-4 K
+        assert!(
+            (fe - col.temperature_at(depth)).abs() < 1e-3,
+            "depth {depth}: {fe} vs {}",
+            col.temperature_at(depth)
+        );
+    }
+    assert!(col.temperature_at(0.025) < 135.0 && col.temperature_at(0.025) > 10.0);
+}
