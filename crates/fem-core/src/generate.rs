@@ -159,11 +159,49 @@ pub fn cuboid(
     n: [usize; 3],
     grading: Option<Grading>,
 ) -> Result<Mesh> {
+    let g: Vec<Grading> = grading.into_iter().collect();
+    cuboid_graded(min, max, n, &g)
+}
+
+/// A box graded along several axes at once (at most one [`Grading`] per axis), e.g.
+/// toward the heated surface and toward a symmetry plane.
+pub fn cuboid_graded(
+    min: [f64; 3],
+    max: [f64; 3],
+    n: [usize; 3],
+    gradings: &[Grading],
+) -> Result<Mesh> {
     for (f, v) in ["nx", "ny", "nz"].into_iter().zip(n) {
         check_count(f, v)?;
     }
-    check_grading(&grading, 3)?;
-    let ax = axes(&min, &max, &n, &grading)?;
+    for (a, name) in ["length_x", "length_y", "length_z"].into_iter().enumerate() {
+        positive(name, max[a] - min[a])?;
+    }
+    let mut ax = Vec::new();
+    for a in 0..3 {
+        let g: Vec<&Grading> = gradings.iter().filter(|g| g.axis == a).collect();
+        if g.len() > 1 {
+            return Err(FemError::InvalidParameter {
+                field: "grading.axis",
+                value: a as f64,
+                reason: "at most one grading per axis",
+            });
+        }
+        let g = g.first().map(|g| **g);
+        check_grading(&g, 3)?;
+        ax.push(
+            axes(
+                &min[a..a + 1],
+                &max[a..a + 1],
+                &n[a..a + 1],
+                &g.map(|g| Grading { axis: 0, ..g }),
+            )?
+            .remove(0),
+        );
+    }
+    for g in gradings {
+        check_grading(&Some(*g), 3)?;
+    }
     let (nx, ny, nz) = (n[0], n[1], n[2]);
     let id = |i: usize, j: usize, k: usize| (k * (ny + 1) + j) * (nx + 1) + i;
     let mut nodes = Vec::with_capacity((nx + 1) * (ny + 1) * (nz + 1));

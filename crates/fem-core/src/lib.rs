@@ -21,7 +21,7 @@ pub mod vtk;
 pub use element::{Lagrange, Order, ReferenceElement};
 pub use error::{FemError, Result};
 pub use field::{Constant, FnField, Moving, ScalarField};
-pub use generate::{Grading, cuboid, rectangle};
+pub use generate::{Grading, cuboid, cuboid_graded, rectangle};
 pub use locate::{FeFunction, Location, Locator, PointCache};
 pub use mesh::{Dim, Mesh};
 pub use solver::{LinearSolver, Preconditioner, SolveInfo, SolverKind, SolverOptions};

@@ -20,4 +20,4 @@ pub use error::{HeatError, Result};
 pub use history::TemperatureHistory;
 pub use material::{Conductivity, Material};
 pub use problem::{HeatProblem, MassKind};
-pub use transient::{HeatSolver, Scheme, StepInfo};
+pub use transient::{Adaptive, AdaptiveReport, HeatSolver, Scheme, StepInfo};

@@ -234,3 +234,39 @@ fn column_agrees_with_the_fe_strip_under_convection_and_radiation() {
     }
     assert!(col.temperature_at(0.025) < 135.0 && col.temperature_at(0.025) > 10.0);
 }
+
+#[test]
+fn adaptive_steps_grow_as_the_cooling_slab_smooths_and_meet_the_series() {
+    // slab of Bi = 10 (k = ρc = L = 1, h = 10, insulated at x = 0), θ0 = 1, to Fo = 0.5
+    let space = strip(20, 1.0, Order::P2);
+    let p = HeatProblem::new(
+        space.clone(),
+        mats(1.0, 1.0, 1.0),
+        vec![Boundary::convection(generate::XMAX, 10.0, 0.0)],
+    )
+    .unwrap();
+    let mut s = HeatSolver::new(p, Scheme::Bdf2, &Constant(1.0), 0.0).unwrap();
+    let ctl = Adaptive {
+        tol: 1e-5,
+        dt_min: 1e-7,
+        dt_max: 0.1,
+    };
+    let rep = s.advance_adaptive(0.5, 1e-5, ctl, None).unwrap();
+    assert!((s.time() - 0.5).abs() < 1e-12);
+    let (first, last) = (rep.steps[0], rep.steps[rep.steps.len() - 2]);
+    assert!(last > 50.0 * first, "steps from {first} to {last}");
+    // Carslaw & Jaeger §3.11 at Fo = 0.5, x = 0: two-term series value (ζ₁ = 1.4289,
+    // ζ₂ = 4.3058) 0.45464; the third term is below 1e-8
+    let z = [1.428_870, 4.305_801, 7.228_109];
+    let theta: f64 = z
+        .iter()
+        .map(|&z: &f64| 4.0 * z.sin() / (2.0 * z + (2.0 * z).sin()) * (-z * z * 0.5).exp())
+        .sum();
+    let loc = Arc::new(fem_core::Locator::new(space.mesh().clone()));
+    let u = fem_core::FeFunction::new(space, loc, s.temperature().to_vec()).unwrap();
+    use fem_core::ScalarField;
+    let v = u.value(&Point3::new(0.0, 0.02, 0.0), 0.5);
+    // local tolerance 1e-5 K per step over ~100 steps, plus the P2 space error ~1e-5
+    assert!((v - theta).abs() < 1e-3, "{v} vs {theta}");
+    assert!(rep.accepted < 200, "{} accepted steps", rep.accepted);
+}

@@ -16,8 +16,12 @@
 //! damped start (Rannacher 1984; Luskin & Rannacher 1982) takes the first
 //! `damped_steps` steps with backward Euler. BDF2 starts with one backward-Euler step.
 //!
-//! [`HeatSolver::step`] takes the step the caller
-//! chooses, and BDF2 accepts a varying step.
+//! [`HeatSolver::step`] takes the step the caller chooses (BDF2 accepts a varying step);
+//! [`HeatSolver::advance_adaptive`] chooses it by step doubling (Hairer, Nørsett &
+//! Wanner 1993, §II.4): one step of `Δt` and two of `Δt/2` from the same state give the
+//! error estimate `e = max|T_{Δt/2} − T_{Δt}| / (2^p − 1)` (`p` the order); the step is
+//! accepted when `e ≤ tol` (keeping the two half steps) and the next one is
+//! `Δt·clamp(0.9 (tol/e)^{1/(p+1)}, 0.2, 5)`.
 
 use crate::error::{HeatError, Result};
 use crate::history::TemperatureHistory;
@@ -37,6 +41,37 @@ pub enum Scheme {
     },
     /// Second-order backward differentiation, L-stable (variable step; BE first step).
     Bdf2,
+}
+
+/// Controls of [`HeatSolver::advance_adaptive`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Adaptive {
+    /// Accepted local error estimate, K (maximum over the DOFs).
+    pub tol: f64,
+    /// Smallest step, s (a step this small is accepted whatever its error).
+    pub dt_min: f64,
+    /// Largest step, s.
+    pub dt_max: f64,
+}
+
+/// What [`HeatSolver::advance_adaptive`] did.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct AdaptiveReport {
+    /// Accepted steps (each made of two half steps).
+    pub accepted: usize,
+    /// Rejected trial steps.
+    pub rejected: usize,
+    /// The accepted step sizes, s.
+    pub steps: Vec<f64>,
+    /// Warnings met.
+    pub warnings: Vec<String>,
+}
+
+struct Snapshot {
+    time: f64,
+    steps: usize,
+    t: Vec<f64>,
+    t_prev: Option<(Vec<f64>, f64)>,
 }
 
 /// What one step did.
@@ -296,6 +331,92 @@ impl HeatSolver {
             }
         }
         Ok(warnings)
+    }
+}
+
+impl HeatSolver {
+    fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            time: self.time,
+            steps: self.steps,
+            t: self.t.clone(),
+            t_prev: self.t_prev.clone(),
+        }
+    }
+
+    fn restore(&mut self, s: Snapshot) {
+        self.time = s.time;
+        self.steps = s.steps;
+        self.t = s.t;
+        self.t_prev = s.t_prev;
+        self.explicit = None;
+    }
+
+    fn order(&self) -> i32 {
+        match self.scheme {
+            Scheme::BackwardEuler => 1,
+            Scheme::CrankNicolson { damped_steps } if self.steps < damped_steps => 1,
+            Scheme::CrankNicolson { .. } => 2,
+            Scheme::Bdf2 => 2,
+        }
+    }
+
+    /// Advances to `t_end` with steps chosen by step doubling (see the module docs),
+    /// starting with `dt0`. Returns the accepted steps; `history`, if given, receives
+    /// every accepted state.
+    pub fn advance_adaptive(
+        &mut self,
+        t_end: f64,
+        dt0: f64,
+        ctl: Adaptive,
+        mut history: Option<&mut TemperatureHistory>,
+    ) -> Result<AdaptiveReport> {
+        crate::error::positive("adaptive.tol", ctl.tol)?;
+        crate::error::positive("adaptive.dt_min", ctl.dt_min)?;
+        crate::error::positive("adaptive.dt_max", ctl.dt_max)?;
+        crate::error::positive("dt0", dt0)?;
+        let mut rep = AdaptiveReport::default();
+        let mut dt = dt0.clamp(ctl.dt_min, ctl.dt_max);
+        while t_end - self.time > 1e-12 * t_end.abs().max(1.0) {
+            let h = dt.min(t_end - self.time);
+            let p = self.order();
+            let start = self.snapshot();
+            self.step(h)?;
+            let big = self.t.clone();
+            self.restore(start);
+            let start = self.snapshot();
+            let i1 = self.step(0.5 * h)?;
+            let i2 = self.step(0.5 * h)?;
+            let e = self
+                .t
+                .iter()
+                .zip(&big)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+                / (2f64.powi(p) - 1.0);
+            let factor = if e > 0.0 {
+                (0.9 * (ctl.tol / e).powf(1.0 / (p as f64 + 1.0))).clamp(0.2, 5.0)
+            } else {
+                5.0
+            };
+            if e <= ctl.tol || h <= ctl.dt_min * (1.0 + 1e-12) {
+                rep.accepted += 1;
+                rep.steps.push(h);
+                for w in i1.warnings.into_iter().chain(i2.warnings) {
+                    if rep.warnings.len() < 10 {
+                        rep.warnings.push(w);
+                    }
+                }
+                if let Some(hist) = history.as_deref_mut() {
+                    hist.push(self.time, self.t.clone())?;
+                }
+                dt = (h * factor).clamp(ctl.dt_min, ctl.dt_max);
+            } else {
+                self.restore(start);
+                rep.rejected += 1;
+                dt = (h * factor).max(ctl.dt_min);
+            }
+        }
+        Ok(rep)
     }
 }
 

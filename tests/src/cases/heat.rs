@@ -24,7 +24,32 @@ pub fn cases() -> Vec<Case> {
         summary,
         run,
     };
+    let b = |name, krate, summary, run| Case {
+        name,
+        krate,
+        kind: Kind::Bench,
+        summary,
+        run,
+    };
     vec![
+        b(
+            "heat-assembly",
+            "heat-fem",
+            "Assembly of the 3D conduction operator (stiffness + mass, P1 and P2 tetrahedra on a unit cube): DOFs per second on 1 and 2 threads.",
+            bench_assembly,
+        ),
+        b(
+            "heat-solve-3d",
+            "heat-fem",
+            "One backward-Euler step (Δt = 1e-3, unit k, ρc and source) on a unit cube of P1 tetrahedra at 1e4, 1e5, 1e6 DOFs: sparse Cholesky vs IC(0)-CG, time and peak memory; scikit-fem + SuperLU/pyamg side by side.",
+            bench_solve_3d,
+        ),
+        b(
+            "field-sampling",
+            "fem-core",
+            "Evaluations per second of a P2 temperature field at 1e5 cached points (the DEM coupling's per-cycle sampling), against uncached point location.",
+            bench_field_sampling,
+        ),
         v(
             "heat-mms-p1",
             "Steady manufactured solution sin·sin(·sin) in 2D and 3D, P1: observed L2 order of convergence in h (expected 2).",
@@ -59,6 +84,11 @@ pub fn cases() -> Vec<Case> {
             "heat-slab-convection",
             "Slab cooled by convection on one face against the Fourier series (Carslaw & Jaeger §3.11), Bi = 0.1 and 10.",
             slab_convection,
+        ),
+        v(
+            "heat-moving-source",
+            "3D half-space, Gaussian source moving at v (Pe = vR/2α ≈ 1 at the probes): against the exact moving-Gaussian solution, transient (quick) or quasi-steady (full, the distributed Rosenthal solution), at R ≥ 4a.",
+            moving_source,
         ),
         v(
             "heat-cooling-field",
@@ -497,6 +527,439 @@ fn energy_balance(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         Row::measured("stored", stored, "J/m"),
         Row::measured("lost_through_surface", loss, "J/m"),
     ])
+}
+
+/// Temperature rise of a Gaussian source `q0·exp(−r²/a²)` (W/m³) switched on at `t = 0`
+/// and moving at `v` along `x`, in infinite space, at the point `(ξ, ρ)` of the source
+/// frame (`ξ` along the motion, `ρ` off axis), after time `t` (`t = ∞`: quasi-steady):
+///
+/// `ΔT = (q0/ρc) ∫₀ᵗ (a²/(a² + 4ατ))^{3/2} exp(−((ξ + vτ)² + ρ²)/(a² + 4ατ)) dτ`
+///
+/// (superposition of the Gaussian heat kernel; Eagar & Tsai 1983 for the surface form).
+/// Its symmetric half is the solution in a half-space with an insulated surface through
+/// the source centre, of power `Q = q0 π^{3/2} a³/2`; as `a → 0` and `t → ∞` it is
+/// Rosenthal's `Q/(2πkR)·exp(−v(ξ + R)/2α)`. Simpson's rule on 20 000 panels.
+#[allow(clippy::too_many_arguments)]
+pub fn moving_gaussian(
+    q0: f64,
+    a: f64,
+    rho_c: f64,
+    alpha: f64,
+    v: f64,
+    xi: f64,
+    rho: f64,
+    t: f64,
+) -> f64 {
+    // beyond τ = 60·4α/v² the integrand is below e^{-60} of its scale
+    let tmax = t.min(240.0 * alpha / (v * v) + (xi.abs() + rho) / v);
+    let n = 20_000;
+    let h = tmax / n as f64;
+    let f = |tau: f64| {
+        let d = a * a + 4.0 * alpha * tau;
+        (a * a / d).powf(1.5) * (-((xi + v * tau).powi(2) + rho * rho) / d).exp()
+    };
+    let mut s = f(0.0) + f(tmax);
+    for i in 1..n {
+        s += if i % 2 == 1 { 4.0 } else { 2.0 } * f(i as f64 * h);
+    }
+    q0 / rho_c * s * h / 3.0
+}
+
+fn moving_source(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    // units: k = ρc = 1 (α = 1), v = 4: the wake length 2α/v is 0.5; a = 0.25
+    let (alpha, v, a, q0): (f64, f64, f64, f64) = (1.0, 4.0, 0.25, 100.0);
+    // quick: travel 1 (one time constant 4α/v²), compared with the exact transient; full:
+    // travel 6 (six time constants: the transient is within 1e-3 of the quasi-steady
+    // state, a row measures it), compared with the quasi-steady state, the distributed
+    // Rosenthal solution. P2, 0.125 along the track (half the source radius), graded 3:1
+    // toward the track across it (measured at quick size: errors 0.4–0.9 %).
+    let (travel, h, ns): (f64, f64, usize) = if ctx.full() {
+        (6.0, 0.125, 10)
+    } else {
+        (1.0, 0.125, 8)
+    };
+    // far faces 2.5 = 5 wake lengths from the track: the lateral decay e^{−vR/2α}/R leaves
+    // e^{−10} of the source scale there
+    let (behind, ahead, side) = (1.0, 1.5, 2.5);
+    let x0 = 0.0;
+    let xend = x0 + travel;
+    let nx = ((behind + travel + ahead) / h).round() as usize;
+    // graded toward the symmetry plane y = 0 and the surface z = 0 (the source's track)
+    let gy = Grading {
+        axis: 1,
+        toward_max: false,
+        ratio: 3.0,
+    };
+    let gz = Grading {
+        axis: 2,
+        toward_max: true,
+        ratio: 3.0,
+    };
+    let mesh = generate::cuboid_graded(
+        [x0 - behind, 0.0, -side],
+        [xend + ahead, side, 0.0],
+        [nx, ns, ns],
+        &[gy, gz],
+    )
+    .map_err(ferr("mesh"))?;
+    let space = Arc::new(FunctionSpace::new(Arc::new(mesh), Order::P2));
+    let src = Arc::new(fem_core::Moving::new(
+        FnField(move |p: &Point3<f64>, _t: f64| q0 * (-(p.coords.norm_squared()) / (a * a)).exp()),
+        nalgebra::Vector3::new(v, 0.0, 0.0),
+        Point3::new(x0, 0.0, 0.0),
+    ));
+    // insulated: the surface z = 0 (Rosenthal's adiabatic surface), the symmetry plane
+    // y = 0 and the face behind the start; T = 0 on the far faces (lateral, bottom, ahead)
+    let far = [generate::YMAX, generate::ZMIN, generate::XMAX]
+        .into_iter()
+        .map(|tag| Boundary::Dirichlet {
+            tag,
+            temperature: 0.0,
+        })
+        .collect();
+    let problem = HeatProblem::new(space.clone(), unit_material(), far)
+        .and_then(|p| p.with_source(src, v))
+        .map_err(err("problem"))?;
+    let mut s =
+        HeatSolver::new(problem, Scheme::Bdf2, &Constant(0.0), 0.0).map_err(err("solver"))?;
+    // half an element of travel per step (the warning threshold is one)
+    let dt = h / v / 2.0;
+    let steps = (travel / v / dt).round() as usize;
+    for _ in 0..steps {
+        let info = s.step(dt).map_err(err("step"))?;
+        if !info.warnings.is_empty() {
+            return Err(CaseError(info.warnings.join("; ")));
+        }
+    }
+    let u = fem_core::FeFunction::new(
+        space.clone(),
+        Arc::new(fem_core::Locator::new(space.mesh().clone())),
+        s.temperature().to_vec(),
+    )
+    .map_err(ferr("field"))?;
+    let t_ref = if ctx.full() {
+        f64::INFINITY
+    } else {
+        travel / v
+    };
+    let mut rows = Vec::new();
+    // probes in the source frame (ξ, y, z) at R = 1 = 4a: lateral, below, behind, diagonal
+    for (name, xi, y, z) in [
+        ("lateral", 0.0, 1.0, 0.0),
+        ("below", 0.0, 0.0, -1.0),
+        ("behind", -1.0, 0.0, 0.0),
+        ("behind_diagonal", -0.6, 0.6, -0.6),
+    ] {
+        let val = u.value(&Point3::new(xend + xi, y, z), s.time());
+        let rho = f64::sqrt(y * y + z * z);
+        let exact = moving_gaussian(q0, a, 1.0, alpha, v, xi, rho, t_ref);
+        // the 2 % bound
+        rows.push(Row::relative(
+            &format!("temperature_rise_{name}"),
+            val,
+            exact,
+            0.02,
+            "K",
+        ));
+    }
+    // the quasi-steady point-source Rosenthal value at the lateral probe, for reference
+    // (the Gaussian's finite size makes the distributed solution differ by a few %)
+    let q = q0 * PI.powf(1.5) * a.powi(3) / 2.0;
+    if ctx.full() {
+        let transient = moving_gaussian(q0, a, 1.0, alpha, v, 0.0, 1.0, travel / v);
+        let steady = moving_gaussian(q0, a, 1.0, alpha, v, 0.0, 1.0, f64::INFINITY);
+        rows.push(Row::measured(
+            "quasi_steady_gap_lateral",
+            1.0 - transient / steady,
+            "1",
+        ));
+    }
+    rows.push(Row::measured(
+        "rosenthal_point_lateral",
+        q / (2.0 * PI * 1.0) * (-v * 1.0 / (2.0 * alpha)).exp(),
+        "K",
+    ));
+    rows.push(Row::measured("dofs", space.n_dofs() as f64, "1"));
+    Ok(rows)
+}
+
+// ---- benchmarks ---------------------------------------------------------------------
+
+fn pool(threads: usize) -> Result<rayon::ThreadPool, CaseError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CaseError::from_err("thread pool", e))
+}
+
+fn unit_cube(n: usize, order: Order) -> Result<Arc<FunctionSpace>, CaseError> {
+    let mesh = generate::cuboid([0.0; 3], [1.0; 3], [n, n, n], None).map_err(ferr("mesh"))?;
+    Ok(Arc::new(FunctionSpace::new(Arc::new(mesh), order)))
+}
+
+fn bench_assembly(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let mut rows = Vec::new();
+    for (order, n) in [
+        (Order::P1, if ctx.full() { 60 } else { 6 }),
+        (Order::P2, if ctx.full() { 30 } else { 4 }),
+    ] {
+        let space = unit_cube(n, order)?;
+        let tag = if order == Order::P1 { "p1" } else { "p2" };
+        rows.push(Row::measured(
+            &format!("dofs_{tag}"),
+            space.n_dofs() as f64,
+            "1",
+        ));
+        for &th in &ctx.threads {
+            let p = pool(th)?;
+            let (secs, _) = p.install(|| -> Result<(f64, usize), CaseError> {
+                let mut best = f64::INFINITY;
+                let mut nnz = 0;
+                for _ in 0..3 {
+                    let t0 = std::time::Instant::now();
+                    let k = assembly::stiffness(&space, |_, _| 1.0).map_err(ferr("stiffness"))?;
+                    let m = assembly::mass(&space, |_, _| 1.0).map_err(ferr("mass"))?;
+                    best = best.min(t0.elapsed().as_secs_f64());
+                    nnz = k.nnz() + m.nnz();
+                }
+                Ok((best, nnz))
+            })?;
+            rows.push(Row::measured(&format!("assembly_s_{tag}"), secs, "s").with_threads(th));
+            rows.push(
+                Row::measured(
+                    &format!("dofs_per_s_{tag}"),
+                    space.n_dofs() as f64 / secs,
+                    "1/s",
+                )
+                .with_threads(th),
+            );
+        }
+    }
+    Ok(rows)
+}
+
+/// The peer script, looked up beside the workspace (`../shared/peers/`).
+fn peer_script(name: &str) -> Option<std::path::PathBuf> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent()?;
+    [
+        root.join("../shared/peers").join(name),
+        root.join("shared/peers").join(name),
+    ]
+    .into_iter()
+    .find(|p| p.exists())
+}
+
+/// Runs the scikit-fem peer's `run(n, solver)` for the given sizes; returns its lines.
+fn run_skfem(sizes: &[(usize, &str)]) -> Option<Vec<String>> {
+    let script = peer_script("skfem_heat3d.py")?;
+    let calls: String = sizes
+        .iter()
+        .map(|(n, s)| format!("run({n}, '{s}')\n"))
+        .collect();
+    let code = format!(
+        "src = open({:?}).read().split('for n, s in')[0]\nexec(src)\n{calls}",
+        script.display().to_string()
+    );
+    let out = std::process::Command::new("python3")
+        .arg("-c")
+        .arg(code)
+        .output()
+        .ok()?;
+    if !out.status.success() {
+        return None;
+    }
+    Some(
+        String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .map(str::to_owned)
+            .collect(),
+    )
+}
+
+fn field_of(line: &str, key: &str) -> Option<f64> {
+    line.split_whitespace()
+        .find_map(|w| w.strip_prefix(&format!("{key}=")))
+        .and_then(|v| v.parse().ok())
+}
+
+fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    // n cells per side: (n + 1)³ DOFs ≈ 1.1e4, 1.0e5, 1.0e6
+    let sizes: Vec<usize> = if ctx.full() {
+        vec![21, 46, 99]
+    } else {
+        vec![8]
+    };
+    let mut rows = Vec::new();
+    for &n in &sizes {
+        let t0 = std::time::Instant::now();
+        let space = unit_cube(n, Order::P1)?;
+        let k = assembly::stiffness(&space, |_, _| 1.0).map_err(ferr("stiffness"))?;
+        let m = assembly::mass(&space, |_, _| 1.0).map_err(ferr("mass"))?;
+        let a = m
+            .lin_comb(1.0, 1e-3, &k)
+            .ok_or(CaseError("patterns differ".into()))?;
+        let b = assembly::load(&space, &Constant(1.0), 0.0).map_err(ferr("load"))?;
+        let t_asm = t0.elapsed().as_secs_f64();
+        let nd = space.n_dofs();
+        let tag = format!("n{nd}");
+        rows.push(Row::measured(&format!("assemble_s_{tag}"), t_asm, "s"));
+        let relres = |x: &[f64]| {
+            let mut r = vec![0.0; nd];
+            a.mul_vec_sym(x, &mut r);
+            let num: f64 = r.iter().zip(&b).map(|(p, q)| (p - q) * (p - q)).sum();
+            let den: f64 = b.iter().map(|q| q * q).sum();
+            (num / den).sqrt()
+        };
+        let mut kinds = vec![(
+            "cg_ic0",
+            fem_core::SolverKind::Cg {
+                preconditioner: fem_core::Preconditioner::Ic0,
+                rtol: 1e-10,
+                max_iter: 10_000,
+            },
+        )];
+        // the direct factor of the 1e6 problem would need tens of GB (research note §4)
+        if nd < 500_000 {
+            kinds.insert(0, ("cholesky", fem_core::SolverKind::Cholesky));
+        }
+        for (name, kind) in kinds {
+            let t1 = std::time::Instant::now();
+            let solver =
+                fem_core::LinearSolver::new(&a, fem_core::SolverOptions { kind, threads: 1 })
+                    .map_err(ferr("factor"))?;
+            let mut x = vec![0.0; nd];
+            let info = solver.solve_into(&b, &mut x).map_err(ferr("solve"))?;
+            let secs = t1.elapsed().as_secs_f64();
+            rows.push(Row::measured(&format!("solve_s_{name}_{tag}"), secs, "s").with_threads(1));
+            rows.push(Row::measured(
+                &format!("rel_residual_{name}_{tag}"),
+                relres(&x),
+                "1",
+            ));
+            if info.iterations > 0 {
+                rows.push(Row::measured(
+                    &format!("cg_iterations_{tag}"),
+                    info.iterations as f64,
+                    "1",
+                ));
+            }
+            rows.push(Row::measured(
+                &format!("peak_rss_after_{name}_{tag}"),
+                crate::driver::peak_rss_bytes(),
+                "B",
+            ));
+        }
+    }
+    if ctx.peers {
+        let peer_sizes: Vec<(usize, &str)> = sizes
+            .iter()
+            .flat_map(|&n| {
+                if n < 60 {
+                    vec![(n, "direct"), (n, "amg")]
+                } else {
+                    vec![(n, "amg")]
+                }
+            })
+            .collect();
+        match run_skfem(&peer_sizes) {
+            Some(lines) => {
+                for l in lines {
+                    let (Some(d), Some(a), Some(s)) = (
+                        field_of(&l, "dofs"),
+                        field_of(&l, "assemble_s"),
+                        field_of(&l, "solve_s"),
+                    ) else {
+                        continue;
+                    };
+                    let solver = if l.contains("solver=direct") {
+                        "superlu"
+                    } else {
+                        "amg_cg"
+                    };
+                    rows.push(Row::measured(
+                        &format!("peer_skfem_assemble_s_{solver}_n{}", d as usize),
+                        a,
+                        "s",
+                    ));
+                    rows.push(Row::measured(
+                        &format!("peer_skfem_solve_s_{solver}_n{}", d as usize),
+                        s,
+                        "s",
+                    ));
+                }
+            }
+            None => rows.push(Row::measured("peer_skfem_unavailable", 1.0, "1")),
+        }
+    }
+    Ok(rows)
+}
+
+/// Halton point `i` in bases 2, 3, 5 (a deterministic, well-spread set).
+fn halton(i: usize) -> [f64; 3] {
+    let radical = |mut i: usize, b: usize| {
+        let (mut f, mut r) = (1.0, 0.0);
+        while i > 0 {
+            f /= b as f64;
+            r += f * (i % b) as f64;
+            i /= b;
+        }
+        r
+    };
+    [radical(i + 1, 2), radical(i + 1, 3), radical(i + 1, 5)]
+}
+
+fn bench_field_sampling(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let (n, npts) = if ctx.full() { (20, 100_000) } else { (4, 1000) };
+    let space = unit_cube(n, Order::P2)?;
+    let values = space.interpolate(|p| 20.0 + 100.0 * p.x * p.y * (1.0 - p.z));
+    let loc = Arc::new(fem_core::Locator::new(space.mesh().clone()));
+    let field =
+        fem_core::FeFunction::new(space.clone(), loc.clone(), values).map_err(ferr("field"))?;
+    let pts: Vec<Point3<f64>> = (0..npts)
+        .map(|i| {
+            let h = halton(i);
+            Point3::new(h[0], h[1], h[2])
+        })
+        .collect();
+    let mut rows = vec![
+        Row::measured("points", npts as f64, "1"),
+        Row::measured("cells", space.mesh().n_cells() as f64, "1"),
+    ];
+    for &th in &ctx.threads {
+        let p = pool(th)?;
+        p.install(|| {
+            let t0 = std::time::Instant::now();
+            let cache = loc.cache(&pts);
+            let t_cache = t0.elapsed().as_secs_f64();
+            let mut out = vec![0.0; npts];
+            let reps = 20;
+            let t1 = std::time::Instant::now();
+            for _ in 0..reps {
+                field.values_cached(&cache, &mut out);
+            }
+            let t_eval = t1.elapsed().as_secs_f64() / reps as f64;
+            let t2 = std::time::Instant::now();
+            let mut s = 0.0;
+            for x in &pts {
+                s += field.value(x, 0.0);
+            }
+            let t_unc = t2.elapsed().as_secs_f64();
+            rows.push(Row::measured("cache_build_s", t_cache, "s").with_threads(th));
+            rows.push(
+                Row::measured("cached_evals_per_s", npts as f64 / t_eval, "1/s").with_threads(th),
+            );
+            rows.push(
+                Row::measured(
+                    "uncached_evals_per_s_sequential",
+                    npts as f64 / t_unc,
+                    "1/s",
+                )
+                .with_threads(th),
+            );
+            rows.push(Row::measured("checksum_mean", s / npts as f64, "°C"));
+        });
+    }
+    Ok(rows)
 }
 
 /// Least-squares slope of `y` against `x`.
