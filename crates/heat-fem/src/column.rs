@@ -228,7 +228,7 @@ impl Column {
                     m[2][e] += rc * h / 6.0;
                     m[0][e + 1] += rc * h / 6.0;
                 }
-                MassKind::Lumped => {
+                MassKind::Lumped | MassKind::Auto => {
                     m[1][e] += rc * h / 2.0;
                     m[1][e + 1] += rc * h / 2.0;
                 }

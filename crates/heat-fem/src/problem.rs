@@ -15,7 +15,7 @@
 //!
 //! i.e. `M T' + A(T) T = b(T, t)` with the mass `M_ij = ∫ρc φ_j φ_i`, the operator
 //! `A = K(T) + R(T)` (conduction plus surface exchange) and the load `b`.
-//! The lumped mass is the HRZ diagonal (Hinton, Rock & Zienkiewicz 1976):
+//! The lumped mass (the default for P1) is the HRZ diagonal (Hinton, Rock & Zienkiewicz 1976):
 //! `m_i = M_ii · Σ_jk M_jk / Σ_j M_jj`, positive for P1 and P2.
 
 use crate::boundary::{Boundary, radiation_coefficient};
@@ -29,12 +29,16 @@ use std::sync::Arc;
 /// Consistent or lumped heat-capacity matrix.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum MassKind {
+    /// Lumped for P1, consistent for P2 (the default): HRZ lumping of P2 tetrahedra
+    /// loses accuracy (measured in the `heat-speed-accuracy` benchmark: no convergence
+    /// in h at 2 minutes of cooling, against 0.03 K with the consistent mass).
+    #[default]
+    Auto,
     /// `M_ij = ∫ ρc φ_j φ_i`: more accurate, but undershoots (a discrete maximum principle
     /// violation) when `Δt` is below about `h²/(6α)` (backward Euler, 1D P1; research
     /// note §3, Fujii 1973).
     Consistent,
     /// HRZ diagonal lumping: no lower bound on `Δt`.
-    #[default]
     Lumped,
 }
 
@@ -138,8 +142,13 @@ impl HeatProblem {
     fn rebuild(&mut self) -> Result<()> {
         let mats = &self.materials;
         let consistent = assembly::mass(&self.space, |r, _| mats[&r].rho_c())?;
-        self.mass = match self.mass_kind {
-            MassKind::Consistent => consistent,
+        let kind = match (self.mass_kind, self.space.order()) {
+            (MassKind::Auto, fem_core::Order::P1) => MassKind::Lumped,
+            (MassKind::Auto, fem_core::Order::P2) => MassKind::Consistent,
+            (k, _) => k,
+        };
+        self.mass = match kind {
+            MassKind::Consistent | MassKind::Auto => consistent,
             MassKind::Lumped => {
                 let diag = consistent.diagonal();
                 let total: f64 = consistent.values().iter().sum();

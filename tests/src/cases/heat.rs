@@ -45,6 +45,12 @@ pub fn cases() -> Vec<Case> {
             bench_solve_3d,
         ),
         b(
+            "heat-speed-accuracy",
+            "heat-fem",
+            "Cooling of a 50 mm lift on a base (the heat-cooling-field scene): mid-depth temperature after 20 min for each heat-field choice (1D column or 3D, P1 or P2, mesh, Δt, integrator), error against a converged column and wall time.",
+            bench_speed_accuracy,
+        ),
+        b(
             "field-sampling",
             "fem-core",
             "Evaluations per second of a P2 temperature field at 1e5 cached points (the DEM coupling's per-cycle sampling), against uncached point location.",
@@ -894,6 +900,143 @@ fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     Ok(rows)
 }
 
+/// Mid-depth temperature of the cooling scene after `minutes`, by the 1D column.
+fn cooling_column(
+    nl: usize,
+    nb: usize,
+    dt: f64,
+    scheme: Scheme,
+    minutes: f64,
+) -> Result<f64, CaseError> {
+    let sc = CoolingScene::new();
+    let layers = [
+        heat_fem::Layer {
+            thickness: sc.lift,
+            material: Material::pavecool_dense_graded(),
+            elements: nl,
+        },
+        heat_fem::Layer {
+            thickness: sc.base,
+            material: Material::pavecool_asphalt_base(),
+            elements: nb,
+        },
+    ];
+    let col = heat_fem::Column::new(
+        &layers,
+        Some(sc.top.clone()),
+        None,
+        MassKind::Lumped,
+        scheme,
+        sc.lift_c,
+    )
+    .map_err(err("column"))?;
+    let t0: Vec<f64> = col
+        .depths()
+        .iter()
+        .map(|&z| step_value(z, sc.lift, sc.lift_c, sc.base_c))
+        .collect();
+    let mut col = col.with_initial(&t0).map_err(err("column initial"))?;
+    let n = (minutes * 60.0 / dt).round() as usize;
+    for _ in 0..n {
+        col.step(dt).map_err(err("column step"))?;
+    }
+    Ok(col.temperature_at(sc.lift / 2.0))
+}
+
+/// The same by the 3D model on a 0.2 × 0.2 m patch, `nz` elements over the depth.
+fn cooling_3d(
+    order: Order,
+    nz: usize,
+    dt: f64,
+    scheme: Scheme,
+    minutes: f64,
+) -> Result<f64, CaseError> {
+    let sc = CoolingScene::new();
+    let top_z = sc.lift + sc.base;
+    let mut mesh =
+        generate::cuboid([0.0; 3], [0.2, 0.2, top_z], [1, 1, nz], None).map_err(ferr("mesh"))?;
+    let lift_bottom = sc.base;
+    mesh.retag_regions(|c, _| if c.z > lift_bottom { 1 } else { 2 });
+    let space = Arc::new(FunctionSpace::new(Arc::new(mesh), order));
+    let mats = BTreeMap::from([
+        (1, Material::pavecool_dense_graded()),
+        (2, Material::pavecool_asphalt_base()),
+    ]);
+    let problem =
+        HeatProblem::new(space.clone(), mats, vec![sc.top.clone()]).map_err(err("problem"))?;
+    let (lc, bc) = (sc.lift_c, sc.base_c);
+    let init = FnField(move |p: &Point3<f64>, _t: f64| step_value(-p.z, -lift_bottom, lc, bc));
+    let mut s = HeatSolver::new(problem, scheme, &init, 0.0).map_err(err("solver"))?;
+    let n = (minutes * 60.0 / dt).round() as usize;
+    for _ in 0..n {
+        s.step(dt).map_err(err("step"))?;
+    }
+    let u = fem_core::FeFunction::new(
+        space.clone(),
+        Arc::new(fem_core::Locator::new(space.mesh().clone())),
+        s.temperature().to_vec(),
+    )
+    .map_err(ferr("field"))?;
+    Ok(u.value(&Point3::new(0.1, 0.1, top_z - sc.lift / 2.0), 0.0))
+}
+
+fn bench_speed_accuracy(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let minutes = if ctx.full() { 20.0 } else { 2.0 };
+    let timed = |f: &dyn Fn() -> Result<f64, CaseError>| -> Result<(f64, f64), CaseError> {
+        let t0 = std::time::Instant::now();
+        let v = f()?;
+        Ok((v, t0.elapsed().as_secs_f64()))
+    };
+    // converged reference: the column with 0.25 mm elements in the lift and Δt = 1 s
+    let (reference, t_ref) = timed(&|| cooling_column(200, 480, 1.0, Scheme::Bdf2, minutes))?;
+    let mut rows = vec![
+        Row::measured("reference_mid_depth", reference, "°C"),
+        Row::measured("reference_time", t_ref, "s"),
+    ];
+    let cn = Scheme::CrankNicolson { damped_steps: 4 };
+    let mut choice =
+        |name: String, f: &dyn Fn() -> Result<f64, CaseError>| -> Result<(), CaseError> {
+            let (v, t) = timed(f)?;
+            rows.push(Row::measured(
+                &format!("{name}_error"),
+                (v - reference).abs(),
+                "K",
+            ));
+            rows.push(Row::measured(&format!("{name}_time"), t, "s"));
+            Ok(())
+        };
+    for (nl, nb) in [(5, 12), (10, 24), (25, 60)] {
+        for (sname, scheme) in [
+            ("be", Scheme::BackwardEuler),
+            ("cn", cn),
+            ("bdf2", Scheme::Bdf2),
+        ] {
+            for dt in [60.0, 20.0, 5.0] {
+                choice(format!("column_{sname}_h{}mm_dt{dt}s", 50 / nl), &|| {
+                    cooling_column(nl, nb, dt, scheme, minutes)
+                })?;
+            }
+        }
+    }
+    for (order, oname, nzs) in [
+        (Order::P1, "p1", [14usize, 35, 70]),
+        (Order::P2, "p2", [7, 14, 35]),
+    ] {
+        for nz in nzs {
+            choice(format!("3d_{oname}_nz{nz}_bdf2_dt20s"), &|| {
+                cooling_3d(order, nz, 20.0, Scheme::Bdf2, minutes)
+            })?;
+        }
+    }
+    choice("3d_p2_nz14_be_dt20s".into(), &|| {
+        cooling_3d(Order::P2, 14, 20.0, Scheme::BackwardEuler, minutes)
+    })?;
+    choice("3d_p2_nz14_bdf2_dt60s".into(), &|| {
+        cooling_3d(Order::P2, 14, 60.0, Scheme::Bdf2, minutes)
+    })?;
+    Ok(rows)
+}
+
 /// Halton point `i` in bases 2, 3, 5 (a deterministic, well-spread set).
 fn halton(i: usize) -> [f64; 3] {
     let radical = |mut i: usize, b: usize| {
@@ -960,6 +1103,19 @@ fn bench_field_sampling(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         });
     }
     Ok(rows)
+}
+
+/// A value that steps from `above` (for `s < at`) to `below` (for `s > at`), taking the
+/// mean exactly at the step: the nodal interpolant of a discontinuous initial state then
+/// carries the right heat to first order in h at the interface.
+fn step_value(s: f64, at: f64, above: f64, below: f64) -> f64 {
+    if (s - at).abs() <= 1e-12 * at.abs().max(1.0) {
+        0.5 * (above + below)
+    } else if s < at {
+        above
+    } else {
+        below
+    }
 }
 
 /// Least-squares slope of `y` against `x`.
@@ -1036,13 +1192,7 @@ fn cooling_field(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let col_t: Vec<f64> = col
         .depths()
         .iter()
-        .map(|&z| {
-            if z <= sc.lift + 1e-12 {
-                sc.lift_c
-            } else {
-                sc.base_c
-            }
-        })
+        .map(|&z| step_value(z, sc.lift, sc.lift_c, sc.base_c))
         .collect();
     col = col.with_initial(&col_t).map_err(err("column initial"))?;
     let mut y1 = Vec::new();
@@ -1069,8 +1219,7 @@ fn cooling_field(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let problem =
         HeatProblem::new(space.clone(), mats, vec![sc.top.clone()]).map_err(err("problem"))?;
     let (lc, bc) = (sc.lift_c, sc.base_c);
-    let init =
-        FnField(move |p: &Point3<f64>, _t: f64| if p.z >= lift_bottom - 1e-12 { lc } else { bc });
+    let init = FnField(move |p: &Point3<f64>, _t: f64| step_value(-p.z, -lift_bottom, lc, bc));
     let mut s = HeatSolver::new(problem, Scheme::Bdf2, &init, 0.0).map_err(err("solver"))?;
     let loc = Arc::new(fem_core::Locator::new(space.mesh().clone()));
     let probe = Point3::new(0.1, 0.1, top_z - sc.lift / 2.0);
