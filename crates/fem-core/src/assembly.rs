@@ -243,12 +243,81 @@ where
                 kernel(&cv, local);
             });
         for k in 0..len {
-            let c = start + k;
-            let local = &buf[k * n * n..(k + 1) * n * n];
-            check_finite("element matrix of cell", c, local)?;
-            scatter(a, space.cell_dofs(c), local)?;
+            check_finite(
+                "element matrix of cell",
+                start + k,
+                &buf[k * n * n..(k + 1) * n * n],
+            )?;
+        }
+        scatter_block(space, a, start, len, &buf)?;
+    }
+    Ok(())
+}
+
+/// Adds the element matrices of cells `start..start + len` (in `buf`) into `a`. The
+/// columns are split into one contiguous range per rayon thread; each thread walks all
+/// cells of the block in order and adds the entries of its own columns, so every entry
+/// receives the same additions in the same (cell) order for any number of threads.
+fn scatter_block(
+    space: &FunctionSpace,
+    a: &mut CscMatrix,
+    start: usize,
+    len: usize,
+    buf: &[f64],
+) -> Result<()> {
+    let n = space.dofs_per_cell();
+    let parts = rayon::current_num_threads().clamp(1, 64);
+    let nd = a.n();
+    let (col_ptr, row_idx, values) = a.parts_mut();
+    // column bounds with about equal numbers of stored entries
+    let nnz = row_idx.len();
+    let mut bounds = vec![0usize];
+    for p in 1..parts {
+        let target = nnz * p / parts;
+        let j = col_ptr.partition_point(|&c| c < target).min(nd);
+        if j > *bounds.last().unwrap_or(&0) {
+            bounds.push(j);
         }
     }
+    bounds.push(nd);
+    let mut chunks: Vec<(usize, usize, &mut [f64])> = Vec::with_capacity(bounds.len());
+    let mut rest = values;
+    for w in bounds.windows(2) {
+        let (j0, j1) = (w[0], w[1]);
+        let (head, tail) = rest.split_at_mut(col_ptr[j1] - col_ptr[j0]);
+        chunks.push((j0, j1, head));
+        rest = tail;
+    }
+    chunks
+        .par_iter_mut()
+        .map(|(j0, j1, vals)| -> Result<()> {
+            let base = col_ptr[*j0];
+            for k in 0..len {
+                let dofs = space.cell_dofs(start + k);
+                let local = &buf[k * n * n..(k + 1) * n * n];
+                for (jl, &j) in dofs.iter().enumerate() {
+                    if j < *j0 || j >= *j1 {
+                        continue;
+                    }
+                    let (c0, c1) = (col_ptr[j], col_ptr[j + 1]);
+                    for (il, &i) in dofs.iter().enumerate() {
+                        let v = local[il * n + jl];
+                        if v != 0.0 {
+                            let pos = row_idx[c0..c1].binary_search(&i).map_err(|_| {
+                                FemError::LengthMismatch {
+                                    what: "matrix pattern (entry not stored)",
+                                    expected: i,
+                                    got: j,
+                                }
+                            })?;
+                            vals[c0 + pos - base] += v;
+                        }
+                    }
+                }
+            }
+            Ok(())
+        })
+        .collect::<Result<Vec<()>>>()?;
     Ok(())
 }
 
@@ -468,11 +537,26 @@ pub fn stiffness<C>(space: &FunctionSpace, kappa: C) -> Result<CscMatrix>
 where
     C: Fn(u32, &Point3<f64>) -> f64 + Sync,
 {
+    let mut a = pattern(space);
+    add_stiffness(space, &mut a, 1.0, kappa)?;
+    Ok(a)
+}
+
+/// Adds `scale·K` (see [`stiffness`]) into `a`, which has the pattern of `space`.
+pub fn add_stiffness<C>(
+    space: &FunctionSpace,
+    a: &mut CscMatrix,
+    scale: f64,
+    kappa: C,
+) -> Result<()>
+where
+    C: Fn(u32, &Point3<f64>) -> f64 + Sync,
+{
     let deg = 2 * (space.order().degree() - 1);
-    assemble_matrix(space, deg, |cv, a| {
+    add_cell_matrix(space, deg, a, |cv, a| {
         let n = cv.n;
         for q in 0..cv.weights.len() {
-            let wk = cv.weights[q] * kappa(cv.region, &cv.points[q]);
+            let wk = scale * cv.weights[q] * kappa(cv.region, &cv.points[q]);
             let g = &cv.grad[q * n..(q + 1) * n];
             for i in 0..n {
                 for j in 0..n {
@@ -489,11 +573,21 @@ pub fn mass<C>(space: &FunctionSpace, rho: C) -> Result<CscMatrix>
 where
     C: Fn(u32, &Point3<f64>) -> f64 + Sync,
 {
+    let mut a = pattern(space);
+    add_mass(space, &mut a, 1.0, rho)?;
+    Ok(a)
+}
+
+/// Adds `scale·M` (see [`mass`]) into `a`, which has the pattern of `space`.
+pub fn add_mass<C>(space: &FunctionSpace, a: &mut CscMatrix, scale: f64, rho: C) -> Result<()>
+where
+    C: Fn(u32, &Point3<f64>) -> f64 + Sync,
+{
     let deg = 2 * space.order().degree();
-    assemble_matrix(space, deg, |cv, a| {
+    add_cell_matrix(space, deg, a, |cv, a| {
         let n = cv.n;
         for q in 0..cv.weights.len() {
-            let wr = cv.weights[q] * rho(cv.region, &cv.points[q]);
+            let wr = scale * cv.weights[q] * rho(cv.region, &cv.points[q]);
             let p = &cv.phi[q * n..(q + 1) * n];
             for i in 0..n {
                 for j in 0..n {
@@ -505,9 +599,10 @@ where
 }
 
 /// Load vector `b_i = ∫ f(x, t) φ_i dx` of a [`ScalarField`] at time `t`, with a rule
-/// exact to degree `2p + 2` (`p` the order).
+/// exact to degree `2p` (`p` the order): exact for `f ∈ P_p`, and enough for the
+/// optimal L2 rate `h^{p+1}` (degree `2p − 1` suffices; Ciarlet 1978, §4.1).
 pub fn load(space: &FunctionSpace, f: &dyn ScalarField, t: f64) -> Result<Vec<f64>> {
-    let deg = 2 * space.order().degree() + 2;
+    let deg = 2 * space.order().degree();
     assemble_vector(space, deg, |cv, b| {
         let n = cv.n;
         for q in 0..cv.weights.len() {

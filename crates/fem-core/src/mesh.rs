@@ -159,37 +159,64 @@ impl Mesh {
                 reason: "belongs to no cell".into(),
             });
         }
-        // Map every cell face to the cells that own it.
-        let mut faces: HashMap<Vec<usize>, (usize, usize)> = HashMap::new();
-        for (c, cell) in cells.chunks(npc).enumerate() {
-            for skip in 0..npc {
-                let mut f: Vec<usize> = (0..npc).filter(|&j| j != skip).map(|j| cell[j]).collect();
-                f.sort_unstable();
-                faces.entry(f).and_modify(|e| e.1 += 1).or_insert((c, 1));
+        // Count, for every tagged facet, the cells having it as a face: a hash of the
+        // (few) boundary facets, probed with every face of every cell.
+        let key = |f: &[usize]| {
+            let mut k = [usize::MAX; 3];
+            k[..f.len()].copy_from_slice(f);
+            k[..f.len()].sort_unstable();
+            k
+        };
+        let mut wanted: HashMap<[usize; 3], usize> = HashMap::with_capacity(facet_tags.len());
+        for (i, f) in facets.chunks(npf).enumerate() {
+            if let Some(&v) = f.iter().find(|&&v| v >= nn) {
+                return Err(FemError::InvalidMesh {
+                    what: "facet",
+                    index: i,
+                    reason: format!("node index {v} out of range (mesh has {nn} nodes)"),
+                });
+            }
+            wanted.insert(key(f), i);
+        }
+        let mut owners = vec![(usize::MAX, 0usize); facet_tags.len()];
+        if !wanted.is_empty() {
+            let mut face = [0usize; 3];
+            for (c, cell) in cells.chunks(npc).enumerate() {
+                for skip in 0..npc {
+                    let mut m = 0;
+                    for (j, &v) in cell.iter().enumerate() {
+                        if j != skip {
+                            face[m] = v;
+                            m += 1;
+                        }
+                    }
+                    if let Some(&i) = wanted.get(&key(&face[..m])) {
+                        owners[i].0 = owners[i].0.min(c);
+                        owners[i].1 += 1;
+                    }
+                }
             }
         }
         let mut facet_cells = Vec::with_capacity(facet_tags.len());
         for (i, f) in facets.chunks(npf).enumerate() {
-            let mut key = f.to_vec();
-            key.sort_unstable();
-            match faces.get(&key) {
-                Some(&(c, 1)) => facet_cells.push(c),
-                Some(&(_, n)) => {
-                    return Err(FemError::InvalidMesh {
-                        what: "facet",
-                        index: i,
-                        reason: format!(
-                            "dangling tag {}: facet {f:?} is an interior face shared by {n} cells",
-                            facet_tags[i]
-                        ),
-                    });
-                }
-                None => {
+            match owners[i] {
+                (c, 1) => facet_cells.push(c),
+                (_, 0) => {
                     return Err(FemError::InvalidMesh {
                         what: "facet",
                         index: i,
                         reason: format!(
                             "dangling tag {}: facet {f:?} is not a face of any cell",
+                            facet_tags[i]
+                        ),
+                    });
+                }
+                (_, n) => {
+                    return Err(FemError::InvalidMesh {
+                        what: "facet",
+                        index: i,
+                        reason: format!(
+                            "dangling tag {}: facet {f:?} is an interior face shared by {n} cells",
                             facet_tags[i]
                         ),
                     });

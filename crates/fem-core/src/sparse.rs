@@ -65,6 +65,10 @@ impl CscMatrix {
     pub fn values_mut(&mut self) -> &mut [f64] {
         &mut self.values
     }
+    /// Column pointers, row indices and mutable values at once.
+    pub(crate) fn parts_mut(&mut self) -> (&[usize], &[usize], &mut [f64]) {
+        (&self.col_ptr, &self.row_idx, &mut self.values)
+    }
     /// Position of entry `(i, j)` in the value array, if stored.
     pub fn position(&self, i: usize, j: usize) -> Option<usize> {
         let (a, b) = (self.col_ptr[j], self.col_ptr[j + 1]);

@@ -63,6 +63,8 @@ pub struct HeatProblem {
     /// `∫ h T_air v + ∫ q_s v` (constant part of the boundary load).
     pub(crate) boundary_load: Vec<f64>,
     pub(crate) min_cell_size: f64,
+    /// The sparsity pattern (zeros), shared by every operator assembled.
+    pub(crate) pattern: CscMatrix,
 }
 
 impl std::fmt::Debug for HeatProblem {
@@ -129,7 +131,8 @@ impl HeatProblem {
             picard_max: 50,
             fixed,
             dirichlet,
-            mass: mass0,
+            mass: mass0.clone(),
+            pattern: mass0,
             linear,
             constant_operator: None,
             boundary_load: vec![],
@@ -141,7 +144,8 @@ impl HeatProblem {
 
     fn rebuild(&mut self) -> Result<()> {
         let mats = &self.materials;
-        let consistent = assembly::mass(&self.space, |r, _| mats[&r].rho_c())?;
+        let mut consistent = self.pattern.zeros_like();
+        assembly::add_mass(&self.space, &mut consistent, 1.0, |r, _| mats[&r].rho_c())?;
         let kind = match (self.mass_kind, self.space.order()) {
             (MassKind::Auto, fem_core::Order::P1) => MassKind::Lumped,
             (MassKind::Auto, fem_core::Order::P2) => MassKind::Consistent,
@@ -262,7 +266,8 @@ impl HeatProblem {
     pub(crate) fn operator_matrix(&self, t: &[f64]) -> Result<CscMatrix> {
         let mats = &self.materials;
         let deg = 2 * (self.space.order().degree() - 1) + if self.linear { 0 } else { 2 };
-        let mut a = assembly::assemble_matrix(&self.space, deg, |cv, a| {
+        let mut a = self.pattern.zeros_like();
+        assembly::add_cell_matrix(&self.space, deg, &mut a, |cv, a| {
             let n = cv.n;
             let k = &mats[&cv.region].conductivity;
             for q in 0..cv.weights.len() {

@@ -723,10 +723,12 @@ fn bench_assembly(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                 let mut nnz = 0;
                 for _ in 0..3 {
                     let t0 = std::time::Instant::now();
-                    let k = assembly::stiffness(&space, |_, _| 1.0).map_err(ferr("stiffness"))?;
-                    let m = assembly::mass(&space, |_, _| 1.0).map_err(ferr("mass"))?;
+                    let mut a = assembly::pattern(&space);
+                    assembly::add_stiffness(&space, &mut a, 1.0, |_, _| 1.0)
+                        .map_err(ferr("stiffness"))?;
+                    assembly::add_mass(&space, &mut a, 1.0, |_, _| 1.0).map_err(ferr("mass"))?;
                     best = best.min(t0.elapsed().as_secs_f64());
-                    nnz = k.nnz() + m.nnz();
+                    nnz = a.nnz();
                 }
                 Ok((best, nnz))
             })?;
@@ -799,16 +801,21 @@ fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     for &n in &sizes {
         let t0 = std::time::Instant::now();
         let space = unit_cube(n, Order::P1)?;
-        let k = assembly::stiffness(&space, |_, _| 1.0).map_err(ferr("stiffness"))?;
-        let m = assembly::mass(&space, |_, _| 1.0).map_err(ferr("mass"))?;
-        let a = m
-            .lin_comb(1.0, 1e-3, &k)
-            .ok_or(CaseError("patterns differ".into()))?;
+        let t_mesh = t0.elapsed().as_secs_f64();
+        // M + Δt K on one pattern
+        let mut a = assembly::pattern(&space);
+        assembly::add_mass(&space, &mut a, 1.0, |_, _| 1.0).map_err(ferr("mass"))?;
+        assembly::add_stiffness(&space, &mut a, 1e-3, |_, _| 1.0).map_err(ferr("stiffness"))?;
         let b = assembly::load(&space, &Constant(1.0), 0.0).map_err(ferr("load"))?;
         let t_asm = t0.elapsed().as_secs_f64();
         let nd = space.n_dofs();
         let tag = format!("n{nd}");
         rows.push(Row::measured(&format!("assemble_s_{tag}"), t_asm, "s"));
+        rows.push(Row::measured(
+            &format!("mesh_and_space_s_{tag}"),
+            t_mesh,
+            "s",
+        ));
         let relres = |x: &[f64]| {
             let mut r = vec![0.0; nd];
             a.mul_vec_sym(x, &mut r);
