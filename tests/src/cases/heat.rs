@@ -24,7 +24,38 @@ pub fn cases() -> Vec<Case> {
         summary,
         run,
     };
+    let b = |name, krate, summary, run| Case {
+        name,
+        krate,
+        kind: Kind::Bench,
+        summary,
+        run,
+    };
     vec![
+        b(
+            "heat-assembly",
+            "heat-fem",
+            "Assembly of the 3D conduction operator (stiffness + mass, P1 and P2 tetrahedra on a unit cube): DOFs per second on 1 and 2 threads.",
+            bench_assembly,
+        ),
+        b(
+            "heat-solve-3d",
+            "heat-fem",
+            "One backward-Euler step (Δt = 1e-3, unit k, ρc and source) on a unit cube of P1 tetrahedra at 1e4, 1e5, 1e6 DOFs: sparse Cholesky vs IC(0)-CG, time and peak memory; scikit-fem + SuperLU/pyamg side by side.",
+            bench_solve_3d,
+        ),
+        b(
+            "heat-speed-accuracy",
+            "heat-fem",
+            "Cooling of a 50 mm lift on a base (the heat-cooling-field scene): mid-depth temperature after 20 min for each heat-field choice (1D column or 3D, P1 or P2, mesh, Δt, integrator), error against a converged column and wall time.",
+            bench_speed_accuracy,
+        ),
+        b(
+            "field-sampling",
+            "fem-core",
+            "Evaluations per second of a P2 temperature field at 1e5 cached points (the DEM coupling's per-cycle sampling), against uncached point location.",
+            bench_field_sampling,
+        ),
         v(
             "heat-mms-p1",
             "Steady manufactured solution sin·sin(·sin) in 2D and 3D, P1: observed L2 order of convergence in h (expected 2).",
@@ -59,6 +90,16 @@ pub fn cases() -> Vec<Case> {
             "heat-slab-convection",
             "Slab cooled by convection on one face against the Fourier series (Carslaw & Jaeger §3.11), Bi = 0.1 and 10.",
             slab_convection,
+        ),
+        v(
+            "heat-moving-source",
+            "3D half-space, Gaussian source moving at v (Pe = vR/2α ≈ 1 at the probes): against the exact moving-Gaussian solution, transient (quick) or quasi-steady (full, the distributed Rosenthal solution), at R ≥ 4a.",
+            moving_source,
+        ),
+        v(
+            "heat-cooling-field",
+            "50 mm lift at 140 °C on an asphalt base, 10 °C air, 8 km/h wind: mid-depth slope of log10(T − T_air) over 0–50 min, 1D column and 3D, in the measured range −0.012…−0.008 /min (ter Huerne 2004).",
+            cooling_field,
         ),
         v(
             "heat-energy-balance",
@@ -491,6 +532,744 @@ fn energy_balance(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         ),
         Row::measured("stored", stored, "J/m"),
         Row::measured("lost_through_surface", loss, "J/m"),
+    ])
+}
+
+/// Temperature rise of a Gaussian source `q0·exp(−r²/a²)` (W/m³) switched on at `t = 0`
+/// and moving at `v` along `x`, in infinite space, at the point `(ξ, ρ)` of the source
+/// frame (`ξ` along the motion, `ρ` off axis), after time `t` (`t = ∞`: quasi-steady):
+///
+/// `ΔT = (q0/ρc) ∫₀ᵗ (a²/(a² + 4ατ))^{3/2} exp(−((ξ + vτ)² + ρ²)/(a² + 4ατ)) dτ`
+///
+/// (superposition of the Gaussian heat kernel; Eagar & Tsai 1983 for the surface form).
+/// Its symmetric half is the solution in a half-space with an insulated surface through
+/// the source centre, of power `Q = q0 π^{3/2} a³/2`; as `a → 0` and `t → ∞` it is
+/// Rosenthal's `Q/(2πkR)·exp(−v(ξ + R)/2α)`. Simpson's rule on 20 000 panels.
+#[allow(clippy::too_many_arguments)]
+pub fn moving_gaussian(
+    q0: f64,
+    a: f64,
+    rho_c: f64,
+    alpha: f64,
+    v: f64,
+    xi: f64,
+    rho: f64,
+    t: f64,
+) -> f64 {
+    // beyond τ = 60·4α/v² the integrand is below e^{-60} of its scale
+    let tmax = t.min(240.0 * alpha / (v * v) + (xi.abs() + rho) / v);
+    let n = 20_000;
+    let h = tmax / n as f64;
+    let f = |tau: f64| {
+        let d = a * a + 4.0 * alpha * tau;
+        (a * a / d).powf(1.5) * (-((xi + v * tau).powi(2) + rho * rho) / d).exp()
+    };
+    let mut s = f(0.0) + f(tmax);
+    for i in 1..n {
+        s += if i % 2 == 1 { 4.0 } else { 2.0 } * f(i as f64 * h);
+    }
+    q0 / rho_c * s * h / 3.0
+}
+
+fn moving_source(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    // units: k = ρc = 1 (α = 1), v = 4: the wake length 2α/v is 0.5; a = 0.25
+    let (alpha, v, a, q0): (f64, f64, f64, f64) = (1.0, 4.0, 0.25, 100.0);
+    // quick: travel 1 (one time constant 4α/v²), compared with the exact transient; full:
+    // travel 6 (six time constants: the transient is within 1e-3 of the quasi-steady
+    // state, a row measures it), compared with the quasi-steady state, the distributed
+    // Rosenthal solution. P2, 0.125 along the track (half the source radius), graded 3:1
+    // toward the track across it (measured at quick size: errors 0.4–0.9 %).
+    let (travel, h, ns): (f64, f64, usize) = if ctx.full() {
+        (6.0, 0.125, 10)
+    } else {
+        (1.0, 0.125, 8)
+    };
+    // far faces 2.5 = 5 wake lengths from the track: the lateral decay e^{−vR/2α}/R leaves
+    // e^{−10} of the source scale there
+    let (behind, ahead, side) = (1.0, 1.5, 2.5);
+    let x0 = 0.0;
+    let xend = x0 + travel;
+    let nx = ((behind + travel + ahead) / h).round() as usize;
+    // graded toward the symmetry plane y = 0 and the surface z = 0 (the source's track)
+    let gy = Grading {
+        axis: 1,
+        toward_max: false,
+        ratio: 3.0,
+    };
+    let gz = Grading {
+        axis: 2,
+        toward_max: true,
+        ratio: 3.0,
+    };
+    let mesh = generate::cuboid_graded(
+        [x0 - behind, 0.0, -side],
+        [xend + ahead, side, 0.0],
+        [nx, ns, ns],
+        &[gy, gz],
+    )
+    .map_err(ferr("mesh"))?;
+    let space = Arc::new(FunctionSpace::new(Arc::new(mesh), Order::P2));
+    let src = Arc::new(fem_core::Moving::new(
+        FnField(move |p: &Point3<f64>, _t: f64| q0 * (-(p.coords.norm_squared()) / (a * a)).exp()),
+        nalgebra::Vector3::new(v, 0.0, 0.0),
+        Point3::new(x0, 0.0, 0.0),
+    ));
+    // insulated: the surface z = 0 (Rosenthal's adiabatic surface), the symmetry plane
+    // y = 0 and the face behind the start; T = 0 on the far faces (lateral, bottom, ahead)
+    let far = [generate::YMAX, generate::ZMIN, generate::XMAX]
+        .into_iter()
+        .map(|tag| Boundary::Dirichlet {
+            tag,
+            temperature: 0.0,
+        })
+        .collect();
+    let problem = HeatProblem::new(space.clone(), unit_material(), far)
+        .and_then(|p| p.with_source(src, v))
+        .map_err(err("problem"))?;
+    let mut s =
+        HeatSolver::new(problem, Scheme::Bdf2, &Constant(0.0), 0.0).map_err(err("solver"))?;
+    // half an element of travel per step (the warning threshold is one)
+    let dt = h / v / 2.0;
+    let steps = (travel / v / dt).round() as usize;
+    for _ in 0..steps {
+        let info = s.step(dt).map_err(err("step"))?;
+        if !info.warnings.is_empty() {
+            return Err(CaseError(info.warnings.join("; ")));
+        }
+    }
+    let u = fem_core::FeFunction::new(
+        space.clone(),
+        Arc::new(fem_core::Locator::new(space.mesh().clone())),
+        s.temperature().to_vec(),
+    )
+    .map_err(ferr("field"))?;
+    let t_ref = if ctx.full() {
+        f64::INFINITY
+    } else {
+        travel / v
+    };
+    let mut rows = Vec::new();
+    // probes in the source frame (ξ, y, z) at R = 1 = 4a: lateral, below, behind, diagonal
+    for (name, xi, y, z) in [
+        ("lateral", 0.0, 1.0, 0.0),
+        ("below", 0.0, 0.0, -1.0),
+        ("behind", -1.0, 0.0, 0.0),
+        ("behind_diagonal", -0.6, 0.6, -0.6),
+    ] {
+        let val = u.value(&Point3::new(xend + xi, y, z), s.time());
+        let rho = f64::sqrt(y * y + z * z);
+        let exact = moving_gaussian(q0, a, 1.0, alpha, v, xi, rho, t_ref);
+        // the 2 % bound
+        rows.push(Row::relative(
+            &format!("temperature_rise_{name}"),
+            val,
+            exact,
+            0.02,
+            "K",
+        ));
+    }
+    // the quasi-steady point-source Rosenthal value at the lateral probe, for reference
+    // (the Gaussian's finite size makes the distributed solution differ by a few %)
+    let q = q0 * PI.powf(1.5) * a.powi(3) / 2.0;
+    if ctx.full() {
+        let transient = moving_gaussian(q0, a, 1.0, alpha, v, 0.0, 1.0, travel / v);
+        let steady = moving_gaussian(q0, a, 1.0, alpha, v, 0.0, 1.0, f64::INFINITY);
+        rows.push(Row::measured(
+            "quasi_steady_gap_lateral",
+            1.0 - transient / steady,
+            "1",
+        ));
+    }
+    rows.push(Row::measured(
+        "rosenthal_point_lateral",
+        q / (2.0 * PI * 1.0) * (-v * 1.0 / (2.0 * alpha)).exp(),
+        "K",
+    ));
+    rows.push(Row::measured("dofs", space.n_dofs() as f64, "1"));
+    Ok(rows)
+}
+
+// ---- benchmarks ---------------------------------------------------------------------
+
+fn pool(threads: usize) -> Result<rayon::ThreadPool, CaseError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CaseError::from_err("thread pool", e))
+}
+
+fn unit_cube(n: usize, order: Order) -> Result<Arc<FunctionSpace>, CaseError> {
+    let mesh = generate::cuboid([0.0; 3], [1.0; 3], [n, n, n], None).map_err(ferr("mesh"))?;
+    Ok(Arc::new(FunctionSpace::new(Arc::new(mesh), order)))
+}
+
+fn bench_assembly(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let mut rows = Vec::new();
+    for (order, n) in [
+        (Order::P1, if ctx.full() { 60 } else { 6 }),
+        (Order::P2, if ctx.full() { 30 } else { 4 }),
+    ] {
+        let space = unit_cube(n, order)?;
+        let tag = if order == Order::P1 { "p1" } else { "p2" };
+        rows.push(Row::measured(
+            &format!("dofs_{tag}"),
+            space.n_dofs() as f64,
+            "1",
+        ));
+        for &th in &ctx.threads {
+            let p = pool(th)?;
+            let (secs, _) = p.install(|| -> Result<(f64, usize), CaseError> {
+                let mut best = f64::INFINITY;
+                let mut nnz = 0;
+                for _ in 0..3 {
+                    let t0 = std::time::Instant::now();
+                    let mut a = assembly::pattern(&space);
+                    assembly::add_stiffness(&space, &mut a, 1.0, |_, _| 1.0)
+                        .map_err(ferr("stiffness"))?;
+                    assembly::add_mass(&space, &mut a, 1.0, |_, _| 1.0).map_err(ferr("mass"))?;
+                    best = best.min(t0.elapsed().as_secs_f64());
+                    nnz = a.nnz();
+                }
+                Ok((best, nnz))
+            })?;
+            rows.push(Row::measured(&format!("assembly_s_{tag}"), secs, "s").with_threads(th));
+            rows.push(
+                Row::measured(
+                    &format!("dofs_per_s_{tag}"),
+                    space.n_dofs() as f64 / secs,
+                    "1/s",
+                )
+                .with_threads(th),
+            );
+        }
+    }
+    Ok(rows)
+}
+
+/// The peer script, looked up beside the workspace (`../shared/peers/`).
+fn peer_script(name: &str) -> Option<std::path::PathBuf> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent()?;
+    [
+        root.join("../shared/peers").join(name),
+        root.join("shared/peers").join(name),
+    ]
+    .into_iter()
+    .find(|p| p.exists())
+}
+
+/// Runs the scikit-fem peer's `run(n, solver)` for the given sizes; returns its lines.
+fn run_skfem(sizes: &[(usize, &str)]) -> Option<Vec<String>> {
+    let script = peer_script("skfem_heat3d.py")?;
+    let calls: String = sizes
+        .iter()
+        .map(|(n, s)| format!("run({n}, '{s}')\n"))
+        .collect();
+    let code = format!(
+        "src = open({:?}).read().split('for n, s in')[0]\nexec(src)\n{calls}",
+        script.display().to_string()
+    );
+    let out = std::process::Command::new("python3")
+        .arg("-c")
+        .arg(code)
+        .output()
+        .ok()?;
+    if !out.status.success() {
+        return None;
+    }
+    Some(
+        String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .map(str::to_owned)
+            .collect(),
+    )
+}
+
+fn field_of(line: &str, key: &str) -> Option<f64> {
+    line.split_whitespace()
+        .find_map(|w| w.strip_prefix(&format!("{key}=")))
+        .and_then(|v| v.parse().ok())
+}
+
+fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    // n cells per side: (n + 1)³ DOFs ≈ 1.1e4, 1.0e5, 1.0e6
+    let sizes: Vec<usize> = if ctx.full() {
+        vec![21, 46, 99]
+    } else {
+        vec![8]
+    };
+    let mut rows = Vec::new();
+    for &n in &sizes {
+        let t0 = std::time::Instant::now();
+        let space = unit_cube(n, Order::P1)?;
+        let t_mesh = t0.elapsed().as_secs_f64();
+        // M + Δt K on one pattern
+        let mut a = assembly::pattern(&space);
+        assembly::add_mass(&space, &mut a, 1.0, |_, _| 1.0).map_err(ferr("mass"))?;
+        assembly::add_stiffness(&space, &mut a, 1e-3, |_, _| 1.0).map_err(ferr("stiffness"))?;
+        let b = assembly::load(&space, &Constant(1.0), 0.0).map_err(ferr("load"))?;
+        let t_asm = t0.elapsed().as_secs_f64();
+        let nd = space.n_dofs();
+        let tag = format!("n{nd}");
+        rows.push(Row::measured(&format!("assemble_s_{tag}"), t_asm, "s"));
+        rows.push(Row::measured(
+            &format!("mesh_and_space_s_{tag}"),
+            t_mesh,
+            "s",
+        ));
+        let relres = |x: &[f64]| {
+            let mut r = vec![0.0; nd];
+            a.mul_vec_sym(x, &mut r);
+            let num: f64 = r.iter().zip(&b).map(|(p, q)| (p - q) * (p - q)).sum();
+            let den: f64 = b.iter().map(|q| q * q).sum();
+            (num / den).sqrt()
+        };
+        let mut kinds = vec![(
+            "cg_ic0",
+            fem_core::SolverKind::Cg {
+                preconditioner: fem_core::Preconditioner::Ic0,
+                rtol: 1e-10,
+                max_iter: 10_000,
+            },
+        )];
+        // the direct factor of the 1e6 problem would need tens of GB (research note §4)
+        if nd < 500_000 {
+            kinds.insert(0, ("cholesky", fem_core::SolverKind::Cholesky));
+        }
+        for (name, kind) in kinds {
+            let t1 = std::time::Instant::now();
+            let solver =
+                fem_core::LinearSolver::new(&a, fem_core::SolverOptions { kind, threads: 1 })
+                    .map_err(ferr("factor"))?;
+            let mut x = vec![0.0; nd];
+            let info = solver.solve_into(&b, &mut x).map_err(ferr("solve"))?;
+            let secs = t1.elapsed().as_secs_f64();
+            rows.push(Row::measured(&format!("solve_s_{name}_{tag}"), secs, "s").with_threads(1));
+            rows.push(Row::measured(
+                &format!("rel_residual_{name}_{tag}"),
+                relres(&x),
+                "1",
+            ));
+            if info.iterations > 0 {
+                rows.push(Row::measured(
+                    &format!("cg_iterations_{tag}"),
+                    info.iterations as f64,
+                    "1",
+                ));
+            }
+            rows.push(Row::measured(
+                &format!("peak_rss_after_{name}_{tag}"),
+                crate::driver::peak_rss_bytes(),
+                "B",
+            ));
+        }
+    }
+    if ctx.peers {
+        let peer_sizes: Vec<(usize, &str)> = sizes
+            .iter()
+            .flat_map(|&n| {
+                if n < 60 {
+                    vec![(n, "direct"), (n, "amg")]
+                } else {
+                    vec![(n, "amg")]
+                }
+            })
+            .collect();
+        match run_skfem(&peer_sizes) {
+            Some(lines) => {
+                for l in lines {
+                    let (Some(d), Some(a), Some(s)) = (
+                        field_of(&l, "dofs"),
+                        field_of(&l, "assemble_s"),
+                        field_of(&l, "solve_s"),
+                    ) else {
+                        continue;
+                    };
+                    let solver = if l.contains("solver=direct") {
+                        "superlu"
+                    } else {
+                        "amg_cg"
+                    };
+                    rows.push(Row::measured(
+                        &format!("peer_skfem_assemble_s_{solver}_n{}", d as usize),
+                        a,
+                        "s",
+                    ));
+                    rows.push(Row::measured(
+                        &format!("peer_skfem_solve_s_{solver}_n{}", d as usize),
+                        s,
+                        "s",
+                    ));
+                }
+            }
+            None => rows.push(Row::measured("peer_skfem_unavailable", 1.0, "1")),
+        }
+    }
+    Ok(rows)
+}
+
+/// Mid-depth temperature of the cooling scene after `minutes`, by the 1D column.
+fn cooling_column(
+    nl: usize,
+    nb: usize,
+    dt: f64,
+    scheme: Scheme,
+    minutes: f64,
+) -> Result<f64, CaseError> {
+    let sc = CoolingScene::new();
+    let layers = [
+        heat_fem::Layer {
+            thickness: sc.lift,
+            material: Material::pavecool_dense_graded(),
+            elements: nl,
+        },
+        heat_fem::Layer {
+            thickness: sc.base,
+            material: Material::pavecool_asphalt_base(),
+            elements: nb,
+        },
+    ];
+    let col = heat_fem::Column::new(
+        &layers,
+        Some(sc.top.clone()),
+        None,
+        MassKind::Lumped,
+        scheme,
+        sc.lift_c,
+    )
+    .map_err(err("column"))?;
+    let t0: Vec<f64> = col
+        .depths()
+        .iter()
+        .map(|&z| step_value(z, sc.lift, sc.lift_c, sc.base_c))
+        .collect();
+    let mut col = col.with_initial(&t0).map_err(err("column initial"))?;
+    let n = (minutes * 60.0 / dt).round() as usize;
+    for _ in 0..n {
+        col.step(dt).map_err(err("column step"))?;
+    }
+    Ok(col.temperature_at(sc.lift / 2.0))
+}
+
+/// The same by the 3D model on a 0.2 × 0.2 m patch, `nz` elements over the depth.
+fn cooling_3d(
+    order: Order,
+    nz: usize,
+    dt: f64,
+    scheme: Scheme,
+    minutes: f64,
+) -> Result<f64, CaseError> {
+    let sc = CoolingScene::new();
+    let top_z = sc.lift + sc.base;
+    let mut mesh =
+        generate::cuboid([0.0; 3], [0.2, 0.2, top_z], [1, 1, nz], None).map_err(ferr("mesh"))?;
+    let lift_bottom = sc.base;
+    mesh.retag_regions(|c, _| if c.z > lift_bottom { 1 } else { 2 });
+    let space = Arc::new(FunctionSpace::new(Arc::new(mesh), order));
+    let mats = BTreeMap::from([
+        (1, Material::pavecool_dense_graded()),
+        (2, Material::pavecool_asphalt_base()),
+    ]);
+    let problem =
+        HeatProblem::new(space.clone(), mats, vec![sc.top.clone()]).map_err(err("problem"))?;
+    let (lc, bc) = (sc.lift_c, sc.base_c);
+    let init = FnField(move |p: &Point3<f64>, _t: f64| step_value(-p.z, -lift_bottom, lc, bc));
+    let mut s = HeatSolver::new(problem, scheme, &init, 0.0).map_err(err("solver"))?;
+    let n = (minutes * 60.0 / dt).round() as usize;
+    for _ in 0..n {
+        s.step(dt).map_err(err("step"))?;
+    }
+    let u = fem_core::FeFunction::new(
+        space.clone(),
+        Arc::new(fem_core::Locator::new(space.mesh().clone())),
+        s.temperature().to_vec(),
+    )
+    .map_err(ferr("field"))?;
+    Ok(u.value(&Point3::new(0.1, 0.1, top_z - sc.lift / 2.0), 0.0))
+}
+
+fn bench_speed_accuracy(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let minutes = if ctx.full() { 20.0 } else { 2.0 };
+    let timed = |f: &dyn Fn() -> Result<f64, CaseError>| -> Result<(f64, f64), CaseError> {
+        let t0 = std::time::Instant::now();
+        let v = f()?;
+        Ok((v, t0.elapsed().as_secs_f64()))
+    };
+    // converged reference: the column with 0.25 mm elements in the lift and Δt = 1 s
+    let (reference, t_ref) = timed(&|| cooling_column(200, 480, 1.0, Scheme::Bdf2, minutes))?;
+    let mut rows = vec![
+        Row::measured("reference_mid_depth", reference, "°C"),
+        Row::measured("reference_time", t_ref, "s"),
+    ];
+    let cn = Scheme::CrankNicolson { damped_steps: 4 };
+    let mut choice =
+        |name: String, f: &dyn Fn() -> Result<f64, CaseError>| -> Result<(), CaseError> {
+            let (v, t) = timed(f)?;
+            rows.push(Row::measured(
+                &format!("{name}_error"),
+                (v - reference).abs(),
+                "K",
+            ));
+            rows.push(Row::measured(&format!("{name}_time"), t, "s"));
+            Ok(())
+        };
+    for (nl, nb) in [(5, 12), (10, 24), (25, 60)] {
+        for (sname, scheme) in [
+            ("be", Scheme::BackwardEuler),
+            ("cn", cn),
+            ("bdf2", Scheme::Bdf2),
+        ] {
+            for dt in [60.0, 20.0, 5.0] {
+                choice(format!("column_{sname}_h{}mm_dt{dt}s", 50 / nl), &|| {
+                    cooling_column(nl, nb, dt, scheme, minutes)
+                })?;
+            }
+        }
+    }
+    for (order, oname, nzs) in [
+        (Order::P1, "p1", [14usize, 35, 70]),
+        (Order::P2, "p2", [7, 14, 35]),
+    ] {
+        for nz in nzs {
+            choice(format!("3d_{oname}_nz{nz}_bdf2_dt20s"), &|| {
+                cooling_3d(order, nz, 20.0, Scheme::Bdf2, minutes)
+            })?;
+        }
+    }
+    choice("3d_p2_nz14_be_dt20s".into(), &|| {
+        cooling_3d(Order::P2, 14, 20.0, Scheme::BackwardEuler, minutes)
+    })?;
+    choice("3d_p2_nz14_bdf2_dt60s".into(), &|| {
+        cooling_3d(Order::P2, 14, 60.0, Scheme::Bdf2, minutes)
+    })?;
+    Ok(rows)
+}
+
+/// Halton point `i` in bases 2, 3, 5 (a deterministic, well-spread set).
+fn halton(i: usize) -> [f64; 3] {
+    let radical = |mut i: usize, b: usize| {
+        let (mut f, mut r) = (1.0, 0.0);
+        while i > 0 {
+            f /= b as f64;
+            r += f * (i % b) as f64;
+            i /= b;
+        }
+        r
+    };
+    [radical(i + 1, 2), radical(i + 1, 3), radical(i + 1, 5)]
+}
+
+fn bench_field_sampling(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let (n, npts) = if ctx.full() { (20, 100_000) } else { (4, 1000) };
+    let space = unit_cube(n, Order::P2)?;
+    let values = space.interpolate(|p| 20.0 + 100.0 * p.x * p.y * (1.0 - p.z));
+    let loc = Arc::new(fem_core::Locator::new(space.mesh().clone()));
+    let field =
+        fem_core::FeFunction::new(space.clone(), loc.clone(), values).map_err(ferr("field"))?;
+    let pts: Vec<Point3<f64>> = (0..npts)
+        .map(|i| {
+            let h = halton(i);
+            Point3::new(h[0], h[1], h[2])
+        })
+        .collect();
+    let mut rows = vec![
+        Row::measured("points", npts as f64, "1"),
+        Row::measured("cells", space.mesh().n_cells() as f64, "1"),
+    ];
+    for &th in &ctx.threads {
+        let p = pool(th)?;
+        p.install(|| {
+            let t0 = std::time::Instant::now();
+            let cache = loc.cache(&pts);
+            let t_cache = t0.elapsed().as_secs_f64();
+            let mut out = vec![0.0; npts];
+            let reps = 20;
+            let t1 = std::time::Instant::now();
+            for _ in 0..reps {
+                field.values_cached(&cache, &mut out);
+            }
+            let t_eval = t1.elapsed().as_secs_f64() / reps as f64;
+            let t2 = std::time::Instant::now();
+            let mut s = 0.0;
+            for x in &pts {
+                s += field.value(x, 0.0);
+            }
+            let t_unc = t2.elapsed().as_secs_f64();
+            rows.push(Row::measured("cache_build_s", t_cache, "s").with_threads(th));
+            rows.push(
+                Row::measured("cached_evals_per_s", npts as f64 / t_eval, "1/s").with_threads(th),
+            );
+            rows.push(
+                Row::measured(
+                    "uncached_evals_per_s_sequential",
+                    npts as f64 / t_unc,
+                    "1/s",
+                )
+                .with_threads(th),
+            );
+            rows.push(Row::measured("checksum_mean", s / npts as f64, "°C"));
+        });
+    }
+    Ok(rows)
+}
+
+/// A value that steps from `above` (for `s < at`) to `below` (for `s > at`), taking the
+/// mean exactly at the step: the nodal interpolant of a discontinuous initial state then
+/// carries the right heat to first order in h at the interface.
+fn step_value(s: f64, at: f64, above: f64, below: f64) -> f64 {
+    if (s - at).abs() <= 1e-12 * at.abs().max(1.0) {
+        0.5 * (above + below)
+    } else if s < at {
+        above
+    } else {
+        below
+    }
+}
+
+/// Least-squares slope of `y` against `x`.
+fn slope(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
+    sxy / sxx
+}
+
+/// The cooling scene of `heat-cooling-field`: lift and base, the surface condition.
+struct CoolingScene {
+    lift: f64,
+    base: f64,
+    lift_c: f64,
+    base_c: f64,
+    air: f64,
+    top: Boundary,
+}
+
+impl CoolingScene {
+    fn new() -> CoolingScene {
+        let air = 10.0;
+        CoolingScene {
+            lift: 0.05,
+            base: 0.30,
+            lift_c: 140.0,
+            base_c: 15.0,
+            air,
+            // 8 km/h wind (PaveCool's default), Alford/Barber h; ε = 0.95, sky at air
+            // temperature (PaveCool's daytime sky)
+            top: Boundary::Surface {
+                tag: generate::ZMAX,
+                h: heat_fem::convection_alford(8.0 / 3.6),
+                air,
+                emissivity: 0.95,
+                sky: air,
+            },
+        }
+    }
+}
+
+fn cooling_field(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let sc = CoolingScene::new();
+    let lift_mat = Material::pavecool_dense_graded();
+    let base_mat = Material::pavecool_asphalt_base();
+    let dt: f64 = if ctx.full() { 5.0 } else { 20.0 };
+    let minutes: Vec<f64> = (0..=50).map(f64::from).collect();
+    // 1D column
+    let (nl, nb) = if ctx.full() { (50, 120) } else { (25, 60) };
+    let layers = [
+        heat_fem::Layer {
+            thickness: sc.lift,
+            material: lift_mat.clone(),
+            elements: nl,
+        },
+        heat_fem::Layer {
+            thickness: sc.base,
+            material: base_mat.clone(),
+            elements: nb,
+        },
+    ];
+    let mut col = heat_fem::Column::new(
+        &layers,
+        Some(sc.top.clone()),
+        None,
+        MassKind::Lumped,
+        Scheme::Bdf2,
+        sc.lift_c,
+    )
+    .map_err(err("column"))?;
+    // the base starts colder: re-initialise through a source-free first state
+    let col_t: Vec<f64> = col
+        .depths()
+        .iter()
+        .map(|&z| step_value(z, sc.lift, sc.lift_c, sc.base_c))
+        .collect();
+    col = col.with_initial(&col_t).map_err(err("column initial"))?;
+    let mut y1 = Vec::new();
+    let per_min = (60.0 / dt).round() as usize;
+    for m in 0..=50 {
+        if m > 0 {
+            for _ in 0..per_min {
+                col.step(dt).map_err(err("column step"))?;
+            }
+        }
+        y1.push((col.temperature_at(sc.lift / 2.0) - sc.air).log10());
+    }
+    let s1 = slope(&minutes, &y1);
+    // 3D: a 0.2 × 0.2 m patch of the same layers; uniform in z with a node plane at the
+    // lift–base interface (nz a multiple of 7 for 50 mm on 300 mm)
+    let nz = if ctx.full() { 140 } else { 35 };
+    let top_z = sc.lift + sc.base;
+    let mut mesh =
+        generate::cuboid([0.0; 3], [0.2, 0.2, top_z], [2, 2, nz], None).map_err(ferr("mesh"))?;
+    let lift_bottom = sc.base;
+    mesh.retag_regions(|c, _| if c.z > lift_bottom { 1 } else { 2 });
+    let space = Arc::new(FunctionSpace::new(Arc::new(mesh), Order::P1));
+    let mats = BTreeMap::from([(1, lift_mat), (2, base_mat)]);
+    let problem =
+        HeatProblem::new(space.clone(), mats, vec![sc.top.clone()]).map_err(err("problem"))?;
+    let (lc, bc) = (sc.lift_c, sc.base_c);
+    let init = FnField(move |p: &Point3<f64>, _t: f64| step_value(-p.z, -lift_bottom, lc, bc));
+    let mut s = HeatSolver::new(problem, Scheme::Bdf2, &init, 0.0).map_err(err("solver"))?;
+    let loc = Arc::new(fem_core::Locator::new(space.mesh().clone()));
+    let probe = Point3::new(0.1, 0.1, top_z - sc.lift / 2.0);
+    let mut y3 = Vec::new();
+    for m in 0..=50 {
+        if m > 0 {
+            for _ in 0..per_min {
+                s.step(dt).map_err(err("step"))?;
+            }
+        }
+        let u = fem_core::FeFunction::new(space.clone(), loc.clone(), s.temperature().to_vec())
+            .map_err(ferr("field"))?;
+        y3.push((u.value(&probe, 0.0) - sc.air).log10());
+    }
+    let s3 = slope(&minutes, &y3);
+    // ter Huerne (2004), App. I: fitted slopes −0.0093 … −0.0105 /min at mid-depth of
+    // 50 mm layers; the research note accepts −0.012 … −0.008 /min since the weather of
+    // the measurements is not known
+    Ok(vec![
+        Row::range(
+            "log10_slope_column_per_min",
+            s1,
+            Some(-0.012),
+            Some(-0.008),
+            "1/min",
+        ),
+        Row::range(
+            "log10_slope_3d_per_min",
+            s3,
+            Some(-0.012),
+            Some(-0.008),
+            "1/min",
+        ),
+        Row::measured(
+            "mid_depth_after_50_min_column",
+            10f64.powf(y1[50]) + sc.air,
+            "°C",
+        ),
+        Row::measured(
+            "mid_depth_after_50_min_3d",
+            10f64.powf(y3[50]) + sc.air,
+            "°C",
+        ),
     ])
 }
 
