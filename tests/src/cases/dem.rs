@@ -10,6 +10,8 @@
 //! - oblique impact, gross sliding (`tan θ ≥ 3.5 μ(1+e)`, rigid-body impulse theory):
 //!   tangential restitution `e_t = 1 − μ(1+e)/tan θ`, spin `ω' = 2.5 μ(1+e) V cos θ/R`.
 
+pub mod bench;
+
 use crate::case::{Case, CaseError, Context, Kind};
 use crate::record::Row;
 use dem_core::na::{Point3, Vector3};
@@ -541,12 +543,40 @@ pub fn cases() -> Vec<Case> {
             "Three spheres at rest in contact on a floor for 1e6 steps: no drift, no creep.",
             resting_column,
         ),
+        Case {
+            name: "settle-30k",
+            krate: "dem-core",
+            kind: Kind::Bench,
+            summary: "29,952 spheres (d = 2 mm) settle into a dense bed (Hooke, LIGGGHTS mapping), 20,000 steps, then 10,000 timed steps; LIGGGHTS side by side.",
+            run: bench::settle_30k,
+        },
+        Case {
+            name: "settle-pa016-spheres",
+            krate: "dem-core",
+            kind: Kind::Bench,
+            summary: "About 20,000 spheres of the PA 0/16 gradation (2-22.4 mm, size ratio 11) settle in a 0.25 m box; timed steps on the bed.",
+            run: bench::settle_pa016,
+        },
     ]
 }
 
 #[cfg(test)]
 mod tests {
     use crate::case::Context;
+
+    #[test]
+    fn benchmarks_run_at_quick_fidelity() {
+        let ctx = Context::quick();
+        for case in super::cases() {
+            if case.kind == crate::case::Kind::Bench {
+                let rows = (case.run)(&ctx).unwrap_or_else(|e| panic!("{}: {e}", case.name));
+                let same = rows
+                    .iter()
+                    .find(|r| r.quantity == "identical_across_threads");
+                assert_eq!(same.map(|r| r.value), Some(1.0), "{}", case.name);
+            }
+        }
+    }
 
     #[test]
     fn every_dem_case_passes_at_quick_fidelity() {

@@ -1,0 +1,368 @@
+//! Benchmarks of `dem-core`: `settle-30k` (LIGGGHTS side by side) and
+//! `settle-pa016-spheres`.
+
+use crate::case::{CaseError, Context};
+use crate::driver::peak_rss_bytes;
+use crate::record::Row;
+use dem_core::na::{Point3, Vector3};
+use dem_core::{
+    BodyBuilder, ContactModel, LinearSpringDashpot, Material, MaterialTable, Params, PlaneWall,
+    WallKind, World, step,
+};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::time::Instant;
+
+/// The LIGGGHTS input of `settle-30k` (the scene this file rebuilds).
+pub const LIGGGHTS_SETTLE: &str = include_str!("../../../peers/liggghts-settle.in");
+
+fn err(doing: &str) -> impl Fn(dem_core::DemError) -> CaseError + '_ {
+    move |e| CaseError::from_err(doing, e)
+}
+
+/// Material and law of the settle scenes: E = 5 MPa, ν = 0.3, e = 0.5, μ = 0.5,
+/// ρ = 2500 kg/m³, Hooke stiffness at V_c = 1 m/s (LIGGGHTS `model hooke`).
+fn settle_material() -> Result<MaterialTable, CaseError> {
+    let m = Material::new(5.0e6, 0.3, 2500.0)
+        .and_then(|m| m.with_restitution(0.5))
+        .and_then(|m| m.with_friction(0.5))
+        .map_err(err("material"))?;
+    MaterialTable::new(vec![m]).map_err(err("table"))
+}
+
+fn settle_params(skin: f64) -> Result<Params, CaseError> {
+    let law = LinearSpringDashpot::hooke(1.0).map_err(err("law"))?;
+    Params::new(1.0e-5, ContactModel::Linear(law))
+        .and_then(|p| p.with_gravity(Vector3::new(0.0, 0.0, -9.81)))
+        .and_then(|p| p.with_skin(skin))
+        .map_err(err("params"))
+}
+
+fn add_walls(world: &mut World, side: f64) -> Result<(), CaseError> {
+    let planes = [
+        (Point3::new(0.0, 0.0, 0.0), Vector3::z()),
+        (Point3::new(0.0, 0.0, 0.0), Vector3::x()),
+        (Point3::new(side, 0.0, 0.0), -Vector3::x()),
+        (Point3::new(0.0, 0.0, 0.0), Vector3::y()),
+        (Point3::new(0.0, side, 0.0), -Vector3::y()),
+    ];
+    for (p, n) in planes {
+        world
+            .add_wall(WallKind::Plane(
+                PlaneWall::new(p, n, 0).map_err(err("plane"))?,
+            ))
+            .map_err(err("wall"))?;
+    }
+    Ok(())
+}
+
+/// The settle-30k scene: `nx × nx × nz` spheres (d = 2 mm) on a 2.5 mm simple cubic
+/// lattice from 1.25 mm, jittered by up to 0.2 mm per axis, in a box of side
+/// `nx·2.5 mm` with a floor and four side walls. Full size: 24 × 24 × 52 = 29,952.
+pub fn settle_scene(nx: usize, nz: usize, seed: u64) -> Result<World, CaseError> {
+    let mut world = World::new(settle_material()?);
+    add_walls(&mut world, nx as f64 * 0.0025)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    for iz in 0..nz {
+        for iy in 0..nx {
+            for ix in 0..nx {
+                let mut j = || rng.random_range(-0.0002..0.0002);
+                let c = Point3::new(
+                    0.00125 + ix as f64 * 0.0025 + j(),
+                    0.00125 + iy as f64 * 0.0025 + j(),
+                    0.00125 + iz as f64 * 0.0025 + j(),
+                );
+                world
+                    .add_body(BodyBuilder::sphere(0.001).position(c))
+                    .map_err(err("sphere"))?;
+            }
+        }
+    }
+    Ok(world)
+}
+
+/// Top of the bed: the highest sphere surface among spheres touching at least one
+/// other body or wall (a stray bouncing sphere does not count), m.
+pub fn bed_height(world: &World) -> f64 {
+    let b = world.bodies();
+    let counts = world.contact_counts();
+    (0..b.len())
+        .filter(|&i| counts[i] > 0)
+        .map(|i| b.position(i).z + b.radius(i))
+        .fold(0.0, f64::max)
+}
+
+fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T, CaseError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CaseError::from_err("thread pool", e))?;
+    Ok(pool.install(f))
+}
+
+fn bits(world: &World) -> Vec<u64> {
+    let b = world.bodies();
+    (0..b.len())
+        .flat_map(|i| {
+            let (p, v) = (b.position(i).coords, b.velocity(i));
+            [p.x, p.y, p.z, v.x, v.y, v.z].map(f64::to_bits)
+        })
+        .collect()
+}
+
+/// Settles `world` for `settle` steps on the largest thread count, then times `timed`
+/// steps from that state on every thread count of `ctx`; rows for each.
+fn settle_and_time(
+    ctx: &Context,
+    world: World,
+    params: &Params,
+    settle: u64,
+    timed: u64,
+) -> Result<(Vec<Row>, World), CaseError> {
+    let max_threads = ctx.threads.iter().copied().max().unwrap_or(1);
+    let n = world.bodies().len() as f64;
+    let bed = on_threads(max_threads, || -> Result<World, CaseError> {
+        let mut w = world;
+        for _ in 0..settle {
+            step(params, &mut w).map_err(err("settling"))?;
+        }
+        Ok(w)
+    })??;
+    let mut rows = vec![Row::measured("bodies", n, "1")];
+    let mut finals: Vec<(usize, World)> = Vec::new();
+    for &t in &ctx.threads {
+        let mut w = bed.clone();
+        let before = w.timings();
+        let start = Instant::now();
+        let res = on_threads(t, || -> Result<(), CaseError> {
+            for _ in 0..timed {
+                step(params, &mut w).map_err(err("timed phase"))?;
+            }
+            Ok(())
+        })?;
+        res?;
+        let secs = start.elapsed().as_secs_f64();
+        let after = w.timings();
+        rows.push(
+            Row::measured(
+                &format!("particle_steps_per_s_threads_{t}"),
+                n * timed as f64 / secs,
+                "1/s",
+            )
+            .with_threads(t),
+        );
+        for (name, a, b) in [
+            ("time_search", after.search, before.search),
+            ("time_contacts", after.contacts, before.contacts),
+            ("time_integration", after.integration, before.integration),
+        ] {
+            rows.push(
+                Row::measured(&format!("{name}_threads_{t}"), (a - b).as_secs_f64(), "s")
+                    .with_threads(t),
+            );
+        }
+        finals.push((t, w));
+    }
+    let (_, last) = finals
+        .pop()
+        .ok_or_else(|| CaseError("no thread counts".into()))?;
+    let same = finals.iter().all(|(_, w)| bits(w) == bits(&last));
+    rows.push(Row::measured(
+        "mean_coordination",
+        last.mean_coordination(),
+        "1",
+    ));
+    rows.push(Row::measured("bed_height", bed_height(&last), "m"));
+    rows.push(Row::measured("list_builds", last.list_builds() as f64, "1"));
+    rows.push(Row::measured(
+        "identical_across_threads",
+        if same { 1.0 } else { 0.0 },
+        "1",
+    ));
+    rows.push(Row::measured("peak_rss", peak_rss_bytes(), "B"));
+    Ok((rows, last))
+}
+
+/// Runs LIGGGHTS on `input` in `dir` with `procs` processes; returns the
+/// particle-steps per second of the second run (the timed phase).
+fn run_liggghts(dir: &std::path::Path, input: &str, procs: usize) -> Result<f64, CaseError> {
+    std::fs::create_dir_all(dir).map_err(|e| CaseError::from_err("scratch dir", e))?;
+    let file = dir.join("liggghts-settle.in");
+    std::fs::write(&file, input).map_err(|e| CaseError::from_err("peer input", e))?;
+    let out = if procs == 1 {
+        std::process::Command::new("liggghts")
+            .args(["-in", "liggghts-settle.in", "-log", "none"])
+            .current_dir(dir)
+            .output()
+    } else {
+        std::process::Command::new("mpirun")
+            .args(["--allow-run-as-root", "--oversubscribe", "-np"])
+            .arg(procs.to_string())
+            .args(["liggghts", "-in", "liggghts-settle.in", "-log", "none"])
+            .current_dir(dir)
+            .output()
+    }
+    .map_err(|e| CaseError::from_err("running liggghts", e))?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    let loops: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("Loop time of"))
+        .collect();
+    let line = loops
+        .get(1)
+        .ok_or_else(|| CaseError(format!("liggghts printed no second loop line: {text}")))?;
+    // "Loop time of T on P procs for S steps with N atoms"
+    let w: Vec<&str> = line.split_whitespace().collect();
+    let num = |k: usize| -> Result<f64, CaseError> {
+        w.get(k)
+            .and_then(|s| s.parse::<f64>().ok())
+            .ok_or_else(|| CaseError(format!("cannot parse '{line}'")))
+    };
+    Ok(num(10)? * num(8)? / num(3)?)
+}
+
+fn liggghts_installed() -> bool {
+    std::process::Command::new("liggghts")
+        .arg("-h")
+        .stdin(std::process::Stdio::null())
+        .output()
+        .is_ok()
+}
+
+/// `settle-30k`: 29,952 spheres settle for 20,000 steps, then 10,000 timed steps
+/// (quick: 8 × 8 × 10 spheres, 1,500 + 300 steps), with LIGGGHTS beside when
+/// installed and allowed.
+pub fn settle_30k(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let (nx, nz, settle, timed) = if ctx.full() {
+        (24, 52, 20_000, 10_000)
+    } else {
+        (8, 10, 1_500, 300)
+    };
+    let world = settle_scene(nx, nz, 15_485_863)?;
+    let params = settle_params(0.0004)?;
+    let (mut rows, _) = settle_and_time(ctx, world, &params, settle, timed)?;
+    if ctx.peers && ctx.full() && liggghts_installed() {
+        let dir = ctx.scratch.join("settle-30k");
+        rows.push(
+            Row::measured(
+                "peer_particle_steps_per_s",
+                run_liggghts(&dir, LIGGGHTS_SETTLE, 1)?,
+                "1/s",
+            )
+            .with_threads(1),
+        );
+        rows.push(
+            Row::measured(
+                "peer_particle_steps_per_s_procs_2",
+                run_liggghts(&dir, LIGGGHTS_SETTLE, 2)?,
+                "1/s",
+            )
+            .with_threads(2),
+        );
+    }
+    Ok(rows)
+}
+
+/// Diameter classes of PA 0/16 above 2 mm (Zhou et al. 2018, Table 1): (d_min, d_max)
+/// in m and mass fraction (% retained by weight).
+pub const PA016: [(f64, f64, f64); 5] = [
+    (0.0160, 0.0224, 4.0),
+    (0.0112, 0.0160, 21.0),
+    (0.0080, 0.0112, 32.0),
+    (0.0056, 0.0080, 23.0),
+    (0.0020, 0.0056, 5.0),
+];
+
+/// `n` spheres with the PA 0/16 coarse gradation (diameters uniform within each class,
+/// class counts in proportion to mass fraction over mean sphere volume), placed by
+/// random sequential addition without overlap in a `side × side` column, largest first.
+pub fn pa016_scene(n: usize, side: f64, seed: u64) -> Result<World, CaseError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mean_d3 = |a: f64, b: f64| (b.powi(4) - a.powi(4)) / (4.0 * (b - a));
+    let weights: Vec<f64> = PA016.iter().map(|&(a, b, f)| f / mean_d3(a, b)).collect();
+    let total: f64 = weights.iter().sum();
+    let mut diameters = Vec::with_capacity(n);
+    for (k, &(a, b, _)) in PA016.iter().enumerate() {
+        let count = if k + 1 == PA016.len() {
+            n - diameters.len()
+        } else {
+            (n as f64 * weights[k] / total).round() as usize
+        };
+        for _ in 0..count {
+            diameters.push(rng.random_range(a..b));
+        }
+    }
+    diameters.sort_by(|a, b| b.total_cmp(a));
+    let volume: f64 = diameters.iter().map(|d| d * d * d).sum::<f64>() * std::f64::consts::PI / 6.0;
+    // Loose insertion at a solid fraction of 0.25.
+    let height = volume / (0.25 * side * side);
+    let mut world = World::new(settle_material()?);
+    add_walls(&mut world, side)?;
+    let cell = PA016[0].1;
+    let dims = [
+        (side / cell).ceil() as usize,
+        (side / cell).ceil() as usize,
+        (height / cell).ceil() as usize + 1,
+    ];
+    let mut grid: Vec<Vec<(Vector3<f64>, f64)>> = vec![Vec::new(); dims[0] * dims[1] * dims[2]];
+    let index = |p: &Vector3<f64>| -> [usize; 3] {
+        [0, 1, 2].map(|k| ((p[k] / cell).floor().max(0.0) as usize).min(dims[k] - 1))
+    };
+    for &d in &diameters {
+        let r = 0.5 * d;
+        let mut placed = false;
+        for _ in 0..10_000 {
+            let p = Vector3::new(
+                rng.random_range(r..side - r),
+                rng.random_range(r..side - r),
+                rng.random_range(r..height.max(2.0 * r) + r),
+            );
+            let c = index(&p);
+            let mut free = true;
+            'scan: for z in c[2].saturating_sub(1)..=(c[2] + 1).min(dims[2] - 1) {
+                for y in c[1].saturating_sub(1)..=(c[1] + 1).min(dims[1] - 1) {
+                    for x in c[0].saturating_sub(1)..=(c[0] + 1).min(dims[0] - 1) {
+                        for (q, rq) in &grid[(z * dims[1] + y) * dims[0] + x] {
+                            if (q - p).norm_squared() < (r + rq).powi(2) {
+                                free = false;
+                                break 'scan;
+                            }
+                        }
+                    }
+                }
+            }
+            if free {
+                grid[(c[2] * dims[1] + c[1]) * dims[0] + c[0]].push((p, r));
+                world
+                    .add_body(BodyBuilder::sphere(r).position(Point3::from(p)))
+                    .map_err(err("sphere"))?;
+                placed = true;
+                break;
+            }
+        }
+        if !placed {
+            return Err(CaseError(format!("could not place a sphere of d = {d} m")));
+        }
+    }
+    Ok(world)
+}
+
+/// `settle-pa016-spheres`: about 20,000 spheres of the PA 0/16 gradation (2 to
+/// 22.4 mm, size ratio 11.2) fall into a 0.25 m box and settle, then timed steps
+/// (quick: 600 spheres in 0.08 m, 1,000 + 200 steps).
+pub fn settle_pa016(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let (n, side, settle, timed) = if ctx.full() {
+        (20_000, 0.25, 30_000, 5_000)
+    } else {
+        (600, 0.08, 1_000, 200)
+    };
+    let world = pa016_scene(n, side, 2018)?;
+    let params = settle_params(0.0004)?;
+    let (mut rows, w) = settle_and_time(ctx, world, &params, settle, timed)?;
+    let r = w.bodies().radii();
+    let (lo, hi) = r
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+    rows.push(Row::measured("size_ratio", hi / lo, "1"));
+    Ok(rows)
+}
