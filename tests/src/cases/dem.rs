@@ -10,6 +10,7 @@
 //! - oblique impact, gross sliding (`tan θ ≥ 3.5 μ(1+e)`, rigid-body impulse theory):
 //!   tangential restitution `e_t = 1 − μ(1+e)/tan θ`, spin `ω' = 2.5 μ(1+e) V cos θ/R`.
 
+pub mod accuracy;
 pub mod bench;
 
 use crate::case::{Case, CaseError, Context, Kind};
@@ -557,6 +558,13 @@ pub fn cases() -> Vec<Case> {
             summary: "About 20,000 spheres of the PA 0/16 gradation (2-22.4 mm, size ratio 11) settle in a 0.25 m box; timed steps on the bed.",
             run: bench::settle_pa016,
         },
+        Case {
+            name: "dem-speed-accuracy",
+            krate: "dem-core",
+            kind: Kind::Bench,
+            summary: "Time step, mass scaling, linear vs Hertz-Mindlin, Verlet skin: error of coordination, bed height (settle scene) and restitution (Chung & Ooi impact) against the most accurate setting, beside the time.",
+            run: accuracy::speed_accuracy,
+        },
     ]
 }
 
@@ -568,7 +576,7 @@ mod tests {
     fn benchmarks_run_at_quick_fidelity() {
         let ctx = Context::quick();
         for case in super::cases() {
-            if case.kind == crate::case::Kind::Bench {
+            if case.kind == crate::case::Kind::Bench && case.name.starts_with("settle") {
                 let rows = (case.run)(&ctx).unwrap_or_else(|e| panic!("{}: {e}", case.name));
                 let same = rows
                     .iter()

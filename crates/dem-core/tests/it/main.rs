@@ -4,3 +4,4 @@ mod conservation;
 mod determinism;
 mod extremes;
 mod scenes;
+mod walls_io;

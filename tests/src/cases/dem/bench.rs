@@ -218,7 +218,7 @@ fn run_liggghts(dir: &std::path::Path, input: &str, procs: usize) -> Result<f64,
             .and_then(|s| s.parse::<f64>().ok())
             .ok_or_else(|| CaseError(format!("cannot parse '{line}'")))
     };
-    Ok(num(10)? * num(8)? / num(3)?)
+    Ok(num(11)? * num(8)? / num(3)?)
 }
 
 fn liggghts_installed() -> bool {
@@ -251,14 +251,12 @@ pub fn settle_30k(ctx: &Context) -> Result<Vec<Row>, CaseError> {
             )
             .with_threads(1),
         );
-        rows.push(
-            Row::measured(
-                "peer_particle_steps_per_s_procs_2",
-                run_liggghts(&dir, LIGGGHTS_SETTLE, 2)?,
-                "1/s",
-            )
-            .with_threads(2),
-        );
+        // Two MPI processes: reported when mpirun works here; its absence is no error.
+        if let Ok(rate) = run_liggghts(&dir, LIGGGHTS_SETTLE, 2) {
+            rows.push(
+                Row::measured("peer_particle_steps_per_s_procs_2", rate, "1/s").with_threads(2),
+            );
+        }
     }
     Ok(rows)
 }
