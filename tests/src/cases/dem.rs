@@ -576,12 +576,15 @@ mod tests {
     fn benchmarks_run_at_quick_fidelity() {
         let ctx = Context::quick();
         for case in super::cases() {
-            if case.kind == crate::case::Kind::Bench && case.name.starts_with("settle") {
+            if case.kind == crate::case::Kind::Bench {
                 let rows = (case.run)(&ctx).unwrap_or_else(|e| panic!("{}: {e}", case.name));
-                let same = rows
-                    .iter()
-                    .find(|r| r.quantity == "identical_across_threads");
-                assert_eq!(same.map(|r| r.value), Some(1.0), "{}", case.name);
+                assert!(rows.iter().all(|r| r.value.is_finite()), "{}", case.name);
+                if case.name.starts_with("settle") {
+                    let same = rows
+                        .iter()
+                        .find(|r| r.quantity == "identical_across_threads");
+                    assert_eq!(same.map(|r| r.value), Some(1.0), "{}", case.name);
+                }
             }
         }
     }

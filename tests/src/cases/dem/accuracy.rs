@@ -31,6 +31,7 @@ struct Setting {
 }
 
 struct Settled {
+    warned: bool,
     coordination: f64,
     height: f64,
     seconds: f64,
@@ -48,10 +49,13 @@ fn settle(ctx: &Context, s: &Setting) -> Result<Settled, CaseError> {
     } else {
         ContactModel::Linear(LinearSpringDashpot::hooke(1.0).map_err(err("law"))?)
     };
+    // Warn rather than refuse: the largest steps probe the price of running near the
+    // (conservative) per-body bound, and the rows report whether it was exceeded.
     let params = Params::new(s.dt, model)
         .and_then(|p| p.with_gravity(Vector3::new(0.0, 0.0, -9.81)))
         .and_then(|p| p.with_skin(s.skin))
-        .map_err(err("params"))?;
+        .map_err(err("params"))?
+        .with_policy(dem_core::TimeStepPolicy::Warn);
     // Mass scaling slows the motion by √s: run the same number of steps, i.e. the same
     // physical process, at the raised step.
     let steps = (physical * s.mass_scale.sqrt() / s.dt).round() as u64;
@@ -60,6 +64,7 @@ fn settle(ctx: &Context, s: &Setting) -> Result<Settled, CaseError> {
         step(&params, &mut world).map_err(err("settling"))?;
     }
     Ok(Settled {
+        warned: !world.warnings().is_empty(),
         coordination: world.mean_coordination(),
         height: bed_height(&world),
         seconds: start.elapsed().as_secs_f64(),

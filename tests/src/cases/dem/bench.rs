@@ -223,7 +223,8 @@ fn run_liggghts(dir: &std::path::Path, input: &str, procs: usize) -> Result<f64,
 
 fn liggghts_installed() -> bool {
     std::process::Command::new("liggghts")
-        .arg("-h")
+        .args(["-h", "-log", "none"])
+        .current_dir(std::env::temp_dir())
         .stdin(std::process::Stdio::null())
         .output()
         .is_ok()
