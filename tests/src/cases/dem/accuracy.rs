@@ -178,6 +178,11 @@ pub fn speed_accuracy(ctx: &Context) -> Result<Vec<Row>, CaseError> {
             r.seconds,
             "s",
         ));
+        rows.push(Row::measured(
+            &format!("{}: above_critical_bound", s.label),
+            if r.warned { 1.0 } else { 0.0 },
+            "1",
+        ));
         if reference.is_none() {
             rows.push(Row::measured(
                 "reference: coordination",
