@@ -576,6 +576,22 @@ $EndElements
     }
 
     #[test]
+    fn ascii_tetrahedron_with_a_tagged_face_and_an_inverted_input_order() {
+        // one tetrahedron written with negative orientation (Gmsh does not promise one),
+        // physical volume 2, physical surface 9 on its z = 0 face
+        let msh = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 0 1 1\n\
+                   5 0 0 0 1 1 0 1 9 0\n1 0 0 0 1 1 1 1 2 1 5\n$EndEntities\n\
+                   $Nodes\n1 4 1 4\n3 1 0 4\n1\n2\n3\n4\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n$EndNodes\n\
+                   $Elements\n2 2 1 2\n2 5 2 1\n1 1 2 3\n3 1 4 1\n2 1 3 2 4\n$EndElements\n";
+        let g = parse(msh.as_bytes()).unwrap();
+        assert_eq!(g.mesh.dim(), Dim::Three);
+        assert!((g.mesh.measure() - 1.0 / 6.0).abs() < 1e-15);
+        assert_eq!(g.mesh.regions(), &[2]);
+        assert_eq!(g.mesh.facet_tags(), &[9]);
+        assert!((g.mesh.facet_measure(0) - 0.5).abs() < 1e-15);
+    }
+
+    #[test]
     fn refuses_old_versions_and_non_simplicial_elements() {
         let e = parse(b"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n").unwrap_err();
         assert!(e.to_string().contains("4.1"), "{e}");

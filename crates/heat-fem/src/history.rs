@@ -94,6 +94,29 @@ impl TemperatureHistory {
         (1.0 - w) * a + w * b
     }
 
+    /// Writes every stored state as `dir/<name>_<k>.vtu` (point field `temperature`, °C,
+    /// at the mesh nodes) and the series `dir/<name>.pvd` for ParaView.
+    pub fn write_vtk(&self, dir: &std::path::Path, name: &str) -> Result<()> {
+        std::fs::create_dir_all(dir).map_err(|e| fem_core::FemError::Io {
+            path: dir.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        let mesh = self.space.mesh();
+        let mut steps = Vec::with_capacity(self.times.len());
+        for (k, (t, state)) in self.times.iter().zip(&self.states).enumerate() {
+            let file = format!("{name}_{k:05}.vtu");
+            fem_core::vtk::write_vtu(
+                &dir.join(&file),
+                mesh,
+                &[("temperature", &state[..mesh.n_nodes()])],
+                &[],
+            )?;
+            steps.push((*t, file));
+        }
+        fem_core::vtk::write_pvd(&dir.join(format!("{name}.pvd")), &steps)?;
+        Ok(())
+    }
+
     /// Values at cached points (see [`Locator::cache`]) at time `t`, °C.
     pub fn values_cached(&self, cache: &PointCache, t: f64, out: &mut [f64]) {
         use rayon::prelude::*;

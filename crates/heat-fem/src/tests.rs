@@ -270,3 +270,33 @@ fn adaptive_steps_grow_as_the_cooling_slab_smooths_and_meet_the_series() {
     assert!((v - theta).abs() < 1e-3, "{v} vs {theta}");
     assert!(rep.accepted < 200, "{} accepted steps", rep.accepted);
 }
+
+#[test]
+fn history_interpolates_linearly_in_time_and_writes_a_series() {
+    let space = strip(4, 1.0, Order::P1);
+    let mut h = TemperatureHistory::new(space.clone());
+    h.push(0.0, vec![10.0; space.n_dofs()]).unwrap();
+    h.push(2.0, space.interpolate(|p| 10.0 + 4.0 * p.x))
+        .unwrap();
+    assert!(
+        h.push(1.0, vec![0.0; space.n_dofs()]).is_err(),
+        "times must increase"
+    );
+    use fem_core::ScalarField;
+    let x = Point3::new(0.5, 0.1, 0.0);
+    // halfway in time between 10 and 10 + 4·0.5 = 12
+    assert!((h.value(&x, 1.0) - 11.0).abs() < 1e-12);
+    assert!(
+        (h.value(&x, 5.0) - 12.0).abs() < 1e-12,
+        "constant after the last state"
+    );
+    let cache = h.locator().cache(&[x, Point3::new(9.0, 0.0, 0.0)]);
+    let mut out = [0.0; 2];
+    h.values_cached(&cache, 1.0, &mut out);
+    assert!((out[0] - 11.0).abs() < 1e-12 && out[1].is_nan());
+    let dir = std::env::temp_dir().join(format!("heat-fem-history-{}", std::process::id()));
+    h.write_vtk(&dir, "strip").unwrap();
+    let pvd = std::fs::read_to_string(dir.join("strip.pvd")).unwrap();
+    assert!(pvd.contains("strip_00001.vtu") && pvd.contains("timestep=\"2e0\""));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -835,20 +835,29 @@ fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         if nd < 500_000 {
             kinds.insert(0, ("cholesky", fem_core::SolverKind::Cholesky));
         }
+        // the direct solver on each thread count (faer's own threads); CG on one
+        let mut runs: Vec<(&str, fem_core::SolverKind, usize)> = Vec::new();
         for (name, kind) in kinds {
+            if matches!(kind, fem_core::SolverKind::Cholesky) {
+                runs.extend(ctx.threads.iter().map(|&t| (name, kind, t)));
+            } else {
+                runs.push((name, kind, 1));
+            }
+        }
+        for (name, kind, threads) in runs {
             let t1 = std::time::Instant::now();
-            let solver =
-                fem_core::LinearSolver::new(&a, fem_core::SolverOptions { kind, threads: 1 })
-                    .map_err(ferr("factor"))?;
+            let solver = fem_core::LinearSolver::new(&a, fem_core::SolverOptions { kind, threads })
+                .map_err(ferr("factor"))?;
             let mut x = vec![0.0; nd];
             let info = solver.solve_into(&b, &mut x).map_err(ferr("solve"))?;
             let secs = t1.elapsed().as_secs_f64();
-            rows.push(Row::measured(&format!("solve_s_{name}_{tag}"), secs, "s").with_threads(1));
-            rows.push(Row::measured(
-                &format!("rel_residual_{name}_{tag}"),
-                relres(&x),
-                "1",
-            ));
+            rows.push(
+                Row::measured(&format!("solve_s_{name}_{tag}"), secs, "s").with_threads(threads),
+            );
+            rows.push(
+                Row::measured(&format!("rel_residual_{name}_{tag}"), relres(&x), "1")
+                    .with_threads(threads),
+            );
             if info.iterations > 0 {
                 rows.push(Row::measured(
                     &format!("cg_iterations_{tag}"),
@@ -856,11 +865,14 @@ fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                     "1",
                 ));
             }
-            rows.push(Row::measured(
-                &format!("peak_rss_after_{name}_{tag}"),
-                crate::driver::peak_rss_bytes(),
-                "B",
-            ));
+            rows.push(
+                Row::measured(
+                    &format!("peak_rss_after_{name}_{tag}"),
+                    crate::driver::peak_rss_bytes(),
+                    "B",
+                )
+                .with_threads(threads),
+            );
         }
     }
     if ctx.peers {
