@@ -5,6 +5,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod assembly;
+pub mod complex;
 pub mod element;
 mod error;
 pub mod field;
@@ -18,6 +19,7 @@ pub mod space;
 pub mod sparse;
 pub mod vtk;
 
+pub use complex::{ComplexCscMatrix, ComplexLu, c64};
 pub use element::{Lagrange, Order, ReferenceElement};
 pub use error::{FemError, Result};
 pub use field::{Constant, FnField, Moving, ScalarField};

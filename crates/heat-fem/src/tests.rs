@@ -300,3 +300,50 @@ fn history_interpolates_linearly_in_time_and_writes_a_series() {
     assert!(pvd.contains("strip_00001.vtu") && pvd.contains("timestep=\"2e0\""));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn radiation_from_250_c_to_a_minus_30_c_sky_converges_and_cools_monotonically() {
+    // the extremes of the project's temperature range: a lift at 250 °C, air and sky at
+    // −30 °C, wind 10 m/s, k rising tenfold over the range
+    let mat = Material {
+        density: 2000.0,
+        heat_capacity: 1000.0,
+        conductivity: Conductivity::Table(vec![(-30.0, 0.3), (250.0, 3.0)]),
+    };
+    let top = Boundary::Surface {
+        tag: 0,
+        h: convection_alford(10.0),
+        air: -30.0,
+        emissivity: 0.95,
+        sky: -30.0,
+    };
+    let layer = Layer {
+        thickness: 0.05,
+        material: mat,
+        elements: 20,
+    };
+    let mut c = Column::new(
+        &[layer],
+        Some(top),
+        None,
+        MassKind::Lumped,
+        Scheme::Bdf2,
+        250.0,
+    )
+    .unwrap();
+    let mut prev = c.temperature().to_vec();
+    for _ in 0..200 {
+        c.step(30.0).unwrap();
+        let t = c.temperature();
+        assert!(
+            t.iter()
+                .all(|v| v.is_finite() && *v > -30.0 - 1e-9 && *v <= 250.0 + 1e-9)
+        );
+        // no heat source: every node cools (a monotone scheme would guarantee it; BDF2's
+        // small ring after the start is below 1e-6 K here)
+        assert!(t.iter().zip(&prev).all(|(a, b)| *a <= *b + 1e-6));
+        prev = t.to_vec();
+    }
+    // after 100 min the surface is far below its start and above the air
+    assert!(c.temperature_at(0.0) < 50.0 && c.temperature_at(0.0) > -30.0);
+}
