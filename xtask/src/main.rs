@@ -8,6 +8,8 @@
 //!   `docs/verification.md` refreshed.
 //! - `cargo xtask bench [CASE|PREFIX…] [--threads 1,2] [--no-peers]`: the same for the
 //!   benchmarks, `target/bench/` and `docs/benchmarks.md`.
+//! - `--render-only` with either: run nothing, re-render the table from the records
+//!   already present.
 //!
 //! The cases themselves live in the `tests` crate (`tests/src/registry.rs`); this
 //! binary only orders cargo about, so it builds with no dependencies.
@@ -71,7 +73,7 @@ fn main() -> ExitCode {
     }
 }
 
-const USAGE: &str = "usage: cargo xtask <ci | verify [CASE…] [--quick] | bench [CASE…] [--threads 1,2] [--no-peers]>";
+const USAGE: &str = "usage: cargo xtask <ci | verify [CASE…] [--quick] [--render-only] | bench [CASE…] [--threads 1,2] [--no-peers] [--render-only]>";
 
 fn workspace_root() -> PathBuf {
     // xtask/ sits directly under the workspace root.

@@ -270,3 +270,80 @@ fn adaptive_steps_grow_as_the_cooling_slab_smooths_and_meet_the_series() {
     assert!((v - theta).abs() < 1e-3, "{v} vs {theta}");
     assert!(rep.accepted < 200, "{} accepted steps", rep.accepted);
 }
+
+#[test]
+fn history_interpolates_linearly_in_time_and_writes_a_series() {
+    let space = strip(4, 1.0, Order::P1);
+    let mut h = TemperatureHistory::new(space.clone());
+    h.push(0.0, vec![10.0; space.n_dofs()]).unwrap();
+    h.push(2.0, space.interpolate(|p| 10.0 + 4.0 * p.x))
+        .unwrap();
+    assert!(
+        h.push(1.0, vec![0.0; space.n_dofs()]).is_err(),
+        "times must increase"
+    );
+    use fem_core::ScalarField;
+    let x = Point3::new(0.5, 0.1, 0.0);
+    // halfway in time between 10 and 10 + 4·0.5 = 12
+    assert!((h.value(&x, 1.0) - 11.0).abs() < 1e-12);
+    assert!(
+        (h.value(&x, 5.0) - 12.0).abs() < 1e-12,
+        "constant after the last state"
+    );
+    let cache = h.locator().cache(&[x, Point3::new(9.0, 0.0, 0.0)]);
+    let mut out = [0.0; 2];
+    h.values_cached(&cache, 1.0, &mut out);
+    assert!((out[0] - 11.0).abs() < 1e-12 && out[1].is_nan());
+    let dir = std::env::temp_dir().join(format!("heat-fem-history-{}", std::process::id()));
+    h.write_vtk(&dir, "strip").unwrap();
+    let pvd = std::fs::read_to_string(dir.join("strip.pvd")).unwrap();
+    assert!(pvd.contains("strip_00001.vtu") && pvd.contains("timestep=\"2e0\""));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn radiation_from_250_c_to_a_minus_30_c_sky_converges_and_cools_monotonically() {
+    // the extremes of the project's temperature range: a lift at 250 °C, air and sky at
+    // −30 °C, wind 10 m/s, k rising tenfold over the range
+    let mat = Material {
+        density: 2000.0,
+        heat_capacity: 1000.0,
+        conductivity: Conductivity::Table(vec![(-30.0, 0.3), (250.0, 3.0)]),
+    };
+    let top = Boundary::Surface {
+        tag: 0,
+        h: convection_alford(10.0),
+        air: -30.0,
+        emissivity: 0.95,
+        sky: -30.0,
+    };
+    let layer = Layer {
+        thickness: 0.05,
+        material: mat,
+        elements: 20,
+    };
+    let mut c = Column::new(
+        &[layer],
+        Some(top),
+        None,
+        MassKind::Lumped,
+        Scheme::Bdf2,
+        250.0,
+    )
+    .unwrap();
+    let mut prev = c.temperature().to_vec();
+    for _ in 0..200 {
+        c.step(30.0).unwrap();
+        let t = c.temperature();
+        assert!(
+            t.iter()
+                .all(|v| v.is_finite() && *v > -30.0 - 1e-9 && *v <= 250.0 + 1e-9)
+        );
+        // no heat source: every node cools (a monotone scheme would guarantee it; BDF2's
+        // small ring after the start is below 1e-6 K here)
+        assert!(t.iter().zip(&prev).all(|(a, b)| *a <= *b + 1e-6));
+        prev = t.to_vec();
+    }
+    // after 100 min the surface is far below its start and above the air
+    assert!(c.temperature_at(0.0) < 50.0 && c.temperature_at(0.0) > -30.0);
+}
