@@ -28,6 +28,8 @@ pub struct Params {
     skin: f64,
     damping: Damping,
     policy: TimeStepPolicy,
+    #[serde(default)]
+    sort_every: u32,
 }
 
 impl Params {
@@ -41,6 +43,7 @@ impl Params {
             skin: 0.0,
             damping: Damping::none(),
             policy: TimeStepPolicy::Refuse,
+            sort_every: 0,
         })
     }
     /// Gravitational acceleration, m/s².
@@ -63,6 +66,14 @@ impl Params {
         self.policy = p;
         self
     }
+    /// Reorders the bodies in space (cell order) at every `every`-th contact-list build,
+    /// so that neighbours sit close in memory (0, the default, never reorders). Storage
+    /// indices then change: address bodies by global id ([`BodySet::index_of`]).
+    pub fn with_spatial_sort(mut self, every: u32) -> Params {
+        self.sort_every = every;
+        self
+    }
+
     /// The same parameters with another time step (s, > 0).
     pub fn with_dt(mut self, dt: f64) -> Result<Params> {
         self.dt = positive("params.dt", dt)?;
@@ -534,6 +545,9 @@ impl World {
 
     fn rebuild(&mut self, law: &dyn ContactLaw, p: &Params) -> Result<()> {
         let t0 = Instant::now();
+        if p.sort_every > 0 && self.verlet.builds.is_multiple_of(p.sort_every as u64) {
+            self.spatial_sort(p.skin);
+        }
         let b = &self.bodies;
         let pairs = search::body_pairs(&b.position, &b.radius, &b.flags, p.skin);
         let wall_pairs =
@@ -593,6 +607,92 @@ impl World {
             }
         }
         Ok(())
+    }
+
+    /// Permutes the bodies into the raster order of a grid of cell `2R_min + skin`
+    /// (ties by global id) and remaps both contact lists, keeping every history: a pair
+    /// whose order flips has its vectors expressed for the other body.
+    fn spatial_sort(&mut self, skin: f64) {
+        let b = &mut self.bodies;
+        let n = b.len();
+        if n < 2 {
+            return;
+        }
+        let r_min = b.radius.iter().copied().fold(f64::INFINITY, f64::min);
+        let cell = 2.0 * r_min + skin;
+        let lo = b
+            .position
+            .iter()
+            .fold(Vector3::repeat(f64::INFINITY), |a, p| a.inf(p));
+        let key = |p: &Vector3<f64>| -> [u64; 3] {
+            let c = (p - lo) / cell;
+            [c.z as u64, c.y as u64, c.x as u64]
+        };
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by_key(|&i| (key(&b.position[i]), b.id[i]));
+        let mut new_of = vec![0u32; n];
+        for (new, &old) in order.iter().enumerate() {
+            new_of[old] = new as u32;
+        }
+        fn permute<T: Copy>(v: &mut Vec<T>, order: &[usize]) {
+            let out: Vec<T> = order.iter().map(|&i| v[i]).collect();
+            *v = out;
+        }
+        permute(&mut b.id, &order);
+        permute(&mut b.position, &order);
+        permute(&mut b.velocity, &order);
+        permute(&mut b.angular_velocity, &order);
+        permute(&mut b.force, &order);
+        permute(&mut b.torque, &order);
+        permute(&mut b.radius, &order);
+        permute(&mut b.mass, &order);
+        permute(&mut b.inertia, &order);
+        permute(&mut b.material, &order);
+        permute(&mut b.flags, &order);
+        permute(&mut b.damping_dissipated, &order);
+        b.reindex();
+        if self.verlet.reference.len() == n {
+            permute(&mut self.verlet.reference, &order);
+        }
+        let c = std::mem::take(&mut self.contacts);
+        let mut entries: Vec<([u32; 2], crate::contact::Coefficients, ContactState)> = c
+            .pairs
+            .iter()
+            .zip(c.coeff)
+            .zip(c.state)
+            .map(|((&[i, j], co), mut st)| {
+                let (ni, nj) = (new_of[i as usize], new_of[j as usize]);
+                if ni < nj {
+                    ([ni, nj], co, st)
+                } else {
+                    st.shear = -st.shear;
+                    st.force = -st.force;
+                    st.rolling = -st.rolling;
+                    std::mem::swap(&mut st.torque_i, &mut st.torque_j);
+                    ([nj, ni], co, st)
+                }
+            })
+            .collect();
+        entries.sort_by_key(|e| e.0);
+        self.contacts = ContactList {
+            pairs: entries.iter().map(|e| e.0).collect(),
+            coeff: entries.iter().map(|e| e.1).collect(),
+            state: entries.into_iter().map(|e| e.2).collect(),
+        };
+        let w = std::mem::take(&mut self.wall_contacts);
+        let mut entries: Vec<([u32; 2], crate::contact::Coefficients, ContactState)> = w
+            .pairs
+            .iter()
+            .zip(w.coeff)
+            .zip(w.state)
+            .map(|((&[i, k], co), st)| ([new_of[i as usize], k], co, st))
+            .collect();
+        entries.sort_by_key(|e| e.0);
+        self.wall_contacts = ContactList {
+            pairs: entries.iter().map(|e| e.0).collect(),
+            coeff: entries.iter().map(|e| e.1).collect(),
+            state: entries.into_iter().map(|e| e.2).collect(),
+        };
     }
 
     fn build_csr(&mut self) {

@@ -81,3 +81,41 @@ fn truncated_or_corrupt_checkpoints_are_refused() {
     let err = checkpoint::from_bytes(&bytes[..10], "short").unwrap_err();
     assert!(err.to_string().contains("truncated"), "{err}");
 }
+
+fn by_id(w: &dem_core::World) -> Vec<(u64, [f64; 3])> {
+    let b = w.bodies();
+    let mut v: Vec<(u64, [f64; 3])> = (0..b.len())
+        .map(|i| (b.id(i), b.position(i).coords.into()))
+        .collect();
+    v.sort_by_key(|e| e.0);
+    v
+}
+
+#[test]
+fn spatial_sort_keeps_determinism_restarts_and_the_physics() {
+    let run = |threads: usize, sort: u32, steps: usize| {
+        on_threads(threads, || {
+            let (mut w, p) = jittered_box(96, 5, false);
+            let p = p.with_spatial_sort(sort);
+            for _ in 0..steps {
+                step(&p, &mut w).unwrap();
+            }
+            w
+        })
+    };
+    let a = run(1, 1, 400);
+    let b = run(2, 1, 400);
+    assert_eq!(bits(&a), bits(&b), "sorted runs differ across threads");
+    assert!(a.list_builds() > 3, "the test must cross several rebuilds");
+    // The order of the bodies changed: some storage index holds another body now.
+    assert!((0..a.bodies().len()).any(|i| a.bodies().id(i) != i as u64));
+    // Reordering changes only the order of floating-point sums: over 100 steps the
+    // trajectories agree with the unsorted run to round-off, far inside 1e-12 m.
+    let (s, u) = (run(1, 1, 100), run(1, 0, 100));
+    for ((ia, pa), (ib, pb)) in by_id(&s).into_iter().zip(by_id(&u)) {
+        assert_eq!(ia, ib);
+        for k in 0..3 {
+            assert!((pa[k] - pb[k]).abs() < 1e-12, "body {ia}: {pa:?} vs {pb:?}");
+        }
+    }
+}
