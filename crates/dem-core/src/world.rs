@@ -373,7 +373,7 @@ impl World {
             let mut zeta = vec![0.0f64; n];
             let mut count = vec![0u32; n];
             let movable = |i: usize| !(b.flags[i].fixed || b.flags[i].ghost);
-            for (c, &[i, j]) in self.contacts.coeff.iter().zip(&self.contacts.pairs) {
+            for (c, &[i, j]) in self.contacts.coeffs().zip(&self.contacts.pairs) {
                 let (i, j) = (i as usize, j as usize);
                 let (mi, mj) = (s * b.mass[i], s * b.mass[j]);
                 let m_eff = match (movable(i), movable(j)) {
@@ -389,12 +389,7 @@ impl World {
                     count[a] += 1;
                 }
             }
-            for (c, &[i, _]) in self
-                .wall_contacts
-                .coeff
-                .iter()
-                .zip(&self.wall_contacts.pairs)
-            {
+            for (c, &[i, _]) in self.wall_contacts.coeffs().zip(&self.wall_contacts.pairs) {
                 let i = i as usize;
                 let mi = s * b.mass[i];
                 bound[i] += c.kn / mi;
@@ -422,8 +417,7 @@ impl World {
         let mut best: Option<(f64, String)> = None;
         for (list, wall) in [(&self.contacts, false), (&self.wall_contacts, true)] {
             let Some((k, c)) = list
-                .coeff
-                .iter()
+                .coeffs()
                 .enumerate()
                 .min_by(|a, b| a.1.critical_dt.total_cmp(&b.1.critical_dt))
             else {
@@ -654,12 +648,11 @@ impl World {
         if self.verlet.reference.len() == n {
             permute(&mut self.verlet.reference, &order);
         }
-        let c = std::mem::take(&mut self.contacts);
-        let mut entries: Vec<([u32; 2], crate::contact::Coefficients, ContactState)> = c
-            .pairs
+        let (pairs, coeff, state) = std::mem::take(&mut self.contacts).into_parts();
+        let mut entries: Vec<([u32; 2], crate::contact::Coefficients, ContactState)> = pairs
             .iter()
-            .zip(c.coeff)
-            .zip(c.state)
+            .zip(coeff)
+            .zip(state)
             .map(|((&[i, j], co), mut st)| {
                 let (ni, nj) = (new_of[i as usize], new_of[j as usize]);
                 if ni < nj {
@@ -674,25 +667,24 @@ impl World {
             })
             .collect();
         entries.sort_by_key(|e| e.0);
-        self.contacts = ContactList {
-            pairs: entries.iter().map(|e| e.0).collect(),
-            coeff: entries.iter().map(|e| e.1).collect(),
-            state: entries.into_iter().map(|e| e.2).collect(),
-        };
-        let w = std::mem::take(&mut self.wall_contacts);
-        let mut entries: Vec<([u32; 2], crate::contact::Coefficients, ContactState)> = w
-            .pairs
+        self.contacts = ContactList::from_parts(
+            entries.iter().map(|e| e.0).collect(),
+            entries.iter().map(|e| e.1).collect(),
+            entries.into_iter().map(|e| e.2).collect(),
+        );
+        let (pairs, coeff, state) = std::mem::take(&mut self.wall_contacts).into_parts();
+        let mut entries: Vec<([u32; 2], crate::contact::Coefficients, ContactState)> = pairs
             .iter()
-            .zip(w.coeff)
-            .zip(w.state)
+            .zip(coeff)
+            .zip(state)
             .map(|((&[i, k], co), st)| ([new_of[i as usize], k], co, st))
             .collect();
         entries.sort_by_key(|e| e.0);
-        self.wall_contacts = ContactList {
-            pairs: entries.iter().map(|e| e.0).collect(),
-            coeff: entries.iter().map(|e| e.1).collect(),
-            state: entries.into_iter().map(|e| e.2).collect(),
-        };
+        self.wall_contacts = ContactList::from_parts(
+            entries.iter().map(|e| e.0).collect(),
+            entries.iter().map(|e| e.1).collect(),
+            entries.into_iter().map(|e| e.2).collect(),
+        );
     }
 
     fn build_csr(&mut self) {
@@ -750,7 +742,7 @@ fn merge(
                       state: &mut Vec<ContactState>| {
         if old.state[k].overlap > 0.0 {
             kept.push(old.pairs[k]);
-            coeff.push(old.coeff[k]);
+            coeff.push(*old.coefficients(k));
             state.push(old.state[k]);
         } else {
             dissipated += old.state[k].dissipated;
@@ -764,7 +756,11 @@ fn merge(
         }
         kept.push(p);
         if k < old.pairs.len() && old.pairs[k] == p {
-            coeff.push(if recompute { make(p) } else { old.coeff[k] });
+            coeff.push(if recompute {
+                make(p)
+            } else {
+                *old.coefficients(k)
+            });
             state.push(old.state[k]);
             k += 1;
         } else {
@@ -776,11 +772,7 @@ fn merge(
         retire(k, &mut kept, &mut coeff, &mut state);
     }
     (
-        ContactList {
-            pairs: kept,
-            coeff,
-            state,
-        },
+        ContactList::from_parts(kept, coeff, state),
         dissipated,
         work,
     )
@@ -864,10 +856,11 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
     let (pos, vel, omega, rad) = (&b.position, &b.velocity, &b.angular_velocity, &b.radius);
     let ContactList {
         pairs,
-        coeff,
+        ids,
+        table,
         state,
     } = &mut w.contacts;
-    let (pairs, coeff) = (&*pairs, &*coeff);
+    let (pairs, ids, table) = (&*pairs, &*ids, &*table);
     state
         .par_chunks_mut(CHUNK)
         .enumerate()
@@ -903,16 +896,17 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
                     v_c,
                     w_rel: omega[i] - omega[j],
                 };
-                respond(law, &coeff[k], s, &kin, dt);
+                respond(law, &table[ids[k] as usize], s, &kin, dt);
             }
         });
     let walls = &w.walls.walls;
     let ContactList {
         pairs,
-        coeff,
+        ids,
+        table,
         state,
     } = &mut w.wall_contacts;
-    let (pairs, coeff) = (&*pairs, &*coeff);
+    let (pairs, ids, table) = (&*pairs, &*ids, &*table);
     state
         .par_chunks_mut(CHUNK)
         .enumerate()
@@ -944,7 +938,7 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
                     w_rel: omega[i],
                 };
                 let f_prev = s.force;
-                respond(law, &coeff[k], s, &kin, dt);
+                respond(law, &table[ids[k] as usize], s, &kin, dt);
                 s.wall_work += 0.5 * dt * (f_prev + s.force).dot(&probe.velocity);
             }
         });

@@ -151,10 +151,14 @@ pub struct ContactState {
 
 /// A list of contacts (pairs of bodies, or a body and a wall), structure of arrays,
 /// sorted by `(i, j)`: the order fixes the order of force summation per body.
+///
+/// Constants are stored once per distinct value (a monodisperse scene has one set) and
+/// referenced by index, which keeps the force loop's memory traffic low.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct ContactList {
     pub(crate) pairs: Vec<[u32; 2]>,
-    pub(crate) coeff: Vec<Coefficients>,
+    pub(crate) ids: Vec<u32>,
+    pub(crate) table: Vec<Coefficients>,
     pub(crate) state: Vec<ContactState>,
 }
 
@@ -182,7 +186,54 @@ impl ContactList {
 
     /// Constants of entry `k`.
     pub fn coefficients(&self, k: usize) -> &Coefficients {
-        &self.coeff[k]
+        &self.table[self.ids[k] as usize]
+    }
+
+    /// Constants of every entry, in list order.
+    pub(crate) fn coeffs(&self) -> impl Iterator<Item = &Coefficients> {
+        self.ids.iter().map(|&i| &self.table[i as usize])
+    }
+
+    /// A list from per-entry parts, with equal constants stored once.
+    pub(crate) fn from_parts(
+        pairs: Vec<[u32; 2]>,
+        coeff: Vec<Coefficients>,
+        state: Vec<ContactState>,
+    ) -> ContactList {
+        let mut index: std::collections::HashMap<[u64; 8], u32> = std::collections::HashMap::new();
+        let mut table = Vec::new();
+        let ids = coeff
+            .iter()
+            .map(|c| {
+                let key = [
+                    c.kn,
+                    c.kt,
+                    c.gn,
+                    c.gt,
+                    c.friction,
+                    c.rolling_friction,
+                    c.radius_eff,
+                    c.critical_dt,
+                ]
+                .map(f64::to_bits);
+                *index.entry(key).or_insert_with(|| {
+                    table.push(*c);
+                    (table.len() - 1) as u32
+                })
+            })
+            .collect();
+        ContactList {
+            pairs,
+            ids,
+            table,
+            state,
+        }
+    }
+
+    /// The per-entry parts of the list.
+    pub(crate) fn into_parts(self) -> (Vec<[u32; 2]>, Vec<Coefficients>, Vec<ContactState>) {
+        let coeff = self.ids.iter().map(|&i| self.table[i as usize]).collect();
+        (self.pairs, coeff, self.state)
     }
 
     /// Number of entries with a positive overlap.
