@@ -95,6 +95,19 @@ fn check_count(field: &'static str, n: usize) -> Result<()> {
     Ok(())
 }
 
+/// Refuses meshes of more than 2³¹ cells (an allocation that cannot succeed).
+fn check_total(cells_per_box: usize, n: &[usize]) -> Result<()> {
+    let total = n.iter().fold(cells_per_box as f64, |a, &b| a * b as f64);
+    if total > 2f64.powi(31) {
+        return Err(FemError::InvalidParameter {
+            field: "number of cells",
+            value: total,
+            reason: "must be at most 2^31",
+        });
+    }
+    Ok(())
+}
+
 fn axes(lo: &[f64], hi: &[f64], n: &[usize], grading: &Option<Grading>) -> Result<Vec<Vec<f64>>> {
     let names = ["length_x", "length_y", "length_z"];
     let mut out = Vec::new();
@@ -117,6 +130,7 @@ pub fn rectangle(
 ) -> Result<Mesh> {
     check_count("nx", n[0])?;
     check_count("ny", n[1])?;
+    check_total(2, &n)?;
     check_grading(&grading, 2)?;
     let ax = axes(&min, &max, &n, &grading)?;
     let (nx, ny) = (n[0], n[1]);
@@ -174,6 +188,7 @@ pub fn cuboid_graded(
     for (f, v) in ["nx", "ny", "nz"].into_iter().zip(n) {
         check_count(f, v)?;
     }
+    check_total(6, &n)?;
     for (a, name) in ["length_x", "length_y", "length_z"].into_iter().enumerate() {
         positive(name, max[a] - min[a])?;
     }

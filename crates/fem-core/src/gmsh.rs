@@ -280,7 +280,8 @@ pub fn parse(bytes: &[u8]) -> Result<GmshMesh> {
                         return Err(err(c.line_no(), "parametric nodes are not supported"));
                     }
                     let m = c.size()?;
-                    let mut tags = Vec::with_capacity(m);
+                    // counts come from the file: never trust them for an allocation
+                    let mut tags = Vec::with_capacity(m.min(c.b.len()));
                     for _ in 0..m {
                         tags.push(c.size()?);
                     }
@@ -320,7 +321,7 @@ pub fn parse(bytes: &[u8]) -> Result<GmshMesh> {
                             ));
                         }
                     };
-                    let mut conn = Vec::with_capacity(m * npe);
+                    let mut conn = Vec::with_capacity(m.saturating_mul(npe).min(c.b.len()));
                     for _ in 0..m {
                         c.size()?;
                         for _ in 0..npe {
@@ -593,6 +594,12 @@ $EndElements
 
     #[test]
     fn refuses_old_versions_and_non_simplicial_elements() {
+        // absurd counts in a truncated file are an error, not an allocation failure
+        let e = parse(b"$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 99999999999999 1 9\n0 1 0 99999999999999\n1\n").unwrap_err();
+        assert!(e.to_string().contains("end of file"), "{e}");
+        let quad = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Elements\n1 1 1 1\n2 1 3 1\n1 1 2 3 4\n$EndElements\n";
+        let e = parse(quad.as_bytes()).unwrap_err();
+        assert!(e.to_string().contains("not simplicial"), "{e}");
         let e = parse(b"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n").unwrap_err();
         assert!(e.to_string().contains("4.1"), "{e}");
         let e = parse(b"hello").unwrap_err();
