@@ -38,6 +38,8 @@ pub struct Layer {
 pub struct Column {
     z: Vec<f64>,
     mats: Vec<Material>,
+    /// Layer index of every element.
+    layer_of: Vec<usize>,
     top: Option<Boundary>,
     bottom: Option<Boundary>,
     mass: MassKind,
@@ -102,7 +104,8 @@ impl Column {
         }
         let mut z = vec![0.0];
         let mut mats = Vec::new();
-        for l in layers {
+        let mut layer_of = Vec::new();
+        for (li, l) in layers.iter().enumerate() {
             positive("layer.thickness", l.thickness)?;
             l.material.validate()?;
             if l.elements == 0 {
@@ -116,6 +119,7 @@ impl Column {
             for i in 1..=l.elements {
                 z.push(z0 + l.thickness * i as f64 / l.elements as f64);
                 mats.push(l.material.clone());
+                layer_of.push(li);
             }
         }
         for b in [&top, &bottom].into_iter().flatten() {
@@ -125,6 +129,7 @@ impl Column {
         let mut c = Column {
             z,
             mats,
+            layer_of,
             top,
             bottom,
             mass,
@@ -156,6 +161,34 @@ impl Column {
         self.t_prev = None;
         self.apply_dirichlet();
         Ok(self)
+    }
+
+    /// The same column with a uniform temperature per layer (°C, one per layer, top
+    /// first). A node on an interface takes the heat-capacity-weighted mean of its two
+    /// elements, `Σ_e (ρc h)_e T_e / Σ_e (ρc h)_e`, so that the lumped heat content equals
+    /// that of the stepped state exactly (a plain mean errs by `O(h)` when the elements
+    /// on both sides differ in size or ρc).
+    pub fn with_layer_temperatures(self, temps: &[f64]) -> Result<Column> {
+        let nlayers = self.layer_of.last().map_or(0, |l| l + 1);
+        if temps.len() != nlayers {
+            return Err(HeatError::InvalidParameter {
+                field: "layer temperatures (length)",
+                value: temps.len() as f64,
+                reason: "must have one value per layer",
+            });
+        }
+        let n = self.z.len();
+        let (mut num, mut den) = (vec![0.0; n], vec![0.0; n]);
+        for e in 0..n - 1 {
+            let w = self.mats[e].rho_c() * (self.z[e + 1] - self.z[e]);
+            let t = temps[self.layer_of[e]];
+            for node in [e, e + 1] {
+                num[node] += w * t;
+                den[node] += w;
+            }
+        }
+        let t: Vec<f64> = num.iter().zip(&den).map(|(a, b)| a / b).collect();
+        self.with_initial(&t)
     }
 
     /// The same column with a volumetric source `q`, W/m³, sampled at `(0, 0, −z)`.

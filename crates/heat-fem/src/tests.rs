@@ -347,3 +347,43 @@ fn radiation_from_250_c_to_a_minus_30_c_sky_converges_and_cools_monotonically() 
     // after 100 min the surface is far below its start and above the air
     assert!(c.temperature_at(0.0) < 50.0 && c.temperature_at(0.0) > -30.0);
 }
+
+#[test]
+fn layer_temperatures_carry_the_exact_heat_of_the_stepped_state() {
+    let lift = Layer {
+        thickness: 0.05,
+        material: Material::pavecool_dense_graded(),
+        elements: 25,
+    };
+    let base = Layer {
+        thickness: 0.3,
+        material: Material::pavecool_asphalt_base(),
+        elements: 12,
+    };
+    let c = Column::new(
+        &[lift, base],
+        None,
+        None,
+        MassKind::Lumped,
+        Scheme::BackwardEuler,
+        0.0,
+    )
+    .unwrap()
+    .with_layer_temperatures(&[140.0, 15.0])
+    .unwrap();
+    // lumped heat Σ m_i T_i against ∫ρcT = 2e6·0.05·140 + 2.05e6·0.3·15
+    let z = c.depths();
+    let t = c.temperature();
+    let mut heat = 0.0;
+    for e in 0..z.len() - 1 {
+        let rc = if z[e + 1] <= 0.05 + 1e-12 {
+            2.0e6
+        } else {
+            2.05e6
+        };
+        heat += rc * (z[e + 1] - z[e]) / 2.0 * (t[e] + t[e + 1]);
+    }
+    let exact = 2.0e6 * 0.05 * 140.0 + 2.05e6 * 0.3 * 15.0;
+    assert!((heat - exact).abs() < 1e-9 * exact, "{heat} vs {exact}");
+    assert!(c.clone().with_layer_temperatures(&[1.0]).is_err());
+}

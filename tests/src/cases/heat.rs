@@ -949,12 +949,9 @@ fn cooling_column(
         sc.lift_c,
     )
     .map_err(err("column"))?;
-    let t0: Vec<f64> = col
-        .depths()
-        .iter()
-        .map(|&z| step_value(z, sc.lift, sc.lift_c, sc.base_c))
-        .collect();
-    let mut col = col.with_initial(&t0).map_err(err("column initial"))?;
+    let mut col = col
+        .with_layer_temperatures(&[sc.lift_c, sc.base_c])
+        .map_err(err("column initial"))?;
     let n = (minutes * 60.0 / dt).round() as usize;
     for _ in 0..n {
         col.step(dt).map_err(err("column step"))?;
@@ -1207,13 +1204,10 @@ fn cooling_field(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         sc.lift_c,
     )
     .map_err(err("column"))?;
-    // the base starts colder: re-initialise through a source-free first state
-    let col_t: Vec<f64> = col
-        .depths()
-        .iter()
-        .map(|&z| step_value(z, sc.lift, sc.lift_c, sc.base_c))
-        .collect();
-    col = col.with_initial(&col_t).map_err(err("column initial"))?;
+    // the base starts colder than the lift
+    col = col
+        .with_layer_temperatures(&[sc.lift_c, sc.base_c])
+        .map_err(err("column initial"))?;
     let mut y1 = Vec::new();
     let per_min = (60.0 / dt).round() as usize;
     for m in 0..=50 {
