@@ -387,3 +387,45 @@ fn layer_temperatures_carry_the_exact_heat_of_the_stepped_state() {
     assert!((heat - exact).abs() < 1e-9 * exact, "{heat} vs {exact}");
     assert!(c.clone().with_layer_temperatures(&[1.0]).is_err());
 }
+
+#[test]
+fn a_transient_solve_with_a_moving_source_and_radiation_is_bitwise_identical_on_one_and_two_threads()
+ {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mesh =
+                Arc::new(generate::cuboid([0.0; 3], [0.2, 0.1, 0.05], [8, 4, 4], None).unwrap());
+            let space = Arc::new(FunctionSpace::new(mesh, Order::P2));
+            let src = Arc::new(fem_core::Moving::new(
+                FnField(|p: &Point3<f64>, _t: f64| {
+                    1e7 * (-(p.x * p.x + p.y * p.y) / 4e-4).exp() * (p.z / 0.01).exp()
+                }),
+                nalgebra::Vector3::new(0.01, 0.0, 0.0),
+                Point3::new(0.05, 0.05, 0.05),
+            ));
+            let top = Boundary::Surface {
+                tag: generate::ZMAX,
+                h: 19.0,
+                air: 10.0,
+                emissivity: 0.95,
+                sky: 10.0,
+            };
+            let p = HeatProblem::new(space, mats(2.0, 2000.0, 1000.0), vec![top])
+                .unwrap()
+                .with_source(src, 0.01)
+                .unwrap();
+            let mut s = HeatSolver::new(p, Scheme::Bdf2, &Constant(60.0), 0.0).unwrap();
+            for _ in 0..5 {
+                s.step(0.5).unwrap();
+            }
+            s.temperature().to_vec()
+        })
+    };
+    let (a, b) = (run(1), run(2));
+    assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
+    assert!(a.iter().cloned().fold(0.0, f64::max) > 60.0);
+}
