@@ -8,6 +8,12 @@
 //! MN/RC 1998-18) solves the same equation by implicit finite volumes; this column
 //! differs in discretisation only.
 //!
+//! A temperature-dependent capacity ([`crate::Capacity`]) takes the enthalpy form of
+//! [`crate::problem`]: per element, `E = M_e H(T)` with the unit-capacity element mass
+//! (lumped `h/2` or consistent `h/3, h/6`), modified Picard iteration with
+//! `(M_C)_ij = (M_e)_ij √(ρc(T_i) ρc(T_j))`, so that the heat content
+//! [`Column::stored_heat`] changes by exactly the heat put in, to the tolerance.
+//!
 //! With consistent mass, backward Euler is monotone (an M-matrix, no undershoot)
 //! exactly when `Δt ≥ h²/(6α)` (off-diagonal `ρch/(6Δt) − k/h ≤ 0`); lumped mass is
 //! monotone for every `Δt`.
@@ -167,7 +173,9 @@ impl Column {
     /// first). A node on an interface takes the heat-capacity-weighted mean of its two
     /// elements, `Σ_e (ρc h)_e T_e / Σ_e (ρc h)_e`, so that the lumped heat content equals
     /// that of the stepped state exactly (a plain mean errs by `O(h)` when the elements
-    /// on both sides differ in size or ρc).
+    /// on both sides differ in size or ρc). With a temperature-dependent capacity the
+    /// interface node takes the temperature whose lumped enthalpy is that of the stepped
+    /// state, `Σ_e h_e H_e(T) = Σ_e h_e H_e(T_e)`.
     pub fn with_layer_temperatures(self, temps: &[f64]) -> Result<Column> {
         let nlayers = self.layer_of.last().map_or(0, |l| l + 1);
         if temps.len() != nlayers {
@@ -177,10 +185,16 @@ impl Column {
                 reason: "must have one value per layer",
             });
         }
+        for &v in temps {
+            crate::error::finite("layer temperature", v)?;
+        }
         let n = self.z.len();
+        if self.capacity_varies() {
+            return self.with_layer_enthalpies(temps);
+        }
         let (mut num, mut den) = (vec![0.0; n], vec![0.0; n]);
         for e in 0..n - 1 {
-            let w = self.mats[e].rho_c() * (self.z[e + 1] - self.z[e]);
+            let w = self.mats[e].constant_rho_c() * (self.z[e + 1] - self.z[e]);
             let t = temps[self.layer_of[e]];
             for node in [e, e + 1] {
                 num[node] += w * t;
@@ -188,6 +202,45 @@ impl Column {
             }
         }
         let t: Vec<f64> = num.iter().zip(&den).map(|(a, b)| a / b).collect();
+        self.with_initial(&t)
+    }
+
+    /// [`Column::with_layer_temperatures`] for a temperature-dependent capacity: a node
+    /// on an interface takes the temperature `T` of `Σ_e h_e H_e(T) = Σ_e h_e H_e(T_e)`
+    /// (bisection; `H` increases strictly), the lumped heat content of the stepped state.
+    fn with_layer_enthalpies(self, temps: &[f64]) -> Result<Column> {
+        let n = self.z.len();
+        let mut t = vec![0.0; n];
+        for (node, v) in t.iter_mut().enumerate() {
+            let els: Vec<usize> = [node.wrapping_sub(1), node]
+                .into_iter()
+                .filter(|&e| e < n - 1)
+                .collect();
+            let heat = |x: &dyn Fn(usize) -> f64| -> f64 {
+                els.iter()
+                    .map(|&e| (self.z[e + 1] - self.z[e]) * self.mats[e].enthalpy(x(e)))
+                    .sum()
+            };
+            let target = heat(&|e| temps[self.layer_of[e]]);
+            let (mut lo, mut hi) = els
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |a, &e| {
+                    let te = temps[self.layer_of[e]];
+                    (a.0.min(te), a.1.max(te))
+                });
+            for _ in 0..200 {
+                if hi - lo <= 1e-12 * (1.0 + hi.abs()) {
+                    break;
+                }
+                let mid = 0.5 * (lo + hi);
+                if heat(&|_| mid) < target {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            *v = 0.5 * (lo + hi);
+        }
         self.with_initial(&t)
     }
 
@@ -252,7 +305,7 @@ impl Column {
         for e in 0..n - 1 {
             let h = self.z[e + 1] - self.z[e];
             let mat = &self.mats[e];
-            let rc = mat.rho_c();
+            let rc = mat.constant_rho_c();
             let ke = mat.conductivity.at(0.5 * (t[e] + t[e + 1])) / h;
             match self.mass {
                 MassKind::Consistent => {
@@ -335,19 +388,35 @@ impl Column {
                 }
             },
         };
+        let variable = self.capacity_varies();
         let (m, _, _) = self.matrices(&self.t, self.time);
-        let mut base: Vec<f64> = (0..n)
-            .map(|i| {
-                let mut s = m[1][i] * hist[i];
-                if i > 0 {
-                    s += m[0][i] * hist[i - 1];
-                }
-                if i + 1 < n {
-                    s += m[2][i] * hist[i + 1];
-                }
-                s / dt
-            })
-            .collect();
+        let mut base: Vec<f64> = if variable {
+            // the history in enthalpy: E(T⁰), or a₁E(T⁰) − a₂E(T⁻¹) for BDF2
+            let mut e = self.enthalpy_terms(&self.t).0;
+            if let (Scheme::Bdf2, Some((tp, dtp))) = (self.scheme, &self.t_prev) {
+                let w = dt / dtp;
+                let (a1, a2) = (1.0 + w, w * w / (1.0 + w));
+                let ep = self.enthalpy_terms(tp).0;
+                e.iter_mut()
+                    .zip(&ep)
+                    .for_each(|(x, y)| *x = a1 * *x - a2 * y);
+            }
+            e.iter_mut().for_each(|v| *v /= dt);
+            e
+        } else {
+            (0..n)
+                .map(|i| {
+                    let mut s = m[1][i] * hist[i];
+                    if i > 0 {
+                        s += m[0][i] * hist[i - 1];
+                    }
+                    if i + 1 < n {
+                        s += m[2][i] * hist[i + 1];
+                    }
+                    s / dt
+                })
+                .collect()
+        };
         if theta < 1.0 {
             let e = self.residual_part(&self.t, self.time);
             for i in 0..n {
@@ -360,6 +429,25 @@ impl Column {
         while it < 50 {
             it += 1;
             let (_, k, f) = self.matrices(&guess, t1);
+            // the mass of this iterate: M, or M_C(T*) with r += c_m/Δt (M_C T* − E(T*))
+            let mut shift = vec![0.0; n];
+            let mv = if variable {
+                let (e, mc) = self.enthalpy_terms(&guess);
+                for i in 0..n {
+                    let mut s = mc[1][i] * guess[i];
+                    if i > 0 {
+                        s += mc[0][i] * guess[i - 1];
+                    }
+                    if i + 1 < n {
+                        s += mc[2][i] * guess[i + 1];
+                    }
+                    shift[i] = cm / dt * (s - e[i]);
+                }
+                mc
+            } else {
+                m.clone()
+            };
+            let m = &mv;
             let mut lo = vec![0.0; n];
             let mut di = vec![0.0; n];
             let mut up = vec![0.0; n];
@@ -368,7 +456,7 @@ impl Column {
                 lo[i] = cm * m[0][i] / dt + theta * k[0][i];
                 di[i] = cm * m[1][i] / dt + theta * k[1][i];
                 up[i] = cm * m[2][i] / dt + theta * k[2][i];
-                r[i] = base[i] + theta * f[i];
+                r[i] = base[i] + theta * f[i] + shift[i];
             }
             for (row, b) in [(0usize, &self.top), (n - 1, &self.bottom)] {
                 let (c, g, dir) = surface_terms(b, guess[row]);
@@ -412,6 +500,64 @@ impl Column {
         self.time = t1;
         self.steps += 1;
         Ok(())
+    }
+
+    fn capacity_varies(&self) -> bool {
+        self.mats.iter().any(Material::capacity_varies)
+    }
+
+    /// The heat content per node `E(T) = Σ_e M_e H_e(T)` (J/m²) and the tridiagonal
+    /// `M_C(T)` of the enthalpy form.
+    fn enthalpy_terms(&self, t: &[f64]) -> (Vec<f64>, [Vec<f64>; 3]) {
+        let n = self.z.len();
+        let mut e = vec![0.0; n];
+        let mut mc = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        for el in 0..n - 1 {
+            let h = self.z[el + 1] - self.z[el];
+            let mat = &self.mats[el];
+            let (ha, hb) = (mat.enthalpy(t[el]), mat.enthalpy(t[el + 1]));
+            let (ca, cb) = (mat.rho_c_at(t[el]), mat.rho_c_at(t[el + 1]));
+            match self.mass {
+                MassKind::Consistent => {
+                    e[el] += h / 3.0 * ha + h / 6.0 * hb;
+                    e[el + 1] += h / 6.0 * ha + h / 3.0 * hb;
+                    mc[1][el] += h / 3.0 * ca;
+                    mc[1][el + 1] += h / 3.0 * cb;
+                    let off = h / 6.0 * (ca * cb).sqrt();
+                    mc[2][el] += off;
+                    mc[0][el + 1] += off;
+                }
+                MassKind::Lumped | MassKind::Auto => {
+                    e[el] += h / 2.0 * ha;
+                    e[el + 1] += h / 2.0 * hb;
+                    mc[1][el] += h / 2.0 * ca;
+                    mc[1][el + 1] += h / 2.0 * cb;
+                }
+            }
+        }
+        (e, mc)
+    }
+
+    /// Heat stored per area relative to 0 °C, J/m²: `Σ (M T)_i = ∫ ρc T dz`, or with a
+    /// temperature-dependent capacity the discrete `∫ H(T) dz = Σ_i E_i(T)`.
+    pub fn stored_heat(&self) -> f64 {
+        let n = self.z.len();
+        if self.capacity_varies() {
+            return self.enthalpy_terms(&self.t).0.iter().sum();
+        }
+        let (m, _, _) = self.matrices(&self.t, self.time);
+        (0..n)
+            .map(|i| {
+                let mut s = m[1][i] * self.t[i];
+                if i > 0 {
+                    s += m[0][i] * self.t[i - 1];
+                }
+                if i + 1 < n {
+                    s += m[2][i] * self.t[i + 1];
+                }
+                s
+            })
+            .sum()
     }
 
     /// Heat lost through the top surface per area at the current state, W/m².

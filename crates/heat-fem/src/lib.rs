@@ -18,6 +18,6 @@ pub use boundary::{Boundary, convection_alford, convection_pavecool};
 pub use column::{Column, Layer};
 pub use error::{HeatError, Result};
 pub use history::TemperatureHistory;
-pub use material::{Conductivity, Material};
+pub use material::{Capacity, Conductivity, Material};
 pub use problem::{HeatProblem, MassKind};
 pub use transient::{Adaptive, AdaptiveReport, HeatSolver, Scheme, StepInfo};

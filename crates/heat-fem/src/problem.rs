@@ -17,6 +17,23 @@
 //! `A = K(T) + R(T)` (conduction plus surface exchange) and the load `b`.
 //! The lumped mass (the default for P1) is the HRZ diagonal (Hinton, Rock & Zienkiewicz 1976):
 //! `m_i = M_ii · Σ_jk M_jk / Σ_j M_jj`, positive for P1 and P2.
+//!
+//! **Temperature-dependent capacity** ([`crate::Capacity`]): the mass term is written in
+//! the enthalpy form `∂H(T)/∂t`, `H(T) = ∫₀ᵀ ρc ds`, the standard conservative form of
+//! nonlinear heat capacity (Voller & Prakash 1987, *Int. J. Heat Mass Transfer* 30:1709;
+//! the same mixed form as Celia, Bouloutas & Zarba 1990, *Water Resour. Res.* 26:1483).
+//! `H` is interpolated per region, `H_h = Σ_j H_r(T_j) φ_j` on the cells of region `r`
+//! (the group or product approximation), so the discrete heat content is
+//! `E(T) = Σ_r M_r H_r(T)` with `M_r` the unit-capacity mass of region `r` (consistent,
+//! or HRZ-lumped per region), and `Σ_i E_i(T) = ∫ H_h dV`. Each scheme replaces
+//! `M T` by `E(T)`, e.g. backward Euler `(E(T¹) − E(T⁰))/Δt + A¹T¹ = b¹`; within the step
+//! it is solved by the modified Picard iteration of Celia et al.:
+//! `(c_m/Δt · M_C(T*) + θA(T*)) T = c_m/Δt · (M_C(T*) T* − E(T*)) + rhs`, with
+//! `(M_C)_ij = Σ_r (M_r)_ij √(ρc_r(T*_i) ρc_r(T*_j))` (symmetric positive definite; the exact
+//! Jacobian `∂E/∂T` for the lumped mass). At convergence the enthalpy equation holds
+//! exactly whatever `M_C` is, so the heat content `∫ H_h dV` changes by exactly the heat
+//! put in, to the iteration tolerance. A constant capacity (no table, or a table of equal
+//! values) takes the linear `M T` path unchanged.
 
 use crate::boundary::{Boundary, radiation_coefficient};
 use crate::error::{HeatError, Result, positive};
@@ -63,6 +80,10 @@ pub struct HeatProblem {
     /// `∫ h T_air v + ∫ q_s v` (constant part of the boundary load).
     pub(crate) boundary_load: Vec<f64>,
     pub(crate) min_cell_size: f64,
+    /// Whether some region's ρc depends on temperature (enthalpy form).
+    pub(crate) capacity_varies: bool,
+    /// Unit-capacity mass of each region (consistent or lumped), when `capacity_varies`.
+    pub(crate) region_mass: Vec<(u32, CscMatrix)>,
     /// The sparsity pattern (zeros), shared by every operator assembled.
     pub(crate) pattern: CscMatrix,
 }
@@ -115,6 +136,7 @@ impl HeatProblem {
         }
         let linear = materials.values().all(|m| !m.conductivity.is_nonlinear())
             && boundaries.iter().all(|b| !b.is_nonlinear());
+        let capacity_varies = materials.values().any(Material::capacity_varies);
         let min_cell_size = (0..mesh.n_cells())
             .map(|c| mesh.cell_size(c))
             .fold(f64::INFINITY, f64::min);
@@ -137,6 +159,8 @@ impl HeatProblem {
             constant_operator: None,
             boundary_load: vec![],
             min_cell_size,
+            capacity_varies,
+            region_mass: vec![],
         };
         p.rebuild()?;
         Ok(p)
@@ -145,27 +169,26 @@ impl HeatProblem {
     fn rebuild(&mut self) -> Result<()> {
         let mats = &self.materials;
         let mut consistent = self.pattern.zeros_like();
-        assembly::add_mass(&self.space, &mut consistent, 1.0, |r, _| mats[&r].rho_c())?;
+        assembly::add_mass(&self.space, &mut consistent, 1.0, |r, _| {
+            mats[&r].constant_rho_c()
+        })?;
         let kind = match (self.mass_kind, self.space.order()) {
             (MassKind::Auto, fem_core::Order::P1) => MassKind::Lumped,
             (MassKind::Auto, fem_core::Order::P2) => MassKind::Consistent,
             (k, _) => k,
         };
-        self.mass = match kind {
-            MassKind::Consistent | MassKind::Auto => consistent,
-            MassKind::Lumped => {
-                let diag = consistent.diagonal();
-                let total: f64 = consistent.values().iter().sum();
-                let trace: f64 = diag.iter().sum();
-                let mut m = consistent.zeros_like();
-                for (i, d) in diag.iter().enumerate() {
-                    if let Some(k) = m.position(i, i) {
-                        m.values_mut()[k] = d * total / trace;
-                    }
-                }
-                m
+        self.mass = lumped_if(kind, consistent);
+        self.region_mass.clear();
+        if self.capacity_varies {
+            // the tags present (one per cell in the mesh), each once, in order
+            let regions: std::collections::BTreeSet<u32> =
+                self.space.mesh().regions().iter().copied().collect();
+            for r in regions {
+                let mut m = self.pattern.zeros_like();
+                assembly::add_mass(&self.space, &mut m, 1.0, |c, _| f64::from(u8::from(c == r)))?;
+                self.region_mass.push((r, lumped_if(kind, m)));
             }
-        };
+        }
         let n = self.space.n_dofs();
         let mut g = vec![0.0; n];
         for b in &self.boundaries {
@@ -249,13 +272,45 @@ impl HeatProblem {
     pub fn space(&self) -> &Arc<FunctionSpace> {
         &self.space
     }
-    /// The heat-capacity matrix (consistent or lumped), J/K.
+    /// The heat-capacity matrix (consistent or lumped), J/K; with a temperature-dependent
+    /// capacity, that of ρc at 0 °C (the solvers then use the enthalpy form instead).
     pub fn mass_matrix(&self) -> &CscMatrix {
         &self.mass
     }
-    /// Whether the problem is linear (constant k, no radiation).
+    /// Whether the problem is linear (constant k and ρc, no radiation).
     pub fn is_linear(&self) -> bool {
-        self.linear
+        self.linear && !self.capacity_varies
+    }
+
+    /// The discrete heat content per DOF, `E(T) = Σ_r M_r H_r(T)` (J; see the module docs).
+    pub(crate) fn enthalpy_vector(&self, t: &[f64]) -> Vec<f64> {
+        let mut e = vec![0.0; t.len()];
+        let mut me = vec![0.0; t.len()];
+        for (r, m) in &self.region_mass {
+            let mat = &self.materials[r];
+            let h: Vec<f64> = t.iter().map(|&v| mat.enthalpy(v)).collect();
+            m.mul_vec_sym(&h, &mut me);
+            e.iter_mut().zip(&me).for_each(|(a, b)| *a += b);
+        }
+        e
+    }
+
+    /// `(M_C)_ij = Σ_r (M_r)_ij √(ρc_r(T_i) ρc_r(T_j))`, the iteration matrix of the
+    /// enthalpy form.
+    pub(crate) fn capacity_matrix(&self, t: &[f64]) -> CscMatrix {
+        let mut out = self.pattern.zeros_like();
+        for (r, m) in &self.region_mass {
+            let mat = &self.materials[r];
+            let sc: Vec<f64> = t.iter().map(|&v| mat.rho_c_at(v).sqrt()).collect();
+            let (cp, ri, mv) = (m.col_ptr(), m.row_idx(), m.values());
+            let ov = out.values_mut();
+            for j in 0..t.len() {
+                for k in cp[j]..cp[j + 1] {
+                    ov[k] += mv[k] * sc[ri[k]] * sc[j];
+                }
+            }
+        }
+        out
     }
     /// Smallest element size (longest edge of the smallest cell), m.
     pub fn min_cell_size(&self) -> f64 {
@@ -399,8 +454,13 @@ impl HeatProblem {
         total
     }
 
-    /// Heat stored relative to 0 °C, `Σ (M T)_i = ∫ ρc T dV` (J; J/m in 2D).
+    /// Heat stored relative to 0 °C, `Σ (M T)_i = ∫ ρc T dV` (J; J/m in 2D); with a
+    /// temperature-dependent capacity, the discrete `∫ H(T) dV = Σ_i E_i(T)` of the
+    /// enthalpy form.
     pub fn stored_heat(&self, t: &[f64]) -> f64 {
+        if self.capacity_varies {
+            return self.enthalpy_vector(t).iter().sum();
+        }
         let mut mt = vec![0.0; t.len()];
         self.mass.mul_vec_sym(t, &mut mt);
         mt.iter().sum()
@@ -443,6 +503,25 @@ impl HeatProblem {
             }
         }
         Ok(t)
+    }
+}
+
+/// `m` itself (consistent) or its HRZ diagonal (lumped).
+fn lumped_if(kind: MassKind, consistent: CscMatrix) -> CscMatrix {
+    match kind {
+        MassKind::Consistent | MassKind::Auto => consistent,
+        MassKind::Lumped => {
+            let diag = consistent.diagonal();
+            let total: f64 = consistent.values().iter().sum();
+            let trace: f64 = diag.iter().sum();
+            let mut m = consistent.zeros_like();
+            for (i, d) in diag.iter().enumerate() {
+                if let Some(k) = m.position(i, i) {
+                    m.values_mut()[k] = d * total / trace;
+                }
+            }
+            m
+        }
     }
 }
 

@@ -155,6 +155,7 @@ fn conductivity_varying_tenfold_matches_the_kirchhoff_solution() {
         density: 1.0,
         heat_capacity: 1.0,
         conductivity: Conductivity::Table(vec![(0.0, 0.5), (100.0, 5.0)]),
+        capacity: None,
     };
     let solve = |n| {
         let space = strip(n, 1.0, Order::P2);
@@ -309,6 +310,7 @@ fn radiation_from_250_c_to_a_minus_30_c_sky_converges_and_cools_monotonically() 
         density: 2000.0,
         heat_capacity: 1000.0,
         conductivity: Conductivity::Table(vec![(-30.0, 0.3), (250.0, 3.0)]),
+        capacity: None,
     };
     let top = Boundary::Surface {
         tag: 0,
@@ -428,4 +430,334 @@ fn a_transient_solve_with_a_moving_source_and_radiation_is_bitwise_identical_on_
     let (a, b) = (run(1), run(2));
     assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
     assert!(a.iter().cloned().fold(0.0, f64::max) > 60.0);
+}
+
+fn with_capacity(m: Material, points: Vec<(f64, f64)>) -> Material {
+    m.with_capacity(Capacity::table(points).unwrap()).unwrap()
+}
+
+#[test]
+fn a_constant_capacity_table_is_bitwise_the_constant_material_path() {
+    // ρc = 2000·1000 = 2e6 exactly, given as a table of equal values
+    let plain = Material::new(2.0, 2000.0, 1000.0).unwrap();
+    let table = with_capacity(plain.clone(), vec![(0.0, 2.0e6), (200.0, 2.0e6)]);
+    let top = Boundary::Surface {
+        tag: generate::XMAX,
+        h: 19.0,
+        air: 10.0,
+        emissivity: 0.95,
+        sky: 10.0,
+    };
+    let src = Arc::new(FnField(|p: &Point3<f64>, t: f64| {
+        1e6 * (1.0 + p.x) * (1.0 + t)
+    }));
+    for order in [Order::P1, Order::P2] {
+        for scheme in [
+            Scheme::BackwardEuler,
+            Scheme::CrankNicolson { damped_steps: 1 },
+            Scheme::Bdf2,
+        ] {
+            let run = |m: &Material| {
+                let space = strip(10, 0.1, order);
+                let p =
+                    HeatProblem::new(space, BTreeMap::from([(1, m.clone())]), vec![top.clone()])
+                        .unwrap()
+                        .with_source(src.clone(), 0.0)
+                        .unwrap();
+                let mut s = HeatSolver::new(p, scheme, &Constant(20.0), 0.0).unwrap();
+                for _ in 0..4 {
+                    s.step(2.0).unwrap();
+                }
+                (
+                    s.temperature().to_vec(),
+                    s.problem().stored_heat(s.temperature()),
+                )
+            };
+            let (a, ea) = run(&plain);
+            let (b, eb) = run(&table);
+            assert!(
+                a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+                "{order:?} {scheme:?}"
+            );
+            assert_eq!(ea.to_bits(), eb.to_bits());
+            assert!(a.iter().cloned().fold(0.0, f64::max) > 20.0);
+        }
+    }
+    for mass in [MassKind::Lumped, MassKind::Consistent] {
+        let run = |m: &Material| {
+            let layer = Layer {
+                thickness: 0.05,
+                material: m.clone(),
+                elements: 10,
+            };
+            let mut c = Column::new(
+                &[layer.clone(), layer],
+                Some(top.clone()),
+                None,
+                mass,
+                Scheme::Bdf2,
+                20.0,
+            )
+            .unwrap()
+            .with_layer_temperatures(&[130.0, 20.0])
+            .unwrap();
+            for _ in 0..4 {
+                c.step(30.0).unwrap();
+            }
+            (c.temperature().to_vec(), c.stored_heat())
+        };
+        let (a, ea) = run(&plain);
+        let (b, eb) = run(&table);
+        assert!(
+            a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+            "{mass:?}"
+        );
+        assert_eq!(ea.to_bits(), eb.to_bits());
+    }
+}
+
+/// `T(t)` of an insulated body of `ρc = c0(1 + aT)` heated uniformly by `q` from `t0` °C:
+/// `H(T) = c0(T + aT²/2)` rises by `q·t`, so `(c0 a/2)T² + c0 T − (H(t0) + q t) = 0`.
+fn lumped_cell_temperature(c0: f64, a: f64, q: f64, t0: f64, time: f64) -> f64 {
+    let h = c0 * (t0 + 0.5 * a * t0 * t0) + q * time;
+    (-1.0 + (1.0 + 2.0 * a * h / c0).sqrt()) / a
+}
+
+#[test]
+fn an_insulated_cell_with_linear_capacity_follows_the_enthalpy_quadratic() {
+    // c0 = 1e6, a = 0.01/K: ρc from 1e6 at 0 °C to 3e6 at 200 °C (exactly linear in the
+    // table's range); q = 2e6 W/m³ for 100 s from 20 °C: H = 2.22e8 J/m³, T = 133.24 °C
+    let (c0, a, q, t0) = (1.0e6, 0.01, 2.0e6, 20.0);
+    let mat = with_capacity(
+        Material::new(1.0, 1000.0, 1000.0).unwrap(),
+        vec![(0.0, c0), (200.0, c0 * (1.0 + 200.0 * a))],
+    );
+    let exact = lumped_cell_temperature(c0, a, q, t0, 100.0);
+    assert!((exact - 133.2380).abs() < 1e-3, "closed form {exact}");
+    let src = Arc::new(Constant(q));
+    for order in [Order::P1, Order::P2] {
+        for scheme in [
+            Scheme::BackwardEuler,
+            Scheme::CrankNicolson { damped_steps: 0 },
+            Scheme::Bdf2,
+        ] {
+            let space = strip(4, 1.0, order);
+            let p = HeatProblem::new(space, BTreeMap::from([(1, mat.clone())]), vec![])
+                .unwrap()
+                .with_source(src.clone(), 0.0)
+                .unwrap()
+                .with_picard(1e-11, 50)
+                .unwrap();
+            assert!(!p.is_linear());
+            let mut s = HeatSolver::new(p, scheme, &Constant(t0), 0.0).unwrap();
+            for _ in 0..10 {
+                s.step(10.0).unwrap();
+            }
+            // the uniform field is exact in space, and a constant q makes every scheme's
+            // enthalpy rise exactly q·Δt per step: only the iteration tolerance remains
+            for v in s.temperature() {
+                assert!(
+                    (v - exact).abs() < 1e-8,
+                    "{order:?} {scheme:?}: {v} vs {exact}"
+                );
+            }
+        }
+    }
+    for mass in [MassKind::Lumped, MassKind::Consistent] {
+        let layer = Layer {
+            thickness: 0.1,
+            material: mat.clone(),
+            elements: 8,
+        };
+        let mut c = Column::new(&[layer], None, None, mass, Scheme::Bdf2, t0)
+            .unwrap()
+            .with_source(src.clone());
+        for _ in 0..10 {
+            c.step(10.0).unwrap();
+        }
+        // the column iterates to a change of 1e-6 K
+        for v in c.temperature() {
+            assert!((v - exact).abs() < 1e-5, "{mass:?}: {v} vs {exact}");
+        }
+    }
+}
+
+#[test]
+fn enthalpy_rises_by_exactly_the_heat_put_in_when_capacity_varies_threefold() {
+    // insulated unit square, q = q0(1 + 0.3x)(1 + 0.2y): ∫q dA = q0·1.15·1.1 exactly (the
+    // rule integrates the bilinear q exactly); ρc from 1e6 at 20 °C to 3e6 at 120 °C, k(T)
+    // too
+    let q0 = 6.2e5;
+    let mat = Material {
+        density: 1000.0,
+        heat_capacity: 1000.0,
+        conductivity: Conductivity::Table(vec![(20.0, 0.5), (120.0, 1.5)]),
+        capacity: Some(Capacity::table(vec![(20.0, 1.0e6), (120.0, 3.0e6)]).unwrap()),
+    };
+    let src = Arc::new(FnField(move |p: &Point3<f64>, _t: f64| {
+        q0 * (1.0 + 0.3 * p.x) * (1.0 + 0.2 * p.y)
+    }));
+    let (dt, steps) = (20.0, 10);
+    let input = q0 * 1.15 * 1.1 * dt * steps as f64;
+    for (order, mass) in [
+        (Order::P1, MassKind::Lumped),
+        (Order::P1, MassKind::Consistent),
+        (Order::P2, MassKind::Consistent),
+    ] {
+        for scheme in [
+            Scheme::BackwardEuler,
+            Scheme::CrankNicolson { damped_steps: 2 },
+            Scheme::Bdf2,
+        ] {
+            let mesh = Arc::new(generate::rectangle([0.0, 0.0], [1.0, 1.0], [6, 6], None).unwrap());
+            let space = Arc::new(FunctionSpace::new(mesh, order));
+            let p = HeatProblem::new(space, BTreeMap::from([(1, mat.clone())]), vec![])
+                .unwrap()
+                .with_source(src.clone(), 0.0)
+                .unwrap()
+                .with_mass(mass)
+                .unwrap()
+                .with_picard(1e-10, 50)
+                .unwrap();
+            let mut s = HeatSolver::new(p, scheme, &Constant(20.0), 0.0).unwrap();
+            let e0 = s.problem().stored_heat(s.temperature());
+            for _ in 0..steps {
+                s.step(dt).unwrap();
+            }
+            let t = s.temperature();
+            let (lo, hi) = t.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, v| {
+                (a.0.min(*v), a.1.max(*v))
+            });
+            // from 20 °C to about 94–116 °C: ρc rises from 1e6 to about 2.9e6 over the run,
+            // and varies by ~0.4e6 across the body at the end
+            assert!(lo > 90.0 && hi < 120.0 && hi - lo > 10.0, "{lo}..{hi}");
+            let gained = s.problem().stored_heat(t) - e0;
+            // exact up to the iteration: 10 steps of a last change below 1e-10 K on a capacity
+            // of at most 3e6 J/(m³K) over 1 m² leave at most ~3e-3 J, 2e-11 of the 1.6e8 J
+            // input (measured: 1e-15, rounding)
+            assert!(
+                (gained - input).abs() < 2e-11 * input,
+                "{order:?} {mass:?} {scheme:?}: {gained} vs {input}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_column_agrees_with_the_fe_strip_when_capacity_varies_threefold() {
+    // as column_agrees_with_the_fe_strip_under_convection_and_radiation, with ρc(T)
+    // rising threefold from the air to the initial temperature
+    let mat = with_capacity(
+        Material::pavecool_dense_graded(),
+        vec![(10.0, 1.0e6), (135.0, 3.0e6)],
+    );
+    let top = Boundary::Surface {
+        tag: generate::XMAX,
+        h: convection_alford(2.22),
+        air: 10.0,
+        emissivity: 0.95,
+        sky: 10.0,
+    };
+    let layer = Layer {
+        thickness: 0.05,
+        material: mat.clone(),
+        elements: 25,
+    };
+    let mut col = Column::new(
+        &[layer],
+        Some(top.clone()),
+        None,
+        MassKind::Lumped,
+        Scheme::Bdf2,
+        135.0,
+    )
+    .unwrap();
+    let space = strip(25, 0.05, Order::P1);
+    let p = HeatProblem::new(space.clone(), BTreeMap::from([(1, mat)]), vec![top]).unwrap();
+    let mut s = HeatSolver::new(p, Scheme::Bdf2, &Constant(135.0), 0.0).unwrap();
+    let (h0c, h0s) = (col.stored_heat(), s.problem().stored_heat(s.temperature()));
+    for _ in 0..60 {
+        col.step(10.0).unwrap();
+        s.step(10.0).unwrap();
+    }
+    let loc = Arc::new(fem_core::Locator::new(space.mesh().clone()));
+    let u = fem_core::FeFunction::new(space, loc, s.temperature().to_vec()).unwrap();
+    use fem_core::ScalarField;
+    for depth in [0.0, 0.025, 0.05] {
+        let fe = u.value(&Point3::new(0.05 - depth, 0.001, 0.0), 0.0);
+        // the same discretisation up to the strip's 1/3–2/3 lumped split at its end
+        // stations, as in the constant-capacity comparison
+        assert!(
+            (fe - col.temperature_at(depth)).abs() < 1e-3,
+            "depth {depth}: {fe} vs {}",
+            col.temperature_at(depth)
+        );
+    }
+    // both lose the same heat per area (the strip is 2 mm wide); measured 2e-6 relative,
+    // the end-station split again
+    let lost_col = h0c - col.stored_heat();
+    let lost_strip = (h0s - s.problem().stored_heat(s.temperature())) / 0.002;
+    assert!(
+        (lost_col - lost_strip).abs() < 1e-5 * lost_col,
+        "{lost_col} vs {lost_strip}"
+    );
+    // the lift has cooled, and the capacity matters: the constant reference capacity
+    // (2e6, a 3e6 top end) leaves the surface at a different temperature
+    assert!(col.temperature_at(0.025) < 134.0);
+    let layer = Layer {
+        thickness: 0.05,
+        material: Material::pavecool_dense_graded(),
+        elements: 25,
+    };
+    let top = Boundary::Surface {
+        tag: 0,
+        h: convection_alford(2.22),
+        air: 10.0,
+        emissivity: 0.95,
+        sky: 10.0,
+    };
+    let mut plain = Column::new(
+        &[layer],
+        Some(top),
+        None,
+        MassKind::Lumped,
+        Scheme::Bdf2,
+        135.0,
+    )
+    .unwrap();
+    for _ in 0..60 {
+        plain.step(10.0).unwrap();
+    }
+    assert!((plain.temperature_at(0.0) - col.temperature_at(0.0)).abs() > 1.0);
+}
+
+#[test]
+fn column_layer_temperatures_carry_the_exact_enthalpy_of_the_stepped_state() {
+    let cap = |m: Material| with_capacity(m, vec![(0.0, 1.0e6), (150.0, 3.0e6)]);
+    let lift = Layer {
+        thickness: 0.05,
+        material: cap(Material::pavecool_dense_graded()),
+        elements: 5,
+    };
+    let base = Layer {
+        thickness: 0.3,
+        material: cap(Material::pavecool_asphalt_base()),
+        elements: 6,
+    };
+    let c = Column::new(
+        &[lift, base],
+        None,
+        None,
+        MassKind::Lumped,
+        Scheme::BackwardEuler,
+        0.0,
+    )
+    .unwrap()
+    .with_layer_temperatures(&[140.0, 15.0])
+    .unwrap();
+    // H(T) = 1e6 (T + T²/150) on [0, 150]
+    let h = |t: f64| 1.0e6 * (t + t * t / 150.0);
+    let exact = 0.05 * h(140.0) + 0.3 * h(15.0);
+    let got = c.stored_heat();
+    assert!((got - exact).abs() < 1e-9 * exact, "{got} vs {exact}");
 }

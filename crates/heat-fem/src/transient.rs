@@ -10,7 +10,10 @@
 //! ```
 //!
 //! (`A¹ = A(T¹)`, `b¹ = b(T¹, t¹)`; Picard iteration on `T¹` when the problem is
-//! nonlinear.) Crank–Nicolson is A- but not L-stable: its amplification factor tends to
+//! nonlinear.) With a temperature-dependent capacity every `M T` above is the heat
+//! content `E(T)` of the enthalpy form (see [`crate::problem`]): e.g. BDF2
+//! `(a₀E(T¹) − a₁E(T⁰) + a₂E(T⁻¹))/Δt + A¹T¹ = b¹`, iterated to convergence within the step.
+//! Crank–Nicolson is A- but not L-stable: its amplification factor tends to
 //! −1 for stiff modes, so discontinuous data (a coil switching on, a sudden surface
 //! condition) ring for many steps when `Δt` is far above the diffusive time `h²/α`. The
 //! damped start (Rannacher 1984; Luskin & Rannacher 1982) takes the first
@@ -205,8 +208,22 @@ impl HeatSolver {
             },
         };
         let n = self.t.len();
+        let variable = p.capacity_varies;
         let mut base = vec![0.0; n];
-        p.mass.mul_vec_sym(&hist, &mut base);
+        if variable {
+            // the same history in enthalpy: E(T⁰), or a₁E(T⁰) − a₂E(T⁻¹) for BDF2
+            base = p.enthalpy_vector(&self.t);
+            if let (Scheme::Bdf2, Some((tp, dtp))) = (self.scheme, &self.t_prev) {
+                let w = dt / dtp;
+                let (a1, a2) = (1.0 + w, w * w / (1.0 + w));
+                let ep = p.enthalpy_vector(tp);
+                base.iter_mut()
+                    .zip(&ep)
+                    .for_each(|(x, y)| *x = a1 * *x - a2 * y);
+            }
+        } else {
+            p.mass.mul_vec_sym(&hist, &mut base);
+        }
         base.iter_mut().for_each(|v| *v /= dt);
         if theta < 1.0 {
             let e = match self.explicit.take() {
@@ -221,6 +238,8 @@ impl HeatSolver {
         let mut guess = self.t.clone();
         let mut change = f64::INFINITY;
         let mut it = 0;
+        let iterate = !p.linear || variable;
+        let mut mass_now: Option<CscMatrix> = None;
         while it < p.picard_max {
             it += 1;
             let b1 = {
@@ -229,7 +248,18 @@ impl HeatSolver {
                 g
             };
             let mut r: Vec<f64> = base.iter().zip(&b1).map(|(x, y)| x + theta * y).collect();
-            let new = if p.linear {
+            if variable {
+                // modified Picard: r += c_m/Δt (M_C T* − E(T*))
+                let mc = p.capacity_matrix(&guess);
+                let e = p.enthalpy_vector(&guess);
+                let mut mt = vec![0.0; n];
+                mc.mul_vec_sym(&guess, &mut mt);
+                for i in 0..n {
+                    r[i] += cm / dt * (mt[i] - e[i]);
+                }
+                mass_now = Some(mc);
+            }
+            let new = if p.linear && !variable {
                 let key = ((cm / dt).to_bits(), theta.to_bits());
                 if self.cached.as_ref().is_none_or(|c| c.0 != key) {
                     let a = p
@@ -263,9 +293,13 @@ impl HeatSolver {
                 solver.solve_into(&r, &mut x)?;
                 x
             } else {
-                let a = p.operator_matrix(&guess)?;
-                let s = p
-                    .mass
+                let a = match &p.constant_operator {
+                    Some(a) => a.clone(),
+                    None => p.operator_matrix(&guess)?,
+                };
+                let s = mass_now
+                    .as_ref()
+                    .unwrap_or(&p.mass)
                     .lin_comb(cm / dt, theta, &a)
                     .ok_or(HeatError::InvalidParameter {
                         field: "operator pattern",
@@ -286,11 +320,11 @@ impl HeatSolver {
                 .zip(&guess)
                 .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
             guess = new;
-            if p.linear || change < p.picard_tol {
+            if !iterate || change < p.picard_tol {
                 break;
             }
         }
-        if !p.linear && change >= p.picard_tol {
+        if iterate && change >= p.picard_tol {
             return Err(HeatError::NotConverged {
                 step: self.steps + 1,
                 time: t1,
