@@ -481,6 +481,9 @@ impl World {
     /// Rebuilds derived, unsaved data after deserialising.
     pub(crate) fn restore(&mut self) {
         self.bodies.reindex();
+        for list in [&mut self.contacts, &mut self.wall_contacts] {
+            list.out = vec![Default::default(); list.pairs.len()];
+        }
         self.build_csr();
     }
 
@@ -661,7 +664,6 @@ impl World {
                     st.shear = -st.shear;
                     st.force = -st.force;
                     st.rolling = -st.rolling;
-                    std::mem::swap(&mut st.torque_i, &mut st.torque_j);
                     ([nj, ni], co, st)
                 }
             })
@@ -859,14 +861,16 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
         ids,
         table,
         state,
+        out,
     } = &mut w.contacts;
     let (pairs, ids, table) = (&*pairs, &*ids, &*table);
     state
         .par_chunks_mut(CHUNK)
+        .zip(out.par_chunks_mut(CHUNK))
         .enumerate()
-        .for_each(|(ci, chunk)| {
+        .for_each(|(ci, (chunk, outs))| {
             let base = ci * CHUNK;
-            for (o, s) in chunk.iter_mut().enumerate() {
+            for (o, (s, f)) in chunk.iter_mut().zip(outs.iter_mut()).enumerate() {
                 let k = base + o;
                 let [i, j] = pairs[k];
                 let (i, j) = (i as usize, j as usize);
@@ -878,7 +882,7 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
                         let n = d / d2.sqrt();
                         let v_c = (vel[j] - omega[j].cross(&n) * rad[j])
                             - (vel[i] + omega[i].cross(&n) * rad[i]);
-                        release(s, &v_c, &(omega[i] - omega[j]), dt);
+                        release(s, f, &v_c, &(omega[i] - omega[j]), dt);
                     }
                     continue;
                 }
@@ -896,7 +900,7 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
                     v_c,
                     w_rel: omega[i] - omega[j],
                 };
-                respond(law, &table[ids[k] as usize], s, &kin, dt);
+                respond(law, &table[ids[k] as usize], s, f, &kin, dt);
             }
         });
     let walls = &w.walls.walls;
@@ -905,14 +909,16 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
         ids,
         table,
         state,
+        out,
     } = &mut w.wall_contacts;
     let (pairs, ids, table) = (&*pairs, &*ids, &*table);
     state
         .par_chunks_mut(CHUNK)
+        .zip(out.par_chunks_mut(CHUNK))
         .enumerate()
-        .for_each(|(ci, chunk)| {
+        .for_each(|(ci, (chunk, outs))| {
             let base = ci * CHUNK;
-            for (o, s) in chunk.iter_mut().enumerate() {
+            for (o, (s, f)) in chunk.iter_mut().zip(outs.iter_mut()).enumerate() {
                 let k = base + o;
                 let [i, wk] = pairs[k];
                 let i = i as usize;
@@ -923,7 +929,7 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
                     if s.overlap > 0.0 {
                         let v_c = probe.velocity - (vel[i] + omega[i].cross(&n) * rad[i]);
                         s.wall_work += 0.5 * dt * s.force.dot(&probe.velocity);
-                        release(s, &v_c, &omega[i], dt);
+                        release(s, f, &v_c, &omega[i], dt);
                     }
                     continue;
                 }
@@ -938,7 +944,7 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
                     w_rel: omega[i],
                 };
                 let f_prev = s.force;
-                respond(law, &table[ids[k] as usize], s, &kin, dt);
+                respond(law, &table[ids[k] as usize], s, f, &kin, dt);
                 s.wall_work += 0.5 * dt * (f_prev + s.force).dot(&probe.velocity);
             }
         });
@@ -953,7 +959,7 @@ fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
     let damp = p.damping;
     let s = w.mass_scale;
     let csr = &w.csr;
-    let (cs, ws) = (&w.contacts.state, &w.wall_contacts.state);
+    let (cs, ws) = (&w.contacts.out, &w.wall_contacts.out);
     let b = &mut w.bodies;
     let (mass, inertia, flags) = (&b.mass, &b.inertia, &b.flags);
     let ok = b

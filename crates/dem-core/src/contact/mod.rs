@@ -143,9 +143,14 @@ pub struct ContactState {
     pub wall_work: f64,
     /// Force on body `i`, N.
     pub force: Vector3<f64>,
-    /// Torque on body `i`, N·m.
+}
+
+/// What one contact applies to its two bodies this step; kept apart from the history
+/// so that the per-body summation reads a compact array.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct ContactForce {
+    pub force: Vector3<f64>,
     pub torque_i: Vector3<f64>,
-    /// Torque on body `j`, N·m.
     pub torque_j: Vector3<f64>,
 }
 
@@ -160,6 +165,9 @@ pub struct ContactList {
     pub(crate) ids: Vec<u32>,
     pub(crate) table: Vec<Coefficients>,
     pub(crate) state: Vec<ContactState>,
+    /// Recomputed every step before it is read; not saved.
+    #[serde(skip)]
+    pub(crate) out: Vec<ContactForce>,
 }
 
 impl ContactList {
@@ -222,11 +230,13 @@ impl ContactList {
                 })
             })
             .collect();
+        let out = vec![ContactForce::default(); pairs.len()];
         ContactList {
             pairs,
             ids,
             table,
             state,
+            out,
         }
     }
 
@@ -260,6 +270,7 @@ pub(crate) fn respond<L: ContactLaw>(
     law: &L,
     c: &Coefficients,
     s: &mut ContactState,
+    o: &mut ContactForce,
     k: &Kinematics,
     dt: f64,
 ) {
@@ -297,8 +308,9 @@ pub(crate) fn respond<L: ContactLaw>(
     // 4. force and torques.
     let lever = n.cross(&ft);
     let force = ft - n * f_n;
-    s.torque_i = lever * k.a_i;
-    s.torque_j = lever * k.a_j;
+    o.force = force;
+    o.torque_i = lever * k.a_i;
+    o.torque_j = lever * k.a_j;
     // 5. rolling resistance.
     let mut rolling = Vector3::zeros();
     if c.rolling_friction > 0.0 {
@@ -306,8 +318,8 @@ pub(crate) fn respond<L: ContactLaw>(
         if w2 > 0.0 {
             let m = c.rolling_friction * c.radius_eff * f_n.max(0.0);
             rolling = k.w_rel * (-m / w2.sqrt());
-            s.torque_i += rolling;
-            s.torque_j -= rolling;
+            o.torque_i += rolling;
+            o.torque_j -= rolling;
         }
     }
     // Energy: the work done on the contact over the step (trapezoid in the force, as
@@ -330,23 +342,28 @@ pub(crate) fn respond<L: ContactLaw>(
 /// Closes the books of a contact that has just come apart (its last force acted for
 /// half of this step; its stored energy is released) and clears force and history.
 #[inline(always)]
-pub(crate) fn release(s: &mut ContactState, v_c: &Vector3<f64>, w_rel: &Vector3<f64>, dt: f64) {
+pub(crate) fn release(
+    s: &mut ContactState,
+    o: &mut ContactForce,
+    v_c: &Vector3<f64>,
+    w_rel: &Vector3<f64>,
+    dt: f64,
+) {
     let work = 0.5 * dt * (s.force.dot(v_c) - s.rolling.dot(w_rel));
     s.dissipated += work + s.elastic;
     s.elastic = 0.0;
     s.rolling = Vector3::zeros();
-    separate(s);
+    separate(s, o);
 }
 
 /// Clears the force and history of a contact that has just come apart.
 #[inline(always)]
-pub(crate) fn separate(s: &mut ContactState) {
+pub(crate) fn separate(s: &mut ContactState, o: &mut ContactForce) {
     if s.overlap > 0.0 || s.shear != Vector3::zeros() {
         s.shear = Vector3::zeros();
         s.overlap = 0.0;
         s.normal_force = 0.0;
         s.force = Vector3::zeros();
-        s.torque_i = Vector3::zeros();
-        s.torque_j = Vector3::zeros();
+        *o = ContactForce::default();
     }
 }

@@ -86,3 +86,54 @@ fn vtk_series_starts_at_step_zero_and_lists_every_frame() {
     assert!(c.contains("NumberOfCells=\"0\""));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn rolling_resistance_decelerates_a_rolling_sphere_at_five_sevenths_mu_r_g() {
+    // A sphere rolling without slip on a floor under gravity, with constant-torque
+    // rolling resistance M_r = μ_r R m g (R* = R on a plane): m a = F, I ω̇ = −RF − M_r,
+    // a = Rω̇ give a = −R M_r/(I + mR²) = −(5/7) μ_r g, whatever the friction force.
+    // The tangential spring rings at contact onset; after 0.05 s the speed matches the
+    // closed form to 1 % of the lost speed.
+    let (mu_r, g, r, v0) = (0.1, 9.81, 0.005, 0.1);
+    let mat = Material::new(1.0e8, 0.3, 2500.0)
+        .unwrap()
+        .with_restitution(0.5)
+        .unwrap()
+        .with_friction(0.5)
+        .unwrap()
+        .with_rolling_friction(mu_r)
+        .unwrap();
+    let mut w = World::new(MaterialTable::new(vec![mat]).unwrap());
+    w.add_wall(WallKind::Plane(
+        PlaneWall::new(Point3::origin(), Vector3::z(), 0).unwrap(),
+    ))
+    .unwrap();
+    let k_n = 1.0e5;
+    let m = 2500.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+    // Resting at the static overlap; rolling: v = ω × (R ẑ) → ω_y = v/R for +x motion.
+    w.add_body(
+        BodyBuilder::sphere(r)
+            .position(Point3::new(0.0, 0.0, r - m * g / k_n))
+            .velocity(Vector3::new(v0, 0.0, 0.0))
+            .angular_velocity(Vector3::new(0.0, v0 / r, 0.0)),
+    )
+    .unwrap();
+    let model = ContactModel::Linear(LinearSpringDashpot::fixed(k_n, k_n).unwrap());
+    let p = Params::new(1e-5, model)
+        .unwrap()
+        .with_gravity(Vector3::new(0.0, 0.0, -g))
+        .unwrap()
+        .with_skin(0.001)
+        .unwrap();
+    let t_end = 0.05;
+    while w.time() < t_end - 0.5e-5 {
+        step(&p, &mut w).unwrap();
+    }
+    let v = w.bodies().velocity(0).x;
+    let expect = v0 - 5.0 / 7.0 * mu_r * g * w.time();
+    let lost = v0 - expect;
+    assert!(
+        (v - expect).abs() < 0.01 * lost,
+        "v = {v}, expected {expect}"
+    );
+}
