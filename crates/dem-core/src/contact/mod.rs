@@ -30,6 +30,7 @@
 //! `U = U_n(δ) + |F_s|²/(2k_t)`. It covers dashpots, the slider and rolling resistance
 //! together and is second order in `Δt`.
 
+pub mod burgers;
 pub mod hertz;
 pub mod linear;
 

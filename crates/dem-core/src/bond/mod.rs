@@ -1,0 +1,239 @@
+//! Bonds: the asphalt mortar as parallel ("pie-shaped") bonds that break and re-glue.
+//!
+//! A bond joins two bodies at a contact and acts in parallel with the contact law, as
+//! PFC's linear parallel bond does (Potyondy & Cundall 2004, *Int. J. Rock Mech. Min.
+//! Sci.* 41:1329–1364, "pb"; Itasca PFC 7 `linearpbond` contact model manual). The bond
+//! is a disc of cement of radius `R̄` between the two bodies; it carries a force and a
+//! moment, and it breaks when the stress at its rim exceeds its strength. After it
+//! breaks only the contact law acts (compression only); a pair without an intact bond
+//! whose gap falls to `g_s` or below may form a new bond, as a [`BondFormationRule`]
+//! decides.
+//!
+//! This module holds the per-bond kernel ([`ParallelBond`]), the per-cycle property hook
+//! ([`BondModel`], with [`ConstantBondModel`]), the re-gluing rule
+//! ([`BondFormationRule`], with [`GapRule`]) and the counters ([`BondCounters`]).
+//!
+//! # Theory (Potyondy & Cundall 2004; Itasca `linearpbond`)
+//!
+//! **Frame and signs.** The contact frame is the one of [`crate::contact`]: unit normal
+//! `n` from body `i` to body `j`. Relative motion is that of `j` with respect to `i`
+//! at the contact point over one step: normal opening `Δδ_n` (m, positive when the
+//! bodies move apart), tangential displacement `Δδ_s ⟂ n` (m), relative rotation
+//! `Δθ = (ω_j − ω_i)Δt` (rad), split into twist `Δθ_t = (Δθ·n)` about `n` and bending
+//! `Δθ_b = Δθ − (Δθ·n)n`. Forces and moments are those the bond exerts **on body `i`**
+//! (body `j` receives the opposite). The normal force is **tension positive**, held in
+//! the [`NormalForce`] type, whose only accessors say which sign they return. Itasca
+//! stores `F̄_n` compression positive; the two conventions are the same physics.
+//!
+//! **Geometry (3D):** `Ā = πR̄²`, `Ī = πR̄⁴/4`, `J̄ = 2Ī = πR̄⁴/2` ([`BondGeometry`]).
+//!
+//! **Incremental update** (per step; `k̄_n`, `k̄_s` in Pa/m = N/m³):
+//!
+//! - `F̄_n ← F̄_n + k̄_n·Ā·Δδ_n` (tension positive; Itasca: `F̄_n ← F̄_n − k̄_nĀΔδ_n`
+//!   compression positive);
+//! - `F̄_s ← F̄_s + k̄_s·Ā·Δδ_s`;
+//! - `M̄_t ← M̄_t + k̄_s·J̄·Δθ_t` (twist, about `n`);
+//! - `M̄_b ← M̄_b + k̄_n·Ī·Δθ_b` (bending, `⟂ n`).
+//!
+//! Before the increment the vector state (`F̄_s`, `M̄_b`) is carried from the previous
+//! frame into the current one by the smallest rotation taking the old normal onto the new
+//! one (Rodrigues), then projected on the new tangent plane against round-off. The twist
+//! moment is a scalar about `n` and needs no rotation.
+//!
+//! **Kelvin–Voigt mortar.** A normal dashpot of viscosity per area `η̄_n` (Pa·s/m) adds
+//! `F̄_d = η̄_n·Ā·Δδ_n/Δt` (tension positive) to the normal force the bond exerts and
+//! whose stress it must carry; it is not accumulated (it is a rate term), so the mortar
+//! stress is `σ = k̄_n δ_n + η̄_n δ̇_n`, the Kelvin–Voigt law. With `η̄_n = 0` the bond is
+//! exactly Potyondy & Cundall's.
+//!
+//! **Peripheral stresses** (maximum over the bond rim, moment contribution factor
+//! `β̄ ∈ [0, 1]`, PFC default 1):
+//!
+//! - `σ̄ = F̄_n/Ā + β̄·|M̄_b|·R̄/Ī` (tension positive; Itasca: `−F̄_n/Ā + …`);
+//! - `τ̄ = |F̄_s|/Ā + β̄·|M̄_t|·R̄/J̄`.
+//!
+//! **Strength and breakage** (tension is checked first):
+//!
+//! - tension: break if `σ̄ ≥ σ̄_c`;
+//! - else shear, Mohr–Coulomb: break if `τ̄ ≥ τ̄_c = c̄ − σ·tan φ̄`, where
+//!   `σ = F̄_n/Ā` is the mean normal stress, **tension positive**, i.e.
+//!   `τ̄_c = c̄ + σ_comp·tan φ̄` with `σ_comp = −σ` the compressive stress (the form of
+//!   `mortar_model`'s `shear_strength`).
+//!
+//! A broken bond carries no force, moment or stiffness ([`BondBreak`] records why).
+//!
+//! **Stiffnesses** seen by the bodies: translational `k̄_nĀ`, `k̄_sĀ` (N/m); twist
+//! `k̄_sJ̄`, bending `k̄_nĪ` (N·m/rad). The engine adds them to the body's stiffness sum
+//! for the critical step ([`ParallelBond::stiffnesses`]).
+//!
+//! **Re-gluing.** Every cycle, for each pair without an intact bond, the rule is asked;
+//! the default [`GapRule`] forms a bond with zero force and moment when the surface gap
+//! `g = |x_j − x_i| − R_i − R_j` (m, negative when overlapping) satisfies `g ≤ g_s`.
+//! Intact bonds keep their state.
+//!
+//! **Per-cycle hook.** Every cycle, for every bond, the engine asks a [`BondModel`] for
+//! the bond's [`BondProperties`] given the contact point, the bond length `L` (centroid
+//! distance, m), the two bodies' coordination numbers and the time. With the mortar
+//! law of the paper, `k̄_n = k̄_s = E*/L` and `σ̄_c`, `c̄`, `φ̄`, `R̄ = ζ·R` come from the
+//! mortar state; dem-core knows nothing about temperature.
+
+mod parallel;
+
+pub use parallel::{
+    BondGeometry, BondIncrement, BondLoad, BondOutcome, BondProperties, BondState, BondStiffness,
+    NormalForce, ParallelBond, PeripheralStresses,
+};
+
+use crate::error::{DemError, Result};
+use nalgebra::Point3;
+use serde::{Deserialize, Serialize};
+
+/// Why a bond broke.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum BondBreak {
+    /// Peripheral tensile stress reached the tensile strength: `σ̄ ≥ σ̄_c`.
+    Tension,
+    /// Peripheral shear stress reached the Mohr–Coulomb strength: `τ̄ ≥ c̄ − σ·tan φ̄`.
+    Shear,
+}
+
+/// What the engine tells a [`BondModel`] about one bond, every cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BondQuery {
+    /// Contact point of the bond (where a field is sampled), m.
+    pub contact_point: Point3<f64>,
+    /// Bond length `L`: distance between the two centroids, m.
+    pub bond_length: f64,
+    /// Coordination numbers (contacts per body) of bodies `i` and `j`, dimensionless.
+    pub coordination: [u32; 2],
+    /// Simulated time, s.
+    pub time: f64,
+}
+
+/// The per-cycle bond-update hook: bond properties from the bond's place and time.
+///
+/// Called every cycle for every bond, so an implementation should be cheap and pure
+/// (same inputs, same output). It must return finite, admissible properties or an error;
+/// the engine checks them with [`BondProperties::check`] before use.
+pub trait BondModel: Send + Sync {
+    /// The properties of the bond described by `query`.
+    fn properties(&self, query: &BondQuery) -> Result<BondProperties>;
+}
+
+/// A [`BondModel`] that returns the same properties for every bond and time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ConstantBondModel {
+    properties: BondProperties,
+}
+
+impl ConstantBondModel {
+    /// A model returning `properties` (checked here, once).
+    pub fn new(properties: BondProperties) -> Result<ConstantBondModel> {
+        properties.check()?;
+        Ok(ConstantBondModel { properties })
+    }
+
+    /// The properties it returns.
+    pub fn constant(&self) -> &BondProperties {
+        &self.properties
+    }
+}
+
+impl BondModel for ConstantBondModel {
+    fn properties(&self, _query: &BondQuery) -> Result<BondProperties> {
+        Ok(self.properties)
+    }
+}
+
+/// What the engine tells a [`BondFormationRule`] about a pair without an intact bond.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FormationQuery {
+    /// Surface gap `g = |x_j − x_i| − R_i − R_j`, m (negative when overlapping).
+    pub gap: f64,
+    /// Contact point (midpoint of the gap on the line of centres), m.
+    pub contact_point: Point3<f64>,
+    /// Whether the pair was bonded before (the bond broke).
+    pub was_bonded: bool,
+    /// Simulated time, s.
+    pub time: f64,
+}
+
+/// Decides every cycle whether a pair without an intact bond forms a new one (with zero
+/// initial force and moment).
+pub trait BondFormationRule: Send + Sync {
+    /// Whether the pair described by `query` forms a bond now.
+    fn forms(&self, query: &FormationQuery) -> bool;
+}
+
+/// The default formation rule: a bond forms when the gap is at most `g_s`
+/// (PFC `contact method bond gap g_s`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GapRule {
+    max_gap: f64,
+}
+
+impl GapRule {
+    /// A rule forming bonds at gaps `g ≤ max_gap` (m, finite; may be negative to require
+    /// an overlap).
+    pub fn new(max_gap: f64) -> Result<GapRule> {
+        if max_gap.is_finite() {
+            Ok(GapRule { max_gap })
+        } else {
+            Err(DemError::InvalidParameter {
+                field: "gap_rule.max_gap",
+                value: max_gap,
+                reason: "must be finite",
+            })
+        }
+    }
+
+    /// The gap `g_s` at or below which a bond forms, m.
+    pub fn max_gap(&self) -> f64 {
+        self.max_gap
+    }
+}
+
+impl BondFormationRule for GapRule {
+    fn forms(&self, query: &FormationQuery) -> bool {
+        // A non-finite gap (a corrupt pair) never forms a bond.
+        query.gap.is_finite() && query.gap <= self.max_gap
+    }
+}
+
+/// Bond counts of one step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct BondCounters {
+    /// Bonds intact at the end of the step.
+    pub intact: u64,
+    /// Bonds that broke in tension during the step.
+    pub broken_tension: u64,
+    /// Bonds that broke in shear during the step.
+    pub broken_shear: u64,
+    /// Bonds that formed again (re-glued) during the step.
+    pub reglued: u64,
+}
+
+impl BondCounters {
+    /// Books one break.
+    pub fn record_break(&mut self, mode: BondBreak) {
+        match mode {
+            BondBreak::Tension => self.broken_tension += 1,
+            BondBreak::Shear => self.broken_shear += 1,
+        }
+    }
+
+    /// Books the outcome of one bond update: a break if any, and the bond as intact
+    /// otherwise.
+    pub fn record(&mut self, outcome: &BondOutcome) {
+        match outcome.broke {
+            Some(mode) => self.record_break(mode),
+            None if outcome.intact => self.intact += 1,
+            None => {}
+        }
+    }
+
+    /// Books one re-gluing (the new bond is counted intact by its next update).
+    pub fn record_reglue(&mut self) {
+        self.reglued += 1;
+    }
+}
