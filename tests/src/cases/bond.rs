@@ -1,0 +1,464 @@
+//! Verification cases of the `dem-core` bond and Burgers kernels, against closed forms
+//! written here (Potyondy & Cundall 2004, *Int. J. Rock Mech. Min. Sci.* 41:1329;
+//! Itasca `linearpbond` and Burger's model manuals):
+//!
+//! - tension break at `F = σ̄_c·Ā`, `Ā = πR̄²`;
+//! - shear break at `F_s = (c̄ + σ_comp·tan φ̄)·Ā` (`σ_comp` compressive stress; a
+//!   tensile mean stress lowers it to `c̄ − σ tan φ̄`);
+//! - bending stiffness `k̄_nĪ`, twist stiffness `k̄_sJ̄`, `Ī = πR̄⁴/4`, `J̄ = 2Ī`, and the
+//!   same moments integrated over a pie of springs by quadrature; bending break at
+//!   `M = σ̄_c·Ī/(β̄R̄)`;
+//! - re-gluing at the first gap `g ≤ g_s`;
+//! - Burgers creep `u(t) = F/K_m + F t/C_m + (F/K_k)(1 − e^{−K_k t/C_k})`, and at
+//!   `Δt = 100·C_k/K_k` the Crank–Nicolson Kelvin response `u_k,n = (F/K_k)(1 − rⁿ)`,
+//!   `r = (1 − h)/(1 + h)`, `h = K_kΔt/(2C_k)`.
+//!
+//! Quick and full fidelity differ only in the number of load increments (the overshoot of
+//! a break is one increment: 1/2000 at quick, 1/20000 at full).
+
+use crate::case::{Case, CaseError, Context, Kind};
+use crate::record::Row;
+use dem_core::bond::{
+    BondBreak, BondFormationRule, BondIncrement, BondOutcome, BondProperties, FormationQuery,
+    GapRule, ParallelBond,
+};
+use dem_core::contact::burgers::{Burgers, BurgersState};
+use dem_core::na::{Point3, Vector3};
+use std::f64::consts::PI;
+
+fn err(doing: &str) -> impl Fn(dem_core::DemError) -> CaseError + '_ {
+    move |e| CaseError::from_err(doing, e)
+}
+
+/// Mortar-like bond: `E* = 1 GPa` over `L = 10 mm` gives `k̄_n = 1e11 Pa/m`, `R̄ = 2 mm`,
+/// `σ̄_c = 1 MPa`, `c̄ = 2 MPa`, `φ̄ = 30°`, `β̄ = 1`, no dashpot.
+fn mortar() -> BondProperties {
+    BondProperties {
+        normal_stiffness: 1.0e11,
+        shear_stiffness: 0.4e11,
+        radius: 2.0e-3,
+        tensile_strength: 1.0e6,
+        cohesion: 2.0e6,
+        friction_angle: 30f64.to_radians(),
+        moment_factor: 1.0,
+        normal_viscosity: 0.0,
+    }
+}
+
+fn increments(ctx: &Context) -> f64 {
+    if ctx.full() { 20_000.0 } else { 2_000.0 }
+}
+
+fn area(p: &BondProperties) -> f64 {
+    PI * p.radius * p.radius
+}
+
+fn inc(opening: f64, shear: Vector3<f64>, rotation: Vector3<f64>) -> BondIncrement {
+    BondIncrement {
+        normal: Vector3::z(),
+        opening,
+        shear,
+        rotation,
+        dt: 1.0e-6,
+    }
+}
+
+/// Repeats `i` until the bond breaks (at most `max` steps).
+fn drive(
+    bond: &mut ParallelBond,
+    p: &BondProperties,
+    i: &BondIncrement,
+    max: usize,
+) -> Result<BondOutcome, CaseError> {
+    for _ in 0..max {
+        let o = bond.update(p, i).map_err(err("bond update"))?;
+        if o.broke.is_some() {
+            return Ok(o);
+        }
+    }
+    Err(CaseError(format!("the bond did not break in {max} steps")))
+}
+
+fn mode_row(quantity: &str, o: &BondOutcome, want: BondBreak) -> Row {
+    let got = if o.broke == Some(want) { 1.0 } else { 0.0 };
+    Row::absolute(quantity, got, 1.0, 0.0, "1")
+}
+
+fn tension_break(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let p = mortar();
+    let f_c = p.tensile_strength * area(&p);
+    let d = f_c / (p.normal_stiffness * area(&p)) / increments(ctx);
+    let mut bond = ParallelBond::new(&Vector3::z()).map_err(err("bond"))?;
+    let o = drive(
+        &mut bond,
+        &p,
+        &inc(d, Vector3::zeros(), Vector3::zeros()),
+        1_000_000,
+    )?;
+    Ok(vec![
+        // 0.5 %: the tolerance (one increment overshoots by ≤ 0.05 %).
+        Row::relative("break_force", o.normal_force.tension(), f_c, 0.005, "N"),
+        mode_row("broke_in_tension", &o, BondBreak::Tension),
+    ])
+}
+
+/// Shear force at break after a normal stress `sigma_comp` (Pa, compression positive).
+fn shear_at(ctx: &Context, sigma_comp: f64) -> Result<(f64, f64, BondOutcome), CaseError> {
+    let p = mortar();
+    let a = area(&p);
+    let mut bond = ParallelBond::new(&Vector3::z()).map_err(err("bond"))?;
+    bond.update(
+        &p,
+        &inc(
+            -sigma_comp / p.normal_stiffness,
+            Vector3::zeros(),
+            Vector3::zeros(),
+        ),
+    )
+    .map_err(err("compress"))?;
+    let expect = (p.cohesion + sigma_comp * 30f64.to_radians().tan()) * a;
+    let ds = expect / (p.shear_stiffness * a) / increments(ctx);
+    let o = drive(
+        &mut bond,
+        &p,
+        &inc(0.0, Vector3::x() * ds, Vector3::zeros()),
+        1_000_000,
+    )?;
+    Ok((o.shear_force, expect, o))
+}
+
+fn shear_break(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let mut rows = Vec::new();
+    for (label, sigma) in [
+        ("0mpa", 0.0),
+        ("1.5mpa", 1.5e6),
+        ("5mpa", 5.0e6),
+        ("tension_0.5mpa", -0.5e6),
+    ] {
+        let (fs, expect, o) = shear_at(ctx, sigma)?;
+        // 0.5 %: the tolerance (one increment overshoots by ≤ 0.05 %).
+        rows.push(Row::relative(
+            &format!("shear_break_force_sigma_{label}"),
+            fs,
+            expect,
+            0.005,
+            "N",
+        ));
+        rows.push(mode_row(
+            &format!("broke_in_shear_sigma_{label}"),
+            &o,
+            BondBreak::Shear,
+        ));
+    }
+    Ok(rows)
+}
+
+/// `∫ w(r, θ) dA` over the disc of radius `r0`, midpoint rule on an `n × n` polar grid.
+fn disc_integral(r0: f64, n: usize, w: impl Fn(f64, f64) -> f64) -> f64 {
+    let (dr, dt) = (r0 / n as f64, 2.0 * PI / n as f64);
+    let mut s = 0.0;
+    for a in 0..n {
+        let r = (a as f64 + 0.5) * dr;
+        for b in 0..n {
+            let t = (b as f64 + 0.5) * dt;
+            s += w(r, t) * r * dr * dt;
+        }
+    }
+    s
+}
+
+/// Moment (N·m) after rotating by `steps` increments of `dtheta` (rad) about `axis`.
+fn moment_after(
+    p: &BondProperties,
+    axis: Vector3<f64>,
+    dtheta: f64,
+    steps: usize,
+) -> Result<Vector3<f64>, CaseError> {
+    let mut bond = ParallelBond::new(&Vector3::z()).map_err(err("bond"))?;
+    let mut m = Vector3::zeros();
+    for _ in 0..steps {
+        let o = bond
+            .update(p, &inc(0.0, Vector3::zeros(), axis * dtheta))
+            .map_err(err("rotate"))?;
+        if o.broke.is_some() {
+            return Err(CaseError("the bond broke while measuring stiffness".into()));
+        }
+        m = o.load.moment_on_i;
+    }
+    Ok(m)
+}
+
+fn bending_stiffness(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let p = mortar();
+    let (dtheta, steps) = (1.0e-6, 100);
+    let k = moment_after(&p, Vector3::x(), dtheta, steps)?.x / (dtheta * steps as f64);
+    let closed = p.normal_stiffness * PI * p.radius.powi(4) / 4.0;
+    // Normal springs rotated by θ about x: stress k̄_n θ y, moment ∫ k̄_n θ y² dA.
+    let quad = p.normal_stiffness * disc_integral(p.radius, 400, |r, t| (r * t.sin()).powi(2));
+    // Bending to break: σ̄ = β̄|M|R̄/Ī = σ̄_c at M = σ̄_c Ī/(β̄R̄).
+    let m_c = p.tensile_strength * (PI * p.radius.powi(4) / 4.0) / p.radius;
+    let d = m_c / closed / increments(ctx);
+    let mut bond = ParallelBond::new(&Vector3::z()).map_err(err("bond"))?;
+    let o = drive(
+        &mut bond,
+        &p,
+        &inc(0.0, Vector3::zeros(), Vector3::y() * d),
+        1_000_000,
+    )?;
+    Ok(vec![
+        // 1e-12: the closed form summed over 100 equal increments in floating point.
+        Row::relative("bending_stiffness", k, closed, 1e-12, "N*m/rad"),
+        // 1e-4: midpoint quadrature on 400 x 400 cells errs by ~1/(2*400^2).
+        Row::relative("bending_stiffness_vs_quadrature", k, quad, 1e-4, "N*m/rad"),
+        // 0.5 %: one increment overshoots by ≤ 0.05 %.
+        Row::relative(
+            "bending_break_peripheral_stress",
+            o.stresses.tensile,
+            p.tensile_strength,
+            0.005,
+            "Pa",
+        ),
+        mode_row("bending_broke_in_tension", &o, BondBreak::Tension),
+    ])
+}
+
+fn twist_stiffness(_ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let p = mortar();
+    let (dtheta, steps) = (1.0e-6, 100);
+    let k = moment_after(&p, Vector3::z(), dtheta, steps)?.z / (dtheta * steps as f64);
+    let closed = p.shear_stiffness * PI * p.radius.powi(4) / 2.0;
+    // Shear springs twisted by θ: stress k̄_s θ r, moment ∫ k̄_s θ r² dA.
+    let quad = p.shear_stiffness * disc_integral(p.radius, 400, |r, _| r * r);
+    Ok(vec![
+        Row::relative("twist_stiffness", k, closed, 1e-12, "N*m/rad"),
+        Row::relative("twist_stiffness_vs_quadrature", k, quad, 1e-4, "N*m/rad"),
+    ])
+}
+
+fn reglue(_ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let p = mortar();
+    let gs = 5.0e-5;
+    let rule = GapRule::new(gs).map_err(err("gap rule"))?;
+    let mut bond = ParallelBond::new(&Vector3::z()).map_err(err("bond"))?;
+    drive(
+        &mut bond,
+        &p,
+        &inc(1e-8, Vector3::zeros(), Vector3::zeros()),
+        10_000,
+    )?;
+    // Apart to a gap of 0.1 mm, then back by 1 µm a step.
+    let dg = 1.0e-6;
+    let mut formed_at = f64::NAN;
+    for k in 0..200 {
+        let gap = 1.0e-4 - k as f64 * dg;
+        let q = FormationQuery {
+            gap,
+            contact_point: Point3::origin(),
+            was_bonded: true,
+            time: 0.0,
+        };
+        if !bond.is_intact() && rule.forms(&q) {
+            bond.reform(&Vector3::z()).map_err(err("reform"))?;
+            formed_at = gap;
+        }
+    }
+    let o = bond
+        .update(&p, &inc(1e-8, Vector3::zeros(), Vector3::zeros()))
+        .map_err(err("reloaded"))?;
+    let reload = p.normal_stiffness * area(&p) * 1e-8;
+    Ok(vec![
+        // The first gap of the sequence at or below g_s lies within one step below it.
+        Row::range(
+            "reform_gap",
+            formed_at,
+            Some(gs - dg * (1.0 + 1e-9)),
+            Some(gs),
+            "m",
+        ),
+        // Zero initial force: one opening increment gives exactly k̄_nĀ·Δδ.
+        Row::relative(
+            "reformed_force_after_one_step",
+            o.normal_force.tension(),
+            reload,
+            1e-12,
+            "N",
+        ),
+    ])
+}
+
+const KM: f64 = 1.0e6;
+const CM: f64 = 1.0e5;
+const KK: f64 = 5.0e5;
+const CK: f64 = 5.0e3;
+const FORCE: f64 = 10.0;
+
+/// Asphalt-mastic-like contact: Maxwell 0.1 s, Kelvin 10 ms.
+fn mastic() -> Result<Burgers, CaseError> {
+    Burgers::new(KM, CM, KK, CK).map_err(err("burgers"))
+}
+
+/// `u(t) = F/K_m + F t/C_m + (F/K_k)(1 − e^{−K_k t/C_k})`.
+fn creep_closed(t: f64) -> f64 {
+    FORCE / KM + FORCE * t / CM + FORCE / KK * (1.0 - (-t * KK / CK).exp())
+}
+
+/// One step holding the force at `FORCE`: the displacement increment found from two
+/// probes of the (linear) update, so the case does not reuse its algebra.
+fn hold(b: &Burgers, s: &mut BurgersState, dt: f64) -> Result<f64, CaseError> {
+    let f0 = b.step(&mut s.clone(), 0.0, dt).map_err(err("probe"))?;
+    let probe = 1.0e-6;
+    let f1 = b.step(&mut s.clone(), probe, dt).map_err(err("probe"))?;
+    let du = (FORCE - f0) * probe / (f1 - f0);
+    b.step(s, du, dt).map_err(err("step"))?;
+    Ok(du)
+}
+
+/// The load goes on in a step of 1e-11 s (1e-9 Kelvin times): the instantaneous response.
+const LOAD_STEP: f64 = 1.0e-11;
+
+fn burgers_creep(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let b = mastic()?;
+    let dt = CK / KK / if ctx.full() { 200.0 } else { 50.0 };
+    let steps = (0.5 / dt) as usize; // 0.5 s: five Maxwell times, fifty Kelvin times
+    let mut s = BurgersState::default();
+    let mut u = hold(&b, &mut s, LOAD_STEP)?;
+    let mut t = LOAD_STEP;
+    let mut worst = 0.0f64;
+    for _ in 0..steps {
+        u += hold(&b, &mut s, dt)?;
+        t += dt;
+        worst = worst.max((u - creep_closed(t)).abs() / creep_closed(t));
+    }
+    Ok(vec![
+        // 1 %: the tolerance, over the whole curve.
+        Row::range("creep_max_relative_error", worst, None, Some(0.01), "1"),
+        Row::relative("creep_final_displacement", u, creep_closed(t), 0.01, "m"),
+    ])
+}
+
+fn burgers_large_step(_ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let b = mastic()?;
+    let dt = 100.0 * CK / KK;
+    let h = KK * dt / (2.0 * CK);
+    let r = (1.0 - h) / (1.0 + h);
+    let mut s = BurgersState::default();
+    let mut u = hold(&b, &mut s, LOAD_STEP)?;
+    let mut t = LOAD_STEP;
+    let (mut worst_uk, mut max_uk) = (0.0f64, 0.0f64);
+    for n in 1..=300 {
+        u += hold(&b, &mut s, dt)?;
+        t += dt;
+        let expect = FORCE / KK * (1.0 - r.powi(n));
+        worst_uk = worst_uk.max((s.kelvin_displacement - expect).abs() / (FORCE / KK));
+        max_uk = max_uk.max(s.kelvin_displacement.abs() / (FORCE / KK));
+    }
+    // Relaxation at a held displacement, same step: the stored energy never grows.
+    let mut relax = BurgersState::default();
+    b.step(&mut relax, 1.0e-5, LOAD_STEP).map_err(err("load"))?;
+    let mut e = b.stored_energy(&relax);
+    let mut growth = 0.0f64;
+    // 200 steps: the energy falls by many decades but stays a normal f64.
+    for _ in 0..200 {
+        b.step(&mut relax, 0.0, dt).map_err(err("relax"))?;
+        let e1 = b.stored_energy(&relax);
+        growth = growth.max((e1 - e) / e.max(f64::MIN_POSITIVE));
+        e = e1;
+    }
+    Ok(vec![
+        Row::relative("dt_over_kelvin_time", dt * KK / CK, 100.0, 1e-12, "1"),
+        // Round-off only: the Kelvin state follows the discrete closed form.
+        Row::range(
+            "kelvin_vs_discrete_closed_form",
+            worst_uk,
+            None,
+            Some(1e-6),
+            "1",
+        ),
+        // Bounded: |u_k| ≤ 2F/K_k (|r| < 1), so the ratio stays below 2.
+        Row::range("kelvin_max_over_static", max_uk, None, Some(2.0), "1"),
+        // After 300 steps |r|^300 ≈ 6e-6: the creep matches the closed form within 1 %.
+        Row::relative(
+            "creep_displacement_300_steps",
+            u,
+            creep_closed(t),
+            0.01,
+            "m",
+        ),
+        Row::range("relaxation_energy_growth", growth, None, Some(1e-12), "1"),
+    ])
+}
+
+fn verify(name: &'static str, summary: &'static str, run: crate::case::CaseFn) -> Case {
+    Case {
+        name,
+        krate: "dem-core",
+        kind: Kind::Verify,
+        summary,
+        run,
+    }
+}
+
+/// The bond and Burgers cases of `dem-core`.
+pub fn cases() -> Vec<Case> {
+    vec![
+        verify(
+            "bond-tension-break",
+            "Parallel bond (R = 2 mm, kn = 1e11 Pa/m) pulled apart in small increments: breaks in tension at sigma_c * A (0.5 %).",
+            tension_break,
+        ),
+        verify(
+            "bond-shear-break",
+            "Parallel bond under normal stress 0, 1.5, 5 MPa compression and 0.5 MPa tension, then sheared: breaks in shear at (c + sigma_comp tan phi) * A (0.5 %).",
+            shear_break,
+        ),
+        verify(
+            "bond-bending-stiffness",
+            "Parallel bond bent about a diameter: moment/angle = kn * pi R^4/4 and the quadrature of the spring pie; breaks in tension at sigma_c * I/R.",
+            bending_stiffness,
+        ),
+        verify(
+            "bond-twist-stiffness",
+            "Parallel bond twisted about its normal: moment/angle = ks * pi R^4/2 and the quadrature of the spring pie.",
+            twist_stiffness,
+        ),
+        verify(
+            "bond-reglue",
+            "A broken bond re-forms with zero force under the gap rule at the first gap <= g_s as the pair closes.",
+            reglue,
+        ),
+        verify(
+            "burgers-creep",
+            "Burgers contact (Maxwell 0.1 s, Kelvin 10 ms) under constant force: creep curve against the closed form (1 %).",
+            burgers_creep,
+        ),
+        verify(
+            "burgers-large-step",
+            "Burgers contact at dt = 100 Kelvin times: Kelvin state follows the Crank-Nicolson closed form, stays bounded, creep within 1 %, relaxation energy never grows.",
+            burgers_large_step,
+        ),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::case::Context;
+
+    #[test]
+    fn every_bond_case_passes_at_quick_fidelity() {
+        let ctx = Context::quick();
+        for case in super::cases() {
+            let rows = (case.run)(&ctx).unwrap_or_else(|e| panic!("{}: {e}", case.name));
+            assert!(!rows.is_empty(), "{} gave no rows", case.name);
+            for r in &rows {
+                assert!(
+                    r.ok(),
+                    "{}: {} = {} fails {:?}",
+                    case.name,
+                    r.quantity,
+                    r.value,
+                    r.check
+                );
+            }
+        }
+    }
+}
