@@ -530,3 +530,68 @@ fn burgers_instantaneous_stiffness_and_vector_form() {
     assert!(b.step(&mut sx, f64::NAN, dt).is_err());
     assert!(b.step(&mut sx, 0.0, 0.0).is_err());
 }
+
+#[test]
+fn bond_state_round_trips_through_json_bit_for_bit() {
+    // Checkpoints must restore a bond exactly: same bits, same next update.
+    let p = mortar();
+    let mut bond = ParallelBond::new(&z()).unwrap();
+    for k in 0..7 {
+        let t = 1e-7 * (k as f64 + 0.3);
+        bond.update(
+            &p,
+            &inc(
+                t,
+                Vector3::new(t, -0.7 * t, 0.0),
+                Vector3::new(3.0 * t, t, 9.0 * t),
+            ),
+        )
+        .unwrap();
+    }
+    let text = serde_json::to_string(&bond).unwrap();
+    let mut back: ParallelBond = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, bond);
+    let i = inc(
+        1e-7,
+        Vector3::new(0.0, 1e-7, 0.0),
+        Vector3::new(0.0, 0.0, 1e-6),
+    );
+    assert_eq!(back.update(&p, &i).unwrap(), bond.update(&p, &i).unwrap());
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(32))]
+
+    /// In a fixed frame the bond is linear elastic: after any sequence of increments its
+    /// force and moments equal the stiffnesses times the summed increments.
+    #[test]
+    fn fixed_frame_response_is_path_independent(
+        steps in proptest::collection::vec(
+            (-1e-9..1e-9f64, -1e-9..1e-9f64, -1e-9..1e-9f64, -1e-7..1e-7f64, -1e-7..1e-7f64, -1e-7..1e-7f64),
+            1..40,
+        )
+    ) {
+        let p = mortar();
+        let (a, i, j) = (PI * 4e-6, PI * 16e-12 / 4.0, PI * 16e-12 / 2.0);
+        let mut bond = ParallelBond::new(&z()).unwrap();
+        let (mut dn, mut ds, mut th) = (0.0, Vector3::zeros(), Vector3::zeros());
+        for &(n, sx, sy, rx, ry, rz) in &steps {
+            let s = Vector3::new(sx, sy, 0.0);
+            let r = Vector3::new(rx, ry, rz);
+            let o = bond.update(&p, &inc(n, s, r)).unwrap();
+            proptest::prop_assert!(o.intact, "small increments never break the bond");
+            dn += n;
+            ds += s;
+            th += r;
+        }
+        let st = bond.state();
+        // Round-off of summing ≤ 40 increments is ~1e-14 of the sums' scale (1e-8 m,
+        // 1e-6 rad); 1e-9 of that scale leaves a wide margin yet catches any wrong factor.
+        let tol = 1e-9;
+        proptest::prop_assert!((st.normal_force().tension() - 1e11 * a * dn).abs() <= tol * 1e11 * a * 1e-8);
+        proptest::prop_assert!((st.shear_force() - ds * (0.4e11 * a)).norm() <= tol * 0.4e11 * a * 1e-8);
+        proptest::prop_assert!((st.twist_moment() - 0.4e11 * j * th.z).abs() <= tol * 0.4e11 * j * 1e-6);
+        let mb = Vector3::new(th.x, th.y, 0.0) * (1e11 * i);
+        proptest::prop_assert!((st.bending_moment() - mb).norm() <= tol * 1e11 * i * 1e-6);
+    }
+}
