@@ -63,8 +63,9 @@
 //! A broken bond carries no force, moment or stiffness ([`BondBreak`] records why).
 //!
 //! **Stiffnesses** seen by the bodies: translational `k̄_nĀ`, `k̄_sĀ` (N/m); twist
-//! `k̄_sJ̄`, bending `k̄_nĪ` (N·m/rad). The engine adds them to the body's stiffness sum
-//! for the critical step ([`ParallelBond::stiffnesses`]).
+//! `k̄_sJ̄`, bending `k̄_nĪ` (N·m/rad), from [`ParallelBond::stiffnesses`]; they belong
+//! in each body's stiffness sum for the critical time step (with the damped
+//! critical-step formula of [`crate::contact::linear`] when `η̄_n > 0`).
 //!
 //! **Re-gluing.** Every cycle, for each pair without an intact bond, the rule is asked;
 //! the default [`GapRule`] forms a bond with zero force and moment when the surface gap
@@ -76,6 +77,14 @@
 //! distance, m), the two bodies' coordination numbers and the time. With the mortar
 //! law of the paper, `k̄_n = k̄_s = E*/L` and `σ̄_c`, `c̄`, `φ̄`, `R̄ = ζ·R` come from the
 //! mortar state; dem-core knows nothing about temperature.
+//!
+//! **Viscoelastic contacts.** The Burgers (Maxwell + Kelvin) contact kernel with its
+//! Crank–Nicolson update is documented in [`crate::contact::burgers`].
+//!
+//! **Verification** (closed forms in `tests/it/bond.rs` and the `bond-` cases): pull-out
+//! at `σ̄_cĀ`; shear at `(c̄ + σ_comp tan φ̄)Ā`; bending and twist stiffness `k̄_nĪ`, `k̄_sJ̄`
+//! against quadrature over the spring pie; bending break at `σ̄_cĪ/(β̄R̄)`; rigid turning
+//! of the pair keeps `|F̄_s|`; re-gluing at the first gap `≤ g_s`.
 
 mod parallel;
 

@@ -35,9 +35,13 @@
 //!
 //! **Instantaneous stiffness** for the explicit time-step estimate: `∂f'/∂Δu = 1/C`
 //! (N/m), below `K_m` and depending on `Δt`.
+//!
+//! **Parameters through a hook.** A [`BurgersModel`] gives the constants of a contact
+//! from its place and the time (e.g. temperature-dependent mastic constants sampled by
+//! the coupling); [`ConstantBurgersModel`] returns fixed ones.
 
 use crate::error::{DemError, Result, finite_vec, positive};
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// The four constants of a Burgers element in one direction.
@@ -221,5 +225,36 @@ impl BurgersContact {
             .normal
             .instantaneous_stiffness(dt)?
             .max(self.shear.instantaneous_stiffness(dt)?))
+    }
+}
+
+/// What the engine tells a [`BurgersModel`] about one contact, every cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BurgersQuery {
+    /// Contact point, m.
+    pub contact_point: Point3<f64>,
+    /// Distance between the two centroids, m.
+    pub distance: f64,
+    /// Simulated time, s.
+    pub time: f64,
+}
+
+/// The per-cycle hook for Burgers constants: cheap and pure, called for every Burgers
+/// contact every cycle. The returned [`Burgers`] elements are validated by construction.
+pub trait BurgersModel: Send + Sync {
+    /// The normal and shear elements of the contact described by `query`.
+    fn contact(&self, query: &BurgersQuery) -> Result<BurgersContact>;
+}
+
+/// A [`BurgersModel`] returning the same constants for every contact and time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ConstantBurgersModel {
+    /// The constants it returns.
+    pub contact: BurgersContact,
+}
+
+impl BurgersModel for ConstantBurgersModel {
+    fn contact(&self, _query: &BurgersQuery) -> Result<BurgersContact> {
+        Ok(self.contact)
     }
 }

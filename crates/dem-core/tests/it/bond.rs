@@ -8,7 +8,10 @@ use dem_core::bond::{
     BondBreak, BondCounters, BondFormationRule, BondIncrement, BondModel, BondProperties,
     BondQuery, ConstantBondModel, FormationQuery, GapRule, NormalForce, ParallelBond,
 };
-use dem_core::contact::burgers::{Burgers, BurgersState, BurgersVectorState};
+use dem_core::contact::burgers::{
+    Burgers, BurgersContact, BurgersModel, BurgersQuery, BurgersState, BurgersVectorState,
+    ConstantBurgersModel,
+};
 use dem_core::na::{Point3, Rotation3, Vector3};
 use std::f64::consts::PI;
 
@@ -594,4 +597,26 @@ proptest::proptest! {
         let mb = Vector3::new(th.x, th.y, 0.0) * (1e11 * i);
         proptest::prop_assert!((st.bending_moment() - mb).norm() <= tol * 1e11 * i * 1e-6);
     }
+}
+
+#[test]
+fn burgers_hook_returns_its_constants_and_the_larger_stiffness() {
+    let shear = Burgers::new(4.0e5, 4.0e4, 2.0e5, 2.0e3).unwrap();
+    let contact = BurgersContact {
+        normal: mastic(),
+        shear,
+    };
+    let model: &dyn BurgersModel = &ConstantBurgersModel { contact };
+    let q = BurgersQuery {
+        contact_point: Point3::origin(),
+        distance: 0.01,
+        time: 2.0,
+    };
+    let got = model.contact(&q).unwrap();
+    assert_eq!(got, contact);
+    // The normal element is the stiffer: 1/C with K_m = 1e6 N/m beats K_m = 4e5 N/m.
+    let dt = 1.0e-4;
+    let k = got.instantaneous_stiffness(dt).unwrap();
+    assert_eq!(k, mastic().instantaneous_stiffness(dt).unwrap());
+    assert!(k > shear.instantaneous_stiffness(dt).unwrap());
 }
