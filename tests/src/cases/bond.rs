@@ -59,6 +59,7 @@ fn inc(opening: f64, shear: Vector3<f64>, rotation: Vector3<f64>) -> BondIncreme
         opening,
         shear,
         rotation,
+        frame_spin: 0.0,
         dt: 1.0e-6,
     }
 }

@@ -37,8 +37,14 @@
 //!
 //! Before the increment the vector state (`F̄_s`, `M̄_b`) is carried from the previous
 //! frame into the current one by the smallest rotation taking the old normal onto the new
-//! one (Rodrigues), then projected on the new tangent plane against round-off. The twist
-//! moment is a scalar about `n` and needs no rotation.
+//! one (Rodrigues), then turned about `n` by the pair's mean spin `½(ω_i + ω_j)·n Δt`
+//! (the rigid-body part of the frame motion, as PFC does), then projected on the new
+//! tangent plane against round-off. The twist moment is a scalar about `n` and needs no
+//! rotation.
+//!
+//! The update is incremental, as PFC's: when the hook changes `k̄_n`, `k̄_s` or `R̄`
+//! between cycles (e.g. with temperature), the force already carried is kept and only
+//! later increments see the new stiffness; the strength check uses the current `R̄`.
 //!
 //! **Kelvin–Voigt mortar.** A normal dashpot of viscosity per area `η̄_n` (Pa·s/m) adds
 //! `F̄_d = η̄_n·Ā·Δδ_n/Δt` (tension positive) to the normal force the bond exerts and

@@ -132,6 +132,9 @@ pub struct BondIncrement {
     pub shear: Vector3<f64>,
     /// Relative rotation `(ω_j − ω_i)·Δt`, rad.
     pub rotation: Vector3<f64>,
+    /// Rigid spin of the pair about `n` over the step, `½(ω_i + ω_j)·n Δt`, rad: turns
+    /// the vector state with the pair (PFC's frame update); 0 ignores it.
+    pub frame_spin: f64,
     /// The time step `Δt`, s (> 0), for the dashpot rate.
     pub dt: f64,
 }
@@ -366,8 +369,17 @@ impl ParallelBond {
         let (kn, ks) = (properties.normal_stiffness, properties.shear_stiffness);
 
         let s = &mut self.state;
-        let shear_prev = carry(&s.shear_force, &s.normal, &n);
-        let bending_prev = carry(&s.bending_moment, &s.normal, &n);
+        if !inc.frame_spin.is_finite() {
+            return Err(DemError::InvalidParameter {
+                field: "bond_increment.frame_spin",
+                value: inc.frame_spin,
+                reason: "must be finite",
+            });
+        }
+        let (sin, cos) = inc.frame_spin.sin_cos();
+        let spin = |v: Vector3<f64>| v * cos + n.cross(&v) * sin;
+        let shear_prev = spin(carry(&s.shear_force, &s.normal, &n));
+        let bending_prev = spin(carry(&s.bending_moment, &s.normal, &n));
         let d_shear = inc.shear - n * inc.shear.dot(&n);
         let twist = inc.rotation.dot(&n);
         let d_bend = inc.rotation - n * twist;

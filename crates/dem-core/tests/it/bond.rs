@@ -41,6 +41,7 @@ fn inc(opening: f64, shear: Vector3<f64>, rotation: Vector3<f64>) -> BondIncreme
         opening,
         shear,
         rotation,
+        frame_spin: 0.0,
         dt: DT,
     }
 }
@@ -266,6 +267,34 @@ fn shear_force_turns_with_the_pair() {
         "{fs} vs {expect}"
     );
     assert!(fs.dot(&n).abs() <= 1e-12 * expect.norm());
+}
+
+#[test]
+fn shear_and_bending_turn_with_a_rigid_spin_about_the_normal() {
+    // Shear along x and bending about x, then both bodies spin together about n = z by
+    // 90° in 90 steps: F̄_s and M̄_b turn to y, keeping their length; M̄_t is unchanged.
+    let p = mortar();
+    let area = PI * p.radius * p.radius;
+    let mut bond = ParallelBond::new(&z()).unwrap();
+    bond.update(
+        &p,
+        &inc(0.0, Vector3::x() * 1e-6, Vector3::new(1e-5, 0.0, 2e-5)),
+    )
+    .unwrap();
+    let twist = bond.state().twist_moment();
+    for _ in 0..90 {
+        let step = BondIncrement {
+            frame_spin: 1f64.to_radians(),
+            ..inc(0.0, Vector3::zeros(), Vector3::zeros())
+        };
+        bond.update(&p, &step).unwrap();
+    }
+    let fs = p.shear_stiffness * area * 1e-6;
+    let mb = p.normal_stiffness * PI * p.radius.powi(4) / 4.0 * 1e-5;
+    // 1e-12: 90 exact rotations in floating point.
+    assert!((bond.state().shear_force() - Vector3::y() * fs).norm() <= 1e-12 * fs);
+    assert!((bond.state().bending_moment() - Vector3::y() * mb).norm() <= 1e-12 * mb);
+    assert_eq!(bond.state().twist_moment(), twist);
 }
 
 #[test]
