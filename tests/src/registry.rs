@@ -10,5 +10,6 @@ pub fn cases() -> Vec<Case> {
     all.extend(cases::mortar::cases());
     all.extend(cases::heat::cases());
     all.extend(cases::dem::cases());
+    all.extend(cases::bond::cases());
     all
 }

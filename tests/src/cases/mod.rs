@@ -1,5 +1,6 @@
 //! Case functions, one module per crate under test.
 
+pub mod bond;
 pub mod dem;
 pub mod heat;
 pub mod mortar;
