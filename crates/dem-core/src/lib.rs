@@ -2,6 +2,7 @@
 #![cfg_attr(docsrs, feature(doc_cfg))]
 
 pub mod body;
+pub mod clump;
 pub mod contact;
 mod error;
 pub mod integrate;

@@ -19,6 +19,7 @@
 //!
 //! The velocities used by damping are the half-step ones of stage 3.
 
+pub mod rotation;
 use crate::error::{Result, in_range, non_negative};
 use serde::{Deserialize, Serialize};
 

@@ -6,6 +6,7 @@
 //! radius infinite (`R* = R_i`, `m* = m_i`). New kinds (cylinders, meshes) are a new
 //! file and one variant of [`WallKind`]: dispatch happens in [`WallKind`]'s impl only.
 
+pub mod cylinder;
 pub mod plane;
 
 pub use plane::PlaneWall;

@@ -1,5 +1,6 @@
 //! Integration tests of dem-core: determinism, checkpoints, conservation, extremes.
 
+mod clump;
 mod conservation;
 mod determinism;
 mod extremes;
