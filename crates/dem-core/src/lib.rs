@@ -3,6 +3,7 @@
 
 pub mod body;
 pub mod bond;
+pub mod clump;
 pub mod contact;
 mod error;
 pub mod integrate;
