@@ -106,6 +106,11 @@ pub fn cases() -> Vec<Case> {
             "Moving Gaussian source under convection and radiation: ∫q dV dt = ∫ρcΔT dV + boundary losses.",
             energy_balance,
         ),
+        v(
+            "heat-energy-balance-variable-capacity",
+            "The same with ρc(T) rising threefold (1e6 → 3e6 J/(m³K) over 20–40 °C) and a 4× source, enthalpy form: ∫q dV dt = ∫H dV + losses within 0.5 %; insulated, ∫H dV rises by ∫q dV dt to 1e-9; an insulated cell of ρc = c0(1 + aT) against the enthalpy quadratic.",
+            energy_balance_variable_capacity,
+        ),
     ]
 }
 
@@ -461,12 +466,34 @@ fn slab_convection(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     Ok(rows)
 }
 
-fn energy_balance(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+/// What an energy-balance run measured.
+struct EnergyRun {
+    /// Heat stored, `∫H(T_end) dV − ∫H(T_0) dV`, J/m.
+    stored: f64,
+    /// Heat lost through the surface (trapezoid in time), J/m.
+    loss: f64,
+    /// Heat put in, `∫q dV dt` from the closed form, J/m.
+    input: f64,
+    /// Heat put in by the discrete load, `Σ_n Δt Σ_i F_i(t_n)` (what backward Euler and
+    /// BDF2 add), J/m.
+    input_discrete: f64,
+    /// Highest DOF temperature reached at the end, °C.
+    t_max: f64,
+}
+
+/// The moving-source scene of `heat-energy-balance` with the material `mat`, with the
+/// surface losses or insulated.
+fn energy_run(
+    ctx: &Context,
+    mat: Material,
+    q0: f64,
+    surface: bool,
+    picard_tol: f64,
+) -> Result<EnergyRun, CaseError> {
     // a 2D section (x along the travel, y up) of a 0.4 × 0.1 m asphalt layer, source
     // q = Q0·exp(−(x − x0 − vt)²/r²)·exp(−(0.1 − y)/δ) moving at v, convection and radiation
     // on top, insulated elsewhere
-    let (k, rho, c) = (2.0, 2000.0, 1000.0);
-    let (q0, r, delta, v, x0, t_end) = (2.0e6, 0.01, 0.01, 0.002, 0.1, 100.0);
+    let (r, delta, v, x0, t_end) = (0.01, 0.01, 0.002, 0.1, 100.0);
     let (nx, ny, steps) = if ctx.full() {
         (160, 40, 400)
     } else {
@@ -486,14 +513,18 @@ fn energy_balance(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         .map_err(ferr("mesh"))?,
     );
     let space = Arc::new(FunctionSpace::new(mesh, Order::P1));
-    let mats = BTreeMap::from([(1, Material::new(k, rho, c).map_err(err("material"))?)]);
-    let bcs = vec![Boundary::Surface {
-        tag: generate::YMAX,
-        h: heat_fem::convection_alford(8.0 / 3.6),
-        air: 10.0,
-        emissivity: 0.95,
-        sky: 10.0,
-    }];
+    let mats = BTreeMap::from([(1, mat)]);
+    let bcs = if surface {
+        vec![Boundary::Surface {
+            tag: generate::YMAX,
+            h: heat_fem::convection_alford(8.0 / 3.6),
+            air: 10.0,
+            emissivity: 0.95,
+            sky: 10.0,
+        }]
+    } else {
+        vec![]
+    };
     let source = Arc::new(fem_core::Moving::new(
         FnField(move |p: &Point3<f64>, _t: f64| {
             q0 * (-(p.x * p.x) / (r * r)).exp() * (-(0.1 - p.y) / delta).exp()
@@ -503,6 +534,7 @@ fn energy_balance(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     ));
     let problem = HeatProblem::new(space.clone(), mats, bcs)
         .and_then(|p| p.with_source(source, v))
+        .and_then(|p| p.with_picard(picard_tol, 50))
         .map_err(err("problem"))?;
     let mut s =
         HeatSolver::new(problem, Scheme::Bdf2, &Constant(20.0), 0.0).map_err(err("solver"))?;
@@ -510,8 +542,10 @@ fn energy_balance(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let dt = t_end / steps as f64;
     let mut loss = 0.0;
     let mut l_prev = s.problem().boundary_loss(s.temperature());
+    let mut input_discrete = 0.0;
     for _ in 0..steps {
         s.step(dt).map_err(err("step"))?;
+        input_discrete += dt * s.problem().source_power(s.time()).map_err(err("power"))?;
         let l = s.problem().boundary_loss(s.temperature());
         loss += 0.5 * dt * (l_prev + l); // trapezoid in time
         l_prev = l;
@@ -520,18 +554,125 @@ fn energy_balance(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     // closed form: ∫∫ q dx dy = Q0·r√π·δ(1 − e^{−0.1/δ}) (the Gaussian is > 0.1 m from the
     // ends at all times, its tails there < e^{−100})
     let power = q0 * r * PI.sqrt() * delta * (1.0 - (-0.1f64 / delta).exp());
-    let input = power * t_end;
+    Ok(EnergyRun {
+        stored,
+        loss,
+        input: power * t_end,
+        input_discrete,
+        t_max: s.temperature().iter().cloned().fold(f64::MIN, f64::max),
+    })
+}
+
+fn energy_balance(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let mat = Material::new(2.0, 2000.0, 1000.0).map_err(err("material"))?;
+    let run = energy_run(ctx, mat, 2.0e6, true, 1e-6)?;
     Ok(vec![
         // the 0.5 % bound
         Row::relative(
             "energy_in_vs_stored_plus_lost",
-            stored + loss,
-            input,
+            run.stored + run.loss,
+            run.input,
             0.005,
             "J/m",
         ),
-        Row::measured("stored", stored, "J/m"),
-        Row::measured("lost_through_surface", loss, "J/m"),
+        Row::measured("stored", run.stored, "J/m"),
+        Row::measured("lost_through_surface", run.loss, "J/m"),
+    ])
+}
+
+/// ρc(T) of the variable-capacity energy balance: 1e6 J/(m³K) at 20 °C rising linearly
+/// threefold to 3e6 at 40 °C (a range the moving source's track exceeds).
+const VARIABLE_CAPACITY: [(f64, f64); 2] = [(20.0, 1.0e6), (40.0, 3.0e6)];
+
+fn energy_balance_variable_capacity(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let mat = Material::new(2.0, 2000.0, 1000.0)
+        .and_then(|m| m.with_capacity(heat_fem::Capacity::table(VARIABLE_CAPACITY.to_vec())?))
+        .map_err(err("material"))?;
+    // a source 4× stronger than in heat-energy-balance, so that the track heats past 40 °C
+    let with_losses = energy_run(ctx, mat.clone(), 8.0e6, true, 1e-6)?;
+    let insulated = energy_run(ctx, mat, 8.0e6, false, 1e-10)?;
+    // closed form: an insulated cell of ρc = c0(1 + aT) heated at constant q from T0 has
+    // H(T) = c0(T + aT²/2) = H(T0) + q·t, T = (√(1 + 2aH/c0) − 1)/a
+    let (c0, a, q, t0, t_end): (f64, f64, f64, f64, f64) = (1.0e6, 0.01, 2.0e6, 20.0, 100.0);
+    let h_end = c0 * (t0 + 0.5 * a * t0 * t0) + q * t_end;
+    let exact = ((1.0 + 2.0 * a * h_end / c0).sqrt() - 1.0) / a;
+    let cell = Material::new(1.0, 1000.0, 1000.0)
+        .and_then(|m| {
+            m.with_capacity(heat_fem::Capacity::table(vec![
+                (0.0, c0),
+                (200.0, c0 * (1.0 + 200.0 * a)),
+            ])?)
+        })
+        .map_err(err("cell material"))?;
+    let mesh = Arc::new(
+        generate::rectangle([0.0, 0.0], [1.0, 1.0], [4, 4], None).map_err(ferr("cell mesh"))?,
+    );
+    let space = Arc::new(FunctionSpace::new(mesh, Order::P2));
+    let problem = HeatProblem::new(space, BTreeMap::from([(1, cell)]), vec![])
+        .and_then(|p| p.with_source(Arc::new(Constant(q)), 0.0))
+        .and_then(|p| p.with_picard(1e-11, 50))
+        .map_err(err("cell problem"))?;
+    let mut s =
+        HeatSolver::new(problem, Scheme::Bdf2, &Constant(t0), 0.0).map_err(err("cell solver"))?;
+    for _ in 0..10 {
+        s.step(t_end / 10.0).map_err(err("cell step"))?;
+    }
+    // the DOF temperature farthest from the closed form
+    let worst = s.temperature().iter().cloned().fold(exact, |w, v| {
+        if (v - exact).abs() > (w - exact).abs() {
+            v
+        } else {
+            w
+        }
+    });
+    let rc = |t: f64| {
+        let (a, b) = (VARIABLE_CAPACITY[0], VARIABLE_CAPACITY[1]);
+        a.1 + (b.1 - a.1) * ((t - a.0) / (b.0 - a.0)).clamp(0.0, 1.0)
+    };
+    Ok(vec![
+        // the 0.5 % bound, as for the constant capacity (the trapezoid on the
+        // surface loss is the only approximation in the balance)
+        Row::relative(
+            "energy_in_vs_stored_plus_lost",
+            with_losses.stored + with_losses.loss,
+            with_losses.input,
+            0.005,
+            "J/m",
+        ),
+        // insulated: ∫H dV rises by exactly the heat the discrete load puts in; 1e-9
+        // relative bounds 100 steps of a last iteration change of 1e-10 K on ≤ 3e6
+        // J/(m³K) over 0.04 m² (3e-3 J/m of 3.5e4 J/m would be 1e-7, but the residual
+        // falls faster than the change: measured at rounding level)
+        Row::relative(
+            "insulated_enthalpy_gain_vs_discrete_heat_in",
+            insulated.stored,
+            insulated.input_discrete,
+            1e-9,
+            "J/m",
+        ),
+        // and against the closed-form ∫q dV dt: the quadrature of the 10 mm Gaussian on
+        // 5 mm elements errs by about 2e-6 (quick) relative; 1e-4 bounds it
+        Row::relative(
+            "insulated_enthalpy_gain_vs_heat_in",
+            insulated.stored,
+            insulated.input,
+            1e-4,
+            "J/m",
+        ),
+        // the field crosses the whole table: ρc(T_max)/ρc(20 °C) = 3
+        Row::range(
+            "capacity_ratio_over_the_run",
+            rc(insulated.t_max) / rc(20.0),
+            Some(3.0 - 1e-12),
+            None,
+            "1",
+        ),
+        Row::measured("max_temperature_insulated", insulated.t_max, "°C"),
+        Row::measured("stored", with_losses.stored, "J/m"),
+        Row::measured("lost_through_surface", with_losses.loss, "J/m"),
+        // uniform field: exact in space, and each BDF2 step adds q·Δt of enthalpy exactly;
+        // the bound is the iteration tolerance 1e-11 K with margin
+        Row::absolute("insulated_cell_temperature", worst, exact, 1e-8, "°C"),
     ])
 }
 
