@@ -1137,6 +1137,14 @@ fn cooling_3d(
     Ok(u.value(&Point3::new(0.1, 0.1, top_z - sc.lift / 2.0), 0.0))
 }
 
+/// Unknowns of the 3D cooling model with `nz` layers of elements.
+fn cooling_3d_dofs(order: Order, nz: usize) -> Result<usize, CaseError> {
+    let sc = CoolingScene::new();
+    let mesh = generate::cuboid([0.0; 3], [0.2, 0.2, sc.lift + sc.base], [1, 1, nz], None)
+        .map_err(ferr("mesh"))?;
+    Ok(FunctionSpace::new(Arc::new(mesh), order).n_dofs())
+}
+
 fn bench_speed_accuracy(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let minutes = if ctx.full() { 20.0 } else { 2.0 };
     let timed = |f: &dyn Fn() -> Result<f64, CaseError>| -> Result<(f64, f64), CaseError> {
@@ -1149,19 +1157,23 @@ fn bench_speed_accuracy(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let mut rows = vec![
         Row::measured("reference_mid_depth", reference, "°C"),
         Row::measured("reference_time", t_ref, "s"),
+        Row::measured("reference_dofs", (200 + 480 + 1) as f64, "1"),
     ];
     let cn = Scheme::CrankNicolson { damped_steps: 4 };
-    let mut choice =
-        |name: String, f: &dyn Fn() -> Result<f64, CaseError>| -> Result<(), CaseError> {
-            let (v, t) = timed(f)?;
-            rows.push(Row::measured(
-                &format!("{name}_error"),
-                (v - reference).abs(),
-                "K",
-            ));
-            rows.push(Row::measured(&format!("{name}_time"), t, "s"));
-            Ok(())
-        };
+    let mut choice = |name: String,
+                      dofs: usize,
+                      f: &dyn Fn() -> Result<f64, CaseError>|
+     -> Result<(), CaseError> {
+        let (v, t) = timed(f)?;
+        rows.push(Row::measured(
+            &format!("{name}_error"),
+            (v - reference).abs(),
+            "K",
+        ));
+        rows.push(Row::measured(&format!("{name}_time"), t, "s"));
+        rows.push(Row::measured(&format!("{name}_dofs"), dofs as f64, "1"));
+        Ok(())
+    };
     for (nl, nb) in [(5, 12), (10, 24), (25, 60)] {
         for (sname, scheme) in [
             ("be", Scheme::BackwardEuler),
@@ -1169,9 +1181,12 @@ fn bench_speed_accuracy(ctx: &Context) -> Result<Vec<Row>, CaseError> {
             ("bdf2", Scheme::Bdf2),
         ] {
             for dt in [60.0, 20.0, 5.0] {
-                choice(format!("column_{sname}_h{}mm_dt{dt}s", 50 / nl), &|| {
-                    cooling_column(nl, nb, dt, scheme, minutes)
-                })?;
+                // a column of nl + nb elements has nl + nb + 1 nodes
+                choice(
+                    format!("column_{sname}_h{}mm_dt{dt}s", 50 / nl),
+                    nl + nb + 1,
+                    &|| cooling_column(nl, nb, dt, scheme, minutes),
+                )?;
             }
         }
     }
@@ -1180,15 +1195,18 @@ fn bench_speed_accuracy(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         (Order::P2, "p2", [7, 14, 35]),
     ] {
         for nz in nzs {
-            choice(format!("3d_{oname}_nz{nz}_bdf2_dt20s"), &|| {
-                cooling_3d(order, nz, 20.0, Scheme::Bdf2, minutes)
-            })?;
+            choice(
+                format!("3d_{oname}_nz{nz}_bdf2_dt20s"),
+                cooling_3d_dofs(order, nz)?,
+                &|| cooling_3d(order, nz, 20.0, Scheme::Bdf2, minutes),
+            )?;
         }
     }
-    choice("3d_p2_nz14_be_dt20s".into(), &|| {
+    let p2_14 = cooling_3d_dofs(Order::P2, 14)?;
+    choice("3d_p2_nz14_be_dt20s".into(), p2_14, &|| {
         cooling_3d(Order::P2, 14, 20.0, Scheme::BackwardEuler, minutes)
     })?;
-    choice("3d_p2_nz14_bdf2_dt60s".into(), &|| {
+    choice("3d_p2_nz14_bdf2_dt60s".into(), p2_14, &|| {
         cooling_3d(Order::P2, 14, 60.0, Scheme::Bdf2, minutes)
     })?;
     Ok(rows)
