@@ -393,7 +393,7 @@ fn layer_temperatures_carry_the_exact_heat_of_the_stepped_state() {
 #[test]
 fn a_transient_solve_with_a_moving_source_and_radiation_is_bitwise_identical_on_one_and_two_threads()
  {
-    let run = |threads: usize| {
+    let run = |threads: usize, mat: &Material| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
@@ -416,7 +416,7 @@ fn a_transient_solve_with_a_moving_source_and_radiation_is_bitwise_identical_on_
                 emissivity: 0.95,
                 sky: 10.0,
             };
-            let p = HeatProblem::new(space, mats(2.0, 2000.0, 1000.0), vec![top])
+            let p = HeatProblem::new(space, BTreeMap::from([(1, mat.clone())]), vec![top])
                 .unwrap()
                 .with_source(src, 0.01)
                 .unwrap();
@@ -427,9 +427,14 @@ fn a_transient_solve_with_a_moving_source_and_radiation_is_bitwise_identical_on_
             s.temperature().to_vec()
         })
     };
-    let (a, b) = (run(1), run(2));
-    assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
-    assert!(a.iter().cloned().fold(0.0, f64::max) > 60.0);
+    // constant properties, and ρc(T) doubling over the range (the enthalpy form)
+    let plain = Material::new(2.0, 2000.0, 1000.0).unwrap();
+    let variable = with_capacity(plain.clone(), vec![(50.0, 1.5e6), (70.0, 3.0e6)]);
+    for mat in [plain, variable] {
+        let (a, b) = (run(1, &mat), run(2, &mat));
+        assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
+        assert!(a.iter().cloned().fold(0.0, f64::max) > 60.0);
+    }
 }
 
 fn with_capacity(m: Material, points: Vec<(f64, f64)>) -> Material {
