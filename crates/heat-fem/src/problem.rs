@@ -33,7 +33,9 @@
 //! Jacobian `∂E/∂T` for the lumped mass). At convergence the enthalpy equation holds
 //! exactly whatever `M_C` is, so the heat content `∫ H_h dV` changes by exactly the heat
 //! put in, to the iteration tolerance. A constant capacity (no table, or a table of equal
-//! values) takes the linear `M T` path unchanged.
+//! values) takes the linear `M T` path unchanged. The iteration is not damped: a sharp
+//! capacity peak (latent-heat-like) crossed with steps far above the diffusive time may
+//! cycle, and the step then returns [`HeatError::NotConverged`]; shorter steps converge.
 
 use crate::boundary::{Boundary, radiation_coefficient};
 use crate::error::{HeatError, Result, positive};

@@ -766,3 +766,46 @@ fn column_layer_temperatures_carry_the_exact_enthalpy_of_the_stepped_state() {
     let got = c.stored_heat();
     assert!((got - exact).abs() < 1e-9 * exact, "{got} vs {exact}");
 }
+
+#[test]
+fn a_sharp_capacity_peak_with_steps_far_too_long_is_reported_not_converged() {
+    // a latent-heat-like peak (ρc ×20 over 60–64 °C) crossed with Δt = 1000 s, 16–300× the
+    // diffusive time h²/α ≈ 3–60 s of a 2.5 mm element: the modified Picard iteration
+    // cycles and the step says so (a limitation: no damping); Δt = 100 s converges
+    let mat = with_capacity(
+        Material::pavecool_dense_graded(),
+        vec![(60.0, 1.0e6), (62.0, 2.0e7), (64.0, 1.0e6)],
+    );
+    let top = Boundary::Surface {
+        tag: 0,
+        h: 20.0,
+        air: 10.0,
+        emissivity: 0.95,
+        sky: 10.0,
+    };
+    let run = |dt: f64| {
+        let layer = Layer {
+            thickness: 0.05,
+            material: mat.clone(),
+            elements: 20,
+        };
+        let mut c = Column::new(
+            &[layer],
+            Some(top.clone()),
+            None,
+            MassKind::Lumped,
+            Scheme::Bdf2,
+            140.0,
+        )
+        .unwrap();
+        for _ in 0..(3600.0 / dt) as usize {
+            c.step(dt)?;
+        }
+        Ok::<f64, HeatError>(c.temperature()[0])
+    };
+    let e = run(1000.0).unwrap_err();
+    assert!(matches!(e, HeatError::NotConverged { .. }), "{e}");
+    // after an hour the surface has passed through the peak and is below it
+    let t = run(100.0).unwrap();
+    assert!(t > 10.0 && t < 60.0, "surface {t}");
+}
