@@ -431,7 +431,8 @@ impl Column {
             let (_, k, f) = self.matrices(&guess, t1);
             // the mass of this iterate: M, or M_C(T*) with r += c_m/Δt (M_C T* − E(T*))
             let mut shift = vec![0.0; n];
-            let mv = if variable {
+            let mc_now;
+            let m = if variable {
                 let (e, mc) = self.enthalpy_terms(&guess);
                 for i in 0..n {
                     let mut s = mc[1][i] * guess[i];
@@ -443,11 +444,11 @@ impl Column {
                     }
                     shift[i] = cm / dt * (s - e[i]);
                 }
-                mc
+                mc_now = mc;
+                &mc_now
             } else {
-                m.clone()
+                &m
             };
-            let m = &mv;
             let mut lo = vec![0.0; n];
             let mut di = vec![0.0; n];
             let mut up = vec![0.0; n];
