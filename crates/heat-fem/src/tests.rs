@@ -393,7 +393,7 @@ fn layer_temperatures_carry_the_exact_heat_of_the_stepped_state() {
 #[test]
 fn a_transient_solve_with_a_moving_source_and_radiation_is_bitwise_identical_on_one_and_two_threads()
  {
-    let run = |threads: usize| {
+    let run = |threads: usize, mat: &Material| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
@@ -416,7 +416,7 @@ fn a_transient_solve_with_a_moving_source_and_radiation_is_bitwise_identical_on_
                 emissivity: 0.95,
                 sky: 10.0,
             };
-            let p = HeatProblem::new(space, mats(2.0, 2000.0, 1000.0), vec![top])
+            let p = HeatProblem::new(space, BTreeMap::from([(1, mat.clone())]), vec![top])
                 .unwrap()
                 .with_source(src, 0.01)
                 .unwrap();
@@ -427,9 +427,14 @@ fn a_transient_solve_with_a_moving_source_and_radiation_is_bitwise_identical_on_
             s.temperature().to_vec()
         })
     };
-    let (a, b) = (run(1), run(2));
-    assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
-    assert!(a.iter().cloned().fold(0.0, f64::max) > 60.0);
+    // constant properties, and ρc(T) doubling over the range (the enthalpy form)
+    let plain = Material::new(2.0, 2000.0, 1000.0).unwrap();
+    let variable = with_capacity(plain.clone(), vec![(50.0, 1.5e6), (70.0, 3.0e6)]);
+    for mat in [plain, variable] {
+        let (a, b) = (run(1, &mat), run(2, &mat));
+        assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
+        assert!(a.iter().cloned().fold(0.0, f64::max) > 60.0);
+    }
 }
 
 fn with_capacity(m: Material, points: Vec<(f64, f64)>) -> Material {
@@ -760,4 +765,47 @@ fn column_layer_temperatures_carry_the_exact_enthalpy_of_the_stepped_state() {
     let exact = 0.05 * h(140.0) + 0.3 * h(15.0);
     let got = c.stored_heat();
     assert!((got - exact).abs() < 1e-9 * exact, "{got} vs {exact}");
+}
+
+#[test]
+fn a_sharp_capacity_peak_with_steps_far_too_long_is_reported_not_converged() {
+    // a latent-heat-like peak (ρc ×20 over 60–64 °C) crossed with Δt = 1000 s, 16–300× the
+    // diffusive time h²/α ≈ 3–60 s of a 2.5 mm element: the modified Picard iteration
+    // cycles and the step says so (a limitation: no damping); Δt = 100 s converges
+    let mat = with_capacity(
+        Material::pavecool_dense_graded(),
+        vec![(60.0, 1.0e6), (62.0, 2.0e7), (64.0, 1.0e6)],
+    );
+    let top = Boundary::Surface {
+        tag: 0,
+        h: 20.0,
+        air: 10.0,
+        emissivity: 0.95,
+        sky: 10.0,
+    };
+    let run = |dt: f64| {
+        let layer = Layer {
+            thickness: 0.05,
+            material: mat.clone(),
+            elements: 20,
+        };
+        let mut c = Column::new(
+            &[layer],
+            Some(top.clone()),
+            None,
+            MassKind::Lumped,
+            Scheme::Bdf2,
+            140.0,
+        )
+        .unwrap();
+        for _ in 0..(3600.0 / dt) as usize {
+            c.step(dt)?;
+        }
+        Ok::<f64, HeatError>(c.temperature()[0])
+    };
+    let e = run(1000.0).unwrap_err();
+    assert!(matches!(e, HeatError::NotConverged { .. }), "{e}");
+    // after an hour the surface has passed through the peak and is below it
+    let t = run(100.0).unwrap();
+    assert!(t > 10.0 && t < 60.0, "surface {t}");
 }
