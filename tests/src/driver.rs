@@ -171,7 +171,12 @@ pub fn run(kind: Kind, opts: &Options) -> i32 {
     }
     if let Some(table) = &opts.table {
         let records = load_records(&opts.out);
-        let md = render_table(kind, &records, &opts.command);
+        let mut md = render_table(kind, &records, &opts.command);
+        if kind == Kind::Bench {
+            md.push_str(&speed_accuracy_links(
+                table.parent().unwrap_or(Path::new(".")),
+            ));
+        }
         if let Err(e) = write_atomic(table, &md) {
             eprintln!("error: cannot write {}: {e}", table.display());
             return 1;
@@ -184,6 +189,29 @@ pub fn run(kind: Kind, opts: &Options) -> i32 {
     } else {
         0
     }
+}
+
+/// A section linking the hand-refreshed speed–accuracy pages (`speed-accuracy-*.md`)
+/// that sit beside the benchmark table, so the one page reaches every trade-off table.
+fn speed_accuracy_links(docs: &Path) -> String {
+    let mut pages: Vec<String> = std::fs::read_dir(docs)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| e.file_name().into_string().ok())
+        .filter(|n| n.starts_with("speed-accuracy-") && n.ends_with(".md"))
+        .collect();
+    if pages.is_empty() {
+        return String::new();
+    }
+    pages.sort();
+    let mut md = String::from(
+        "## Speed against accuracy\n\nEach page tabulates one crate's knobs (error against a converged reference beside the time), refreshed by hand from the benchmark record it names:\n\n",
+    );
+    for p in pages {
+        let _ = writeln!(md, "- [{p}]({p})");
+    }
+    md
 }
 
 fn to_json(rec: &Record) -> String {
