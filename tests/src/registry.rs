@@ -9,5 +9,6 @@ pub fn cases() -> Vec<Case> {
     let mut all = Vec::new();
     all.extend(cases::mortar::cases());
     all.extend(cases::dem::cases());
+    all.extend(cases::clump::cases());
     all
 }

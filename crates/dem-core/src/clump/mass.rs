@@ -17,8 +17,9 @@
 //!   `x_i ± √(R_i² − ρ_i²)`; a sweep over the sorted end points gives `k(x)`
 //!   piecewise, and `∫ w·{1, x, x²} dx` is integrated in closed form;
 //! - over `(y, z)`, the midpoint rule on a regular grid of cells of side
-//!   `h = D/resolution` (adjusted to fit the box), `D` the longest edge of the clump's
-//!   bounding box; the integrals of `y²`, `z²` over a cell include the cell's own
+//!   `h = D/resolution` (adjusted to fit the box, and at least 16 cells along each of
+//!   its sides so that a small overlap is never missed), `D` the longest edge of the
+//!   clump's bounding box; the integrals of `y²`, `z²` over a cell include the cell's own
 //!   `h²/12` term.
 //!
 //! The result is deterministic (no randomness, a fixed order of summation). Its error
@@ -44,6 +45,10 @@ use crate::error::{DemError, Result, positive};
 use nalgebra::{Matrix3, Point3, Rotation3, SymmetricEigen, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+
+/// Fewest grid columns along each side of the overlap box, so that a small overlap is
+/// resolved even on a coarse grid.
+const MIN_CELLS: f64 = 16.0;
 
 /// Largest number of grid columns one evaluation may use.
 const MAX_COLUMNS: f64 = 1.0e8;
@@ -205,8 +210,8 @@ impl ClumpTemplate {
         let (blo, bhi) = self.bounding_box();
         let size = (bhi - blo).max();
         let h = size / resolution as f64;
-        let ny = ((hi.y - lo.y) / h).ceil().max(1.0);
-        let nz = ((hi.z - lo.z) / h).ceil().max(1.0);
+        let ny = ((hi.y - lo.y) / h).ceil().max(MIN_CELLS);
+        let nz = ((hi.z - lo.z) / h).ceil().max(MIN_CELLS);
         if ny * nz > MAX_COLUMNS {
             return Err(DemError::InvalidParameter {
                 field: "clump.resolution",

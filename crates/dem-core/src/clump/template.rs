@@ -22,7 +22,10 @@
 //! an ellipse*, 2011). The end pebbles sit at `±t*`, where `r = c²/s` and the pebble
 //! touches the tip: the union spans exactly `2a × 2b × 2c` once the `y` axis carries
 //! pebbles. The `n` pebbles are shared between the axes in proportion to `a − c` and
-//! `b − c` (`y` takes an even number, in `±` pairs). A sphere (`a = b = c`) is one
+//! `b − c` (`y` takes an even number, in `±` pairs). With an odd count a pebble of
+//! radius `c` sits at the centre and the height is exactly `2c`; with an even count the
+//! `x` chain straddles the centre and the height falls short by the sag between its two
+//! middle pebbles. A sphere (`a = b = c`) is one
 //! pebble whatever the count asked for.
 
 use crate::error::{DemError, Result, positive};

@@ -61,7 +61,7 @@ fn two_separate_spheres_follow_the_parallel_axis_theorem() {
     let (r1, r2) = (0.01, 0.006);
     let (p1, p2) = (
         Vector3::new(0.0, 0.0, 0.0),
-        Vector3::new(0.012, 0.009, -0.005),
+        Vector3::new(0.012, 0.009, -0.008),
     );
     let t = ClumpTemplate::new(vec![peb(p1.x, p1.y, p1.z, r1), peb(p2.x, p2.y, p2.z, r2)]).unwrap();
     let mp = t.mass_properties(RHO, 7).unwrap();
