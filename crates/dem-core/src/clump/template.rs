@@ -44,11 +44,25 @@ pub struct Pebble {
 /// A rigid clump of (possibly overlapping) spheres, as data in its body frame.
 ///
 /// Built through [`ClumpTemplate::new`], which validates every pebble; the fields are
-/// private so a template in hand is always valid. Deserialised templates should be
-/// passed through [`ClumpTemplate::validated`].
+/// private so a template in hand is always valid. Deserialisation validates too (it
+/// fails with the message of [`ClumpTemplate::new`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "RawTemplate")]
 pub struct ClumpTemplate {
     pebbles: Vec<Pebble>,
+}
+
+/// The serialised form, validated on the way in.
+#[derive(Deserialize)]
+struct RawTemplate {
+    pebbles: Vec<Pebble>,
+}
+
+impl TryFrom<RawTemplate> for ClumpTemplate {
+    type Error = DemError;
+    fn try_from(raw: RawTemplate) -> Result<ClumpTemplate> {
+        ClumpTemplate::new(raw.pebbles)
+    }
 }
 
 impl ClumpTemplate {
@@ -72,11 +86,6 @@ impl ClumpTemplate {
             }
         }
         Ok(ClumpTemplate { pebbles })
-    }
-
-    /// Re-validates a template obtained otherwise (e.g. deserialised).
-    pub fn validated(self) -> Result<ClumpTemplate> {
-        ClumpTemplate::new(self.pebbles)
     }
 
     /// A template from parallel lists of centres (m) and radii (m).

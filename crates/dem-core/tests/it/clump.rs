@@ -258,7 +258,15 @@ fn invalid_templates_name_the_field() {
     assert!(t.mass_properties(f64::INFINITY, 10).is_err());
     let json = serde_json::to_string(&t).unwrap();
     let back: ClumpTemplate = serde_json::from_str(&json).unwrap();
-    assert_eq!(back.validated().unwrap(), t);
+    assert_eq!(back, t);
+    // Deserialisation validates.
+    let neg = r#"{"pebbles":[{"centre":[0.0,0.0,0.0],"radius":-1.0}]}"#;
+    let msg = serde_json::from_str::<ClumpTemplate>(neg)
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("clump.pebble.radius"), "{msg}");
+    let empty = r#"{"pebbles":[]}"#;
+    assert!(serde_json::from_str::<ClumpTemplate>(empty).is_err());
 }
 
 #[test]
