@@ -182,10 +182,10 @@ fn inertia_convergence(_ctx: &Context) -> Result<Vec<Row>, CaseError> {
 }
 
 fn ellipsoid_shapes(_ctx: &Context) -> Result<Vec<Row>, CaseError> {
-    // The flat shape of the paper, L:W:H = 1:0.5:0.25, L = 20 mm, with 15 pebbles (an
+    // The flat shape of the paper, L:W:H = 1:0.5:0.25, L = 20 mm, with 17 pebbles (an
     // odd count puts one at the centre, so the height is H exactly).
     let (l, w, h) = (0.02, 0.01, 0.005);
-    let t = ClumpTemplate::ellipsoid(l, w, h, 15).map_err(err("ellipsoid"))?;
+    let t = ClumpTemplate::ellipsoid(l, w, h, 17).map_err(err("ellipsoid"))?;
     let (lo, hi) = t.bounding_box();
     let ext = hi - lo;
     let v = t
@@ -380,7 +380,7 @@ pub fn cases() -> Vec<Case> {
         ),
         verify(
             "clump-ellipsoid-shape",
-            "Flat aggregate L:W:H = 1:0.5:0.25 (L = 20 mm) with 15 pebbles: the union spans L x W x H exactly and fills part of the ellipsoid.",
+            "Flat aggregate L:W:H = 1:0.5:0.25 (L = 20 mm) with 17 pebbles: the union spans L x W x H exactly and fills part of the ellipsoid.",
             ellipsoid_shapes,
         ),
         verify(

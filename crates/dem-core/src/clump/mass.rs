@@ -31,7 +31,11 @@
 //! body of revolution: the relative error of the volume and of each principal moment
 //! is below 3·10⁻⁴ at `resolution = 100`, 5·10⁻⁵ at 200 and 2·10⁻⁵ at 400 (tested in
 //! `tests/it/clump.rs` and the `clump-mass-two-overlapping` and
-//! `clump-inertia-convergence` cases).
+//! `clump-inertia-convergence` cases). Clumps of many small pebbles need a finer grid,
+//! since the resolution counts cells along the whole clump: on the 15-pebble
+//! [`ClumpTemplate::ellipsoid`] clumps of `L:W:H` = 1:0.8:0.6 and 1:0.5:0.25 (smallest
+//! pebble `c²/a`), against the same method at 1600, the principal moments are within
+//! 3·10⁻³ at 100, 10⁻³ at 200 and 1.5·10⁻⁴ at 400 (tested in `tests/it/clump.rs`).
 //!
 //! # Principal frame
 //!
@@ -123,7 +127,8 @@ impl ClumpTemplate {
     /// Mass properties of the union of the pebbles for a uniform density `density`
     /// (kg/m³), with the overlap correction integrated on a grid of `resolution` cells
     /// along the clump's longest extent (see the module docs for the method and its
-    /// error; 100 is a good default, the result is exact without overlaps).
+    /// error: 100 for a few large pebbles, 400 for many small ones; the result is exact
+    /// without overlaps).
     pub fn mass_properties(&self, density: f64, resolution: usize) -> Result<MassProperties> {
         positive("clump.density", density)?;
         if resolution == 0 {

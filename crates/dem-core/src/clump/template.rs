@@ -21,11 +21,18 @@
 //! so points beyond `t*` are nearest to the tip; e.g. Eberly, *Distance from a point to
 //! an ellipse*, 2011). The end pebbles sit at `±t*`, where `r = c²/s` and the pebble
 //! touches the tip: the union spans exactly `2a × 2b × 2c` once the `y` axis carries
-//! pebbles. The `n` pebbles are shared between the axes in proportion to `a − c` and
-//! `b − c` (`y` takes an even number, in `±` pairs). With an odd count a pebble of
+//! pebbles and no shrinking (below) is needed. The `n` pebbles are shared between the
+//! axes in proportion to `a − c` and `b − c`, the `y` axis taking the largest even
+//! number not above its share (in `±` pairs), the `x` axis the rest. With an odd count
+//! a pebble of
 //! radius `c` sits at the centre and the height is exactly `2c`; with an even count the
 //! `x` chain straddles the centre and the height falls short by the sag between its two
-//! middle pebbles. A sphere (`a = b = c`) is one
+//! middle pebbles. The union must be one rigid body: if neighbouring pebbles would not
+//! overlap (few pebbles on a long shape), a chain is drawn towards the centre, its end
+//! positions scaled by a factor `λ` lowered from 1 in steps of 0.01: first the `x`
+//! chain until it is joined, then the `y` chain until every pebble is joined to the
+//! others (centres closer than 0.9 times the sum of the radii). Such a clump is shorter
+//! than `2a` or narrower than `2b`: the shape fidelity that few pebbles can give. A sphere (`a = b = c`) is one
 //! pebble whatever the count asked for.
 
 use crate::error::{DemError, Result, positive};
@@ -134,7 +141,7 @@ impl ClumpTemplate {
         }
         // Pebbles on y in ± pairs, in proportion to the excess of each semi-axis over c.
         let share = (b - c) / ((a - c) + (b - c));
-        let mut n_y = 2 * ((count as f64 * share) / 2.0).round() as usize;
+        let mut n_y = 2 * ((count as f64 * share) / 2.0).floor() as usize;
         if n_y >= count {
             n_y = (count - 1) & !1;
         }
@@ -142,7 +149,6 @@ impl ClumpTemplate {
             n_y = 0;
         }
         let n_x = count - n_y;
-        let mut pebbles = Vec::with_capacity(count);
         let tip = |s: f64| (s * s - c * c) / s;
         let radius = |s: f64, t: f64| {
             let t_star = tip(s);
@@ -152,29 +158,44 @@ impl ClumpTemplate {
                 s - t.abs()
             }
         };
-        let tx = tip(a);
-        for k in 0..n_x {
-            let t = if n_x == 1 {
-                0.0
-            } else {
-                -tx + 2.0 * tx * k as f64 / (n_x - 1) as f64
-            };
-            pebbles.push(Pebble {
-                centre: Point3::new(t, 0.0, 0.0),
-                radius: radius(a, t),
-            });
-        }
-        let m = n_y / 2;
-        let ty = tip(b);
-        for k in 1..=m {
-            let t = ty * k as f64 / m as f64;
-            for sign in [-1.0, 1.0] {
+        // Chains ending at λ_x·t*_x and λ_y·t*_y; λ = 1 reaches the tips.
+        let build = |lambda_x: f64, lambda_y: f64| {
+            let mut pebbles = Vec::with_capacity(count);
+            let tx = lambda_x * tip(a);
+            for k in 0..n_x {
+                let t = if n_x == 1 {
+                    0.0
+                } else {
+                    -tx + 2.0 * tx * k as f64 / (n_x - 1) as f64
+                };
                 pebbles.push(Pebble {
-                    centre: Point3::new(0.0, sign * t, 0.0),
-                    radius: radius(b, t),
+                    centre: Point3::new(t, 0.0, 0.0),
+                    radius: radius(a, t),
                 });
             }
-        }
+            let m = n_y / 2;
+            let ty = lambda_y * tip(b);
+            for k in 1..=m {
+                let t = ty * k as f64 / m as f64;
+                for sign in [-1.0, 1.0] {
+                    pebbles.push(Pebble {
+                        centre: Point3::new(0.0, sign * t, 0.0),
+                        radius: radius(b, t),
+                    });
+                }
+            }
+            pebbles
+        };
+        // The largest λ_x (steps of 1 %) joining the x chain, then the largest λ_y
+        // joining the whole (λ = 0 stacks a chain at the centre, which is joined).
+        let lambdas = || (0..=100).map(|k| 1.0 - k as f64 / 100.0);
+        let lambda_x = lambdas()
+            .find(|&l| connected(&build(l, 0.0)[..n_x]))
+            .unwrap_or(0.0);
+        let lambda_y = lambdas()
+            .find(|&l| connected(&build(lambda_x, l)))
+            .unwrap_or(0.0);
+        let pebbles = build(lambda_x, lambda_y);
         ClumpTemplate::new(pebbles)
     }
 
@@ -213,3 +234,27 @@ impl ClumpTemplate {
             .fold(0.0, f64::max)
     }
 }
+
+/// Whether the pebbles form one body, two pebbles being joined when their centres are
+/// closer than [`JOIN`] times the sum of their radii.
+fn connected(pebbles: &[Pebble]) -> bool {
+    let n = pebbles.len();
+    let mut reached = vec![false; n];
+    let mut stack = vec![0usize];
+    reached[0] = true;
+    while let Some(i) = stack.pop() {
+        for j in 0..n {
+            if !reached[j]
+                && (pebbles[i].centre - pebbles[j].centre).norm()
+                    < JOIN * (pebbles[i].radius + pebbles[j].radius)
+            {
+                reached[j] = true;
+                stack.push(j);
+            }
+        }
+    }
+    reached.iter().all(|&r| r)
+}
+
+/// Joined pebbles overlap by at least 10 % of the sum of their radii.
+const JOIN: f64 = 0.9;

@@ -168,7 +168,7 @@ fn principal_frame_is_right_handed_and_diagonalises() {
 #[test]
 fn ellipsoid_generator_spans_the_box_and_stays_inside() {
     for (l, w, h) in [(1.0, 0.8, 0.6), (1.0, 0.5, 0.25), (1.0, 0.5, 0.5)] {
-        for count in [1usize, 2, 4, 8, 16] {
+        for count in [1usize, 2, 3, 4, 5, 8, 15, 16, 32] {
             let t = ClumpTemplate::ellipsoid(0.02 * l, 0.02 * w, 0.02 * h, count).unwrap();
             assert_eq!(t.len(), count);
             let (a, b, c) = (0.01 * l, 0.01 * w, 0.01 * h);
@@ -196,14 +196,33 @@ fn ellipsoid_generator_spans_the_box_and_stays_inside() {
                     "height {l}:{w}:{h} n={count}"
                 );
             }
-            if count >= 2 {
+            // One rigid body: every pebble joined to the rest through overlaps.
+            let n = t.len();
+            let mut reached = vec![false; n];
+            reached[0] = true;
+            for _ in 0..n {
+                for i in 0..n {
+                    for j in 0..n {
+                        let pi = &t.pebbles()[i];
+                        let pj = &t.pebbles()[j];
+                        if reached[i] && (pi.centre - pj.centre).norm() < pi.radius + pj.radius {
+                            reached[j] = true;
+                        }
+                    }
+                }
+            }
+            assert!(
+                reached.iter().all(|&r| r),
+                "{l}:{w}:{h} n={count} not connected"
+            );
+            // With 15 or more pebbles the x chain reaches the tips, with 16 the y chain.
+            if count >= 15 {
                 assert!(
                     (ext.x - 2.0 * a).abs() < 1e-12,
                     "length {l}:{w}:{h} n={count}"
                 );
             }
-            // y carries pebbles once asked for enough of them, unless b = c.
-            if count >= 4 && w > h {
+            if count >= 16 && w > h {
                 assert!(
                     (ext.y - 2.0 * b).abs() < 1e-12,
                     "width {l}:{w}:{h} n={count}"
@@ -472,4 +491,102 @@ fn cylinder_moves_and_reports_travel() {
         "cylinder.width",
     );
     bad(drum().with_spin(f64::INFINITY), "cylinder.spin");
+}
+
+#[test]
+fn triple_overlap_agrees_with_seeded_monte_carlo() {
+    // Three spheres overlapping pairwise and all together (k = 3 near the middle),
+    // against an independent Monte Carlo estimate of the union (seeded, N samples in
+    // the bounding box; tolerance five standard errors, computed here).
+    use rand::{RngExt, SeedableRng};
+    let t = ClumpTemplate::new(vec![
+        peb(0.0, 0.0, 0.0, 0.010),
+        peb(0.009, 0.002, 0.001, 0.008),
+        peb(0.004, 0.008, -0.003, 0.009),
+    ])
+    .unwrap();
+    let mp = t.mass_properties(1.0, 200).unwrap();
+    let (lo, hi) = t.bounding_box();
+    let ext = hi - lo;
+    let box_v = ext.x * ext.y * ext.z;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let n = 2_000_000usize;
+    let (mut hits, mut first) = (0usize, Vector3::zeros());
+    for _ in 0..n {
+        let x = Vector3::new(
+            lo.x + ext.x * rng.random::<f64>(),
+            lo.y + ext.y * rng.random::<f64>(),
+            lo.z + ext.z * rng.random::<f64>(),
+        );
+        if t.pebbles()
+            .iter()
+            .any(|p| (x - p.centre.coords).norm_squared() < p.radius * p.radius)
+        {
+            hits += 1;
+            first += x;
+        }
+    }
+    let p = hits as f64 / n as f64;
+    let v_mc = box_v * p;
+    let sigma_v = box_v * (p * (1.0 - p) / n as f64).sqrt();
+    assert!(
+        (mp.volume - v_mc).abs() < 5.0 * sigma_v,
+        "{} vs {v_mc} ± {sigma_v}",
+        mp.volume
+    );
+    // Centre: each coordinate's standard error is at most ext/√(12·hits).
+    let c_mc = first / hits as f64;
+    for k in 0..3 {
+        let s = ext[k] / (12.0 * hits as f64).sqrt();
+        assert!((mp.centre[k] - c_mc[k]).abs() < 5.0 * s, "centre {k}");
+    }
+    // The sum of the pebble volumes exceeds the union by several per cent: the
+    // overlaps matter at this size.
+    let sum: f64 = t
+        .pebbles()
+        .iter()
+        .map(|p| 4.0 / 3.0 * PI * p.radius.powi(3))
+        .sum();
+    assert!(sum / mp.volume > 1.1);
+}
+
+#[test]
+fn ellipsoid_clump_inertia_converges_with_resolution() {
+    // 15 pebbles fitted to L:W:H = 1:0.8:0.6 and 1:0.5:0.25, L = 20 mm: no closed
+    // form, so the reference is the same method at resolution 1600, and the coarser
+    // grids must approach it within the bounds stated for many-pebble clumps.
+    for (w, h) in [(0.016, 0.012), (0.01, 0.005)] {
+        let t = ClumpTemplate::ellipsoid(0.02, w, h, 15).unwrap();
+        let reference = t.principal_frame(RHO, 1600).unwrap().moments;
+        let err = |res: usize| {
+            let m = t.principal_frame(RHO, res).unwrap().moments;
+            (0..3).map(|k| rel(m[k], reference[k])).fold(0.0, f64::max)
+        };
+        let (e25, e100, e400) = (err(25), err(100), err(400));
+        assert!(e400 < e100 && e100 < e25, "{e25} {e100} {e400}");
+        assert!(e100 < 3e-3, "{e100}");
+        assert!(e400 < 1.5e-4, "{e400}");
+    }
+}
+
+#[test]
+fn tilted_drum_is_the_same_drum_turned() {
+    // A drum with an arbitrary axis and centre answers as the axis-y drum in its own
+    // frame: distances equal, normals turned.
+    let q = UnitQuaternion::from_euler_angles(0.4, -1.1, 2.3);
+    let p = Vector3::new(0.3, -0.2, 0.7);
+    let base = CylinderWall::new(Point3::origin(), Vector3::y(), 0.6, 1.0, 0).unwrap();
+    let tilted = CylinderWall::new(Point3::from(p), q * Vector3::y(), 0.6, 1.0, 0).unwrap();
+    for x in [
+        Vector3::new(0.0, 0.1, 0.65),
+        Vector3::new(0.5, 0.6, 0.5),
+        Vector3::new(0.1, -0.8, 0.2),
+        Vector3::new(0.1, 0.2, 0.3),
+    ] {
+        let (y0, d0, n0) = base.closest(&Point3::from(x));
+        let (y1, d1, n1) = tilted.closest(&Point3::from(q * x + p));
+        assert!((d0 - d1).abs() < 1e-14);
+        assert!((q * n0 - n1).norm() < 1e-13);
+        assert!((q * y0.coords + p - y1.coords).norm() < 1e-13);
+    }
 }
