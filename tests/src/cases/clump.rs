@@ -228,6 +228,20 @@ fn free_rotor(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         min_ly = min_ly.min(rot.body_momentum.y / l0.norm());
     }
     let l_vec = (rot.space_momentum() - l0).norm() / l0.norm();
+    // Ten times the step: the energy error is larger, O(Δt²), but bounded — no drift
+    // (largest error over the second half of the run against the first half).
+    let dt_big = 10.0 * dt;
+    let mut rot = RigidRotor::from_angular_velocity(moments, q0, q0 * wb).map_err(err("rotor"))?;
+    let (mut first_half, mut second_half) = (0.0f64, 0.0f64);
+    for k in 0..steps {
+        rot.drift(dt_big);
+        let e = rel(rot.kinetic_energy(), t0);
+        if k < steps / 2 {
+            first_half = first_half.max(e);
+        } else {
+            second_half = second_half.max(e);
+        }
+    }
     Ok(vec![
         Row::measured("steps", steps as f64, "1"),
         Row::range("max_rel_energy_error", worst_t, None, Some(1e-4), "1"),
@@ -242,6 +256,18 @@ fn free_rotor(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         Row::range("max_quaternion_norm_error", worst_q, None, Some(1e-12), "1"),
         // Spin near the intermediate axis turns over (L_b,y from +|L| to near −|L|).
         Row::range("min_body_ly_over_l", min_ly, None, Some(-0.9), "1"),
+        Row::measured(
+            "max_rel_energy_error_dt_10ms",
+            first_half.max(second_half),
+            "1",
+        ),
+        Row::range(
+            "energy_error_growth_dt_10ms",
+            second_half / first_half,
+            None,
+            Some(1.5),
+            "1",
+        ),
     ])
 }
 

@@ -10,12 +10,16 @@
 //! - [`MassProperties`]: volume, centre of mass and inertia tensor of the *union* of
 //!   the pebbles (overlaps counted once), by the method stated in [`mass`];
 //! - [`PrincipalFrame`] and [`PrincipalClump`]: principal moments, a right-handed
-//!   principal frame, and the template re-expressed in it.
+//!   principal frame, and the template re-expressed in it;
+//! - [`rigid`]: pebbles of a placed clump, velocities of its material points, and the
+//!   [`Wrench`] that pebble forces put on it.
 //!
 //! Its motion is integrated by [`crate::integrate::rotation`].
 
 pub mod mass;
+pub mod rigid;
 pub mod template;
 
 pub use mass::{MassProperties, PrincipalClump, PrincipalFrame, principal_axes};
+pub use rigid::{Wrench, pebbles_in_space, point_velocity};
 pub use template::{ClumpTemplate, Pebble};

@@ -590,3 +590,38 @@ fn tilted_drum_is_the_same_drum_turned() {
         assert!((q * y0.coords + p - y1.coords).norm() < 1e-13);
     }
 }
+
+#[test]
+fn placed_clump_kinematics_and_wrench() {
+    use dem_core::clump::{Wrench, pebbles_in_space, point_velocity};
+    let t = ClumpTemplate::new(vec![
+        peb(0.01, 0.0, 0.0, 0.005),
+        peb(-0.01, 0.0, 0.0, 0.005),
+    ])
+    .unwrap();
+    // A quarter turn about z maps body x to space y.
+    let q = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.5 * PI);
+    let x = Point3::new(1.0, 2.0, 3.0);
+    let placed: Vec<_> = pebbles_in_space(&t, &x, &q).collect();
+    assert!((placed[0].0 - Point3::new(1.0, 2.01, 3.0)).norm() < 1e-15);
+    assert!((placed[1].0 - Point3::new(1.0, 1.99, 3.0)).norm() < 1e-15);
+    assert_eq!(placed[0].1, 0.005);
+    // Spin 10 rad/s about z: the pebble at +0.01 ŷ moves at −0.1 x̂ (ω × r).
+    let v = point_velocity(
+        &x,
+        &Vector3::new(0.0, 0.0, 1.0),
+        &Vector3::new(0.0, 0.0, 10.0),
+        &placed[0].0,
+    );
+    // (Rounding: the offset is a difference of coordinates near 2 m.)
+    assert!((v - Vector3::new(-0.1, 0.0, 1.0)).norm() < 1e-13);
+    // Equal and opposite forces at the two pebbles: no net force, a couple
+    // T = 2·(0.01 ŷ × F x̂) = −0.02·F ẑ.
+    let mut w = Wrench::zero();
+    let f = Vector3::new(3.0, 0.0, 0.0);
+    w.add_force_at(&x, &placed[0].0, &f);
+    w.add_force_at(&x, &placed[1].0, &(-f));
+    w.add_torque(&Vector3::new(0.0, 0.5, 0.0));
+    assert!(w.force.norm() < 1e-15);
+    assert!((w.torque - Vector3::new(0.0, 0.5, -0.06)).norm() < 1e-13);
+}
