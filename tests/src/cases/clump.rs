@@ -150,7 +150,7 @@ fn inertia_convergence(_ctx: &Context) -> Result<Vec<Row>, CaseError> {
         let mp = t
             .mass_properties(RHO, res)
             .map_err(err("mass properties"))?;
-        let f = principal_axes(&mp.inertia);
+        let f = principal_axes(&mp.inertia).map_err(err("principal axes"))?;
         let e = rel(mp.volume, v)
             .max(rel(f.moments.x, RHO * ix))
             .max(rel(f.moments.y, RHO * iy))

@@ -149,6 +149,13 @@ impl ClumpTemplate {
         m.volume -= excess.volume;
         m.first -= excess.first;
         m.second -= excess.second;
+        if !(m.volume.is_finite() && m.volume > 0.0) {
+            return Err(DemError::InvalidParameter {
+                field: "clump.pebble.radius",
+                value: self.bounding_radius(),
+                reason: "pebble sizes give a volume outside the floating-point range",
+            });
+        }
         let centre = m.first / m.volume;
         let sc = m.second - m.volume * centre * centre.transpose();
         let inertia = density * (Matrix3::identity() * sc.trace() - sc);
@@ -164,14 +171,14 @@ impl ClumpTemplate {
     /// [`ClumpTemplate::mass_properties`]).
     pub fn principal_frame(&self, density: f64, resolution: usize) -> Result<PrincipalFrame> {
         let mp = self.mass_properties(density, resolution)?;
-        Ok(principal_axes(&mp.inertia))
+        principal_axes(&mp.inertia)
     }
 
     /// The template moved to its centre of mass and turned to its principal axes,
     /// for `density` (kg/m³) and `resolution` (see [`ClumpTemplate::mass_properties`]).
     pub fn to_principal(&self, density: f64, resolution: usize) -> Result<PrincipalClump> {
         let mp = self.mass_properties(density, resolution)?;
-        let frame = principal_axes(&mp.inertia);
+        let frame = principal_axes(&mp.inertia)?;
         let back = frame.orientation.inverse();
         let pebbles = self
             .pebbles()
@@ -278,9 +285,22 @@ impl ClumpTemplate {
 }
 
 /// Principal moments (ascending, kg·m²) and a right-handed principal frame of a
-/// symmetric inertia tensor (kg·m²).
-pub fn principal_axes(inertia: &Matrix3<f64>) -> PrincipalFrame {
-    let eig = SymmetricEigen::new(*inertia);
+/// symmetric inertia tensor (kg·m², every entry finite).
+pub fn principal_axes(inertia: &Matrix3<f64>) -> Result<PrincipalFrame> {
+    if let Some(&bad) = inertia.iter().find(|x| !x.is_finite()) {
+        return Err(DemError::InvalidParameter {
+            field: "clump.inertia",
+            value: bad,
+            reason: "every entry must be finite",
+        });
+    }
+    let sym = 0.5 * (inertia + inertia.transpose());
+    let eig =
+        SymmetricEigen::try_new(sym, f64::EPSILON, 10_000).ok_or(DemError::InvalidParameter {
+            field: "clump.inertia",
+            value: sym.norm(),
+            reason: "the eigendecomposition did not converge",
+        })?;
     let mut order = [0usize, 1, 2];
     order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
     let mut q = Matrix3::from_columns(&[
@@ -292,12 +312,12 @@ pub fn principal_axes(inertia: &Matrix3<f64>) -> PrincipalFrame {
         q.set_column(2, &(-q.column(2).into_owned()));
     }
     let rot = Rotation3::from_matrix(&q);
-    PrincipalFrame {
+    Ok(PrincipalFrame {
         moments: Vector3::new(
             eig.eigenvalues[order[0]],
             eig.eigenvalues[order[1]],
             eig.eigenvalues[order[2]],
         ),
         orientation: UnitQuaternion::from_rotation_matrix(&rot),
-    }
+    })
 }

@@ -186,12 +186,12 @@ impl CylinderWall {
 
 /// A unit vector perpendicular to the unit vector `a` (deterministic).
 fn any_perpendicular(a: &Vector3<f64>) -> Vector3<f64> {
-    let helper = if a.x.abs() < 0.9 {
+    let seed_axis = if a.x.abs() < 0.9 {
         Vector3::x()
     } else {
         Vector3::y()
     };
-    a.cross(&helper).normalize()
+    a.cross(&seed_axis).normalize()
 }
 
 impl Wall for CylinderWall {

@@ -119,7 +119,7 @@ fn overlap_error_falls_with_resolution_off_grid() {
     // lower the error, but each fourfold step does.
     for res in [25, 100, 400] {
         let mp = t.mass_properties(RHO, res).unwrap();
-        let f = principal_axes(&mp.inertia);
+        let f = principal_axes(&mp.inertia).unwrap();
         let err = rel(mp.volume, v)
             .max(rel(f.moments.x, RHO * ix))
             .max(rel(f.moments.y, RHO * iy))
@@ -275,6 +275,14 @@ fn invalid_templates_name_the_field() {
     let t = ClumpTemplate::new(vec![peb(0.0, 0.0, 0.0, 1.0)]).unwrap();
     assert!(t.mass_properties(RHO, 0).is_err());
     assert!(t.mass_properties(f64::INFINITY, 10).is_err());
+    let huge = ClumpTemplate::new(vec![peb(0.0, 0.0, 0.0, 1e200)]).unwrap();
+    assert!(huge.mass_properties(RHO, 10).is_err());
+    let tiny = ClumpTemplate::new(vec![peb(0.0, 0.0, 0.0, 1e-120)]).unwrap();
+    assert!(tiny.mass_properties(RHO, 10).is_err());
+    let mut nan = Matrix3::identity();
+    nan[(1, 2)] = f64::NAN;
+    let msg = principal_axes(&nan).unwrap_err().to_string();
+    assert!(msg.contains("clump.inertia"), "{msg}");
     let json = serde_json::to_string(&t).unwrap();
     let back: ClumpTemplate = serde_json::from_str(&json).unwrap();
     assert_eq!(back, t);
