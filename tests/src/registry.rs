@@ -11,5 +11,6 @@ pub fn cases() -> Vec<Case> {
     all.extend(cases::heat::cases());
     all.extend(cases::dem::cases());
     all.extend(cases::bond::cases());
+    all.extend(cases::clump::cases());
     all
 }

@@ -17,8 +17,9 @@
 //!   `x_i ± √(R_i² − ρ_i²)`; a sweep over the sorted end points gives `k(x)`
 //!   piecewise, and `∫ w·{1, x, x²} dx` is integrated in closed form;
 //! - over `(y, z)`, the midpoint rule on a regular grid of cells of side
-//!   `h = D/resolution` (adjusted to fit the box), `D` the longest edge of the clump's
-//!   bounding box; the integrals of `y²`, `z²` over a cell include the cell's own
+//!   `h = D/resolution` (adjusted to fit the box, and at least 16 cells along each of
+//!   its sides so that a small overlap is never missed), `D` the longest edge of the
+//!   clump's bounding box; the integrals of `y²`, `z²` over a cell include the cell's own
 //!   `h²/12` term.
 //!
 //! The result is deterministic (no randomness, a fixed order of summation). Its error
@@ -30,7 +31,11 @@
 //! body of revolution: the relative error of the volume and of each principal moment
 //! is below 3·10⁻⁴ at `resolution = 100`, 5·10⁻⁵ at 200 and 2·10⁻⁵ at 400 (tested in
 //! `tests/it/clump.rs` and the `clump-mass-two-overlapping` and
-//! `clump-inertia-convergence` cases).
+//! `clump-inertia-convergence` cases). Clumps of many small pebbles need a finer grid,
+//! since the resolution counts cells along the whole clump: on the 15-pebble
+//! [`ClumpTemplate::ellipsoid`] clumps of `L:W:H` = 1:0.8:0.6 and 1:0.5:0.25 (smallest
+//! pebble `c²/a`), against the same method at 1600, the principal moments are within
+//! 3·10⁻³ at 100, 10⁻³ at 200 and 1.5·10⁻⁴ at 400 (tested in `tests/it/clump.rs`).
 //!
 //! # Principal frame
 //!
@@ -44,6 +49,10 @@ use crate::error::{DemError, Result, positive};
 use nalgebra::{Matrix3, Point3, Rotation3, SymmetricEigen, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+
+/// Fewest grid columns along each side of the overlap box, so that a small overlap is
+/// resolved even on a coarse grid.
+const MIN_CELLS: f64 = 16.0;
 
 /// Largest number of grid columns one evaluation may use.
 const MAX_COLUMNS: f64 = 1.0e8;
@@ -118,7 +127,8 @@ impl ClumpTemplate {
     /// Mass properties of the union of the pebbles for a uniform density `density`
     /// (kg/m³), with the overlap correction integrated on a grid of `resolution` cells
     /// along the clump's longest extent (see the module docs for the method and its
-    /// error; 100 is a good default, the result is exact without overlaps).
+    /// error: 100 for a few large pebbles, 400 for many small ones; the result is exact
+    /// without overlaps).
     pub fn mass_properties(&self, density: f64, resolution: usize) -> Result<MassProperties> {
         positive("clump.density", density)?;
         if resolution == 0 {
@@ -139,6 +149,13 @@ impl ClumpTemplate {
         m.volume -= excess.volume;
         m.first -= excess.first;
         m.second -= excess.second;
+        if !(m.volume.is_finite() && m.volume > 0.0) {
+            return Err(DemError::InvalidParameter {
+                field: "clump.pebble.radius",
+                value: self.bounding_radius(),
+                reason: "pebble sizes give a volume outside the floating-point range",
+            });
+        }
         let centre = m.first / m.volume;
         let sc = m.second - m.volume * centre * centre.transpose();
         let inertia = density * (Matrix3::identity() * sc.trace() - sc);
@@ -154,14 +171,14 @@ impl ClumpTemplate {
     /// [`ClumpTemplate::mass_properties`]).
     pub fn principal_frame(&self, density: f64, resolution: usize) -> Result<PrincipalFrame> {
         let mp = self.mass_properties(density, resolution)?;
-        Ok(principal_axes(&mp.inertia))
+        principal_axes(&mp.inertia)
     }
 
     /// The template moved to its centre of mass and turned to its principal axes,
     /// for `density` (kg/m³) and `resolution` (see [`ClumpTemplate::mass_properties`]).
     pub fn to_principal(&self, density: f64, resolution: usize) -> Result<PrincipalClump> {
         let mp = self.mass_properties(density, resolution)?;
-        let frame = principal_axes(&mp.inertia);
+        let frame = principal_axes(&mp.inertia)?;
         let back = frame.orientation.inverse();
         let pebbles = self
             .pebbles()
@@ -205,8 +222,8 @@ impl ClumpTemplate {
         let (blo, bhi) = self.bounding_box();
         let size = (bhi - blo).max();
         let h = size / resolution as f64;
-        let ny = ((hi.y - lo.y) / h).ceil().max(1.0);
-        let nz = ((hi.z - lo.z) / h).ceil().max(1.0);
+        let ny = ((hi.y - lo.y) / h).ceil().max(MIN_CELLS);
+        let nz = ((hi.z - lo.z) / h).ceil().max(MIN_CELLS);
         if ny * nz > MAX_COLUMNS {
             return Err(DemError::InvalidParameter {
                 field: "clump.resolution",
@@ -268,9 +285,22 @@ impl ClumpTemplate {
 }
 
 /// Principal moments (ascending, kg·m²) and a right-handed principal frame of a
-/// symmetric inertia tensor (kg·m²).
-pub fn principal_axes(inertia: &Matrix3<f64>) -> PrincipalFrame {
-    let eig = SymmetricEigen::new(*inertia);
+/// symmetric inertia tensor (kg·m², every entry finite).
+pub fn principal_axes(inertia: &Matrix3<f64>) -> Result<PrincipalFrame> {
+    if let Some(&bad) = inertia.iter().find(|x| !x.is_finite()) {
+        return Err(DemError::InvalidParameter {
+            field: "clump.inertia",
+            value: bad,
+            reason: "every entry must be finite",
+        });
+    }
+    let sym = 0.5 * (inertia + inertia.transpose());
+    let eig =
+        SymmetricEigen::try_new(sym, f64::EPSILON, 10_000).ok_or(DemError::InvalidParameter {
+            field: "clump.inertia",
+            value: sym.norm(),
+            reason: "the eigendecomposition did not converge",
+        })?;
     let mut order = [0usize, 1, 2];
     order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
     let mut q = Matrix3::from_columns(&[
@@ -282,12 +312,12 @@ pub fn principal_axes(inertia: &Matrix3<f64>) -> PrincipalFrame {
         q.set_column(2, &(-q.column(2).into_owned()));
     }
     let rot = Rotation3::from_matrix(&q);
-    PrincipalFrame {
+    Ok(PrincipalFrame {
         moments: Vector3::new(
             eig.eigenvalues[order[0]],
             eig.eigenvalues[order[1]],
             eig.eigenvalues[order[2]],
         ),
         orientation: UnitQuaternion::from_rotation_matrix(&rot),
-    }
+    })
 }
