@@ -26,6 +26,8 @@ pub use field::{Constant, FnField, Moving, ScalarField};
 pub use generate::{Grading, cuboid, cuboid_graded, rectangle};
 pub use locate::{FeFunction, Location, Locator, PointCache};
 pub use mesh::{Dim, Mesh};
-pub use solver::{LinearSolver, Preconditioner, SolveInfo, SolverKind, SolverOptions};
+pub use solver::{
+    LinearSolver, Preconditioner, SolveInfo, SolverKind, SolverOptions, cholesky_factor_nonzeros,
+};
 pub use space::FunctionSpace;
 pub use sparse::CscMatrix;

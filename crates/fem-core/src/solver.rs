@@ -152,6 +152,26 @@ fn chol_numeric(symbolic: &SymbolicCholesky<usize>, a: &CscMatrix, par: Par) -> 
     Ok(values)
 }
 
+/// Nonzeros of the sparse Cholesky factor `L` of `a`, from the symbolic analysis alone
+/// (the same fill-reducing ordering [`SolverKind::Cholesky`] uses; no numeric work).
+///
+/// A direct solve stores about 16 bytes per nonzero (an `f64` value and a `usize` row
+/// index), so this says beforehand whether a factor fits in memory: at 10⁶ unknowns of
+/// a 3D P1 problem it runs to tens of GB.
+pub fn cholesky_factor_nonzeros(a: &CscMatrix) -> Result<usize> {
+    let symbolic = factorize_symbolic_cholesky(
+        a.as_faer().symbolic(),
+        Side::Lower,
+        Default::default(),
+        Default::default(),
+    )
+    .map_err(|e| FemError::Factorization {
+        solver: "cholesky",
+        reason: format!("{e:?}"),
+    })?;
+    Ok(symbolic.len_val())
+}
+
 impl LinearSolver {
     /// Factorises (or sets up the preconditioner of) `a`.
     pub fn new(a: &CscMatrix, options: SolverOptions) -> Result<LinearSolver> {
@@ -601,6 +621,41 @@ mod tests {
         assert!(a1.iter().zip(&a2).all(|(p, q)| p.to_bits() == q.to_bits()));
         assert!(b1.iter().zip(&b2).all(|(p, q)| p.to_bits() == q.to_bits()));
         assert!(x1.iter().zip(&x2).all(|(p, q)| p.to_bits() == q.to_bits()));
+    }
+
+    #[test]
+    fn factor_size_uses_the_fill_reducing_ordering() {
+        // An arrow ("star") matrix: node 0 couples to every other node. Eliminated in
+        // natural order (hub first) the factor fills completely, n(n+1)/2 = 1275 for
+        // n = 50; eliminating the leaves first, as minimum degree does, gives no fill:
+        // n diagonal entries + (n − 1) couplings = 99.
+        let n = 50;
+        let mut col_ptr = vec![0];
+        let mut row_idx = Vec::new();
+        for j in 0..n {
+            if j == 0 {
+                row_idx.extend(0..n);
+            } else {
+                row_idx.extend([0, j]);
+            }
+            col_ptr.push(row_idx.len());
+        }
+        let mut a = CscMatrix::zeros(n, col_ptr, row_idx);
+        for j in 0..n {
+            for k in a.col_ptr()[j]..a.col_ptr()[j + 1] {
+                let i = a.row_idx()[k];
+                a.values_mut()[k] = if i == j { n as f64 } else { -1.0 };
+            }
+        }
+        assert_eq!(cholesky_factor_nonzeros(&a).unwrap(), 2 * n - 1);
+        // and the numeric factor it predicts solves the system
+        let s = LinearSolver::new(&a, SolverOptions::default()).unwrap();
+        let mut x = vec![0.0; n];
+        let b: Vec<f64> = (0..n).map(|i| i as f64).collect();
+        s.solve_into(&b, &mut x).unwrap();
+        let mut r = vec![0.0; n];
+        a.mul_vec_sym(&x, &mut r);
+        assert!(r.iter().zip(&b).all(|(p, q)| (p - q).abs() < 1e-12 * 50.0));
     }
 
     #[test]

@@ -972,8 +972,23 @@ fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                 max_iter: 10_000,
             },
         )];
-        // the direct factor of the 1e6 problem would need tens of GB (research note §4)
-        if nd < 500_000 {
+        // The factor's size from the symbolic analysis, at every size: it says why the
+        // direct solver is not run at 1e6 DOFs (16 B per nonzero: value + row index).
+        let factor_nnz = fem_core::cholesky_factor_nonzeros(&a).map_err(ferr("symbolic"))?;
+        rows.push(Row::measured(
+            &format!("cholesky_factor_nonzeros_{tag}"),
+            factor_nnz as f64,
+            "1",
+        ));
+        let factor_bytes = 16.0 * factor_nnz as f64;
+        rows.push(Row::measured(
+            &format!("cholesky_factor_bytes_{tag}"),
+            factor_bytes,
+            "B",
+        ));
+        // Run the direct solver only where its factor fits in a third of the machine's
+        // memory beside the matrix, the mesh and the CG run (24 GiB here).
+        if factor_bytes < 8.0 * 1024f64.powi(3) {
             kinds.insert(0, ("cholesky", fem_core::SolverKind::Cholesky));
         }
         // the direct solver on each thread count (faer's own threads); CG on one
