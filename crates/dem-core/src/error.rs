@@ -49,6 +49,19 @@ pub enum DemError {
         /// Which contact sets the limit.
         limit: String,
     },
+    /// A bond failed in the cycle: its model refused, its properties were invalid, or
+    /// its force or moment became non-finite.
+    #[error("bond between bodies {body_i} and {body_j} (global ids) at step {step}: {reason}")]
+    Bond {
+        /// Global id of the first body (the smaller id).
+        body_i: u64,
+        /// Global id of the second body.
+        body_j: u64,
+        /// The step at which it happened.
+        step: u64,
+        /// What went wrong, with the field and value concerned.
+        reason: String,
+    },
     /// A checkpoint that cannot be read back (truncated, corrupt, other version).
     #[error("checkpoint {path}: {reason}")]
     Checkpoint {

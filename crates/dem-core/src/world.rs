@@ -1,6 +1,7 @@
 //! The state of a run ([`World`]), its parameters ([`Params`]) and the one [`step`].
 
 use crate::body::{BodyBuilder, BodySet};
+use crate::bond::{BondFormationRule, BondHooks, BondModel, BondSet, cycle};
 use crate::contact::{
     ContactLaw, ContactList, ContactModel, ContactState, Kinematics, PairProperties, release,
     respond,
@@ -13,6 +14,7 @@ use crate::wall::{Wall, WallKind, WallSet};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Contacts per parallel work item; fixed so the work split never changes results
@@ -30,6 +32,8 @@ pub struct Params {
     policy: TimeStepPolicy,
     #[serde(default)]
     sort_every: u32,
+    #[serde(skip)]
+    bonds: Option<BondHooks>,
 }
 
 impl Params {
@@ -44,6 +48,7 @@ impl Params {
             damping: Damping::none(),
             policy: TimeStepPolicy::Refuse,
             sort_every: 0,
+            bonds: None,
         })
     }
     /// Gravitational acceleration, m/s².
@@ -72,6 +77,22 @@ impl Params {
     pub fn with_spatial_sort(mut self, every: u32) -> Params {
         self.sort_every = every;
         self
+    }
+
+    /// Bonds: every cycle `model` gives each bond its properties and `rule` decides
+    /// which listed pairs without an intact bond form one (see [`crate::bond`]). Not
+    /// saved with the parameters; supply them again after a restart.
+    pub fn with_bonds(
+        mut self,
+        model: Arc<dyn BondModel>,
+        rule: Arc<dyn BondFormationRule>,
+    ) -> Params {
+        self.bonds = Some(BondHooks::new(model, rule));
+        self
+    }
+    /// The bond hooks, if bonds are on.
+    pub fn bond_hooks(&self) -> Option<&BondHooks> {
+        self.bonds.as_ref()
     }
 
     /// The same parameters with another time step (s, > 0).
@@ -147,6 +168,12 @@ pub struct Energy {
     pub dissipated_damping: f64,
     /// Work done on the bodies by moving walls.
     pub wall_work: f64,
+    /// Strain energy of the intact bonds.
+    #[serde(default)]
+    pub bond_elastic: f64,
+    /// Dissipated by bond dashpots and released by breaking bonds.
+    #[serde(default)]
+    pub dissipated_bonds: f64,
 }
 
 impl Energy {
@@ -158,6 +185,8 @@ impl Energy {
             + self.gravitational
             + self.dissipated_contacts
             + self.dissipated_damping
+            + self.bond_elastic
+            + self.dissipated_bonds
             - self.wall_work
     }
 }
@@ -196,6 +225,8 @@ pub struct World {
     retired_wall_work: f64,
     warnings: Vec<Warning>,
     primed: bool,
+    #[serde(default)]
+    bonds: BondSet,
     #[serde(skip)]
     csr: Csr,
     #[serde(skip)]
@@ -222,6 +253,7 @@ impl World {
             retired_wall_work: 0.0,
             warnings: Vec::new(),
             primed: false,
+            bonds: BondSet::default(),
             csr: Csr::default(),
             timings: Timings::default(),
         }
@@ -282,6 +314,40 @@ impl World {
     pub fn wall_contacts(&self) -> &ContactList {
         &self.wall_contacts
     }
+    /// Bonds, intact and broken, with their counters.
+    pub fn bonds(&self) -> &BondSet {
+        &self.bonds
+    }
+
+    /// Specimen set-up: bonds every pair of bodies the bond rule of `params` accepts
+    /// among those within the rule's gap (or the skin when the rule states no gap),
+    /// with zero force; pairs already bonded are left alone. Returns the number of new
+    /// bonds. Refuses parameters without bonds.
+    pub fn bond_touching(&mut self, params: &Params) -> Result<usize> {
+        let Some(hooks) = params.bonds.as_ref() else {
+            return Err(DemError::InvalidParameter {
+                field: "params.bonds",
+                value: f64::NAN,
+                reason: "no bond model and rule: set them with Params::with_bonds",
+            });
+        };
+        let reach = hooks.rule().max_gap().unwrap_or(params.skin).max(0.0);
+        let b = &self.bodies;
+        let pairs = search::body_pairs(&b.position, &b.radius, &b.flags, reach);
+        let coord = cycle::coordination(b.len(), &self.contacts, &self.wall_contacts);
+        let clock = self.bond_clock(params);
+        cycle::bond_all(hooks, &self.bodies, &pairs, &coord, &mut self.bonds, &clock)
+    }
+
+    fn bond_clock(&self, p: &Params) -> cycle::Clock {
+        cycle::Clock {
+            time: self.time,
+            step: self.steps,
+            dt: p.dt,
+            builds: self.verlet.builds,
+        }
+    }
+
     /// Simulated time, s.
     pub fn time(&self) -> f64 {
         self.time
@@ -352,6 +418,8 @@ impl World {
                 e.elastic += st.elastic;
             }
         }
+        e.bond_elastic = self.bonds.strain_energy();
+        e.dissipated_bonds = self.bonds.dissipated();
         e.dissipated_contacts += self.retired_dissipated;
         e.wall_work += self.retired_wall_work;
         e
@@ -396,6 +464,8 @@ impl World {
                 zeta[i] = zeta[i].max(c.gn / (2.0 * (c.kn * mi).sqrt()));
                 count[i] += 1;
             }
+            self.bonds
+                .add_bounds(b, s, &mut bound, &mut zeta, &mut count);
             let mut best: Option<(f64, usize)> = None;
             for i in (0..n).filter(|&i| movable(i) && bound[i] > 0.0) {
                 let z = zeta[i];
@@ -408,13 +478,32 @@ impl World {
                 (
                     dt,
                     format!(
-                        "the {name} contacts of body {} ({} listed)",
-                        b.id[i], count[i]
+                        "the {name} {} of body {} ({} listed)",
+                        if self.bonds.is_empty() {
+                            "contacts"
+                        } else {
+                            "contacts and bonds"
+                        },
+                        b.id[i],
+                        count[i]
                     ),
                 )
             });
         }
         let mut best: Option<(f64, String)> = None;
+        if !self.bonds.is_empty() {
+            let n = b.len();
+            let (mut bound, mut zeta, mut count) = (vec![0.0; n], vec![0.0; n], vec![0u32; n]);
+            self.bonds
+                .add_bounds(b, s, &mut bound, &mut zeta, &mut count);
+            for i in (0..n).filter(|&i| bound[i] > 0.0) {
+                let z = zeta[i];
+                let dt = 2.0 / bound[i].sqrt() * ((1.0 + z * z).sqrt() - z);
+                if best.as_ref().is_none_or(|b| dt < b.0) {
+                    best = Some((dt, format!("the bonds of body {} ({})", b.id[i], count[i])));
+                }
+            }
+        }
         for (list, wall) in [(&self.contacts, false), (&self.wall_contacts, true)] {
             let Some((k, c)) = list
                 .coeffs()
@@ -546,7 +635,10 @@ impl World {
             self.spatial_sort(p.skin);
         }
         let b = &self.bodies;
-        let pairs = search::body_pairs(&b.position, &b.radius, &b.flags, p.skin);
+        // Bond formation sees every pair within its gap: the list reaches `g_s` further.
+        let bond_reach = p.bonds.as_ref().and_then(|h| h.rule().max_gap());
+        let reach = p.skin + bond_reach.unwrap_or(0.0).max(0.0);
+        let pairs = search::body_pairs(&b.position, &b.radius, &b.flags, reach);
         let wall_pairs =
             search::wall_pairs(&b.position, &b.radius, &b.flags, &self.walls.walls, p.skin);
         let recompute = self.verlet.recompute;
@@ -795,6 +887,7 @@ fn step_with<L: ContactLaw>(law: &L, p: &Params, w: &mut World) -> Result<()> {
     if !w.primed {
         w.rebuild(law, p)?;
         contact_forces(law, p, w);
+        bond_cycle(p, w, false)?;
         sum_forces(p, w, false)?;
         w.primed = true;
     }
@@ -811,7 +904,28 @@ fn step_with<L: ContactLaw>(law: &L, p: &Params, w: &mut World) -> Result<()> {
         w.rebuild(law, p)?;
     }
     contact_forces(law, p, w);
+    bond_cycle(p, w, true)?;
     sum_forces(p, w, true)
+}
+
+/// The bond work of the cycle ([`crate::bond::cycle`]), timed with the contacts.
+fn bond_cycle(p: &Params, w: &mut World, advance: bool) -> Result<()> {
+    if w.bonds.is_empty() && p.bonds.is_none() {
+        return Ok(());
+    }
+    let t0 = Instant::now();
+    let clock = w.bond_clock(p);
+    let r = cycle::run(
+        p.bonds.as_ref(),
+        &w.bodies,
+        &w.contacts,
+        &w.wall_contacts,
+        &mut w.bonds,
+        &clock,
+        advance,
+    );
+    w.timings.contacts += t0.elapsed();
+    r
 }
 
 fn kick_drift(p: &Params, w: &mut World) -> Result<()> {
@@ -960,6 +1074,7 @@ fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
     let s = w.mass_scale;
     let csr = &w.csr;
     let (cs, ws) = (&w.contacts.out, &w.wall_contacts.out);
+    let bonds = &w.bonds;
     let b = &mut w.bodies;
     let (mass, inertia, flags) = (&b.mass, &b.inertia, &b.flags);
     let ok = b
@@ -990,6 +1105,7 @@ fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
                 f += c.force;
                 t += c.torque_i;
             }
+            bonds.add_to(i, &mut f, &mut t);
             let movable = !(flags[i].fixed || flags[i].ghost);
             if movable && (damp.local > 0.0 || damp.global > 0.0) {
                 let mut fd = Vector3::zeros();

@@ -92,7 +92,11 @@
 //! against quadrature over the spring pie; bending break at `σ̄_cĪ/(β̄R̄)`; rigid turning
 //! of the pair keeps `|F̄_s|`; re-gluing at the first gap `≤ g_s`.
 
+pub(crate) mod cycle;
 mod parallel;
+mod set;
+
+pub use set::{BondHooks, BondSet};
 
 pub use parallel::{
     BondGeometry, BondIncrement, BondLoad, BondOutcome, BondProperties, BondState, BondStiffness,
@@ -178,6 +182,14 @@ pub struct FormationQuery {
 pub trait BondFormationRule: Send + Sync {
     /// Whether the pair described by `query` forms a bond now.
     fn forms(&self, query: &FormationQuery) -> bool;
+
+    /// The largest gap (m) at which the rule can form a bond, if it has one. The engine
+    /// asks the rule only about listed pairs; it extends the neighbour list's reach by
+    /// this gap (skin + gap) so that every pair within it is asked at every cycle. With
+    /// `None` (the default) only pairs within the Verlet skin are asked.
+    fn max_gap(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// The default formation rule: a bond forms when the gap is at most `g_s`
@@ -213,6 +225,10 @@ impl BondFormationRule for GapRule {
         // A non-finite gap (a corrupt pair) never forms a bond.
         query.gap.is_finite() && query.gap <= self.max_gap
     }
+
+    fn max_gap(&self) -> Option<f64> {
+        Some(self.max_gap)
+    }
 }
 
 /// Bond counts of one step.
@@ -226,6 +242,9 @@ pub struct BondCounters {
     pub broken_shear: u64,
     /// Bonds that formed again (re-glued) during the step.
     pub reglued: u64,
+    /// Bonds that formed during the step between pairs never bonded before.
+    #[serde(default)]
+    pub formed: u64,
 }
 
 impl BondCounters {
@@ -250,5 +269,14 @@ impl BondCounters {
     /// Books one re-gluing (the new bond is counted intact by its next update).
     pub fn record_reglue(&mut self) {
         self.reglued += 1;
+    }
+
+    /// Adds the counts of `other` to these.
+    pub fn add(&mut self, other: &BondCounters) {
+        self.intact += other.intact;
+        self.broken_tension += other.broken_tension;
+        self.broken_shear += other.broken_shear;
+        self.reglued += other.reglued;
+        self.formed += other.formed;
     }
 }

@@ -1,6 +1,7 @@
 //! Integration tests of dem-core: determinism, checkpoints, conservation, extremes.
 
 mod bond;
+mod bond_engine;
 mod clump;
 mod conservation;
 mod determinism;

@@ -1,0 +1,432 @@
+//! The bond work of one cycle, between the contact forces and the per-body sums:
+//!
+//! 1. for every intact bond, the relative motion of the step in its current frame
+//!    ([`super::BondIncrement`]), the properties from the [`super::BondModel`] hook,
+//!    the incremental update and strength check, and the load on both bodies;
+//! 2. formation and re-gluing: every listed pair (touching or within the Verlet skin)
+//!    without an intact bond is offered to the [`super::BondFormationRule`]; a new bond
+//!    starts with zero force and moment. A bond that broke re-glues only after its pair
+//!    has been seen outside the rule since breaking (the gap must *fall* to `g_s`), so
+//!    a bond that breaks at a gap within `g_s` does not re-form in the next cycle.
+//!
+//! **Kinematics** of the bond between bodies `a` (smaller global id, storage `i`) and
+//! `b` (`j`): `n = (x_j − x_i)/|x_j − x_i|`, gap `g = |x_j − x_i| − R_i − R_j`, contact
+//! point `x_c = x_i + a_i n` at mid-gap with lever arms `a_i = R_i + g/2`,
+//! `a_j = R_j + g/2`; relative velocity of the contact point
+//! `v_c = (v_j − ω_j × n a_j) − (v_i + ω_i × n a_i)` and, over the step `Δt`, opening
+//! `v_c·n Δt`, shear `(v_c − (v_c·n)n)Δt`, relative rotation `(ω_j − ω_i)Δt` and frame
+//! spin `½(ω_i + ω_j)·n Δt`. The velocities are the half-step ones of velocity Verlet,
+//! as for the contact law. Torques: `a_i n × F̄_s + M̄` on `i`, `a_j n × F̄_s − M̄` on `j`.
+//!
+//! The bonds are updated in parallel, each alone; the per-body sum then runs in the
+//! fixed bond order of [`super::BondSet`], so results are bitwise identical for any
+//! number of threads.
+
+use super::set::{BondForce, BondSet, Cache, strain_energy};
+use super::{BondCounters, BondHooks, BondIncrement, BondQuery, FormationQuery, ParallelBond};
+use crate::body::BodySet;
+use crate::contact::ContactList;
+use crate::error::{DemError, Result};
+use nalgebra::{Point3, Vector3};
+use rayon::prelude::*;
+
+/// Bonds per parallel work item (fixed, so the split never changes results).
+const CHUNK: usize = 1024;
+
+/// Where in the run the cycle happens.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Clock {
+    /// Simulated time, s.
+    pub time: f64,
+    /// Step number.
+    pub step: u64,
+    /// Time step, s.
+    pub dt: f64,
+    /// Contact-list build count (storage indices change only at builds).
+    pub builds: u64,
+}
+
+fn bond_error(ids: [u64; 2], step: u64, reason: String) -> DemError {
+    DemError::Bond {
+        body_i: ids[0],
+        body_j: ids[1],
+        step,
+        reason,
+    }
+}
+
+/// Rebuilds storage indices, the storage-key order and the per-body entries.
+fn refresh(set: &mut BondSet, bodies: &BodySet, clock: &Clock) -> Result<()> {
+    if set.cache.valid && set.cache.built_at == clock.builds {
+        return Ok(());
+    }
+    let n = bodies.len();
+    let mut index = Vec::with_capacity(set.ids.len());
+    for &ids in &set.ids {
+        match (bodies.index_of(ids[0]), bodies.index_of(ids[1])) {
+            (Some(i), Some(j)) => index.push([i as u32, j as u32]),
+            _ => {
+                return Err(bond_error(
+                    ids,
+                    clock.step,
+                    "a bonded body is not in the body set".into(),
+                ));
+            }
+        }
+    }
+    let key = |p: &[u32; 2]| (p[0].min(p[1]), p[0].max(p[1]));
+    let mut order: Vec<u32> = (0..index.len() as u32).collect();
+    order.sort_by_key(|&k| key(&index[k as usize]));
+    let mut start = vec![0u32; n + 1];
+    for &[i, j] in &index {
+        start[i as usize + 1] += 1;
+        start[j as usize + 1] += 1;
+    }
+    for k in 0..n {
+        start[k + 1] += start[k];
+    }
+    let mut fill = start.clone();
+    let mut entries = vec![0u32; 2 * index.len()];
+    for (k, &[i, j]) in index.iter().enumerate() {
+        entries[fill[i as usize] as usize] = 2 * k as u32;
+        fill[i as usize] += 1;
+        entries[fill[j as usize] as usize] = 2 * k as u32 + 1;
+        fill[j as usize] += 1;
+    }
+    let mut out = std::mem::take(&mut set.cache.out);
+    out.resize(index.len(), BondForce::default());
+    set.cache = Cache {
+        valid: true,
+        built_at: clock.builds,
+        out,
+        index,
+        order,
+        start,
+        entries,
+    };
+    Ok(())
+}
+
+/// Touching contacts (body–body and body–wall) per body, storage order: the
+/// coordination numbers the hook receives.
+pub(crate) fn coordination(n: usize, contacts: &ContactList, walls: &ContactList) -> Vec<u32> {
+    let mut c = vec![0u32; n];
+    for (k, s) in contacts.state.iter().enumerate() {
+        if s.overlap > 0.0 {
+            let [i, j] = contacts.pairs[k];
+            c[i as usize] += 1;
+            c[j as usize] += 1;
+        }
+    }
+    for (k, s) in walls.state.iter().enumerate() {
+        if s.overlap > 0.0 {
+            c[walls.pairs[k][0] as usize] += 1;
+        }
+    }
+    c
+}
+
+struct Geometry {
+    n: Vector3<f64>,
+    dist: f64,
+    gap: f64,
+    a_i: f64,
+    a_j: f64,
+}
+
+fn geometry(bodies: &BodySet, i: usize, j: usize) -> Option<Geometry> {
+    let d = bodies.position[j] - bodies.position[i];
+    let dist = d.norm();
+    if !(dist > 0.0 && dist.is_finite()) {
+        return None;
+    }
+    let gap = dist - bodies.radius[i] - bodies.radius[j];
+    Some(Geometry {
+        n: d / dist,
+        dist,
+        gap,
+        a_i: bodies.radius[i] + 0.5 * gap,
+        a_j: bodies.radius[j] + 0.5 * gap,
+    })
+}
+
+/// One cycle of bond work (see the module documentation). `advance` is false for the
+/// first force evaluation of a run (no motion has happened yet: zero increments).
+pub(crate) fn run(
+    hooks: Option<&BondHooks>,
+    bodies: &BodySet,
+    contacts: &ContactList,
+    wall_contacts: &ContactList,
+    set: &mut BondSet,
+    clock: &Clock,
+    advance: bool,
+) -> Result<()> {
+    let Some(hooks) = hooks else {
+        if let Some(k) = set.bonds.iter().position(|b| b.is_intact()) {
+            return Err(bond_error(
+                set.ids[k],
+                clock.step,
+                "intact bonds exist but the parameters have no bond model \
+                 (Params::with_bonds)"
+                    .into(),
+            ));
+        }
+        set.cache
+            .out
+            .iter_mut()
+            .for_each(|o| *o = BondForce::default());
+        return Ok(());
+    };
+    refresh(set, bodies, clock)?;
+    let coord = coordination(bodies.len(), contacts, wall_contacts);
+    let dt = clock.dt;
+    let h = if advance { dt } else { 0.0 };
+    let model = hooks.model();
+    let (vel, omega) = (&bodies.velocity, &bodies.angular_velocity);
+    let ids = &set.ids;
+    let index = &set.cache.index;
+    let results: Vec<(BondCounters, Option<(usize, DemError)>)> = set
+        .bonds
+        .par_chunks_mut(CHUNK)
+        .zip(set.props.par_chunks_mut(CHUNK))
+        .zip(set.dissipated.par_chunks_mut(CHUNK))
+        .zip(set.armed.par_chunks_mut(CHUNK))
+        .zip(set.cache.out.par_chunks_mut(CHUNK))
+        .enumerate()
+        .map(|(ci, ((((bonds, props), diss), armed), outs))| {
+            let mut counters = BondCounters::default();
+            for (o, bond) in bonds.iter_mut().enumerate() {
+                let k = ci * CHUNK + o;
+                outs[o] = BondForce::default();
+                if !bond.is_intact() {
+                    continue;
+                }
+                let [i, j] = index[k];
+                let (i, j) = (i as usize, j as usize);
+                let fail = |reason: String| Some((k, bond_error(ids[k], clock.step, reason)));
+                let Some(g) = geometry(bodies, i, j) else {
+                    return (counters, fail("coincident or non-finite centres".into()));
+                };
+                let n = g.n;
+                let v_c =
+                    (vel[j] - omega[j].cross(&n) * g.a_j) - (vel[i] + omega[i].cross(&n) * g.a_i);
+                let delta = v_c * h;
+                let opening = delta.dot(&n);
+                let query = BondQuery {
+                    contact_point: Point3::from(bodies.position[i] + n * g.a_i),
+                    bond_length: g.dist,
+                    coordination: [coord[i], coord[j]],
+                    time: clock.time,
+                };
+                let p = match model.properties(&query) {
+                    Ok(p) => p,
+                    Err(e) => return (counters, fail(format!("the bond model refused: {e}"))),
+                };
+                let inc = BondIncrement {
+                    normal: n,
+                    opening,
+                    shear: delta - n * opening,
+                    rotation: (omega[j] - omega[i]) * h,
+                    frame_spin: 0.5 * (omega[i] + omega[j]).dot(&n) * h,
+                    dt,
+                };
+                let before = props[o].map_or(0.0, |q| strain_energy(bond, &q));
+                let outcome = match bond.update(&p, &inc) {
+                    Ok(out) => out,
+                    Err(e) => return (counters, fail(e.to_string())),
+                };
+                let l = &outcome.load;
+                let finite = |v: &Vector3<f64>| v.iter().all(|c| c.is_finite());
+                if !(finite(&l.force_on_i) && finite(&l.moment_on_i)) {
+                    return (counters, fail("non-finite bond force or moment".into()));
+                }
+                props[o] = Some(p);
+                if p.normal_viscosity > 0.0 && advance {
+                    // Dashpot work over the step: η̄_nĀ·(Δδ_n)²/Δt.
+                    let area = std::f64::consts::PI * p.radius * p.radius;
+                    diss[o] += p.normal_viscosity * area * opening * opening / dt;
+                }
+                if outcome.broke.is_some() {
+                    // The stored strain energy is released (to within one increment).
+                    diss[o] += before;
+                    armed[o] = false;
+                } else {
+                    let [t_i, t_j] = l.torques(&n, g.a_i, g.a_j);
+                    outs[o] = BondForce {
+                        force_a: l.force_on_i,
+                        torque_a: t_i,
+                        torque_b: t_j,
+                    };
+                }
+                counters.record(&outcome);
+            }
+            (counters, None)
+        })
+        .collect();
+    let mut counters = BondCounters::default();
+    let mut first: Option<(usize, DemError)> = None;
+    for (c, e) in results {
+        counters.add(&c);
+        if let Some((k, e)) = e
+            && first.as_ref().is_none_or(|f| k < f.0)
+        {
+            first = Some((k, e));
+        }
+    }
+    if let Some((_, e)) = first {
+        return Err(e);
+    }
+    form(hooks, bodies, contacts, set, clock, &mut counters)?;
+    counters.intact = set.intact() as u64;
+    set.last = counters;
+    let intact = counters.intact;
+    set.total.add(&BondCounters {
+        intact: 0,
+        ..counters
+    });
+    set.total.intact = intact;
+    Ok(())
+}
+
+/// Formation and re-gluing along the (sorted) contact list.
+fn form(
+    hooks: &BondHooks,
+    bodies: &BodySet,
+    contacts: &ContactList,
+    set: &mut BondSet,
+    clock: &Clock,
+    counters: &mut BondCounters,
+) -> Result<()> {
+    let rule = hooks.rule();
+    let rule_bounded = rule.max_gap().is_some();
+    let key = |p: &[u32; 2]| (p[0].min(p[1]), p[0].max(p[1]));
+    let mut fresh = Vec::new();
+    let mut seen = vec![false; set.len()];
+    let mut c = 0;
+    let order = std::mem::take(&mut set.cache.order);
+    for &pair in &contacts.pairs {
+        let (i, j) = (pair[0] as usize, pair[1] as usize);
+        let p = (pair[0], pair[1]);
+        while c < order.len() && key(&set.cache.index[order[c] as usize]) < p {
+            c += 1;
+        }
+        let bonded = (c < order.len() && key(&set.cache.index[order[c] as usize]) == p)
+            .then(|| order[c] as usize);
+        if bonded.is_some_and(|k| set.bonds[k].is_intact()) {
+            continue;
+        }
+        if bodies.flags[i].ghost || bodies.flags[j].ghost {
+            continue;
+        }
+        let Some(g) = geometry(bodies, i, j) else {
+            continue;
+        };
+        let query = FormationQuery {
+            gap: g.gap,
+            contact_point: Point3::from(bodies.position[i] + g.n * g.a_i),
+            was_bonded: bonded.is_some(),
+            time: clock.time,
+        };
+        let forms = rule.forms(&query);
+        // Frame normal from the smaller global id to the larger.
+        let (ida, idb) = (bodies.id[i], bodies.id[j]);
+        let normal = if ida < idb { g.n } else { -g.n };
+        match bonded {
+            Some(k) => {
+                seen[k] = true;
+                if !set.armed[k] {
+                    set.armed[k] = !forms;
+                } else if forms {
+                    set.bonds[k]
+                        .reform(&normal)
+                        .map_err(|e| bond_error(set.ids[k], clock.step, e.to_string()))?;
+                    set.armed[k] = false;
+                    counters.record_reglue();
+                }
+            }
+            None if forms => {
+                let key = [ida.min(idb), ida.max(idb)];
+                let bond = ParallelBond::new(&normal)
+                    .map_err(|e| bond_error(key, clock.step, e.to_string()))?;
+                fresh.push((key, bond));
+            }
+            None => {}
+        }
+    }
+    set.cache.order = order;
+    if rule_bounded {
+        // A broken bond whose pair is unlisted is beyond the list's reach (skin + g_s),
+        // hence beyond `g_s`.
+        for (k, s) in seen.iter().enumerate() {
+            if !s && !set.bonds[k].is_intact() {
+                set.armed[k] = true;
+            }
+        }
+    }
+    counters.formed += fresh.len() as u64;
+    set.insert_sorted(fresh);
+    if !set.cache.valid {
+        refresh(set, bodies, clock)?;
+    }
+    Ok(())
+}
+
+/// Bonds every listed pair the rule accepts (specimen set-up), with zero force, and
+/// evaluates the model once for each new bond so that the critical step sees it.
+/// Returns how many bonds were made.
+pub(crate) fn bond_all(
+    hooks: &BondHooks,
+    bodies: &BodySet,
+    pairs: &[[u32; 2]],
+    coord: &[u32],
+    set: &mut BondSet,
+    clock: &Clock,
+) -> Result<usize> {
+    let rule = hooks.rule();
+    let mut fresh = Vec::new();
+    let mut props = Vec::new();
+    for &[i, j] in pairs {
+        let (i, j) = (i as usize, j as usize);
+        let (ida, idb) = (bodies.id[i], bodies.id[j]);
+        let key = [ida.min(idb), ida.max(idb)];
+        if set.ids.binary_search(&key).is_ok() {
+            continue;
+        }
+        let Some(g) = geometry(bodies, i, j) else {
+            continue;
+        };
+        let contact_point = Point3::from(bodies.position[i] + g.n * g.a_i);
+        let q = FormationQuery {
+            gap: g.gap,
+            contact_point,
+            was_bonded: false,
+            time: clock.time,
+        };
+        if !rule.forms(&q) {
+            continue;
+        }
+        let p = hooks
+            .model()
+            .properties(&BondQuery {
+                contact_point,
+                bond_length: g.dist,
+                coordination: [coord[i], coord[j]],
+                time: clock.time,
+            })
+            .and_then(|p| p.check().map(|()| p))
+            .map_err(|e| bond_error(key, clock.step, format!("the bond model refused: {e}")))?;
+        let normal = if ida < idb { g.n } else { -g.n };
+        let bond =
+            ParallelBond::new(&normal).map_err(|e| bond_error(key, clock.step, e.to_string()))?;
+        fresh.push((key, bond));
+        props.push((key, p));
+    }
+    let made = fresh.len();
+    set.insert_sorted(fresh);
+    for (key, p) in props {
+        if let Ok(k) = set.ids.binary_search(&key) {
+            set.props[k] = Some(p);
+        }
+    }
+    Ok(made)
+}

@@ -1,0 +1,309 @@
+//! The bonds of a run ([`BondSet`]) and the hooks that drive them ([`BondHooks`]).
+//!
+//! Bonds are keyed by the pair of **global** body ids `(a, b)`, `a < b`, and kept sorted
+//! by that key, so their order (and the order in which each body sums its bond forces)
+//! does not depend on storage order, spatial sorting or thread count. A bond is
+//! independent of the contact list: a bonded pair that leaves the Verlet list keeps its
+//! bond, which goes on acting while it is intact. The frame normal of a bond points from
+//! body `a` (the smaller id) to body `b`; forces and moments of its state are those on
+//! body `a`. Walls are never bonded.
+
+use super::{BondCounters, BondFormationRule, BondModel, BondProperties, ParallelBond};
+use crate::body::BodySet;
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::sync::Arc;
+
+/// The bond model (per-cycle property hook) and formation rule of a run, held by
+/// [`crate::Params::with_bonds`]. Not saved in checkpoints: like the contact law, they
+/// are parameters of the run, supplied again on restart.
+#[derive(Clone)]
+pub struct BondHooks {
+    model: Arc<dyn BondModel>,
+    rule: Arc<dyn BondFormationRule>,
+}
+
+impl BondHooks {
+    /// Hooks from a bond model and a formation rule.
+    pub fn new(model: Arc<dyn BondModel>, rule: Arc<dyn BondFormationRule>) -> BondHooks {
+        BondHooks { model, rule }
+    }
+
+    /// The per-cycle bond model.
+    pub fn model(&self) -> &dyn BondModel {
+        &*self.model
+    }
+
+    /// The formation (re-gluing) rule.
+    pub fn rule(&self) -> &dyn BondFormationRule {
+        &*self.rule
+    }
+}
+
+impl fmt::Debug for BondHooks {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("BondHooks")
+            .field("max_gap", &self.rule.max_gap())
+            .finish_non_exhaustive()
+    }
+}
+
+impl PartialEq for BondHooks {
+    /// Equal when both hooks are the same objects.
+    fn eq(&self, other: &BondHooks) -> bool {
+        Arc::ptr_eq(&self.model, &other.model) && Arc::ptr_eq(&self.rule, &other.rule)
+    }
+}
+
+/// What one bond exerts this cycle: force on body `a`, torques on `a` and `b`.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct BondForce {
+    pub force_a: Vector3<f64>,
+    pub torque_a: Vector3<f64>,
+    pub torque_b: Vector3<f64>,
+}
+
+/// Derived data rebuilt after list rebuilds, set changes and loading (not saved).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Cache {
+    /// Whether the cache matches the set and the body storage of `built_at`.
+    pub valid: bool,
+    /// The contact-list build count the storage indices belong to.
+    pub built_at: u64,
+    /// Storage indices `[a, b]` of each bond.
+    pub index: Vec<[u32; 2]>,
+    /// Bond indices sorted by storage key `(min, max)`, for the walk along the contact list.
+    pub order: Vec<u32>,
+    /// Per-body bond entries (`2k` for side `a`, `2k + 1` for side `b`), bond order.
+    pub start: Vec<u32>,
+    pub entries: Vec<u32>,
+    /// This cycle's loads, one per bond.
+    pub out: Vec<BondForce>,
+}
+
+/// Every bond of a run, intact or broken, with the step counters.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct BondSet {
+    pub(crate) ids: Vec<[u64; 2]>,
+    pub(crate) bonds: Vec<ParallelBond>,
+    /// The properties of each bond's last update (`None` before its first).
+    pub(crate) props: Vec<Option<BondProperties>>,
+    /// A broken bond may re-glue only once its pair has been seen outside the
+    /// formation rule since it broke (the gap must *fall* to `g_s`).
+    pub(crate) armed: Vec<bool>,
+    /// Energy dissipated by each bond's dashpot and released when it broke, J.
+    pub(crate) dissipated: Vec<f64>,
+    pub(crate) last: BondCounters,
+    pub(crate) total: BondCounters,
+    #[serde(skip)]
+    pub(crate) cache: Cache,
+}
+
+impl BondSet {
+    /// Number of bonds, intact or broken.
+    pub fn len(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// Whether no pair was ever bonded.
+    pub fn is_empty(&self) -> bool {
+        self.ids.is_empty()
+    }
+
+    /// Number of intact bonds.
+    pub fn intact(&self) -> usize {
+        self.bonds.iter().filter(|b| b.is_intact()).count()
+    }
+
+    /// The bond between global ids `a` and `b` (either order), intact or broken. Its
+    /// normal points from the smaller id to the larger, and its forces are those on the
+    /// body of the smaller id.
+    pub fn get(&self, a: u64, b: u64) -> Option<&ParallelBond> {
+        let key = [a.min(b), a.max(b)];
+        self.ids.binary_search(&key).ok().map(|k| &self.bonds[k])
+    }
+
+    /// Every bond with its global-id pair (smaller id first), in key order.
+    pub fn iter(&self) -> impl Iterator<Item = ([u64; 2], &ParallelBond)> {
+        self.ids.iter().copied().zip(&self.bonds)
+    }
+
+    /// The properties the bond `k` (key order) was last updated with.
+    pub fn properties(&self, k: usize) -> Option<&BondProperties> {
+        self.props.get(k).and_then(|p| p.as_ref())
+    }
+
+    /// The counters of the last step (intact at its end; breaks, re-gluings and new
+    /// bonds during it).
+    pub fn counters(&self) -> BondCounters {
+        self.last
+    }
+
+    /// Counters summed over the run (`intact` is that of the last step).
+    pub fn totals(&self) -> BondCounters {
+        self.total
+    }
+
+    /// Strain energy of the intact bonds with their last properties, J:
+    /// `F̄_n²/(2k̄_nĀ) + |F̄_s|²/(2k̄_sĀ) + M̄_t²/(2k̄_sJ̄) + |M̄_b|²/(2k̄_nĪ)`.
+    pub fn strain_energy(&self) -> f64 {
+        self.bonds
+            .iter()
+            .zip(&self.props)
+            .filter(|(b, _)| b.is_intact())
+            .filter_map(|(b, p)| p.as_ref().map(|p| strain_energy(b, p)))
+            .sum()
+    }
+
+    /// Energy dissipated by bond dashpots and released by breaking bonds, J.
+    pub fn dissipated(&self) -> f64 {
+        self.dissipated.iter().sum()
+    }
+
+    /// Inserts new intact bonds (sorted, distinct keys, none present) with zero force.
+    pub(crate) fn insert_sorted(&mut self, mut fresh: Vec<([u64; 2], ParallelBond)>) {
+        if fresh.is_empty() {
+            return;
+        }
+        fresh.sort_by_key(|e| e.0);
+        let n = self.ids.len() + fresh.len();
+        let old_ids = std::mem::take(&mut self.ids);
+        let old_bonds = std::mem::take(&mut self.bonds);
+        let old_props = std::mem::take(&mut self.props);
+        let old_armed = std::mem::take(&mut self.armed);
+        let old_diss = std::mem::take(&mut self.dissipated);
+        let mut old_out = std::mem::take(&mut self.cache.out);
+        old_out.resize(old_ids.len(), BondForce::default());
+        let mut out = Vec::with_capacity(n);
+        let mut old_out = old_out.into_iter();
+        self.ids.reserve(n);
+        self.bonds.reserve(n);
+        self.props.reserve(n);
+        self.armed.reserve(n);
+        self.dissipated.reserve(n);
+        let mut old = old_ids
+            .into_iter()
+            .zip(old_bonds)
+            .zip(old_props)
+            .zip(old_armed)
+            .zip(old_diss)
+            .peekable();
+        for (key, bond) in fresh {
+            while let Some(((((k, _), _), _), _)) = old.peek()
+                && *k < key
+            {
+                let ((((k, b), p), a), d) = old.next().expect("peeked");
+                self.push(k, b, p, a, d);
+                out.push(old_out.next().unwrap_or_default());
+            }
+            self.push(key, bond, None, false, 0.0);
+            out.push(BondForce::default());
+        }
+        for ((((k, b), p), a), d) in old {
+            self.push(k, b, p, a, d);
+            out.push(old_out.next().unwrap_or_default());
+        }
+        // This cycle's loads stay with their bonds; the rest is rebuilt.
+        self.cache.out = out;
+        self.cache.valid = false;
+    }
+
+    fn push(&mut self, k: [u64; 2], b: ParallelBond, p: Option<BondProperties>, a: bool, d: f64) {
+        self.ids.push(k);
+        self.bonds.push(b);
+        self.props.push(p);
+        self.armed.push(a);
+        self.dissipated.push(d);
+    }
+
+    /// Adds this cycle's bond loads on body `i` to `f` and `t`, in bond order.
+    #[inline]
+    pub(crate) fn add_to(&self, i: usize, f: &mut Vector3<f64>, t: &mut Vector3<f64>) {
+        let c = &self.cache;
+        if i + 1 >= c.start.len() {
+            return;
+        }
+        for &e in &c.entries[c.start[i] as usize..c.start[i + 1] as usize] {
+            let o = &c.out[(e >> 1) as usize];
+            if e & 1 == 0 {
+                *f += o.force_a;
+                *t += o.torque_a;
+            } else {
+                *f -= o.force_a;
+                *t += o.torque_b;
+            }
+        }
+    }
+
+    /// Adds the intact bonds' stiffness to the per-body critical-step bound of
+    /// [`crate::World::critical_timestep`] (`bound`: `ω²_max` row sums, 1/s²; `zeta`:
+    /// largest damping ratio; `count`: interactions per body).
+    ///
+    /// Per body `a` and bond to `b` (mass-normalised Gershgorin rows; `m̃`, `Ĩ` the
+    /// scaled mass and inertia, `r` the radii as lever arms, cross terms only when the
+    /// other body moves), the translational row is
+    /// `max(k̄_nĀ, k̄_sĀ)(1/m̃_a + 1/√(m̃_a m̃_b)) + k̄_sĀ(r_a/√(m̃_aĨ_a) + r_b/√(m̃_aĨ_b))`
+    /// and the rotational row is
+    /// `(max(k̄_nĪ, k̄_sJ̄) + k̄_sĀ r_a(r_a + r_b))(1/Ĩ_a + 1/√(Ĩ_aĨ_b))
+    /// + k̄_sĀ r_a(1/√(Ĩ_a m̃_a) + 1/√(Ĩ_a m̃_b))`.
+    /// The larger row is added, which bounds the largest eigenvalue from above. Damping
+    /// ratio of the
+    /// normal dashpot `η̄_nĀ/(2√(k̄_nĀ m_eff))`.
+    pub(crate) fn add_bounds(
+        &self,
+        bodies: &BodySet,
+        mass_scale: f64,
+        bound: &mut [f64],
+        zeta: &mut [f64],
+        count: &mut [u32],
+    ) {
+        let movable = |i: usize| !(bodies.flags[i].fixed || bodies.flags[i].ghost);
+        for (k, [a, b]) in self.ids.iter().enumerate() {
+            let (Some(p), true) = (self.props[k], self.bonds[k].is_intact()) else {
+                continue;
+            };
+            let (Some(i), Some(j)) = (bodies.index_of(*a), bodies.index_of(*b)) else {
+                continue;
+            };
+            let Ok(st) = ParallelBond::stiffnesses(&p) else {
+                continue;
+            };
+            let eta = p.normal_viscosity * st.normal / p.normal_stiffness;
+            let m = |x: usize| mass_scale * bodies.mass[x];
+            let inr = |x: usize| mass_scale * bodies.inertia[x];
+            let m_eff = match (movable(i), movable(j)) {
+                (true, false) => m(i),
+                (false, true) => m(j),
+                _ => m(i) * m(j) / (m(i) + m(j)),
+            };
+            let z = eta / (2.0 * (st.normal * m_eff).sqrt());
+            for (x, y) in [(i, j), (j, i)] {
+                let other = if movable(y) { 1.0 } else { 0.0 };
+                let (mx, my, ix, iy) = (m(x), m(y), inr(x), inr(y));
+                let (rx, ry) = (bodies.radius[x], bodies.radius[y]);
+                let trans = st.normal.max(st.shear) * (1.0 / mx + other / (mx * my).sqrt())
+                    + st.shear * (rx / (mx * ix).sqrt() + other * ry / (mx * iy).sqrt());
+                let rot = (st.bending.max(st.twist) + st.shear * rx * (rx + ry))
+                    * (1.0 / ix + other / (ix * iy).sqrt())
+                    + st.shear * rx * (1.0 / (ix * mx).sqrt() + other / (ix * my).sqrt());
+                bound[x] += trans.max(rot);
+                zeta[x] = zeta[x].max(z);
+                count[x] += 1;
+            }
+        }
+    }
+}
+
+/// Strain energy of bond `b` with properties `p`, J (0 if the geometry is invalid).
+pub(crate) fn strain_energy(b: &ParallelBond, p: &BondProperties) -> f64 {
+    let Ok(st) = ParallelBond::stiffnesses(p) else {
+        return 0.0;
+    };
+    let s = b.state();
+    let fnn = s.normal_force().tension();
+    fnn * fnn / (2.0 * st.normal)
+        + s.shear_force().norm_squared() / (2.0 * st.shear)
+        + s.twist_moment() * s.twist_moment() / (2.0 * st.twist)
+        + s.bending_moment().norm_squared() / (2.0 * st.bending)
+}

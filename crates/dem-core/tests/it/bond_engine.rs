@@ -1,0 +1,442 @@
+//! Parallel bonds inside the engine's cycle, against closed forms written here:
+//! tension break at `σ̄_c·Ā`, Mohr–Coulomb shear break at `(c̄ + σ tan φ̄)·Ā`,
+//! re-gluing within `g_s`, an Euler–Bernoulli cantilever of bonded spheres, the hook
+//! called for every bond every cycle, determinism across thread counts and restarts.
+//!
+//! Kinematic driving: a huge mass scale (`s = 1e12`) makes the bodies' inertia so large
+//! that the bond forces (a few N) change their velocities by less than 1e-6 relative over
+//! a test, so prescribed velocities stay prescribed.
+
+use crate::scenes::{bits, jittered_box, on_threads};
+use dem_core::bond::{BondModel, BondProperties, BondQuery, ConstantBondModel, GapRule};
+use dem_core::io::checkpoint;
+use dem_core::na::{Point3, Vector3};
+use dem_core::{
+    BodyBuilder, ContactModel, Damping, LinearSpringDashpot, Material, MaterialTable, Params,
+    World, step,
+};
+use std::f64::consts::PI;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+const R: f64 = 1.0e-3;
+const DT: f64 = 1.0e-6;
+
+/// Mortar-like bond, `R̄ = R`: `k̄_n = 1e11`, `k̄_s = 4e10` Pa/m, `σ̄_c = 1 MPa`,
+/// `c̄ = 2 MPa`, `φ̄ = 30°`, `β̄ = 1`, no dashpot.
+fn mortar() -> BondProperties {
+    BondProperties {
+        normal_stiffness: 1.0e11,
+        shear_stiffness: 0.4e11,
+        radius: R,
+        tensile_strength: 1.0e6,
+        cohesion: 2.0e6,
+        friction_angle: 30f64.to_radians(),
+        moment_factor: 1.0,
+        normal_viscosity: 0.0,
+    }
+}
+
+fn area() -> f64 {
+    PI * R * R
+}
+
+fn material(density: f64) -> Material {
+    Material::new(1.0e7, 0.3, density)
+        .unwrap()
+        .with_friction(0.5)
+        .unwrap()
+}
+
+/// Two spheres of radius `R` touching along x, body 0 at the origin.
+fn pair(g_s: f64) -> (World, Params) {
+    let mut w = World::new(MaterialTable::new(vec![material(2500.0)]).unwrap());
+    w.add_body(BodyBuilder::sphere(R).position(Point3::origin()))
+        .unwrap();
+    w.add_body(BodyBuilder::sphere(R).position(Point3::new(2.0 * R, 0.0, 0.0)))
+        .unwrap();
+    w.set_mass_scale(1.0e12).unwrap();
+    let model = ContactModel::Linear(LinearSpringDashpot::fixed(1.0e4, 1.0e4).unwrap());
+    let p = Params::new(DT, model)
+        .unwrap()
+        .with_skin(1.0e-6)
+        .unwrap()
+        .with_bonds(
+            Arc::new(ConstantBondModel::new(mortar()).unwrap()),
+            Arc::new(GapRule::new(g_s).unwrap()),
+        );
+    (w, p)
+}
+
+fn normal_tension(w: &World) -> f64 {
+    w.bonds()
+        .get(0, 1)
+        .unwrap()
+        .state()
+        .normal_force()
+        .tension()
+}
+
+/// Pulls body 1 at speed `v` until the bond breaks; returns the bond tension of the
+/// last intact step and the body force on body 1 then.
+fn pull_to_break(w: &mut World, p: &Params, v: f64, max: usize) -> (f64, Vector3<f64>) {
+    w.bodies_mut()
+        .set_velocity(1, Vector3::new(v, 0.0, 0.0))
+        .unwrap();
+    let (mut last, mut force) = (0.0, Vector3::zeros());
+    let broken0 = w.bonds().totals().broken_tension;
+    for _ in 0..max {
+        step(p, w).unwrap();
+        if w.bonds().totals().broken_tension > broken0 {
+            return (last, force);
+        }
+        last = normal_tension(w);
+        force = w.bodies().force(1);
+    }
+    panic!("the bond did not break in {max} steps");
+}
+
+#[test]
+fn a_bonded_pair_pulled_apart_breaks_at_tensile_strength_times_area() {
+    let (mut w, p) = pair(1.0e-6);
+    assert_eq!(w.bond_touching(&p).unwrap(), 1);
+    // Opening per step v·Δt = 1e-9 m against σ̄_c/k̄_n = 1e-5 m: 1/10000 per step.
+    let (f, body) = pull_to_break(&mut w, &p, 1.0e-3, 20_000);
+    let expected = 1.0e6 * area();
+    // 0.5 %: the tolerance; the overshoot is one increment, 1e-4 relative.
+    assert!(
+        (f - expected).abs() <= 5e-3 * expected,
+        "break at {f} N, σ̄_c·Ā = {expected} N"
+    );
+    // The bond pulls body 1 back towards body 0 with that tension.
+    assert!((body.x + f).abs() <= 1e-9 * f, "{body:?} vs {f}");
+    let c = w.bonds().counters();
+    assert_eq!((c.broken_tension, c.intact), (1, 0));
+    // After the break only the contact law acts: apart, no force at all.
+    step(&p, &mut w).unwrap();
+    assert_eq!(w.bodies().force(1), Vector3::zeros());
+}
+
+#[test]
+fn a_bonded_pair_sheared_under_compression_breaks_at_mohr_coulomb_strength() {
+    let (mut w, p) = pair(1.0e-6);
+    w.bond_touching(&p).unwrap();
+    // Compress the bond by δ = v·N·Δt = 2e-6 m: F_c = k̄_nĀ·δ, σ_comp = k̄_n·δ = 0.2 MPa.
+    let (v, n) = (1.0e-3, 2000);
+    w.bodies_mut()
+        .set_velocity(1, Vector3::new(-v, 0.0, 0.0))
+        .unwrap();
+    for _ in 0..n {
+        step(&p, &mut w).unwrap();
+    }
+    let sigma = mortar().normal_stiffness * v * n as f64 * DT;
+    let fc = -normal_tension(&w);
+    // 1e-6: the driven bodies keep their speeds to that (mass scale, see the header).
+    assert!(
+        (fc - sigma * area()).abs() <= 1e-6 * fc,
+        "{fc} vs {}",
+        sigma * area()
+    );
+    // Shear: both spheres spin at ω about z; their contact points slide at
+    // ω(a_i + a_j) along −y while the centres stay put (no change of the gap).
+    let omega = 0.5;
+    let b = w.bodies_mut();
+    b.set_velocity(1, Vector3::zeros()).unwrap();
+    b.set_angular_velocity(0, Vector3::new(0.0, 0.0, omega))
+        .unwrap();
+    b.set_angular_velocity(1, Vector3::new(0.0, 0.0, omega))
+        .unwrap();
+    // Equal spins: no relative rotation, hence no bending or twist moment.
+    let broken0 = w.bonds().totals().broken_shear;
+    let mut last = 0.0;
+    for _ in 0..200_000 {
+        step(&p, &mut w).unwrap();
+        if w.bonds().totals().broken_shear > broken0 {
+            break;
+        }
+        last = w.bonds().get(0, 1).unwrap().state().shear_force().norm();
+    }
+    assert_eq!(
+        w.bonds().totals().broken_shear,
+        broken0 + 1,
+        "no shear break"
+    );
+    assert_eq!(w.bonds().totals().broken_tension, 0);
+    let expected = (2.0e6 + sigma * 30f64.to_radians().tan()) * area();
+    // 0.5 %: the tolerance; one increment is ~1e-4 of the break force.
+    assert!(
+        (last - expected).abs() <= 5e-3 * expected,
+        "shear break at {last} N, (c + σ tan φ)Ā = {expected} N"
+    );
+}
+
+#[test]
+fn a_broken_pair_pushed_back_within_the_gap_reglues_and_breaks_again_at_strength() {
+    let g_s = 1.0e-6;
+    let (mut w, p) = pair(g_s);
+    w.bond_touching(&p).unwrap();
+    let (f1, _) = pull_to_break(&mut w, &p, 1.0e-3, 20_000);
+    // Open further, beyond g_s, then push back.
+    for _ in 0..2000 {
+        step(&p, &mut w).unwrap();
+    }
+    assert_eq!(w.bonds().totals().reglued, 0, "re-glued while opening");
+    w.bodies_mut()
+        .set_velocity(1, Vector3::new(-1.0e-3, 0.0, 0.0))
+        .unwrap();
+    let mut glued_at = None;
+    for _ in 0..40_000 {
+        step(&p, &mut w).unwrap();
+        if w.bonds().counters().reglued == 1 {
+            glued_at = Some(w.bodies().position(1).x - 2.0 * R);
+            break;
+        }
+    }
+    let gap = glued_at.expect("no re-gluing");
+    // It re-glues at the first step with gap ≤ g_s (one step moves 1e-9 m).
+    assert!(gap <= g_s && gap > g_s - 2.0e-9, "re-glued at gap {gap}");
+    assert!(w.bonds().get(0, 1).unwrap().is_intact());
+    assert_eq!(w.bonds().totals().reglued, 1);
+    // Zero initial force: pulled again, it breaks once more at σ̄_c·Ā.
+    let (f2, _) = pull_to_break(&mut w, &p, 1.0e-3, 40_000);
+    let expected = 1.0e6 * area();
+    // 0.5 %, as above.
+    assert!((f1 - expected).abs() <= 5e-3 * expected);
+    assert!(
+        (f2 - expected).abs() <= 5e-3 * expected,
+        "{f2} vs {expected}"
+    );
+    assert_eq!(w.bonds().totals().broken_tension, 2);
+}
+
+/// A model counting its calls and returning constant properties.
+struct Counting(BondProperties, AtomicU64);
+
+impl BondModel for Counting {
+    fn properties(&self, q: &BondQuery) -> dem_core::Result<BondProperties> {
+        self.1.fetch_add(1, Ordering::Relaxed);
+        assert!(q.bond_length > 0.0 && q.time >= 0.0);
+        Ok(self.0)
+    }
+}
+
+/// A chain of `n + 1` spheres along x, spaced `L = 2R + g0`, sphere 0 fixed; the tip
+/// sphere has `tip_density`.
+fn chain(n: usize, g0: f64, tip_density: f64, model: Arc<dyn BondModel>) -> (World, Params) {
+    let mats = MaterialTable::new(vec![material(2500.0), material(tip_density)]).unwrap();
+    let mut w = World::new(mats);
+    let l = 2.0 * R + g0;
+    for k in 0..=n {
+        let b = BodyBuilder::sphere(R)
+            .position(Point3::new(k as f64 * l, 0.0, 0.0))
+            .fixed(k == 0)
+            .material(if k == n { 1 } else { 0 });
+        w.add_body(b).unwrap();
+    }
+    let law = ContactModel::Linear(LinearSpringDashpot::fixed(1.0e4, 1.0e4).unwrap());
+    let p = Params::new(DT, law)
+        .unwrap()
+        .with_skin(2.0 * g0)
+        .unwrap()
+        .with_gravity(Vector3::new(0.0, 0.0, -9.81))
+        .unwrap()
+        .with_damping(Damping::new(0.7, 0.0).unwrap())
+        .with_bonds(model, Arc::new(GapRule::new(2.0 * g0).unwrap()));
+    (w, p)
+}
+
+fn strong() -> BondProperties {
+    BondProperties {
+        normal_stiffness: 1.0e11,
+        shear_stiffness: 1.0e11,
+        radius: R,
+        tensile_strength: 1.0e12,
+        cohesion: 1.0e12,
+        friction_angle: 0.0,
+        moment_factor: 1.0,
+        normal_viscosity: 0.0,
+    }
+}
+
+/// Cantilever of bonded spheres under its weight and a heavy tip sphere.
+///
+/// Derivation of the equivalent beam. Sphere `k` sits at `x_k = kL`; the clamp is the
+/// fixed sphere 0 (it does not rotate). The bond between spheres `m` and `m + 1` turns
+/// its two spheres relative to each other by `θ_m = M_m/(k̄_nĪ)` under a bending moment
+/// `M_m`, so over the segment length `L` the curvature is `κ = θ_m/L = M_m/(k̄_nĪL)`:
+/// each bond is a beam segment of bending stiffness `EI = k̄_n·Ī·L`. Summing the
+/// rotations times their lever arms to the tip gives, for a tip load `P` on `n` segments,
+/// `δ = P L_b³/(3EI)·(1 − 1/(4n²))` with `L_b = nL` (the midpoint rule for `∫x²dx`);
+/// the bond shear compliance adds `nP/(k̄_sĀ)`, a fraction `3k̄_nR̄²/(4k̄_s n²L²) ≈ 0.1 %`
+/// here. Loads `P_k = m_k g` at every sphere superpose as Euler–Bernoulli's
+/// `δ_tip = Σ P_k x_k²(3L_b − x_k)/(6EI)`.
+#[test]
+fn a_cantilever_of_bonded_spheres_deflects_as_euler_bernoulli() {
+    let n = 15;
+    let g0 = 1.0e-7;
+    let counting = Arc::new(Counting(strong(), AtomicU64::new(0)));
+    let (mut w, p) = chain(n, g0, 25_000.0, counting.clone());
+    assert_eq!(w.bond_touching(&p).unwrap(), n);
+    let mut steps = 0u64;
+    let mut prev = 0.0;
+    loop {
+        for _ in 0..5000 {
+            step(&p, &mut w).unwrap();
+        }
+        steps += 5000;
+        let z = w.bodies().position(n).z;
+        if (z - prev).abs() < 1e-7 * z.abs() || steps >= 600_000 {
+            break;
+        }
+        prev = z;
+    }
+    // The hook was called for every bond at every cycle (and at set-up and priming).
+    let calls = counting.1.load(Ordering::Relaxed);
+    assert_eq!(calls, n as u64 * (steps + 2), "hook calls");
+    assert_eq!(w.bonds().counters().intact, n as u64);
+    let l = 2.0 * R + g0;
+    let lb = n as f64 * l;
+    let ei = strong().normal_stiffness * PI * R.powi(4) / 4.0 * l;
+    let vol = 4.0 / 3.0 * PI * R.powi(3);
+    let mut expected = 0.0;
+    for k in 1..=n {
+        let rho = if k == n { 25_000.0 } else { 2500.0 };
+        let pk = rho * vol * 9.81;
+        let x = k as f64 * l;
+        expected += pk * x * x * (3.0 * lb - x) / (6.0 * ei);
+    }
+    let delta = -w.bodies().position(n).z;
+    // 5 %: the tolerance; the discrete and shear corrections derived above are
+    // ~0.3 % together, the rest is the convergence to static (1e-7 per 5000 steps).
+    assert!(
+        (delta - expected).abs() <= 0.05 * expected,
+        "tip deflection {delta} m, Euler–Bernoulli {expected} m after {steps} steps"
+    );
+}
+
+fn bonded_box(n: usize, seed: u64) -> (World, Params) {
+    let (mut w, p) = jittered_box(n, seed, false);
+    // Weak, small bonds so that some break during the run and some form.
+    let weak = BondProperties {
+        normal_stiffness: 2.0e9,
+        shear_stiffness: 1.0e9,
+        radius: 0.5e-3,
+        tensile_strength: 2.0e4,
+        cohesion: 3.0e4,
+        friction_angle: 0.3,
+        moment_factor: 1.0,
+        normal_viscosity: 10.0,
+    };
+    let p = p.with_bonds(
+        Arc::new(ConstantBondModel::new(weak).unwrap()),
+        Arc::new(GapRule::new(1.0e-4).unwrap()),
+    );
+    w.bond_touching(&p).unwrap();
+    (w, p)
+}
+
+fn bond_bits(w: &World) -> Vec<u64> {
+    let mut out = bits(w);
+    for (ids, b) in w.bonds().iter() {
+        out.extend(ids);
+        let s = b.state();
+        out.push(s.normal_force().tension().to_bits());
+        out.extend(s.shear_force().iter().map(|x| x.to_bits()));
+        out.extend(s.bending_moment().iter().map(|x| x.to_bits()));
+        out.push(s.twist_moment().to_bits());
+        out.push(b.is_intact() as u64);
+    }
+    out
+}
+
+#[test]
+fn bonded_runs_are_bitwise_identical_on_one_and_two_threads() {
+    let run = |threads| {
+        on_threads(threads, || {
+            let (mut w, p) = bonded_box(96, 5);
+            let mut tot = dem_core::bond::BondCounters::default();
+            for _ in 0..1500 {
+                step(&p, &mut w).unwrap();
+                tot = w.bonds().totals();
+            }
+            // The scene must bond, break and form for the test to mean anything.
+            assert!(w.bonds().len() > 10, "{} bonds", w.bonds().len());
+            assert!(tot.broken_tension + tot.broken_shear > 0, "{tot:?}");
+            assert!(tot.formed + tot.reglued > 0, "{tot:?}");
+            (bond_bits(&w), tot)
+        })
+    };
+    assert_eq!(run(1), run(2));
+}
+
+#[test]
+fn a_bonded_run_restarts_bitwise_from_a_checkpoint() {
+    let (mut w, p) = bonded_box(64, 9);
+    for _ in 0..300 {
+        step(&p, &mut w).unwrap();
+    }
+    let bytes = checkpoint::to_bytes(&w).unwrap();
+    for _ in 0..300 {
+        step(&p, &mut w).unwrap();
+    }
+    let mut r = checkpoint::from_bytes(&bytes, "memory").unwrap();
+    assert!(!r.bonds().is_empty());
+    for _ in 0..300 {
+        step(&p, &mut r).unwrap();
+    }
+    assert_eq!(bond_bits(&w), bond_bits(&r));
+    assert_eq!(w.bonds().totals(), r.bonds().totals());
+    assert_eq!(w.energy(&p), r.energy(&p));
+}
+
+#[test]
+fn the_critical_step_includes_bond_stiffness() {
+    // A free pair joined by a bond only (apart by 0.5 µm, no contact): the critical step
+    // must be at most that of the bond's normal spring on the reduced mass,
+    // 2/√(2k̄_nĀ/m), and finite.
+    let mut w = World::new(MaterialTable::new(vec![material(2500.0)]).unwrap());
+    w.add_body(BodyBuilder::sphere(R).position(Point3::origin()))
+        .unwrap();
+    w.add_body(BodyBuilder::sphere(R).position(Point3::new(2.0 * R + 5e-7, 0.0, 0.0)))
+        .unwrap();
+    let p = Params::new(
+        1e-9,
+        ContactModel::Linear(LinearSpringDashpot::fixed(1.0, 1.0).unwrap()),
+    )
+    .unwrap()
+    .with_skin(2e-6)
+    .unwrap()
+    .with_bonds(
+        Arc::new(ConstantBondModel::new(mortar()).unwrap()),
+        Arc::new(GapRule::new(1e-6).unwrap()),
+    );
+    w.bond_touching(&p).unwrap();
+    step(&p, &mut w).unwrap();
+    let (dt, what) = w.critical_timestep(&p).unwrap();
+    let m = 2500.0 * 4.0 / 3.0 * PI * R.powi(3);
+    let normal_only = 2.0 / (2.0 * 1e11 * area() / m).sqrt();
+    assert!(
+        dt <= normal_only && dt > 0.05 * normal_only,
+        "{dt} vs {normal_only}: {what}"
+    );
+    // A step above it is refused, naming the bonds.
+    let big = p.clone().with_dt(2.0 * normal_only).unwrap();
+    let mut w2 = w.clone();
+    w2.bodies_mut();
+    let e = step(&big, &mut w2).unwrap_err().to_string();
+    assert!(e.contains("bonds"), "{e}");
+}
+
+#[test]
+fn bonds_without_a_model_are_refused_naming_the_bond() {
+    let (mut w, p) = pair(1.0e-6);
+    w.bond_touching(&p).unwrap();
+    let bare = Params::new(DT, *p.model()).unwrap();
+    let e = step(&bare, &mut w).unwrap_err().to_string();
+    assert!(
+        e.contains("bond model") && e.contains("bodies 0 and 1"),
+        "{e}"
+    );
+    let e = w.bond_touching(&bare).unwrap_err().to_string();
+    assert!(e.contains("params.bonds"), "{e}");
+}
