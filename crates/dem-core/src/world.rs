@@ -90,6 +90,11 @@ impl Params {
         self.bonds = Some(BondHooks::new(model, rule));
         self
     }
+    /// Bonds with hooks already made (e.g. [`BondHooks::fixed`]).
+    pub fn with_bond_hooks(mut self, hooks: BondHooks) -> Params {
+        self.bonds = Some(hooks);
+        self
+    }
     /// The bond hooks, if bonds are on.
     pub fn bond_hooks(&self) -> Option<&BondHooks> {
         self.bonds.as_ref()

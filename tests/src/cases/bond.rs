@@ -389,6 +389,304 @@ fn burgers_large_step(_ctx: &Context) -> Result<Vec<Row>, CaseError> {
     ])
 }
 
+/// The engine's bonded pair: two spheres of `R = 1 mm` touching along x, bonded by the
+/// set-up helper (`g_s = 1 µm`), `R̄ = R`, `k̄_n = 1e11 Pa/m`, `σ̄_c = 1 MPa`. A mass scale
+/// of 1e12 makes the bodies kinematic drivers (bond forces of a few N change their
+/// speeds by < 1e-6 relative).
+mod engine {
+    use super::err;
+    use crate::case::{CaseError, Context};
+    use crate::record::Row;
+    use dem_core::bond::{BondHooks, BondModel, BondProperties, ConstantBondModel, GapRule};
+    use dem_core::na::{Point3, Vector3};
+    use dem_core::{
+        BodyBuilder, ContactModel, Damping, LinearSpringDashpot, Material, MaterialTable, Params,
+        World, step,
+    };
+    use std::f64::consts::PI;
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicU64, Ordering};
+    use std::time::Instant;
+
+    const R: f64 = 1.0e-3;
+    const DT: f64 = 1.0e-6;
+
+    fn material(density: f64) -> Result<Material, CaseError> {
+        Material::new(1.0e7, 0.3, density).map_err(err("material"))
+    }
+
+    fn law() -> Result<ContactModel, CaseError> {
+        Ok(ContactModel::Linear(
+            LinearSpringDashpot::fixed(1.0e4, 1.0e4).map_err(err("law"))?,
+        ))
+    }
+
+    fn bond(strength: f64, ks: f64) -> BondProperties {
+        BondProperties {
+            normal_stiffness: 1.0e11,
+            shear_stiffness: ks,
+            radius: R,
+            tensile_strength: strength,
+            cohesion: 2.0 * strength,
+            friction_angle: 30f64.to_radians(),
+            moment_factor: 1.0,
+            normal_viscosity: 0.0,
+        }
+    }
+
+    pub fn pair_tension(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+        let mut w = World::new(MaterialTable::new(vec![material(2500.0)?]).map_err(err("table"))?);
+        for x in [0.0, 2.0 * R] {
+            w.add_body(BodyBuilder::sphere(R).position(Point3::new(x, 0.0, 0.0)))
+                .map_err(err("body"))?;
+        }
+        w.set_mass_scale(1.0e12).map_err(err("mass scale"))?;
+        let props = bond(1.0e6, 0.4e11);
+        let p = Params::new(DT, law()?)
+            .map_err(err("params"))?
+            .with_skin(1.0e-6)
+            .map_err(err("skin"))?
+            .with_bonds(
+                Arc::new(ConstantBondModel::new(props).map_err(err("model"))?),
+                Arc::new(GapRule::new(1.0e-6).map_err(err("rule"))?),
+            );
+        let made = w.bond_touching(&p).map_err(err("bond set-up"))?;
+        // Opening per step v·Δt against σ̄_c/k̄_n = 1e-5 m: 1/2000 (quick), 1/20000 (full).
+        let per_step = if ctx.full() { 5.0e-10 } else { 5.0e-9 };
+        w.bodies_mut()
+            .set_velocity(1, Vector3::new(per_step / DT, 0.0, 0.0))
+            .map_err(err("velocity"))?;
+        let mut last = 0.0;
+        let mut broke = false;
+        for _ in 0..100_000 {
+            step(&p, &mut w).map_err(err("step"))?;
+            if w.bonds().totals().broken_tension > 0 {
+                broke = true;
+                break;
+            }
+            last = w
+                .bonds()
+                .get(0, 1)
+                .map(|b| b.state().normal_force().tension())
+                .unwrap_or(0.0);
+        }
+        if !broke {
+            return Err(CaseError("the engine's bond did not break".into()));
+        }
+        step(&p, &mut w).map_err(err("step after break"))?;
+        let f_c = props.tensile_strength * PI * R * R;
+        Ok(vec![
+            Row::absolute("bonds_made", made as f64, 1.0, 0.0, "1"),
+            // 0.5 %: the tolerance (one increment is 1/2000 of the break force).
+            Row::relative("break_force", last, f_c, 0.005, "N"),
+            Row::absolute(
+                "broken_in_tension",
+                w.bonds().totals().broken_tension as f64,
+                1.0,
+                0.0,
+                "1",
+            ),
+            // After the break only the (compression-only) contact law acts: apart, none.
+            Row::absolute(
+                "force_after_break",
+                w.bodies().force(1).norm(),
+                0.0,
+                0.0,
+                "N",
+            ),
+        ])
+    }
+
+    struct Counting(BondProperties, AtomicU64);
+
+    impl BondModel for Counting {
+        fn properties(&self, _q: &dem_core::bond::BondQuery) -> dem_core::Result<BondProperties> {
+            self.1.fetch_add(1, Ordering::Relaxed);
+            Ok(self.0)
+        }
+    }
+
+    /// Cantilever of `n` bonded segments under gravity with a 10× dense tip sphere;
+    /// Euler–Bernoulli with `EI = k̄_nĪL` (each bond a beam segment of length `L`: the
+    /// relative rotation `M/(k̄_nĪ)` over `L` is the curvature `M/EI`), the point loads
+    /// superposed: `δ = Σ P_k x_k²(3L_b − x_k)/(6EI)`. The discrete (midpoint) error
+    /// `1/(4n²)` and the shear compliance `3k̄_nR̄²/(4k̄_s n²L²)` are ≤ 0.5 % together.
+    pub fn cantilever(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+        let n = if ctx.full() { 20 } else { 12 };
+        let g0 = 1.0e-7;
+        let tip_rho = 25_000.0;
+        let mats = MaterialTable::new(vec![material(2500.0)?, material(tip_rho)?])
+            .map_err(err("table"))?;
+        let mut w = World::new(mats);
+        let l = 2.0 * R + g0;
+        for k in 0..=n {
+            let b = BodyBuilder::sphere(R)
+                .position(Point3::new(k as f64 * l, 0.0, 0.0))
+                .fixed(k == 0)
+                .material(usize::from(k == n));
+            w.add_body(b).map_err(err("body"))?;
+        }
+        let props = BondProperties {
+            tensile_strength: 1.0e12,
+            cohesion: 1.0e12,
+            ..bond(1.0e12, 1.0e11)
+        };
+        let counting = Arc::new(Counting(props, AtomicU64::new(0)));
+        let p = Params::new(DT, law()?)
+            .map_err(err("params"))?
+            .with_skin(2.0 * g0)
+            .map_err(err("skin"))?
+            .with_gravity(Vector3::new(0.0, 0.0, -9.81))
+            .map_err(err("gravity"))?
+            .with_damping(Damping::new(0.7, 0.0).map_err(err("damping"))?)
+            .with_bonds(
+                counting.clone(),
+                Arc::new(GapRule::new(2.0 * g0).map_err(err("rule"))?),
+            );
+        let made = w.bond_touching(&p).map_err(err("bond set-up"))?;
+        let (mut steps, mut prev, mut change) = (0u64, 0.0f64, f64::INFINITY);
+        while steps < 2_000_000 {
+            for _ in 0..5000 {
+                step(&p, &mut w).map_err(err("step"))?;
+            }
+            steps += 5000;
+            let z = w.bodies().position(n).z;
+            change = (z - prev).abs() / z.abs();
+            prev = z;
+            if change < 1e-7 {
+                break;
+            }
+        }
+        let lb = n as f64 * l;
+        let ei = props.normal_stiffness * PI * R.powi(4) / 4.0 * l;
+        let vol = 4.0 / 3.0 * PI * R.powi(3);
+        let expected: f64 = (1..=n)
+            .map(|k| {
+                let rho = if k == n { tip_rho } else { 2500.0 };
+                let x = k as f64 * l;
+                rho * vol * 9.81 * x * x * (3.0 * lb - x) / (6.0 * ei)
+            })
+            .sum();
+        let calls = counting.1.load(Ordering::Relaxed) as f64;
+        Ok(vec![
+            Row::absolute("bonds_made", made as f64, n as f64, 0.0, "1"),
+            // 5 %: the tolerance.
+            Row::relative(
+                "tip_deflection",
+                -w.bodies().position(n).z,
+                expected,
+                0.05,
+                "m",
+            ),
+            Row::range(
+                "last_relative_change_per_5000_steps",
+                change,
+                None,
+                Some(1e-7),
+                "1",
+            ),
+            // Every bond asked once per cycle (plus set-up and the first evaluation).
+            Row::absolute(
+                "hook_calls_per_bond_cycle",
+                calls / (n as f64 * (steps as f64 + 2.0)),
+                1.0,
+                0.0,
+                "1",
+            ),
+            Row::absolute(
+                "intact_bonds",
+                w.bonds().counters().intact as f64,
+                n as f64,
+                0.0,
+                "1",
+            ),
+        ])
+    }
+
+    /// A simple cubic lattice of `m³` touching spheres, all neighbour pairs bonded,
+    /// small seeded velocities; returns the world and the number of bonds.
+    fn lattice(m: usize, hooks: BondHooks) -> Result<(World, Params, usize), CaseError> {
+        let mut w = World::new(MaterialTable::new(vec![material(2500.0)?]).map_err(err("table"))?);
+        let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for k in 0..m * m * m {
+            let (x, y, z) = (k % m, (k / m) % m, k / (m * m));
+            let v = Vector3::new(rnd(), rnd(), rnd()) * 1.0e-3;
+            w.add_body(
+                BodyBuilder::sphere(R)
+                    .position(Point3::new(x as f64, y as f64, z as f64) * (2.0 * R))
+                    .velocity(v),
+            )
+            .map_err(err("body"))?;
+        }
+        let p = Params::new(2.0e-7, law()?)
+            .map_err(err("params"))?
+            .with_skin(0.1 * R)
+            .map_err(err("skin"))?
+            .with_bond_hooks(hooks);
+        let made = w.bond_touching(&p).map_err(err("bond set-up"))?;
+        Ok((w, p, made))
+    }
+
+    /// Mean wall time per cycle of `steps` steps after a warm-up, s.
+    fn cycle_time(w: &mut World, p: &Params, steps: usize) -> Result<f64, CaseError> {
+        for _ in 0..steps / 4 + 1 {
+            step(p, w).map_err(err("warm-up"))?;
+        }
+        let t0 = Instant::now();
+        for _ in 0..steps {
+            step(p, w).map_err(err("step"))?;
+        }
+        Ok(t0.elapsed().as_secs_f64() / steps as f64)
+    }
+
+    /// Cycle time of a bonded packing with a constant-returning hook against the same
+    /// bonds with fixed properties (no hook call, no coordination count).
+    pub fn update_overhead(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+        let (m, steps) = if ctx.full() { (26, 200) } else { (8, 20) };
+        let props = BondProperties {
+            tensile_strength: 1.0e9,
+            cohesion: 1.0e9,
+            ..bond(1.0e9, 0.4e11)
+        };
+        let rule = || GapRule::new(1.0e-3 * R).map_err(err("rule"));
+        let mut rows = Vec::new();
+        for &threads in &ctx.threads {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| CaseError::from_err("thread pool", e))?;
+            let (hook, fixed, bonds) =
+                pool.install(|| -> Result<(f64, f64, usize), CaseError> {
+                    let model = Arc::new(ConstantBondModel::new(props).map_err(err("model"))?);
+                    let (mut w1, p1, n1) = lattice(m, BondHooks::new(model, Arc::new(rule()?)))?;
+                    let fixed = BondHooks::fixed(props, Arc::new(rule()?)).map_err(err("fixed"))?;
+                    let (mut w2, p2, _) = lattice(m, fixed)?;
+                    // Alternate the two so that machine noise hits both alike.
+                    let (mut a, mut b) = (0.0, 0.0);
+                    for _ in 0..3 {
+                        a += cycle_time(&mut w1, &p1, steps)?;
+                        b += cycle_time(&mut w2, &p2, steps)?;
+                    }
+                    Ok((a / 3.0, b / 3.0, n1))
+                })?;
+            rows.push(Row::measured("bonds", bonds as f64, "1").with_threads(threads));
+            rows.push(Row::measured("cycle_time_hook", hook, "s").with_threads(threads));
+            rows.push(Row::measured("cycle_time_fixed", fixed, "s").with_threads(threads));
+            rows.push(
+                Row::measured("hook_overhead", 100.0 * (hook / fixed - 1.0), "%")
+                    .with_threads(threads),
+            );
+        }
+        Ok(rows)
+    }
+}
+
 fn verify(name: &'static str, summary: &'static str, run: crate::case::CaseFn) -> Case {
     Case {
         name,
@@ -437,6 +735,23 @@ pub fn cases() -> Vec<Case> {
             "Burgers contact at dt = 100 Kelvin times: Kelvin state follows the Crank-Nicolson closed form, stays bounded, creep within 1 %, relaxation energy never grows.",
             burgers_large_step,
         ),
+        verify(
+            "bond-pair-tension-engine",
+            "Two bonded spheres pulled apart at constant speed through the engine's cycle: the bond breaks in tension at sigma_c * A (0.5 %), then no force acts.",
+            engine::pair_tension,
+        ),
+        verify(
+            "bond-cantilever",
+            "A row of bonded spheres (12 quick, 20 full), one end fixed, under gravity and a dense tip sphere, damped to static: tip deflection against Euler-Bernoulli with EI = kn * I * L (5 %); the hook is called once per bond per cycle.",
+            engine::cantilever,
+        ),
+        Case {
+            name: "bond-update-overhead",
+            krate: "dem-core",
+            kind: Kind::Bench,
+            summary: "Simple cubic packing of bonded spheres (26^3: 50,700 bonds full; 8^3 quick): cycle time with a constant-returning bond hook against fixed bond properties, and the overhead in percent.",
+            run: engine::update_overhead,
+        },
     ]
 }
 

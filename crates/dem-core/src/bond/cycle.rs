@@ -178,7 +178,12 @@ pub(crate) fn run(
         return Ok(());
     };
     refresh(set, bodies, clock)?;
-    let coord = coordination(bodies.len(), contacts, wall_contacts);
+    let fixed = hooks.fixed_properties().copied();
+    let coord = if fixed.is_some() {
+        Vec::new()
+    } else {
+        coordination(bodies.len(), contacts, wall_contacts)
+    };
     let dt = clock.dt;
     let h = if advance { dt } else { 0.0 };
     let model = hooks.model();
@@ -212,15 +217,22 @@ pub(crate) fn run(
                     (vel[j] - omega[j].cross(&n) * g.a_j) - (vel[i] + omega[i].cross(&n) * g.a_i);
                 let delta = v_c * h;
                 let opening = delta.dot(&n);
-                let query = BondQuery {
-                    contact_point: Point3::from(bodies.position[i] + n * g.a_i),
-                    bond_length: g.dist,
-                    coordination: [coord[i], coord[j]],
-                    time: clock.time,
-                };
-                let p = match model.properties(&query) {
-                    Ok(p) => p,
-                    Err(e) => return (counters, fail(format!("the bond model refused: {e}"))),
+                let p = match fixed {
+                    Some(p) => p,
+                    None => {
+                        let query = BondQuery {
+                            contact_point: Point3::from(bodies.position[i] + n * g.a_i),
+                            bond_length: g.dist,
+                            coordination: [coord[i], coord[j]],
+                            time: clock.time,
+                        };
+                        match model.properties(&query) {
+                            Ok(p) => p,
+                            Err(e) => {
+                                return (counters, fail(format!("the bond model refused: {e}")));
+                            }
+                        }
+                    }
                 };
                 let inc = BondIncrement {
                     normal: n,

@@ -8,8 +8,11 @@
 //! body `a` (the smaller id) to body `b`; forces and moments of its state are those on
 //! body `a`. Walls are never bonded.
 
-use super::{BondCounters, BondFormationRule, BondModel, BondProperties, ParallelBond};
+use super::{
+    BondCounters, BondFormationRule, BondModel, BondProperties, ConstantBondModel, ParallelBond,
+};
 use crate::body::BodySet;
+use crate::error::Result;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -22,12 +25,36 @@ use std::sync::Arc;
 pub struct BondHooks {
     model: Arc<dyn BondModel>,
     rule: Arc<dyn BondFormationRule>,
+    fixed: Option<BondProperties>,
 }
 
 impl BondHooks {
     /// Hooks from a bond model and a formation rule.
     pub fn new(model: Arc<dyn BondModel>, rule: Arc<dyn BondFormationRule>) -> BondHooks {
-        BondHooks { model, rule }
+        BondHooks {
+            model,
+            rule,
+            fixed: None,
+        }
+    }
+
+    /// Bonds with fixed `properties` (checked here): the engine skips the per-bond
+    /// hook call (and the coordination count it needs). The reference against which
+    /// the cost of the hook is measured.
+    pub fn fixed(
+        properties: BondProperties,
+        rule: Arc<dyn BondFormationRule>,
+    ) -> Result<BondHooks> {
+        Ok(BondHooks {
+            model: Arc::new(ConstantBondModel::new(properties)?),
+            rule,
+            fixed: Some(properties),
+        })
+    }
+
+    /// The fixed properties, when the hooks were made by [`BondHooks::fixed`].
+    pub fn fixed_properties(&self) -> Option<&BondProperties> {
+        self.fixed.as_ref()
     }
 
     /// The per-cycle bond model.
@@ -52,7 +79,9 @@ impl fmt::Debug for BondHooks {
 impl PartialEq for BondHooks {
     /// Equal when both hooks are the same objects.
     fn eq(&self, other: &BondHooks) -> bool {
-        Arc::ptr_eq(&self.model, &other.model) && Arc::ptr_eq(&self.rule, &other.rule)
+        Arc::ptr_eq(&self.model, &other.model)
+            && Arc::ptr_eq(&self.rule, &other.rule)
+            && self.fixed == other.fixed
     }
 }
 
