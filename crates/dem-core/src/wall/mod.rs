@@ -7,8 +7,11 @@
 //! file and one variant of [`WallKind`]: dispatch happens in [`WallKind`]'s impl only.
 
 pub mod cylinder;
+pub mod mesh;
 pub mod plane;
 
+pub use cylinder::CylinderWall;
+pub use mesh::{MeshContact, MeshFeature, MeshWall};
 pub use plane::PlaneWall;
 
 use nalgebra::Vector3;
@@ -44,6 +47,8 @@ pub trait Wall {
 pub enum WallKind {
     /// An infinite plane.
     Plane(PlaneWall),
+    /// A finite solid cylinder (a roller drum), analytic.
+    Cylinder(CylinderWall),
 }
 
 impl Wall for WallKind {
@@ -51,26 +56,31 @@ impl Wall for WallKind {
     fn probe(&self, centre: &Vector3<f64>) -> WallProbe {
         match self {
             WallKind::Plane(p) => p.probe(centre),
+            WallKind::Cylinder(c) => c.probe(centre),
         }
     }
     fn advance(&mut self, dt: f64) {
         match self {
             WallKind::Plane(p) => p.advance(dt),
+            WallKind::Cylinder(c) => c.advance(dt),
         }
     }
     fn travel(&self) -> f64 {
         match self {
             WallKind::Plane(p) => p.travel(),
+            WallKind::Cylinder(c) => c.travel(),
         }
     }
     fn mark_built(&mut self) {
         match self {
             WallKind::Plane(p) => p.mark_built(),
+            WallKind::Cylinder(c) => c.mark_built(),
         }
     }
     fn material(&self) -> usize {
         match self {
             WallKind::Plane(p) => p.material(),
+            WallKind::Cylinder(c) => c.material(),
         }
     }
 }

@@ -5,5 +5,6 @@ mod clump;
 mod conservation;
 mod determinism;
 mod extremes;
+mod mesh;
 mod scenes;
 mod walls_io;

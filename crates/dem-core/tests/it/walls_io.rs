@@ -57,7 +57,9 @@ fn a_moving_plane_does_work_that_the_books_account_for() {
         e.wall_work
     );
     // The lid moved exactly v·t.
-    let WallKind::Plane(pl) = w.walls().get(1);
+    let WallKind::Plane(pl) = w.walls().get(1) else {
+        panic!("wall 1 is the plane lid");
+    };
     let lid = pl.point().z;
     let expect = 0.011 - 0.5 * w.time();
     assert!((lid - expect).abs() < 1e-15, "{lid} vs {expect}");
