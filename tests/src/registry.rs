@@ -12,5 +12,6 @@ pub fn cases() -> Vec<Case> {
     all.extend(cases::dem::cases());
     all.extend(cases::bond::cases());
     all.extend(cases::clump::cases());
+    all.extend(cases::wall::cases());
     all
 }

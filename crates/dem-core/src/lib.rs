@@ -19,7 +19,5 @@ pub use error::{DemError, Result};
 pub use integrate::{Damping, TimeStepPolicy};
 pub use material::{Material, MaterialPair, MaterialTable, PairOverride};
 pub use nalgebra as na;
-pub use wall::{
-    CylinderWall, MeshContact, MeshFeature, MeshWall, PlaneWall, Wall, WallKind, WallSet,
-};
+pub use wall::{PlaneWall, Wall, WallKind, WallSet};
 pub use world::{Energy, Params, Timings, Warning, World, step};

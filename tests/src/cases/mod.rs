@@ -5,3 +5,4 @@ pub mod clump;
 pub mod dem;
 pub mod heat;
 pub mod mortar;
+pub mod wall;

@@ -4,7 +4,8 @@
 //! [`WallKind`] variant answers as its own contact.
 
 use dem_core::na::{Point3, UnitQuaternion, Vector3};
-use dem_core::{CylinderWall, MeshFeature, MeshWall, PlaneWall, Wall, WallKind};
+use dem_core::wall::{CylinderWall, MeshFeature, MeshWall};
+use dem_core::{PlaneWall, Wall, WallKind};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// The square [−1, 1]² at z = 0, split along the diagonal (0)–(2).
