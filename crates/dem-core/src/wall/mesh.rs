@@ -18,7 +18,8 @@
 //! is the plane distance `d = |(c − a)·n̂|`, so a flat mesh answers exactly as a plane;
 //! otherwise `d = |c − q|`. A sphere of radius `r` touches when `δ = r − d > 0`; the
 //! normal `n̂ = (c − q)/d` points from the mesh to the sphere (on a face, `±` the face
-//! normal, the side of the sphere: the mesh is a two-sided shell).
+//! normal, the side of the sphere: the mesh is a two-sided shell). A centre exactly on
+//! the surface (`d = 0`) takes the normal of the triangle that reports it.
 //!
 //! # Each feature once
 //!
@@ -434,11 +435,7 @@ impl MeshWall {
             };
             let (q, feature, d, n) = self.closest_on(t, tri, &c);
             let overlap = radius - d;
-            if overlap > 0.0
-                && d > 0.0
-                && !found.iter().any(|f| f.0 == feature)
-                && self.in_cone(feature, &n)
-            {
+            if overlap > 0.0 && !found.iter().any(|f| f.0 == feature) && self.in_cone(feature, &n) {
                 found.push((feature, overlap, n, q));
             }
         }

@@ -103,6 +103,11 @@ fn flat_mesh_equals_the_plane_exactly() {
         assert_eq!(cs[0].point, Point3::new(c.x, c.y, 0.0));
         assert!(matches!(cs[0].feature, MeshFeature::Face(_)));
     }
+    // Centre on the surface: overlap r, the face normal (the triangles' +z).
+    let on = m.contacts(&Point3::new(0.3, -0.4, 0.0), r);
+    assert_eq!(on.len(), 1);
+    assert_eq!(on[0].overlap, r);
+    assert_eq!(on[0].normal, Vector3::z());
     // Just out of reach, and below (two-sided shell).
     assert!(m.contacts(&Point3::new(0.3, 0.2, 0.0100001), r).is_empty());
     let below = m.contacts(&Point3::new(0.3, -0.4, -0.008), r);
@@ -285,4 +290,42 @@ fn resting_on_the_faceted_drum_matches_the_analytic_drum() {
         // The normal is within half a facet of the radial one.
         assert!(cs[0].normal.dot(&exact.normal) >= (0.5 * facet).cos() - 1e-12);
     }
+}
+
+/// All round the faceted drum (N = 1024, BVH queries at every angle) and at its rim.
+#[test]
+fn faceted_drum_all_round_and_at_the_rim() {
+    let (big_r, r, delta): (f64, f64, f64) = (0.6, 0.01, 1e-4);
+    let centre = Point3::new(0.0, 0.0, 1.0);
+    let analytic = CylinderWall::new(centre, Vector3::y(), big_r, 1.0, 0).unwrap();
+    let n = 1024usize;
+    let mesh = MeshWall::drum(centre, Vector3::y(), big_r, 1.0, n, 8, 0).unwrap();
+    let sagitta = big_r * (1.0 - (PI / n as f64).cos());
+    for k in 0..360 {
+        // Irrational steps so no angle sits on a facet pattern.
+        let phi = 2.0 * PI * (k as f64 * 0.618_033_988_75).fract();
+        let y = 0.9 * (k as f64 * 0.754_877_666_2).fract() - 0.45;
+        let dir = Vector3::new(phi.sin(), 0.0, phi.cos());
+        let c = centre + (big_r + r - delta) * dir + Vector3::new(0.0, y, 0.0);
+        let exact = analytic.contact(&c, r).unwrap();
+        let cs = mesh.contacts(&c, r);
+        assert_eq!(cs.len(), 1, "at phi = {phi}, y = {y}: {cs:?}");
+        // δ − s ≤ δ_mesh ≤ δ: the chords lie inside the circle by at most s.
+        assert!(cs[0].overlap <= exact.overlap + 1e-13, "{phi}");
+        assert!(cs[0].overlap >= exact.overlap - sagitta - 1e-13, "{phi}");
+    }
+    // Beyond the rim over the top vertex line: the rim polygon's vertex is on the
+    // circle, so the overlap is the analytic one, 20 mm (sphere 50 mm, 30 mm away).
+    let e = Vector3::new(0.0, 1.0, 1.0).normalize();
+    let c = Point3::new(0.0, 0.5, 1.0 + big_r) + 0.03 * e;
+    let cs = mesh.contacts(&c, 0.05);
+    assert_eq!(cs.len(), 1, "{cs:?}");
+    assert!(matches!(cs[0].feature, MeshFeature::Vertex(_)));
+    assert!((cs[0].overlap - 0.02).abs() < 1e-12);
+    assert!((cs[0].normal - e).norm() < 1e-12);
+    // Facing the flat end cap (a fan): one face contact, 10 mm overlap.
+    let cs = mesh.contacts(&Point3::new(0.2, -0.54, 1.1), 0.05);
+    assert_eq!(cs.len(), 1, "{cs:?}");
+    assert!((cs[0].overlap - 0.01).abs() < 1e-12);
+    assert!((cs[0].normal + Vector3::y()).norm() < 1e-12);
 }
