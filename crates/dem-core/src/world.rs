@@ -913,6 +913,26 @@ fn step_with<L: ContactLaw>(law: &L, p: &Params, w: &mut World) -> Result<()> {
     sum_forces(p, w, true)
 }
 
+/// Touching contacts (body and wall) per body, storage order, in parallel over the
+/// per-body contact index: the coordination numbers the bond hook receives.
+fn coordination(w: &World) -> Vec<u32> {
+    let (csr, cs, ws) = (&w.csr, &w.contacts.state, &w.wall_contacts.state);
+    (0..w.bodies.len())
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|i| {
+            let (a, e) = (csr.start[i] as usize, csr.start[i + 1] as usize);
+            let body = csr.entries[a..e]
+                .iter()
+                .filter(|&&k| cs[(k >> 1) as usize].overlap > 0.0)
+                .count();
+            let (a, e) = (csr.wall_start[i] as usize, csr.wall_start[i + 1] as usize);
+            let wall = ws[a..e].iter().filter(|s| s.overlap > 0.0).count();
+            (body + wall) as u32
+        })
+        .collect()
+}
+
 /// The bond work of the cycle ([`crate::bond::cycle`]), timed with the contacts.
 fn bond_cycle(p: &Params, w: &mut World, advance: bool) -> Result<()> {
     if w.bonds.is_empty() && p.bonds.is_none() {
@@ -920,12 +940,21 @@ fn bond_cycle(p: &Params, w: &mut World, advance: bool) -> Result<()> {
     }
     let t0 = Instant::now();
     let clock = w.bond_clock(p);
+    let wants_coordination = p
+        .bonds
+        .as_ref()
+        .is_some_and(|h| h.fixed_properties().is_none());
+    let coord = if wants_coordination {
+        coordination(w)
+    } else {
+        Vec::new()
+    };
     let r = cycle::run(
         p.bonds.as_ref(),
         &w.bodies,
         &w.contacts,
-        &w.wall_contacts,
         &mut w.bonds,
+        &coord,
         &clock,
         advance,
     );

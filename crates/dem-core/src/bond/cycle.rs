@@ -150,14 +150,16 @@ fn geometry(bodies: &BodySet, i: usize, j: usize) -> Option<Geometry> {
     })
 }
 
-/// One cycle of bond work (see the module documentation). `advance` is false for the
-/// first force evaluation of a run (no motion has happened yet: zero increments).
+/// One cycle of bond work (see the module documentation). `coord` holds the touching
+/// contacts per body (storage order; may be empty with fixed properties). `advance` is
+/// false for the first force evaluation of a run (no motion has happened yet: zero
+/// increments).
 pub(crate) fn run(
     hooks: Option<&BondHooks>,
     bodies: &BodySet,
     contacts: &ContactList,
-    wall_contacts: &ContactList,
     set: &mut BondSet,
+    coord: &[u32],
     clock: &Clock,
     advance: bool,
 ) -> Result<()> {
@@ -179,11 +181,13 @@ pub(crate) fn run(
     };
     refresh(set, bodies, clock)?;
     let fixed = hooks.fixed_properties().copied();
-    let coord = if fixed.is_some() {
-        Vec::new()
-    } else {
-        coordination(bodies.len(), contacts, wall_contacts)
-    };
+    if fixed.is_none() && coord.len() != bodies.len() {
+        return Err(DemError::InvalidParameter {
+            field: "bond.coordination",
+            value: coord.len() as f64,
+            reason: "one coordination number per body is needed for the bond model",
+        });
+    }
     let dt = clock.dt;
     let h = if advance { dt } else { 0.0 };
     let model = hooks.model();

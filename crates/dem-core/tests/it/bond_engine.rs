@@ -314,7 +314,8 @@ fn a_cantilever_of_bonded_spheres_deflects_as_euler_bernoulli() {
     );
 }
 
-fn bonded_box(n: usize, seed: u64) -> (World, Params) {
+/// A jittered box whose touching pairs are bonded with weak, damped bonds.
+pub fn bonded_box(n: usize, seed: u64) -> (World, Params) {
     let (mut w, p) = jittered_box(n, seed, false);
     // Weak, small bonds so that some break during the run and some form.
     let weak = BondProperties {
@@ -335,7 +336,8 @@ fn bonded_box(n: usize, seed: u64) -> (World, Params) {
     (w, p)
 }
 
-fn bond_bits(w: &World) -> Vec<u64> {
+/// [`bits`] plus every bond key, state and intactness.
+pub fn bond_bits(w: &World) -> Vec<u64> {
     let mut out = bits(w);
     for (ids, b) in w.bonds().iter() {
         out.extend(ids);

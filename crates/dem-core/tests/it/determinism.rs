@@ -30,11 +30,26 @@ fn one_and_two_threads_give_identical_bits_hertz() {
 
 #[test]
 fn restart_from_checkpoint_continues_bitwise() {
-    let (mut w, p) = jittered_box(64, 11, false);
+    restart_continues_bitwise(false);
+}
+
+#[test]
+fn restart_from_checkpoint_continues_bitwise_with_bonds() {
+    restart_continues_bitwise(true);
+}
+
+/// Checkpoint after 300 steps, go on 300; reload, go on 300: same bits (bond states
+/// and counters too when `bonded`).
+fn restart_continues_bitwise(bonded: bool) {
+    let (mut w, p) = if bonded {
+        crate::bond_engine::bonded_box(64, 11)
+    } else {
+        jittered_box(64, 11, false)
+    };
     for _ in 0..300 {
         step(&p, &mut w).unwrap();
     }
-    let dir = std::env::temp_dir().join(format!("dem-core-ckpt-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("dem-core-ckpt-{}-{bonded}", std::process::id()));
     let path = dir.join("run.ckpt");
     checkpoint::save(&path, &w).unwrap();
     for _ in 0..300 {
@@ -46,6 +61,12 @@ fn restart_from_checkpoint_continues_bitwise() {
         step(&p, &mut r).unwrap();
     }
     assert_eq!(bits(&w), bits(&r));
+    assert_eq!(
+        crate::bond_engine::bond_bits(&w),
+        crate::bond_engine::bond_bits(&r)
+    );
+    assert_eq!(w.bonds().totals(), r.bonds().totals());
+    assert_eq!(bonded, !w.bonds().is_empty());
     assert_eq!(w.energy(&p), r.energy(&p));
     assert_eq!(w.list_builds(), r.list_builds());
     let _ = std::fs::remove_dir_all(&dir);
