@@ -442,3 +442,51 @@ fn bonds_without_a_model_are_refused_naming_the_bond() {
     let e = w.bond_touching(&bare).unwrap_err().to_string();
     assert!(e.contains("params.bonds"), "{e}");
 }
+
+#[test]
+fn an_undamped_bonded_pair_conserves_kinetic_plus_bond_strain_energy() {
+    // Two free spheres 0.1 µm apart (no contact), joined by a strong bond, set vibrating
+    // in stretch, shear, bending and twist. Velocity Verlet keeps the total within its
+    // O((ωΔt)²) fluctuation: with Δt a twentieth of the (conservative) critical step,
+    // (ωΔt)² ≤ 1e-2, and the bound is 1e-3 (measured: 1.7e-4).
+    let mut w = World::new(MaterialTable::new(vec![material(2500.0)]).unwrap());
+    w.add_body(BodyBuilder::sphere(R).position(Point3::origin()))
+        .unwrap();
+    w.add_body(
+        BodyBuilder::sphere(R)
+            .position(Point3::new(2.0 * R + 1e-7, 0.0, 0.0))
+            .velocity(Vector3::new(1e-3, 5e-4, 0.0))
+            .angular_velocity(Vector3::new(1.0, 0.5, 0.2)),
+    )
+    .unwrap();
+    let law = ContactModel::Linear(LinearSpringDashpot::fixed(1.0e4, 1.0e4).unwrap());
+    let p0 = Params::new(1e-9, law)
+        .unwrap()
+        .with_skin(4e-7)
+        .unwrap()
+        .with_bonds(
+            Arc::new(ConstantBondModel::new(strong()).unwrap()),
+            Arc::new(GapRule::new(2e-7).unwrap()),
+        );
+    assert_eq!(w.bond_touching(&p0).unwrap(), 1);
+    step(&p0, &mut w).unwrap();
+    let (crit, _) = w.critical_timestep(&p0).unwrap();
+    let p = p0.with_dt(crit / 20.0).unwrap();
+    let total = |w: &World| {
+        let e = w.energy(&p);
+        e.kinetic_translational + e.kinetic_rotational + e.bond_elastic
+    };
+    let e0 = total(&w);
+    let mut worst: f64 = 0.0;
+    let mut peak_strain: f64 = 0.0;
+    for _ in 0..20_000 {
+        step(&p, &mut w).unwrap();
+        worst = worst.max((total(&w) - e0).abs());
+        peak_strain = peak_strain.max(w.energy(&p).bond_elastic);
+    }
+    assert!(w.bonds().get(0, 1).unwrap().is_intact());
+    // The bond must really exchange energy with the motion for the test to mean much.
+    assert!(peak_strain > 0.3 * e0, "peak strain {peak_strain} of {e0}");
+    assert!(worst <= 1e-3 * e0, "energy drift {worst} of {e0}");
+    assert_eq!(w.energy(&p).dissipated_bonds, 0.0);
+}
