@@ -490,3 +490,73 @@ fn an_undamped_bonded_pair_conserves_kinetic_plus_bond_strain_energy() {
     assert!(worst <= 1e-3 * e0, "energy drift {worst} of {e0}");
     assert_eq!(w.energy(&p).dissipated_bonds, 0.0);
 }
+
+/// A 4×4×4 simple cubic lattice of touching spheres, added in reverse raster order (so
+/// that a spatial sort reorders them), all neighbours bonded with [`mortar`] bonds,
+/// small seeded velocities.
+fn bonded_lattice(sort: bool) -> (World, Params) {
+    let mut w = World::new(MaterialTable::new(vec![material(2500.0)]).unwrap());
+    let m = 4;
+    let mut seed: u64 = 7;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for k in (0..m * m * m).rev() {
+        let (x, y, z) = (k % m, (k / m) % m, k / (m * m));
+        let v = Vector3::new(rnd(), rnd(), rnd()) * 1.0e-2;
+        let c = Point3::new(x as f64, y as f64, z as f64) * (2.0 * R);
+        w.add_body(BodyBuilder::sphere(R).position(c).velocity(v).id(k as u64))
+            .unwrap();
+    }
+    let law = ContactModel::Linear(LinearSpringDashpot::fixed(1.0e4, 1.0e4).unwrap());
+    let mut p = Params::new(2.0e-7, law)
+        .unwrap()
+        .with_skin(1.0e-5)
+        .unwrap()
+        .with_bonds(
+            Arc::new(ConstantBondModel::new(mortar()).unwrap()),
+            Arc::new(GapRule::new(1.0e-6).unwrap()),
+        );
+    if sort {
+        p = p.with_spatial_sort(1);
+    }
+    assert_eq!(w.bond_touching(&p).unwrap(), 3 * m * m * (m - 1));
+    (w, p)
+}
+
+#[test]
+fn bonds_follow_their_bodies_through_spatial_sorting() {
+    // Reordering the bodies changes only storage (and summation order, hence round-off):
+    // every bond keeps its pair, its state and, after 2000 steps, its force to 1e-6
+    // relative.
+    let (mut a, p) = bonded_lattice(false);
+    let (mut b, sorted) = bonded_lattice(true);
+    for _ in 0..2000 {
+        step(&p, &mut a).unwrap();
+        step(&sorted, &mut b).unwrap();
+    }
+    let moved = (0..b.bodies().len()).any(|i| b.bodies().id(i) != a.bodies().id(i));
+    assert!(moved, "the sort left the storage order alone");
+    assert_eq!(a.bonds().len(), b.bonds().len());
+    let mut compared = 0;
+    for ((ka, ba), (kb, bb)) in a.bonds().iter().zip(b.bonds().iter()) {
+        assert_eq!(ka, kb);
+        assert_eq!(ba.is_intact(), bb.is_intact(), "bond {ka:?}");
+        let (fa, fb) = (
+            ba.state().normal_force().tension(),
+            bb.state().normal_force().tension(),
+        );
+        let (sa, sb) = (ba.state().shear_force(), bb.state().shear_force());
+        let scale = fa.abs().max(sa.norm()).max(1e-9);
+        assert!((fa - fb).abs() <= 1e-6 * scale, "bond {ka:?}: {fa} vs {fb}");
+        assert!(
+            (sa - sb).norm() <= 1e-6 * scale,
+            "bond {ka:?}: {sa} vs {sb}"
+        );
+        compared += usize::from(ba.is_intact() && fa.abs() > 1e-6);
+    }
+    assert!(compared > 20, "{compared} loaded intact bonds compared");
+}
