@@ -13,6 +13,18 @@
 //! ([`BondModel`], with [`ConstantBondModel`]), the re-gluing rule
 //! ([`BondFormationRule`], with [`GapRule`]) and the counters ([`BondCounters`]).
 //!
+//! **In the engine.** [`crate::Params::with_bonds`] turns bonds on with a model and a
+//! rule ([`BondHooks`]; [`BondHooks::fixed`] for fixed properties without a hook call);
+//! [`crate::World::bond_touching`] bonds a specimen at set-up; [`crate::World::bonds`]
+//! gives the [`BondSet`] (keyed by global body ids, kept across neighbour-list
+//! rebuilds, saved in checkpoints) with the per-step counters. Every cycle, after the
+//! contact forces, each intact bond is updated from the bodies' motion, the hook giving
+//! its properties; its force and torques join the contact forces in each body's
+//! fixed-order sum, and listed pairs without an intact bond are offered to the rule. A
+//! broken bond re-glues only after its gap has been outside the rule since it broke.
+//! Bond stiffnesses enter the critical step; bond strain energy and bond dissipation
+//! enter [`crate::Energy`].
+//!
 //! # Theory (Potyondy & Cundall 2004; Itasca `linearpbond`)
 //!
 //! **Frame and signs.** The contact frame is the one of [`crate::contact`]: unit normal
