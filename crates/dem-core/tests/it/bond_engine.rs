@@ -314,7 +314,8 @@ fn a_cantilever_of_bonded_spheres_deflects_as_euler_bernoulli() {
     );
 }
 
-fn bonded_box(n: usize, seed: u64) -> (World, Params) {
+/// A jittered box whose touching pairs are bonded with weak, damped bonds.
+pub fn bonded_box(n: usize, seed: u64) -> (World, Params) {
     let (mut w, p) = jittered_box(n, seed, false);
     // Weak, small bonds so that some break during the run and some form.
     let weak = BondProperties {
@@ -335,7 +336,8 @@ fn bonded_box(n: usize, seed: u64) -> (World, Params) {
     (w, p)
 }
 
-fn bond_bits(w: &World) -> Vec<u64> {
+/// [`bits`] plus every bond key, state and intactness.
+pub fn bond_bits(w: &World) -> Vec<u64> {
     let mut out = bits(w);
     for (ids, b) in w.bonds().iter() {
         out.extend(ids);
@@ -439,4 +441,122 @@ fn bonds_without_a_model_are_refused_naming_the_bond() {
     );
     let e = w.bond_touching(&bare).unwrap_err().to_string();
     assert!(e.contains("params.bonds"), "{e}");
+}
+
+#[test]
+fn an_undamped_bonded_pair_conserves_kinetic_plus_bond_strain_energy() {
+    // Two free spheres 0.1 µm apart (no contact), joined by a strong bond, set vibrating
+    // in stretch, shear, bending and twist. Velocity Verlet keeps the total within its
+    // O((ωΔt)²) fluctuation: with Δt a twentieth of the (conservative) critical step,
+    // (ωΔt)² ≤ 1e-2, and the bound is 1e-3 (measured: 1.7e-4).
+    let mut w = World::new(MaterialTable::new(vec![material(2500.0)]).unwrap());
+    w.add_body(BodyBuilder::sphere(R).position(Point3::origin()))
+        .unwrap();
+    w.add_body(
+        BodyBuilder::sphere(R)
+            .position(Point3::new(2.0 * R + 1e-7, 0.0, 0.0))
+            .velocity(Vector3::new(1e-3, 5e-4, 0.0))
+            .angular_velocity(Vector3::new(1.0, 0.5, 0.2)),
+    )
+    .unwrap();
+    let law = ContactModel::Linear(LinearSpringDashpot::fixed(1.0e4, 1.0e4).unwrap());
+    let p0 = Params::new(1e-9, law)
+        .unwrap()
+        .with_skin(4e-7)
+        .unwrap()
+        .with_bonds(
+            Arc::new(ConstantBondModel::new(strong()).unwrap()),
+            Arc::new(GapRule::new(2e-7).unwrap()),
+        );
+    assert_eq!(w.bond_touching(&p0).unwrap(), 1);
+    step(&p0, &mut w).unwrap();
+    let (crit, _) = w.critical_timestep(&p0).unwrap();
+    let p = p0.with_dt(crit / 20.0).unwrap();
+    let total = |w: &World| {
+        let e = w.energy(&p);
+        e.kinetic_translational + e.kinetic_rotational + e.bond_elastic
+    };
+    let e0 = total(&w);
+    let mut worst: f64 = 0.0;
+    let mut peak_strain: f64 = 0.0;
+    for _ in 0..20_000 {
+        step(&p, &mut w).unwrap();
+        worst = worst.max((total(&w) - e0).abs());
+        peak_strain = peak_strain.max(w.energy(&p).bond_elastic);
+    }
+    assert!(w.bonds().get(0, 1).unwrap().is_intact());
+    // The bond must really exchange energy with the motion for the test to mean much.
+    assert!(peak_strain > 0.3 * e0, "peak strain {peak_strain} of {e0}");
+    assert!(worst <= 1e-3 * e0, "energy drift {worst} of {e0}");
+    assert_eq!(w.energy(&p).dissipated_bonds, 0.0);
+}
+
+/// A 4×4×4 simple cubic lattice of touching spheres, added in reverse raster order (so
+/// that a spatial sort reorders them), all neighbours bonded with [`mortar`] bonds,
+/// small seeded velocities.
+fn bonded_lattice(sort: bool) -> (World, Params) {
+    let mut w = World::new(MaterialTable::new(vec![material(2500.0)]).unwrap());
+    let m = 4;
+    let mut seed: u64 = 7;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for k in (0..m * m * m).rev() {
+        let (x, y, z) = (k % m, (k / m) % m, k / (m * m));
+        let v = Vector3::new(rnd(), rnd(), rnd()) * 1.0e-2;
+        let c = Point3::new(x as f64, y as f64, z as f64) * (2.0 * R);
+        w.add_body(BodyBuilder::sphere(R).position(c).velocity(v).id(k as u64))
+            .unwrap();
+    }
+    let law = ContactModel::Linear(LinearSpringDashpot::fixed(1.0e4, 1.0e4).unwrap());
+    let mut p = Params::new(2.0e-7, law)
+        .unwrap()
+        .with_skin(1.0e-5)
+        .unwrap()
+        .with_bonds(
+            Arc::new(ConstantBondModel::new(mortar()).unwrap()),
+            Arc::new(GapRule::new(1.0e-6).unwrap()),
+        );
+    if sort {
+        p = p.with_spatial_sort(1);
+    }
+    assert_eq!(w.bond_touching(&p).unwrap(), 3 * m * m * (m - 1));
+    (w, p)
+}
+
+#[test]
+fn bonds_follow_their_bodies_through_spatial_sorting() {
+    // Reordering the bodies changes only storage (and summation order, hence round-off):
+    // every bond keeps its pair, its state and, after 2000 steps, its force to 1e-6
+    // relative.
+    let (mut a, p) = bonded_lattice(false);
+    let (mut b, sorted) = bonded_lattice(true);
+    for _ in 0..2000 {
+        step(&p, &mut a).unwrap();
+        step(&sorted, &mut b).unwrap();
+    }
+    let moved = (0..b.bodies().len()).any(|i| b.bodies().id(i) != a.bodies().id(i));
+    assert!(moved, "the sort left the storage order alone");
+    assert_eq!(a.bonds().len(), b.bonds().len());
+    let mut compared = 0;
+    for ((ka, ba), (kb, bb)) in a.bonds().iter().zip(b.bonds().iter()) {
+        assert_eq!(ka, kb);
+        assert_eq!(ba.is_intact(), bb.is_intact(), "bond {ka:?}");
+        let (fa, fb) = (
+            ba.state().normal_force().tension(),
+            bb.state().normal_force().tension(),
+        );
+        let (sa, sb) = (ba.state().shear_force(), bb.state().shear_force());
+        let scale = fa.abs().max(sa.norm()).max(1e-9);
+        assert!((fa - fb).abs() <= 1e-6 * scale, "bond {ka:?}: {fa} vs {fb}");
+        assert!(
+            (sa - sb).norm() <= 1e-6 * scale,
+            "bond {ka:?}: {sa} vs {sb}"
+        );
+        compared += usize::from(ba.is_intact() && fa.abs() > 1e-6);
+    }
+    assert!(compared > 20, "{compared} loaded intact bonds compared");
 }
