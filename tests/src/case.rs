@@ -97,6 +97,38 @@ pub struct Case {
 }
 
 impl Case {
+    /// A verification case of crate `krate`.
+    pub const fn verify(
+        krate: &'static str,
+        name: &'static str,
+        summary: &'static str,
+        run: CaseFn,
+    ) -> Case {
+        Case {
+            name,
+            krate,
+            kind: Kind::Verify,
+            summary,
+            run,
+        }
+    }
+
+    /// A benchmark case of crate `krate`.
+    pub const fn bench(
+        krate: &'static str,
+        name: &'static str,
+        summary: &'static str,
+        run: CaseFn,
+    ) -> Case {
+        Case {
+            name,
+            krate,
+            kind: Kind::Bench,
+            summary,
+            run,
+        }
+    }
+
     /// Runs the case and wraps its rows in a [`Record`] with time and date.
     pub fn record(&self, ctx: &Context) -> Result<Record, CaseError> {
         let start = Instant::now();

@@ -688,13 +688,7 @@ mod engine {
 }
 
 fn verify(name: &'static str, summary: &'static str, run: crate::case::CaseFn) -> Case {
-    Case {
-        name,
-        krate: "dem-core",
-        kind: Kind::Verify,
-        summary,
-        run,
-    }
+    Case::verify("dem-core", name, summary, run)
 }
 
 /// The bond and Burgers cases of `dem-core`.
@@ -753,28 +747,4 @@ pub fn cases() -> Vec<Case> {
             run: engine::update_overhead,
         },
     ]
-}
-
-#[cfg(test)]
-mod tests {
-    use crate::case::Context;
-
-    #[test]
-    fn every_bond_case_passes_at_quick_fidelity() {
-        let ctx = Context::quick();
-        for case in super::cases() {
-            let rows = (case.run)(&ctx).unwrap_or_else(|e| panic!("{}: {e}", case.name));
-            assert!(!rows.is_empty(), "{} gave no rows", case.name);
-            for r in &rows {
-                assert!(
-                    r.ok(),
-                    "{}: {} = {} fails {:?}",
-                    case.name,
-                    r.quantity,
-                    r.value,
-                    r.check
-                );
-            }
-        }
-    }
 }

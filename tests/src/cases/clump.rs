@@ -13,7 +13,7 @@
 //! - drum: distance from a point to a solid finite cylinder in closed form for each
 //!   region (mantle, flat end cap, rim circle), rolling contact `v + ω × r = 0`.
 
-use crate::case::{Case, CaseError, Context, Kind};
+use crate::case::{Case, CaseError, Context};
 use crate::record::Row;
 use dem_core::clump::{ClumpTemplate, Pebble, principal_axes};
 use dem_core::integrate::rotation::{PrincipalMoments, RigidRotor};
@@ -377,13 +377,7 @@ fn cylinder_geometry(_ctx: &Context) -> Result<Vec<Row>, CaseError> {
 }
 
 fn verify(name: &'static str, summary: &'static str, run: crate::case::CaseFn) -> Case {
-    Case {
-        name,
-        krate: "dem-core",
-        kind: Kind::Verify,
-        summary,
-        run,
-    }
+    Case::verify("dem-core", name, summary, run)
 }
 
 /// The clump and drum cases of `dem-core`.
@@ -425,28 +419,4 @@ pub fn cases() -> Vec<Case> {
             cylinder_geometry,
         ),
     ]
-}
-
-#[cfg(test)]
-mod tests {
-    use crate::case::Context;
-
-    #[test]
-    fn every_clump_case_passes_at_quick_fidelity() {
-        let ctx = Context::quick();
-        for case in super::cases() {
-            let rows = (case.run)(&ctx).unwrap_or_else(|e| panic!("{}: {e}", case.name));
-            assert!(!rows.is_empty(), "{} gave no rows", case.name);
-            for r in &rows {
-                assert!(
-                    r.ok(),
-                    "{}: {} = {} fails {:?}",
-                    case.name,
-                    r.quantity,
-                    r.value,
-                    r.check
-                );
-            }
-        }
-    }
 }

@@ -494,13 +494,7 @@ fn resting_column(ctx: &Context) -> Result<Vec<Row>, CaseError> {
 }
 
 fn verify(name: &'static str, summary: &'static str, run: crate::case::CaseFn) -> Case {
-    Case {
-        name,
-        krate: "dem-core",
-        kind: Kind::Verify,
-        summary,
-        run,
-    }
+    Case::verify("dem-core", name, summary, run)
 }
 
 /// The cases of `dem-core`.
@@ -566,48 +560,4 @@ pub fn cases() -> Vec<Case> {
             run: accuracy::speed_accuracy,
         },
     ]
-}
-
-#[cfg(test)]
-mod tests {
-    use crate::case::Context;
-
-    #[test]
-    fn benchmarks_run_at_quick_fidelity() {
-        let ctx = Context::quick();
-        for case in super::cases() {
-            if case.kind == crate::case::Kind::Bench {
-                let rows = (case.run)(&ctx).unwrap_or_else(|e| panic!("{}: {e}", case.name));
-                assert!(rows.iter().all(|r| r.value.is_finite()), "{}", case.name);
-                if case.name.starts_with("settle") {
-                    let same = rows
-                        .iter()
-                        .find(|r| r.quantity == "identical_across_threads");
-                    assert_eq!(same.map(|r| r.value), Some(1.0), "{}", case.name);
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn every_dem_case_passes_at_quick_fidelity() {
-        let ctx = Context::quick();
-        for case in super::cases() {
-            if case.kind != crate::case::Kind::Verify {
-                continue;
-            }
-            let rows = (case.run)(&ctx).unwrap_or_else(|e| panic!("{}: {e}", case.name));
-            assert!(!rows.is_empty(), "{} gave no rows", case.name);
-            for r in &rows {
-                assert!(
-                    r.ok(),
-                    "{}: {} = {} fails {:?}",
-                    case.name,
-                    r.quantity,
-                    r.value,
-                    r.check
-                );
-            }
-        }
-    }
 }

@@ -1467,22 +1467,4 @@ mod tests {
         // at Fo = 0 the series is the uniform initial state (away from the surface)
         assert!((slab_series(1.0, 0.0, 0.5) - 1.0).abs() < 1e-2);
     }
-
-    #[test]
-    fn every_heat_case_passes_at_quick_fidelity() {
-        let ctx = Context::quick();
-        for case in cases() {
-            let rows = (case.run)(&ctx).unwrap_or_else(|e| panic!("{}: {e}", case.name));
-            for r in &rows {
-                assert!(
-                    r.ok(),
-                    "{}: {} = {} fails {:?}",
-                    case.name,
-                    r.quantity,
-                    r.value,
-                    r.check
-                );
-            }
-        }
-    }
 }

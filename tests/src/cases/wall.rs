@@ -220,13 +220,7 @@ fn bench_drum(ctx: &Context) -> Result<Vec<Row>, CaseError> {
 }
 
 fn verify(name: &'static str, summary: &'static str, run: crate::case::CaseFn) -> Case {
-    Case {
-        name,
-        krate: "dem-core",
-        kind: Kind::Verify,
-        summary,
-        run,
-    }
+    Case::verify("dem-core", name, summary, run)
 }
 
 /// The mesh-wall cases of `dem-core`.
@@ -255,28 +249,4 @@ pub fn cases() -> Vec<Case> {
             run: bench_drum,
         },
     ]
-}
-
-#[cfg(test)]
-mod tests {
-    use crate::case::Context;
-
-    #[test]
-    fn every_wall_case_passes_at_quick_fidelity() {
-        let ctx = Context::quick();
-        for case in super::cases() {
-            let rows = (case.run)(&ctx).unwrap_or_else(|e| panic!("{}: {e}", case.name));
-            assert!(!rows.is_empty(), "{} gave no rows", case.name);
-            for r in &rows {
-                assert!(
-                    r.ok(),
-                    "{}: {} = {} fails {:?}",
-                    case.name,
-                    r.quantity,
-                    r.value,
-                    r.check
-                );
-            }
-        }
-    }
 }

@@ -54,6 +54,14 @@ fn every_benchmark_case_runs_at_quick_fidelity() {
                 row.quantity,
                 row.value
             );
+            // A benchmark that compares its thread counts reports 1 for identical bits.
+            if row.quantity == "identical_across_threads" {
+                assert_eq!(
+                    row.value, 1.0,
+                    "{}: results differ across threads",
+                    case.name
+                );
+            }
         }
     }
 }
