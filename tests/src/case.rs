@@ -25,7 +25,7 @@ pub enum Fidelity {
     /// must still be the real ones (a quick case may only pick coarser references whose
     /// tolerance it states).
     Quick,
-    /// The sizes the issue names, in release mode.
+    /// The sizes the specification names, in release mode.
     Full,
 }
 
@@ -84,7 +84,7 @@ pub type CaseFn = fn(&Context) -> Result<Vec<Row>, CaseError>;
 /// One registered case.
 #[derive(Debug, Clone, Copy)]
 pub struct Case {
-    /// Stable name, as issues and docs give it.
+    /// Stable name, as the docs give it.
     pub name: &'static str,
     /// The crate the case verifies or measures.
     pub krate: &'static str,

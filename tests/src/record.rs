@@ -161,7 +161,7 @@ impl Row {
 /// The record of one case: what `target/verify/<case>.json` holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Record {
-    /// Stable case name (issues and docs refer to it).
+    /// Stable case name (the docs refer to it).
     pub case: String,
     /// The crate whose behaviour the case verifies or measures.
     #[serde(rename = "crate")]

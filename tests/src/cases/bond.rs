@@ -97,7 +97,7 @@ fn tension_break(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         1_000_000,
     )?;
     Ok(vec![
-        // 0.5 %: the tolerance (one increment overshoots by ≤ 0.05 %).
+        // 0.5 %: the required tolerance (one increment overshoots by ≤ 0.05 %).
         Row::relative("break_force", o.normal_force.tension(), f_c, 0.005, "N"),
         mode_row("broke_in_tension", &o, BondBreak::Tension),
     ])
@@ -137,7 +137,7 @@ fn shear_break(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         ("tension_0.5mpa", -0.5e6),
     ] {
         let (fs, expect, o) = shear_at(ctx, sigma)?;
-        // 0.5 %: the tolerance (one increment overshoots by ≤ 0.05 %).
+        // 0.5 %: the required tolerance (one increment overshoots by ≤ 0.05 %).
         rows.push(Row::relative(
             &format!("shear_break_force_sigma_{label}"),
             fs,
@@ -331,7 +331,7 @@ fn burgers_creep(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         worst = worst.max((u - creep_closed(t)).abs() / creep_closed(t));
     }
     Ok(vec![
-        // 1 %: the tolerance, over the whole curve.
+        // 1 %: the required tolerance, over the whole curve.
         Row::range("creep_max_relative_error", worst, None, Some(0.01), "1"),
         Row::relative("creep_final_displacement", u, creep_closed(t), 0.01, "m"),
     ])
@@ -477,7 +477,7 @@ mod engine {
         let f_c = props.tensile_strength * PI * R * R;
         Ok(vec![
             Row::absolute("bonds_made", made as f64, 1.0, 0.0, "1"),
-            // 0.5 %: the tolerance (one increment is 1/2000 of the break force).
+            // 0.5 %: the required tolerance (one increment is 1/2000 of the break force).
             Row::relative("break_force", last, f_c, 0.005, "N"),
             Row::absolute(
                 "broken_in_tension",
@@ -570,7 +570,7 @@ mod engine {
         let calls = counting.1.load(Ordering::Relaxed) as f64;
         Ok(vec![
             Row::absolute("bonds_made", made as f64, n as f64, 0.0, "1"),
-            // 5 %: the tolerance.
+            // 5 %: the required tolerance.
             Row::relative(
                 "tip_deflection",
                 -w.bodies().position(n).z,

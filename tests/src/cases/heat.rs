@@ -383,7 +383,7 @@ fn semi_infinite_flux(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     for z in [0.0, 0.01, 0.02] {
         let exact = 2.0 * q * sq / k * ierfc(z / (2.0 * sq));
         let v = u.value(&Point3::new(depth - z, 0.005, 0.0), t_end);
-        // the 1 % bound; the discretisation error here is ~1e-3 (quick) or less
+        // the required 1 % bound; the discretisation error here is ~1e-3 (quick) or less
         rows.push(Row::relative(
             &format!("temperature_rise_depth_{}mm", (z * 1000.0) as i32),
             v,
@@ -452,7 +452,7 @@ fn slab_convection(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                 .map_err(ferr("field"))?;
             for (name, x) in [("centre", 0.0), ("surface", 1.0)] {
                 let v = u.value(&Point3::new(x, 0.025, 0.0), s.time());
-                // the 1 % bound on θ/θ0
+                // the required 1 % bound on θ/θ0
                 rows.push(Row::relative(
                     &format!("theta_bi{bi}_fo{fo}_{name}"),
                     v,
@@ -567,7 +567,7 @@ fn energy_balance(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let mat = Material::new(2.0, 2000.0, 1000.0).map_err(err("material"))?;
     let run = energy_run(ctx, mat, 2.0e6, true, 1e-6)?;
     Ok(vec![
-        // the 0.5 % bound
+        // the required 0.5 % bound
         Row::relative(
             "energy_in_vs_stored_plus_lost",
             run.stored + run.loss,
@@ -630,7 +630,7 @@ fn energy_balance_variable_capacity(ctx: &Context) -> Result<Vec<Row>, CaseError
         a.1 + (b.1 - a.1) * ((t - a.0) / (b.0 - a.0)).clamp(0.0, 1.0)
     };
     Ok(vec![
-        // the 0.5 % bound, as for the constant capacity (the trapezoid on the
+        // the required 0.5 % bound, as for the constant capacity (the trapezoid on the
         // surface loss is the only approximation in the balance)
         Row::relative(
             "energy_in_vs_stored_plus_lost",
@@ -800,7 +800,7 @@ fn moving_source(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         let val = u.value(&Point3::new(xend + xi, y, z), s.time());
         let rho = f64::sqrt(y * y + z * z);
         let exact = moving_gaussian(q0, a, 1.0, alpha, v, xi, rho, t_ref);
-        // the 2 % bound
+        // the required 2 % bound
         rows.push(Row::relative(
             &format!("temperature_rise_{name}"),
             val,

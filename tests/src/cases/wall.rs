@@ -100,7 +100,7 @@ fn shared_edge(_ctx: &Context) -> Result<Vec<Row>, CaseError> {
             0.0,
             "1",
         ),
-        // The bound: no spike above 1 % of the smooth force.
+        // The required bound: no spike above 1 % of the smooth force.
         Row::range("edge_max_force_deviation", spike, None, Some(0.01), "1"),
         Row::absolute(
             "vertex_contact_count",

@@ -79,7 +79,7 @@ fn pulled_apart_breaks_in_tension_at_strength_times_area() {
     );
     assert_eq!(o.broke, Some(BondBreak::Tension));
     assert_eq!(bond.broken(), Some(BondBreak::Tension));
-    // 0.5 %: the tolerance; the step overshoot above is 0.05 %.
+    // 0.5 %: the required tolerance; the step overshoot above is 0.05 %.
     let f = o.normal_force.tension();
     assert!((f - f_c).abs() <= 0.005 * f_c, "{f} N vs {f_c} N");
     assert!(f >= f_c, "broke below strength: {f} < {f_c}");
@@ -121,7 +121,7 @@ fn sheared_under_compression_breaks_at_mohr_coulomb_strength() {
         let (fs, mode) = shear_break(&p, sigma_comp);
         let expect = (p.cohesion + sigma_comp * (30f64.to_radians()).tan()) * area;
         assert_eq!(mode, BondBreak::Shear, "sigma = {sigma_comp}");
-        // 0.5 %: the tolerance; the step overshoot is 0.05 %.
+        // 0.5 %: the required tolerance; the step overshoot is 0.05 %.
         assert!(
             (fs - expect).abs() <= 0.005 * expect,
             "{fs} N vs {expect} N"
@@ -480,7 +480,7 @@ fn burgers_creep_matches_closed_form() {
         t += dt;
         worst = worst.max((u - creep_closed(f, t)).abs() / creep_closed(f, t));
     }
-    // 1 %: the tolerance; Crank–Nicolson at Δt = τ_k/50 is within ~1e-4.
+    // 1 %: the required tolerance; Crank–Nicolson at Δt = τ_k/50 is within ~1e-4.
     assert!(worst <= 0.01, "worst relative creep error {worst}");
     assert!((s.force - f).abs() <= 1e-9 * f);
     assert!((b.creep(f, t) - creep_closed(f, t)).abs() <= 1e-12 * creep_closed(f, t));

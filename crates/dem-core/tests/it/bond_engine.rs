@@ -103,7 +103,7 @@ fn a_bonded_pair_pulled_apart_breaks_at_tensile_strength_times_area() {
     // Opening per step v·Δt = 1e-9 m against σ̄_c/k̄_n = 1e-5 m: 1/10000 per step.
     let (f, body) = pull_to_break(&mut w, &p, 1.0e-3, 20_000);
     let expected = 1.0e6 * area();
-    // 0.5 %: the tolerance; the overshoot is one increment, 1e-4 relative.
+    // 0.5 %: the required tolerance; the overshoot is one increment, 1e-4 relative.
     assert!(
         (f - expected).abs() <= 5e-3 * expected,
         "break at {f} N, σ̄_c·Ā = {expected} N"
@@ -163,7 +163,7 @@ fn a_bonded_pair_sheared_under_compression_breaks_at_mohr_coulomb_strength() {
     );
     assert_eq!(w.bonds().totals().broken_tension, 0);
     let expected = (2.0e6 + sigma * 30f64.to_radians().tan()) * area();
-    // 0.5 %: the tolerance; one increment is ~1e-4 of the break force.
+    // 0.5 %: the required tolerance; one increment is ~1e-4 of the break force.
     assert!(
         (last - expected).abs() <= 5e-3 * expected,
         "shear break at {last} N, (c + σ tan φ)Ā = {expected} N"
@@ -306,7 +306,7 @@ fn a_cantilever_of_bonded_spheres_deflects_as_euler_bernoulli() {
         expected += pk * x * x * (3.0 * lb - x) / (6.0 * ei);
     }
     let delta = -w.bodies().position(n).z;
-    // 5 %: the tolerance; the discrete and shear corrections derived above are
+    // 5 %: the required tolerance; the discrete and shear corrections derived above are
     // ~0.3 % together, the rest is the convergence to static (1e-7 per 5000 steps).
     assert!(
         (delta - expected).abs() <= 0.05 * expected,

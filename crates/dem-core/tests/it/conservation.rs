@@ -171,7 +171,7 @@ pub fn elastic_box_drift(n_side: usize, steps: usize) -> f64 {
 #[test]
 fn elastic_assembly_keeps_its_energy() {
     // 125 spheres, 4000 steps at 5 % of the critical step: velocity Verlet keeps the
-    // energy of smooth linear contacts to O(Δt²); the bound is 1e-3.
+    // energy of smooth linear contacts to O(Δt²); the required bound is 1e-3.
     let drift = elastic_box_drift(5, 4000);
     assert!(drift < 1e-3, "relative energy drift {drift}");
 }
