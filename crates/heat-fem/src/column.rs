@@ -472,17 +472,7 @@ impl Column {
                 }
             }
             let new = thomas(&lo, &di, &up, &r);
-            if let Some(i) = new.iter().position(|v| !v.is_finite()) {
-                return Err(HeatError::NonFinite {
-                    step: self.steps + 1,
-                    time: t1,
-                    dof: i,
-                });
-            }
-            change = new
-                .iter()
-                .zip(&guess)
-                .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
+            change = crate::transient::picard_change(&new, &guess, self.steps + 1, t1)?;
             guess = new;
             if change < 1e-6 {
                 break;

@@ -308,17 +308,7 @@ impl HeatSolver {
                     })?;
                 p.solve_with_dirichlet(s, r)?
             };
-            if let Some(i) = new.iter().position(|v| !v.is_finite()) {
-                return Err(HeatError::NonFinite {
-                    step: self.steps + 1,
-                    time: t1,
-                    dof: i,
-                });
-            }
-            change = new
-                .iter()
-                .zip(&guess)
-                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            change = picard_change(&new, &guess, self.steps + 1, t1)?;
             guess = new;
             if !iterate || change < p.picard_tol {
                 break;
@@ -466,4 +456,17 @@ fn explicit_part(p: &HeatProblem, t: &[f64], time: f64) -> Result<Vec<f64>> {
     let f = p.source_rhs(time)?;
     b.iter_mut().zip(&f).for_each(|(x, y)| *x += y);
     Ok(at.iter().zip(&b).map(|(x, y)| x - y).collect())
+}
+
+/// One Picard iterate's check, shared by the FE solver and the column: refuses a
+/// non-finite temperature (naming step, time and DOF) and returns the largest change
+/// from the previous iterate, K.
+pub(crate) fn picard_change(new: &[f64], guess: &[f64], step: usize, time: f64) -> Result<f64> {
+    if let Some(i) = new.iter().position(|v| !v.is_finite()) {
+        return Err(HeatError::NonFinite { step, time, dof: i });
+    }
+    Ok(new
+        .iter()
+        .zip(guess)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs())))
 }
