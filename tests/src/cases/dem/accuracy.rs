@@ -2,7 +2,7 @@
 //!
 //! Knobs: the time step, mass scaling (with the step raised by `√s`), the contact law
 //! (linear vs Hertz–Mindlin) and the Verlet skin. Each setting runs the settle scene of
-//! `settle-30k` (full: a 12 × 12 × 26 lattice, 3,744 spheres, for 0.3 s of settling;
+//! `settle-30k` (full: its 24 × 24 × 52 lattice, 29,952 spheres, for 0.3 s of settling;
 //! quick: 6 × 6 × 8) and the Chung & Ooi test-3 impact (alumina on a plane, e = 0.5);
 //! rows give the error of the final mean coordination and bed height against the most
 //! accurate setting (the smallest step), the restitution error against the input, and
@@ -38,7 +38,7 @@ struct Settled {
 }
 
 fn settle(ctx: &Context, s: &Setting) -> Result<Settled, CaseError> {
-    let (nx, nz) = if ctx.full() { (12, 26) } else { (6, 8) };
+    let (nx, nz) = if ctx.full() { (24, 52) } else { (6, 8) };
     let physical = if ctx.full() { 0.3 } else { 0.03 };
     let mut world = settle_scene(nx, nz, 15_485_863)?;
     world
