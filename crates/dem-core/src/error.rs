@@ -39,6 +39,14 @@ pub enum DemError {
         /// The step at which it was found.
         step: u64,
     },
+    /// The velocity or force of a force-driven wall became NaN or infinite.
+    #[error("non-finite motion of wall {wall} at step {step}")]
+    WallNonFinite {
+        /// Index of the wall in the world's wall set.
+        wall: usize,
+        /// The step at which it was found.
+        step: u64,
+    },
     /// The time step exceeds the critical step of a contact and the policy refuses it.
     #[error("time step {dt} s exceeds the critical step {critical} s of {limit}")]
     TimeStepAboveCritical {

@@ -10,7 +10,7 @@ use crate::error::{DemError, Result, finite_vec, non_negative, positive};
 use crate::integrate::{Damping, TimeStepPolicy};
 use crate::material::MaterialTable;
 use crate::search;
-use crate::wall::{Wall, WallKind, WallSet};
+use crate::wall::{MeshContactSet, Wall, WallKind, WallMotion, WallSet};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -171,7 +171,9 @@ pub struct Energy {
     pub dissipated_contacts: f64,
     /// Dissipated by local and global damping.
     pub dissipated_damping: f64,
-    /// Work done on the bodies by moving walls.
+    /// Work done on the bodies by moving walls: by their prescribed motion (the free
+    /// motion of force-driven walls is booked through [`Energy::wall_kinetic`],
+    /// [`Energy::wall_gravitational`] and [`Energy::wall_applied_work`] instead).
     pub wall_work: f64,
     /// Strain energy of the intact bonds.
     #[serde(default)]
@@ -179,10 +181,22 @@ pub struct Energy {
     /// Dissipated by bond dashpots and released by breaking bonds.
     #[serde(default)]
     pub dissipated_bonds: f64,
+    /// Kinetic energy of the free motion of force-driven walls, `Σ M|P v|²/2`
+    /// ([`crate::wall::motion`]).
+    #[serde(default)]
+    pub wall_kinetic: f64,
+    /// Gravitational potential of force-driven walls, `−Σ M g·P x`.
+    #[serde(default)]
+    pub wall_gravitational: f64,
+    /// Work of the applied forces on force-driven walls.
+    #[serde(default)]
+    pub wall_applied_work: f64,
 }
 
 impl Energy {
-    /// Kinetic + elastic + gravitational + dissipated − wall work.
+    /// Kinetic + elastic + gravitational + dissipated − wall work, plus the driven
+    /// walls' kinetic and gravitational energy minus the work of their applied forces
+    /// ([`crate::wall::motion`]).
     pub fn total(&self) -> f64 {
         self.kinetic_translational
             + self.kinetic_rotational
@@ -193,6 +207,9 @@ impl Energy {
             + self.bond_elastic
             + self.dissipated_bonds
             - self.wall_work
+            + self.wall_kinetic
+            + self.wall_gravitational
+            - self.wall_applied_work
     }
 }
 
@@ -232,6 +249,9 @@ pub struct World {
     primed: bool,
     #[serde(default)]
     bonds: BondSet,
+    /// Sphere–mesh contacts, a history per feature ([`crate::wall::mesh_contacts`]).
+    #[serde(default)]
+    mesh_contacts: MeshContactSet,
     #[serde(skip)]
     csr: Csr,
     #[serde(skip)]
@@ -259,6 +279,7 @@ impl World {
             warnings: Vec::new(),
             primed: false,
             bonds: BondSet::default(),
+            mesh_contacts: MeshContactSet::default(),
             csr: Csr::default(),
             timings: Timings::default(),
         }
@@ -272,10 +293,16 @@ impl World {
         Ok(i)
     }
 
-    /// Adds a wall; returns its index.
+    /// Adds a kinematic wall; returns its index.
     pub fn add_wall(&mut self, w: WallKind) -> Result<usize> {
+        self.add_wall_with(w, WallMotion::Kinematic)
+    }
+
+    /// Adds a wall with its motion (kinematic or force-driven,
+    /// [`crate::wall::motion`]); returns its index.
+    pub fn add_wall_with(&mut self, w: WallKind, motion: WallMotion) -> Result<usize> {
         self.materials.get(w.material())?;
-        self.walls.walls.push(w);
+        self.walls.push(w, motion);
         self.verlet.stale = true;
         self.primed = false;
         Ok(self.walls.len() - 1)
@@ -319,6 +346,10 @@ impl World {
     pub fn wall_contacts(&self) -> &ContactList {
         &self.wall_contacts
     }
+    /// Sphere–mesh candidates with their per-feature contacts.
+    pub fn mesh_contacts(&self) -> &MeshContactSet {
+        &self.mesh_contacts
+    }
     /// Bonds, intact and broken, with their counters.
     pub fn bonds(&self) -> &BondSet {
         &self.bonds
@@ -339,7 +370,8 @@ impl World {
         let reach = hooks.rule().max_gap().unwrap_or(params.skin).max(0.0);
         let b = &self.bodies;
         let pairs = search::body_pairs(&b.position, &b.radius, &b.flags, reach);
-        let coord = cycle::coordination(b.len(), &self.contacts, &self.wall_contacts);
+        let mut coord = cycle::coordination(b.len(), &self.contacts, &self.wall_contacts);
+        self.mesh_contacts.count_into(&mut coord);
         let clock = self.bond_clock(params);
         cycle::bond_all(hooks, &self.bodies, &pairs, &coord, &mut self.bonds, &clock)
     }
@@ -384,7 +416,7 @@ impl World {
         2.0 * self.contacts.touching() as f64 / owned as f64
     }
 
-    /// Touching contacts (body and wall) per body, storage order.
+    /// Touching contacts (body, wall and mesh features) per body, storage order.
     pub fn contact_counts(&self) -> Vec<u32> {
         let mut c = vec![0u32; self.bodies.len()];
         for (k, s) in self.contacts.state.iter().enumerate() {
@@ -399,6 +431,7 @@ impl World {
                 c[self.wall_contacts.pairs[k][0] as usize] += 1;
             }
         }
+        self.mesh_contacts.count_into(&mut c);
         c
     }
 
@@ -425,8 +458,19 @@ impl World {
         }
         e.bond_elastic = self.bonds.strain_energy();
         e.dissipated_bonds = self.bonds.dissipated();
-        e.dissipated_contacts += self.retired_dissipated;
-        e.wall_work += self.retired_wall_work;
+        let (d, w, el) = self.mesh_contacts.books();
+        e.dissipated_contacts += d + self.retired_dissipated;
+        e.wall_work += w + self.retired_wall_work;
+        e.elastic += el;
+        for (k, m) in self.walls.motions.iter().enumerate() {
+            if let WallMotion::Driven(d) = m {
+                e.wall_kinetic += d.kinetic();
+                e.wall_gravitational +=
+                    d.potential(&params.gravity, &self.walls.walls[k].position());
+                e.wall_applied_work += d.applied_work();
+                e.wall_work -= d.contact_work();
+            }
+        }
         e
     }
 
@@ -468,6 +512,14 @@ impl World {
                 bound[i] += c.kn / mi;
                 zeta[i] = zeta[i].max(c.gn / (2.0 * (c.kn * mi).sqrt()));
                 count[i] += 1;
+            }
+            // A mesh candidate stiffens its sphere once per touching feature (once at
+            // least: it may touch by the next evaluation).
+            for (i, c, features) in self.mesh_contacts.limits() {
+                let mi = s * b.mass[i];
+                bound[i] += c.kn / mi * features.max(1) as f64;
+                zeta[i] = zeta[i].max(c.gn / (2.0 * (c.kn * mi).sqrt()));
+                count[i] += features.max(1) as u32;
             }
             self.bonds
                 .add_bounds(b, s, &mut bound, &mut zeta, &mut count);
@@ -530,6 +582,17 @@ impl World {
                 best = Some((c.critical_dt, what));
             }
         }
+        for (k, p) in self.mesh_contacts.iter().enumerate() {
+            let c = p.coefficients();
+            if best.as_ref().is_none_or(|b| c.critical_dt < b.0) {
+                let what = format!(
+                    "{name} contact of body {} with mesh wall {} (candidate {k})",
+                    b.id[p.body()],
+                    p.wall()
+                );
+                best = Some((c.critical_dt, what));
+            }
+        }
         best
     }
 
@@ -578,6 +641,7 @@ impl World {
         for list in [&mut self.contacts, &mut self.wall_contacts] {
             list.out = vec![Default::default(); list.pairs.len()];
         }
+        self.mesh_contacts.index(self.bodies.len());
         self.build_csr();
     }
 
@@ -663,6 +727,7 @@ impl World {
         self.wall_contacts = list;
         self.retired_dissipated += d;
         self.retired_wall_work += w;
+        self.rebuild_mesh_contacts(law, p, recompute);
         self.build_csr();
         self.verlet.reference.clone_from(&self.bodies.position);
         self.verlet.skin = p.skin;
@@ -784,6 +849,28 @@ impl World {
             entries.iter().map(|e| e.1).collect(),
             entries.into_iter().map(|e| e.2).collect(),
         );
+        self.mesh_contacts.remap(&new_of);
+    }
+
+    /// The mesh candidates of this build ([`search::mesh_pairs`]) merged into the old
+    /// set (no work without mesh walls).
+    fn rebuild_mesh_contacts(&mut self, law: &dyn ContactLaw, p: &Params, recompute: bool) {
+        if self.mesh_contacts.is_empty() && !self.walls.any_mesh() {
+            return;
+        }
+        let b = &self.bodies;
+        let pairs = search::mesh_pairs(&b.position, &b.radius, &b.flags, &self.walls.walls, p.skin);
+        let old = std::mem::take(&mut self.mesh_contacts);
+        let (mut set, d, w) = MeshContactSet::merge(old, pairs, recompute, |[i, k]| {
+            let mut prop = self.pair_properties(i as usize, None);
+            let mw = self.walls.walls[k as usize].material();
+            prop.pair = *self.materials.pair(self.bodies.material(i as usize), mw);
+            law.coefficients(&prop)
+        });
+        set.index(self.bodies.len());
+        self.mesh_contacts = set;
+        self.retired_dissipated += d;
+        self.retired_wall_work += w;
     }
 
     fn build_csr(&mut self) {
@@ -892,15 +979,15 @@ fn step_with<L: ContactLaw>(law: &L, p: &Params, w: &mut World) -> Result<()> {
     if !w.primed {
         w.rebuild(law, p)?;
         contact_forces(law, p, w);
+        mesh_forces(law, p, w);
         bond_cycle(p, w, false)?;
         sum_forces(p, w, false)?;
+        drive_walls(p, w, false)?;
         w.primed = true;
     }
     let t0 = Instant::now();
     kick_drift(p, w)?;
-    for wall in &mut w.walls.walls {
-        wall.advance(p.dt);
-    }
+    w.walls.advance(p.dt);
     w.steps += 1;
     w.time = w.steps as f64 * p.dt;
     let t1 = Instant::now();
@@ -909,14 +996,59 @@ fn step_with<L: ContactLaw>(law: &L, p: &Params, w: &mut World) -> Result<()> {
         w.rebuild(law, p)?;
     }
     contact_forces(law, p, w);
+    mesh_forces(law, p, w);
     bond_cycle(p, w, true)?;
-    sum_forces(p, w, true)
+    sum_forces(p, w, true)?;
+    drive_walls(p, w, true)
+}
+
+/// The sphere–mesh contacts of the step ([`crate::wall::mesh_contacts`]); nothing
+/// without mesh candidates.
+fn mesh_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
+    if w.mesh_contacts.is_empty() {
+        return;
+    }
+    let t0 = Instant::now();
+    let b = &w.bodies;
+    w.mesh_contacts.forces(
+        law,
+        &w.walls.walls,
+        &b.position,
+        &b.velocity,
+        &b.angular_velocity,
+        &b.radius,
+        p.dt,
+    );
+    w.timings.contacts += t0.elapsed();
+}
+
+/// The force-driven walls' reactions (every contact of each wall, summed in list
+/// order) and their second half kick ([`crate::wall::motion`]); nothing without
+/// driven walls.
+fn drive_walls(p: &Params, w: &mut World, kick: bool) -> Result<()> {
+    if !w.walls.any_driven() {
+        return Ok(());
+    }
+    let mut reaction = vec![Vector3::zeros(); w.walls.len()];
+    let list = &w.wall_contacts;
+    for (&[_, k], o) in list.pairs.iter().zip(&list.out) {
+        reaction[k as usize] -= o.force;
+    }
+    w.mesh_contacts.reactions_into(&mut reaction);
+    match w.walls.drive(&reaction, &p.gravity, p.dt, kick) {
+        Some(wall) => Err(DemError::WallNonFinite {
+            wall,
+            step: w.steps,
+        }),
+        None => Ok(()),
+    }
 }
 
 /// Touching contacts (body and wall) per body, storage order, in parallel over the
 /// per-body contact index: the coordination numbers the bond hook receives.
 fn coordination(w: &World) -> Vec<u32> {
     let (csr, cs, ws) = (&w.csr, &w.contacts.state, &w.wall_contacts.state);
+    let ms = &w.mesh_contacts;
     (0..w.bodies.len())
         .into_par_iter()
         .with_min_len(4096)
@@ -928,7 +1060,8 @@ fn coordination(w: &World) -> Vec<u32> {
                 .count();
             let (a, e) = (csr.wall_start[i] as usize, csr.wall_start[i + 1] as usize);
             let wall = ws[a..e].iter().filter(|s| s.overlap > 0.0).count();
-            (body + wall) as u32
+            let mesh = if ms.is_empty() { 0 } else { ms.count_of(i) };
+            (body + wall + mesh) as u32
         })
         .collect()
 }
@@ -1099,7 +1232,17 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
     w.timings.contacts += t0.elapsed();
 }
 
+/// Per-body force summation, damping and the second half kick; monomorphised on
+/// whether mesh contacts exist, so that scenes without them pay nothing.
 fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
+    if w.mesh_contacts.is_empty() {
+        sum_forces_with::<false>(p, w, kick)
+    } else {
+        sum_forces_with::<true>(p, w, kick)
+    }
+}
+
+fn sum_forces_with<const MESH: bool>(p: &Params, w: &mut World, kick: bool) -> Result<()> {
     let t0 = Instant::now();
     let half = 0.5 * p.dt;
     let dt = p.dt;
@@ -1109,6 +1252,7 @@ fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
     let csr = &w.csr;
     let (cs, ws) = (&w.contacts.out, &w.wall_contacts.out);
     let bonds = &w.bonds;
+    let mesh = &w.mesh_contacts;
     let b = &mut w.bodies;
     let (mass, inertia, flags) = (&b.mass, &b.inertia, &b.flags);
     let ok = b
@@ -1138,6 +1282,9 @@ fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
             for c in &ws[a..e] {
                 f += c.force;
                 t += c.torque_i;
+            }
+            if MESH {
+                mesh.add_to(i, &mut f, &mut t);
             }
             bonds.add_to(i, &mut f, &mut t);
             let movable = !(flags[i].fixed || flags[i].ghost);

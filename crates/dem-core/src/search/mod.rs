@@ -186,12 +186,55 @@ pub fn wall_pairs(
             continue;
         }
         for (k, w) in walls.iter().enumerate() {
-            if w.probe(x).distance - radius[i] < skin {
+            if !w.is_mesh() && w.probe(x).distance - radius[i] < skin {
                 out.push([i as u32, k as u32]);
             }
         }
     }
     out
+}
+
+/// Every (body, mesh wall) candidate with the body's surface closer than `skin` to the
+/// mesh (its nearest point), ghosts excluded, sorted by body then wall. The mesh's
+/// world box, loosened by the radius and the skin, screens the bodies first.
+pub fn mesh_pairs(
+    pos: &[Vector3<f64>],
+    radius: &[f64],
+    flags: &[BodyFlags],
+    walls: &[WallKind],
+    skin: f64,
+) -> Vec<[u32; 2]> {
+    let boxes: Vec<(usize, &crate::wall::MeshWall, Vector3<f64>, Vector3<f64>)> = walls
+        .iter()
+        .enumerate()
+        .filter_map(|(k, w)| match w {
+            WallKind::Mesh(m) => {
+                let (lo, hi) = m.world_box();
+                Some((k, m, lo, hi))
+            }
+            _ => None,
+        })
+        .collect();
+    if boxes.is_empty() {
+        return Vec::new();
+    }
+    (0..pos.len())
+        .into_par_iter()
+        .with_min_len(512)
+        .flat_map_iter(|i| {
+            let mut out = Vec::new();
+            let (x, reach) = (pos[i], radius[i] + skin);
+            if !flags[i].ghost {
+                for &(k, m, lo, hi) in &boxes {
+                    let outside = (0..3).any(|a| x[a] < lo[a] - reach || x[a] > hi[a] + reach);
+                    if !outside && m.probe(&x).distance - radius[i] < skin {
+                        out.push([i as u32, k as u32]);
+                    }
+                }
+            }
+            out
+        })
+        .collect()
 }
 
 #[cfg(test)]

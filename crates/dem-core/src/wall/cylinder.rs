@@ -129,6 +129,11 @@ impl CylinderWall {
     pub fn spin(&self) -> f64 {
         self.spin
     }
+    /// Sets the translation velocity (m/s; written by a force-driven
+    /// [`crate::wall::motion`]).
+    pub(crate) fn set_velocity(&mut self, v: Vector3<f64>) {
+        self.velocity = v;
+    }
 
     /// Closest surface point to `x` (m), the signed distance (m, negative inside) and
     /// the outward unit normal there.

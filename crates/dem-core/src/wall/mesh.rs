@@ -57,19 +57,29 @@
 //! key, and the history of a key that is no longer reported is dropped, as for any
 //! contact that opens. Each contact then goes through the same law as a plane contact
 //! (wall radius and mass infinite), with [`MeshContact::velocity`] as the wall velocity.
+//! The engine does this in [`crate::wall::mesh_contacts`].
+//!
+//! # Checkpoints
+//!
+//! A mesh serialises as its data ([`MeshWallData`]: vertices, triangles, pose, motion,
+//! material, the pose of the last list build); the hierarchy, normals and adjacency are
+//! rebuilt on load by [`MeshWall::new`], so a loaded mesh answers bit for bit as the
+//! saved one.
 
 use crate::error::{DemError, Result, finite_vec};
 use glamx::DVec3;
 use nalgebra::{Point3, Rotation3, UnitQuaternion, Vector3};
 use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::TriMesh;
+use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 
 /// Slack of the normal-cone test (dimensionless, on unit vectors).
 const CONE_EPS: f64 = 1e-9;
 
 /// The feature of a mesh a contact lies on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum MeshFeature {
     /// The interior of triangle `id`.
     Face(u32),
@@ -95,7 +105,8 @@ pub struct MeshContact {
 }
 
 /// A rigid, kinematic triangle mesh.
-#[derive(Clone)]
+#[derive(Clone, Serialize, Deserialize)]
+#[serde(try_from = "MeshWallData", into = "MeshWallData")]
 pub struct MeshWall {
     vertices: Vec<Vector3<f64>>,
     triangles: Vec<[u32; 3]>,
@@ -111,6 +122,80 @@ pub struct MeshWall {
     material: usize,
     built_origin: Vector3<f64>,
     built_rotation: UnitQuaternion<f64>,
+}
+
+/// The serialised form of a [`MeshWall`]: its data, without the derived hierarchy,
+/// normals and adjacency (rebuilt on load).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeshWallData {
+    /// Vertices, body frame, m.
+    pub vertices: Vec<Vector3<f64>>,
+    /// Triangles (vertex ids).
+    pub triangles: Vec<[u32; 3]>,
+    /// Origin of the pose, m.
+    pub origin: Vector3<f64>,
+    /// Rotation of the pose.
+    pub rotation: UnitQuaternion<f64>,
+    /// Translation velocity, m/s.
+    pub velocity: Vector3<f64>,
+    /// Angular velocity about the origin (world frame), rad/s.
+    pub spin: Vector3<f64>,
+    /// Material id.
+    pub material: usize,
+    /// Origin at the last contact-list build, m.
+    pub built_origin: Vector3<f64>,
+    /// Rotation at the last contact-list build.
+    pub built_rotation: UnitQuaternion<f64>,
+}
+
+impl From<MeshWall> for MeshWallData {
+    fn from(m: MeshWall) -> MeshWallData {
+        MeshWallData {
+            vertices: m.vertices,
+            triangles: m.triangles,
+            origin: m.origin,
+            rotation: m.rotation,
+            velocity: m.velocity,
+            spin: m.spin,
+            material: m.material,
+            built_origin: m.built_origin,
+            built_rotation: m.built_rotation,
+        }
+    }
+}
+
+impl TryFrom<MeshWallData> for MeshWall {
+    type Error = DemError;
+    fn try_from(d: MeshWallData) -> Result<MeshWall> {
+        let v = d.vertices.into_iter().map(Point3::from).collect();
+        let mut m = MeshWall::new(v, d.triangles, d.material)?;
+        finite_vec("mesh.origin", &d.origin)?;
+        finite_vec("mesh.velocity", &d.velocity)?;
+        finite_vec("mesh.spin", &d.spin)?;
+        finite_vec("mesh.built_origin", &d.built_origin)?;
+        m.origin = d.origin;
+        m.rotation = d.rotation;
+        m.velocity = d.velocity;
+        m.spin = d.spin;
+        m.built_origin = d.built_origin;
+        m.built_rotation = d.built_rotation;
+        Ok(m)
+    }
+}
+
+impl PartialEq for MeshWall {
+    /// Equal data (the derived hierarchy follows from it).
+    fn eq(&self, o: &MeshWall) -> bool {
+        self.vertices == o.vertices
+            && self.triangles == o.triangles
+            && self.origin == o.origin
+            && self.rotation == o.rotation
+            && self.velocity == o.velocity
+            && self.spin == o.spin
+            && self.material == o.material
+            && self.built_origin == o.built_origin
+            && self.built_rotation == o.built_rotation
+    }
 }
 
 impl std::fmt::Debug for MeshWall {
@@ -377,6 +462,69 @@ impl MeshWall {
     pub fn material(&self) -> usize {
         self.material
     }
+    /// Translation velocity of the origin, m/s.
+    pub fn velocity(&self) -> Vector3<f64> {
+        self.velocity
+    }
+    /// Angular velocity about the origin (world frame), rad/s.
+    pub fn spin(&self) -> Vector3<f64> {
+        self.spin
+    }
+    /// Sets the translation velocity (m/s; the engine's force-driven motion,
+    /// [`crate::wall::motion`], writes its free components here every step).
+    pub(crate) fn set_velocity(&mut self, v: Vector3<f64>) {
+        self.velocity = v;
+    }
+
+    /// The vertex ids of a feature (a face has three, an edge two, a vertex one).
+    pub(crate) fn feature_vertices(&self, f: MeshFeature) -> ([u32; 3], usize) {
+        match f {
+            MeshFeature::Face(t) => (self.triangles[t as usize], 3),
+            MeshFeature::Edge(a, b) => ([a, b, b], 2),
+            MeshFeature::Vertex(v) => ([v, v, v], 1),
+        }
+    }
+
+    /// Whether two features share a vertex (the contact can pass from one to the other
+    /// as a sphere moves continuously over the surface).
+    pub(crate) fn adjacent(&self, f: MeshFeature, g: MeshFeature) -> bool {
+        let (a, na) = self.feature_vertices(f);
+        let (b, nb) = self.feature_vertices(g);
+        a[..na].iter().any(|x| b[..nb].contains(x))
+    }
+
+    /// The world-frame bounding box `(lo, hi)` of the mesh at its current pose, m (the
+    /// body-frame box of its hierarchy, rotated and re-boxed).
+    pub fn world_box(&self) -> (Vector3<f64>, Vector3<f64>) {
+        let b = self.bvh.local_aabb();
+        let (mn, mx) = (
+            Vector3::new(b.mins.x, b.mins.y, b.mins.z),
+            Vector3::new(b.maxs.x, b.maxs.y, b.maxs.z),
+        );
+        let rot: Rotation3<f64> = self.rotation.to_rotation_matrix();
+        let (mut lo, mut hi) = (
+            Vector3::repeat(f64::INFINITY),
+            Vector3::repeat(f64::NEG_INFINITY),
+        );
+        for k in 0..8 {
+            let c = Vector3::from_fn(|a, _| if k >> a & 1 == 0 { mn[a] } else { mx[a] });
+            let y = self.origin + rot * c;
+            lo = lo.inf(&y);
+            hi = hi.sup(&y);
+        }
+        (lo, hi)
+    }
+
+    /// The nearest point of the surface to `centre` (world, m), the unsigned distance
+    /// to it (m; the mesh is a two-sided shell) and the velocity of the surface there.
+    pub fn nearest(&self, centre: &Point3<f64>) -> (Point3<f64>, f64, Vector3<f64>) {
+        let rot: Rotation3<f64> = self.rotation.to_rotation_matrix();
+        let c = rot.inverse() * (centre.coords - self.origin);
+        let proj = self.bvh.project_local_point(to_glam(&c), false);
+        let q = Vector3::new(proj.point.x, proj.point.y, proj.point.z);
+        let y = Point3::from(self.origin + rot * q);
+        (y, (c - q).norm(), self.surface_velocity(&y))
+    }
 
     /// Velocity of the mesh's material point at `y` (world, m): `v + ω × (y − o)`.
     pub fn surface_velocity(&self, y: &Point3<f64>) -> Vector3<f64> {
@@ -575,5 +723,36 @@ impl MeshWall {
         let h = ap.dot(&nf);
         let n = if h >= 0.0 { nf } else { -nf };
         (p - h * nf, MeshFeature::Face(t), h.abs(), n)
+    }
+}
+
+impl super::Wall for MeshWall {
+    /// The nearest point of the mesh ([`MeshWall::nearest`]): unsigned distance, normal
+    /// from the centre towards it. Used for the candidate search; the forces use every
+    /// contact ([`MeshWall::contacts_into`]).
+    fn probe(&self, centre: &Vector3<f64>) -> super::WallProbe {
+        let (y, d, velocity) = self.nearest(&Point3::from(*centre));
+        let normal = if d > 0.0 {
+            (y.coords - centre) / d
+        } else {
+            -Vector3::z()
+        };
+        super::WallProbe {
+            distance: d,
+            normal,
+            velocity,
+        }
+    }
+    fn advance(&mut self, dt: f64) {
+        MeshWall::advance(self, dt);
+    }
+    fn travel(&self) -> f64 {
+        MeshWall::travel(self)
+    }
+    fn mark_built(&mut self) {
+        MeshWall::mark_built(self);
+    }
+    fn material(&self) -> usize {
+        self.material
     }
 }

@@ -59,6 +59,10 @@ impl PlaneWall {
     pub fn velocity(&self) -> Vector3<f64> {
         self.velocity
     }
+    /// Sets the velocity (m/s; written by a force-driven [`crate::wall::motion`]).
+    pub(crate) fn set_velocity(&mut self, v: Vector3<f64>) {
+        self.velocity = v;
+    }
 }
 
 impl Wall for PlaneWall {

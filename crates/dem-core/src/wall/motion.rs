@@ -1,0 +1,231 @@
+//! Wall motion, the same for every wall kind: kinematic, or force-driven along chosen
+//! world axes (a roller carrying its weight on the specimen).
+//!
+//! # Kinematic
+//!
+//! The wall moves with its own prescribed velocity (and spin, for drums and meshes), as
+//! set on the wall ([`crate::PlaneWall::with_velocity`],
+//! [`crate::wall::CylinderWall::with_spin`], …): [`WallMotion::Kinematic`].
+//!
+//! # Force-driven
+//!
+//! [`WallMotion::Driven`] frees the translation of the wall along the axes `P`
+//! (a diagonal projector on the world axes, e.g. `P = ẑẑᵀ` for a roller free to move
+//! vertically); the other translation components and the spin stay as prescribed on
+//! the wall (e.g. a drum rolling at speed `v` with spin `v/R`). Along the free axes the
+//! wall is a rigid body of mass `M` (kg, not mass-scaled) obeying
+//!
+//! `M ẍ_f = P (F_a + M g + R)`,  `R = −Σ_c F_c`,
+//!
+//! with `F_a` the applied force (N), `g` gravity (when the wall feels it), and `R` the
+//! reaction of every contact `c` of the wall on the wall (the sum of the forces `F_c`
+//! its contacts exert on the bodies, negated; summed in the fixed order of the contact
+//! lists, so the result does not depend on the thread count). Torques on the wall are
+//! not integrated: its spin is prescribed. The free axes use the velocity Verlet of the
+//! bodies ([`crate::integrate`]):
+//!
+//! `v_{n+½} = v_n + (Δt/2M) F_n`,  `x_{n+1} = x_n + Δt v_{n+½}`,
+//! `v_{n+1} = v_{n+½} + (Δt/2M) F_{n+1}`,
+//!
+//! and the contact forces of step `n+1` see the wall surface moving at `v_{n+½}` on the
+//! free axes, as the bodies are seen at theirs. For a constant force (no contacts)
+//! this is exact: `x_n = x_0 + v_0 t_n + (F/M) t_n²/2`.
+//!
+//! # Energy
+//!
+//! The contacts book the work the wall does on the bodies, `W_wall = Σ ∫ F_c·v_wall dt`
+//! (trapezoid in the force at the wall's drift velocity, [`crate::Energy::wall_work`]),
+//! whether the wall is kinematic or driven. Along the free axes that work comes from
+//! the wall itself: `∫ F_c·P v dt = W_a − ΔU_g − ΔK` with the wall's kinetic energy
+//! `K = M|P v|²/2`, its gravitational potential `U_g = −M g·P x` and the work of the
+//! applied force `W_a = Σ_n F_a·P v_{n+½} Δt` (exact for a constant force, the drift
+//! being `P v_{n+½} Δt`). The driven wall books that free part itself with the
+//! contacts' own trapezoid, `W_f = Σ_n (Δt/2)(−R_n − R_{n+1})·P v_{n+½}`
+//! ([`DrivenMotion::contact_work`]; the drift velocity is uniform over the wall, so it
+//! equals the sum of the contacts' bookings to round-off). [`crate::Energy`] then
+//! carries the prescribed part only in [`crate::Energy::wall_work`] (`W_wall − W_f`),
+//! and `K` ([`crate::Energy::wall_kinetic`]), `U_g`
+//! ([`crate::Energy::wall_gravitational`]) and `W_a`
+//! ([`crate::Energy::wall_applied_work`]): its total
+//! `E_bodies − (W_wall − W_f) + K + U_g − W_a`, the energy of bodies and walls less
+//! what the prescribed motions and applied forces put in, stays constant up to the
+//! integration error of velocity Verlet, as for the bodies alone.
+
+use crate::error::{DemError, Result, finite_vec, positive};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// How a wall moves.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub enum WallMotion {
+    /// With the velocity and spin set on the wall.
+    #[default]
+    Kinematic,
+    /// Free along some axes under forces ([`DrivenMotion`]).
+    Driven(DrivenMotion),
+}
+
+/// Force-driven translation along chosen world axes (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DrivenMotion {
+    mass: f64,
+    free: [bool; 3],
+    force: Vector3<f64>,
+    gravity: bool,
+    /// Velocity on the free axes at the last full step (`v_n`), m/s.
+    velocity: Vector3<f64>,
+    /// Force on the free axes at the last evaluation (`F_n`), N.
+    total: Vector3<f64>,
+    /// Sum of the contact reactions on the wall at the last evaluation, N.
+    reaction: Vector3<f64>,
+    /// Work of the applied force so far, J.
+    applied_work: f64,
+    /// Work done on the bodies by the contacts through the free motion so far, J.
+    #[serde(default)]
+    contact_work: f64,
+}
+
+impl DrivenMotion {
+    /// A wall of mass `mass` (kg, finite, > 0) free to translate along the world axes
+    /// marked in `free` (`[x, y, z]`, at least one), feeling gravity, with no applied
+    /// force. Its initial velocity on the free axes is the wall's own.
+    pub fn new(mass: f64, free: [bool; 3]) -> Result<DrivenMotion> {
+        let mass = positive("motion.mass", mass)?;
+        if !free.iter().any(|&f| f) {
+            return Err(DemError::InvalidParameter {
+                field: "motion.free_axes",
+                value: 0.0,
+                reason: "at least one axis must be free",
+            });
+        }
+        Ok(DrivenMotion {
+            mass,
+            free,
+            force: Vector3::zeros(),
+            gravity: true,
+            velocity: Vector3::zeros(),
+            total: Vector3::zeros(),
+            reaction: Vector3::zeros(),
+            applied_work: 0.0,
+            contact_work: 0.0,
+        })
+    }
+
+    /// Free along `z` only (a roller pressing down under its weight).
+    pub fn vertical(mass: f64) -> Result<DrivenMotion> {
+        DrivenMotion::new(mass, [false, false, true])
+    }
+
+    /// The same with a constant applied force `f` (N, world frame; only its free
+    /// components act).
+    pub fn with_force(mut self, f: Vector3<f64>) -> Result<DrivenMotion> {
+        self.force = finite_vec("motion.force", &f)?;
+        Ok(self)
+    }
+
+    /// Whether the wall feels gravity `M g` (default: yes).
+    pub fn with_gravity(mut self, on: bool) -> DrivenMotion {
+        self.gravity = on;
+        self
+    }
+
+    /// Mass, kg.
+    pub fn mass(&self) -> f64 {
+        self.mass
+    }
+    /// Free axes `[x, y, z]`.
+    pub fn free_axes(&self) -> [bool; 3] {
+        self.free
+    }
+    /// Applied force, N.
+    pub fn force(&self) -> Vector3<f64> {
+        self.force
+    }
+    /// Whether gravity acts on the wall.
+    pub fn gravity(&self) -> bool {
+        self.gravity
+    }
+    /// Velocity on the free axes at the last full step, m/s (zero on the others).
+    pub fn velocity(&self) -> Vector3<f64> {
+        self.velocity
+    }
+    /// Sum of the contact reactions on the wall at the last evaluation (all three
+    /// components), N.
+    pub fn reaction(&self) -> Vector3<f64> {
+        self.reaction
+    }
+    /// Work done by the applied force so far, J.
+    pub fn applied_work(&self) -> f64 {
+        self.applied_work
+    }
+    /// Work done on the bodies by the wall's contacts through its free motion so far,
+    /// `W_f = Σ_n (Δt/2)(−R_n − R_{n+1})·P v_{n+½}`, J (the free part of the wall work
+    /// its contacts book).
+    pub fn contact_work(&self) -> f64 {
+        self.contact_work
+    }
+    /// Kinetic energy of the free motion `M|P v|²/2`, J.
+    pub fn kinetic(&self) -> f64 {
+        0.5 * self.mass * self.velocity.norm_squared()
+    }
+    /// Gravitational potential `−M g·P x` of the wall at reference point `x` (m), J.
+    pub fn potential(&self, g: &Vector3<f64>, x: &Vector3<f64>) -> f64 {
+        if self.gravity {
+            -self.mass * self.project(g).dot(x)
+        } else {
+            0.0
+        }
+    }
+
+    /// `P v`: the free components of `v`.
+    pub fn project(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::from_fn(|k, _| if self.free[k] { v[k] } else { 0.0 })
+    }
+
+    /// Takes the wall's current velocity as the initial free velocity.
+    pub(crate) fn start(&mut self, wall_velocity: &Vector3<f64>) {
+        self.velocity = self.project(wall_velocity);
+    }
+
+    /// First half kick `v_{n+½} = v_n + (Δt/2M) F_n`; books the applied work of the
+    /// drift and returns the wall's drift velocity: `v_{n+½}` on the free axes,
+    /// `prescribed` on the others.
+    pub(crate) fn kick_drift(&mut self, dt: f64, prescribed: &Vector3<f64>) -> Vector3<f64> {
+        self.velocity += self.total * (0.5 * dt / self.mass);
+        self.applied_work += self.project(&self.force).dot(&self.velocity) * dt;
+        Vector3::from_fn(|k, _| {
+            if self.free[k] {
+                self.velocity[k]
+            } else {
+                prescribed[k]
+            }
+        })
+    }
+
+    /// Sets the force `F_{n+1}` of this evaluation from the contact reaction `reaction`
+    /// (N) and gravity `g` (m/s²); after a drift of `dt` (s; 0 when priming), books the
+    /// contacts' work through the free motion (trapezoid, as the contacts book theirs).
+    pub(crate) fn evaluate(&mut self, reaction: &Vector3<f64>, g: &Vector3<f64>, dt: f64) {
+        self.contact_work -= 0.5 * dt * (self.reaction + reaction).dot(&self.velocity);
+        self.reaction = *reaction;
+        let weight = if self.gravity {
+            g * self.mass
+        } else {
+            Vector3::zeros()
+        };
+        self.total = self.project(&(self.force + weight + reaction));
+    }
+
+    /// Second half kick `v_{n+1} = v_{n+½} + (Δt/2M) F_{n+1}`.
+    pub(crate) fn kick(&mut self, dt: f64) {
+        self.velocity += self.total * (0.5 * dt / self.mass);
+    }
+
+    /// Whether the motion's numbers are finite.
+    pub(crate) fn finite(&self) -> bool {
+        self.velocity
+            .iter()
+            .chain(self.total.iter())
+            .all(|c| c.is_finite())
+    }
+}

@@ -1,0 +1,168 @@
+//! Mesh walls and force-driven walls in the engine: determinism, restarts, energy,
+//! validation.
+
+use crate::scenes::{bits, jittered_box, on_threads};
+use dem_core::io::checkpoint;
+use dem_core::na::{Point3, UnitQuaternion, Vector3};
+use dem_core::wall::{DrivenMotion, MeshWall, WallMotion};
+use dem_core::{
+    BodyBuilder, ContactModel, LinearSpringDashpot, Material, MaterialTable, Params, PlaneWall,
+    WallKind, World, step,
+};
+
+/// The jittered box with a faceted drum (R = 10 mm, 30 mm wide, 64 × 4 facets) above
+/// it, free vertically (M = 50 g) and thrown down at 3 m/s while it translates along x
+/// at 0.2 m/s and spins at −20 rad/s (rolling), so that it lands on the spheres.
+fn box_with_roller(seed: u64) -> (World, Params) {
+    let (mut w, p) = jittered_box(64, seed, false);
+    let drum = MeshWall::drum(Point3::origin(), Vector3::y(), 0.010, 0.030, 64, 4, 0)
+        .unwrap()
+        .with_pose(Point3::new(0.015, 0.015, 0.040), UnitQuaternion::identity())
+        .unwrap()
+        .with_velocity(Vector3::new(0.2, 0.0, -3.0))
+        .unwrap()
+        .with_spin(Vector3::new(0.0, 20.0, 0.0))
+        .unwrap();
+    let motion = WallMotion::Driven(DrivenMotion::vertical(0.05).unwrap());
+    w.add_wall_with(WallKind::Mesh(drum), motion).unwrap();
+    (w, p)
+}
+
+fn wall_bits(w: &World) -> Vec<u64> {
+    let k = w.walls().len() - 1;
+    let WallMotion::Driven(d) = w.walls().motion(k) else {
+        panic!("the last wall is driven");
+    };
+    let mut out: Vec<u64> = w
+        .walls()
+        .get(k)
+        .position()
+        .iter()
+        .map(|x| x.to_bits())
+        .collect();
+    out.extend(
+        d.velocity()
+            .iter()
+            .chain(d.reaction().iter())
+            .map(|x| x.to_bits()),
+    );
+    out
+}
+
+fn run_roller(threads: usize) -> (Vec<u64>, Vec<u64>, usize) {
+    on_threads(threads, || {
+        let (mut w, p) = box_with_roller(5);
+        let mut most = 0;
+        for _ in 0..3000 {
+            step(&p, &mut w).unwrap();
+            most = most.max(w.mesh_contacts().touching());
+        }
+        (bits(&w), wall_bits(&w), most)
+    })
+}
+
+#[test]
+fn a_mesh_roller_gives_identical_bits_on_one_and_two_threads() {
+    let (a, wa, most) = run_roller(1);
+    // The drum must have landed on the spheres for the test to mean anything.
+    assert!(most >= 2, "only {most} mesh contacts formed");
+    let (b, wb, _) = run_roller(2);
+    assert_eq!(a, b);
+    assert_eq!(wa, wb);
+}
+
+#[test]
+fn a_mesh_roller_restarts_from_a_checkpoint_bitwise() {
+    let (mut w, p) = box_with_roller(9);
+    for _ in 0..2000 {
+        step(&p, &mut w).unwrap();
+    }
+    assert!(
+        !w.mesh_contacts().is_empty(),
+        "the drum must be near the spheres"
+    );
+    let bytes = checkpoint::to_bytes(&w).unwrap();
+    for _ in 0..1000 {
+        step(&p, &mut w).unwrap();
+    }
+    let mut r = checkpoint::from_bytes(&bytes, "memory").unwrap();
+    for _ in 0..1000 {
+        step(&p, &mut r).unwrap();
+    }
+    assert!(
+        w.mesh_contacts().touching() > 0,
+        "the drum must touch at the end"
+    );
+    assert_eq!(bits(&w), bits(&r));
+    assert_eq!(wall_bits(&w), wall_bits(&r));
+    assert_eq!(w.mesh_contacts(), r.mesh_contacts());
+    assert_eq!(w.energy(&p), r.energy(&p));
+    assert_eq!(w.walls(), r.walls());
+}
+
+#[test]
+fn a_driven_lid_falling_on_a_sphere_keeps_the_energy_account_closed() {
+    // Elastic, frictionless: a sphere (m) on a fixed floor and a plane lid of mass
+    // M = 10 m, free vertically, released 1 mm above it under gravity. Bodies, lid
+    // kinetic and potential energy, minus the wall work, must stay constant (module
+    // docs of `wall::motion`) up to velocity Verlet's own second-order error.
+    let mat = Material::new(1.0e8, 0.3, 2500.0).unwrap();
+    let mut w = World::new(MaterialTable::new(vec![mat]).unwrap());
+    let r = 0.005;
+    let m = 2500.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+    w.add_wall(WallKind::Plane(
+        PlaneWall::new(Point3::origin(), Vector3::z(), 0).unwrap(),
+    ))
+    .unwrap();
+    let lid = PlaneWall::new(Point3::new(0.0, 0.0, 2.0 * r + 0.001), -Vector3::z(), 0).unwrap();
+    let drive = DrivenMotion::vertical(10.0 * m).unwrap();
+    w.add_wall_with(WallKind::Plane(lid), WallMotion::Driven(drive))
+        .unwrap();
+    w.add_body(BodyBuilder::sphere(r).position(Point3::new(0.0, 0.0, r)))
+        .unwrap();
+    let model = ContactModel::Linear(LinearSpringDashpot::fixed(1.0e5, 1.0e5).unwrap());
+    let g = Vector3::new(0.0, 0.0, -9.81);
+    // ω of the lid on the sphere spring ~ √(k/m): Δt = ω⁻¹/50.
+    let dt = (m / 1.0e5f64).sqrt() / 50.0;
+    let p = Params::new(dt, model)
+        .unwrap()
+        .with_gravity(g)
+        .unwrap()
+        .with_skin(0.0005)
+        .unwrap();
+    step(&p, &mut w).unwrap();
+    let e0 = w.energy(&p).total();
+    let (mut worst, mut peak_kinetic, mut max_elastic) = (0.0f64, 0.0f64, 0.0f64);
+    let steps = (0.03 / dt) as usize;
+    for _ in 0..steps {
+        step(&p, &mut w).unwrap();
+        let e = w.energy(&p);
+        worst = worst.max((e.total() - e0).abs());
+        peak_kinetic = peak_kinetic.max(e.wall_kinetic);
+        max_elastic = max_elastic.max(e.elastic);
+    }
+    let end = w.energy(&p);
+    assert!(max_elastic > 0.0, "the lid must hit the sphere");
+    assert_eq!(end.elastic, 0.0, "the lid must have bounced off");
+    // In contact, velocity Verlet's energy oscillates by O((ωΔt)²/8) = 5e-5 of the
+    // energy exchanged (ωΔt = 1/50 for the sphere, less for the lid).
+    assert!(
+        worst < 1e-4 * peak_kinetic,
+        "energy drift {worst} J vs lid kinetic energy {peak_kinetic} J"
+    );
+    // After the bounce the books close to round-off of the energies summed (~1e-3 J).
+    let after = (end.total() - e0).abs();
+    assert!(after < 1e-14, "unbooked energy after the bounce: {after} J");
+}
+
+#[test]
+fn driven_motions_are_validated_naming_the_field() {
+    let msg = |r: dem_core::Result<DrivenMotion>| r.unwrap_err().to_string();
+    assert!(msg(DrivenMotion::new(0.0, [false, false, true])).contains("motion.mass"));
+    assert!(msg(DrivenMotion::new(f64::NAN, [false, false, true])).contains("motion.mass"));
+    assert!(msg(DrivenMotion::new(1.0, [false; 3])).contains("motion.free_axes"));
+    let e = DrivenMotion::vertical(1.0)
+        .unwrap()
+        .with_force(Vector3::new(0.0, f64::INFINITY, 0.0));
+    assert!(msg(e).contains("motion.force"));
+}
