@@ -13,5 +13,6 @@ pub fn cases() -> Vec<Case> {
     all.extend(cases::bond::cases());
     all.extend(cases::clump::cases());
     all.extend(cases::wall::cases());
+    all.extend(cases::periodic::cases());
     all
 }

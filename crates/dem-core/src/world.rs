@@ -9,6 +9,7 @@ use crate::contact::{
 use crate::error::{DemError, Result, finite_vec, non_negative, positive};
 use crate::integrate::{Damping, TimeStepPolicy};
 use crate::material::MaterialTable;
+use crate::periodic::{self, Branch, Open, PeriodicDomain};
 use crate::search;
 use crate::wall::{Wall, WallKind, WallSet};
 use nalgebra::Vector3;
@@ -165,7 +166,8 @@ pub struct Energy {
     pub kinetic_rotational: f64,
     /// Energy in the contact springs (normal and tangential).
     pub elastic: f64,
-    /// Gravitational potential `−Σ m g·x` (zero at the origin).
+    /// Gravitational potential `−Σ m g·x` (zero at the origin). In a periodic domain
+    /// gravity along a periodic axis is refused, so wrapping never changes it.
     pub gravitational: f64,
     /// Dissipated by contact dashpots, sliders and rolling resistance.
     pub dissipated_contacts: f64,
@@ -232,6 +234,8 @@ pub struct World {
     primed: bool,
     #[serde(default)]
     bonds: BondSet,
+    #[serde(default)]
+    periodic: PeriodicDomain,
     #[serde(skip)]
     csr: Csr,
     #[serde(skip)]
@@ -259,6 +263,7 @@ impl World {
             warnings: Vec::new(),
             primed: false,
             bonds: BondSet::default(),
+            periodic: PeriodicDomain::open(),
             csr: Csr::default(),
             timings: Timings::default(),
         }
@@ -279,6 +284,22 @@ impl World {
         self.verlet.stale = true;
         self.primed = false;
         Ok(self.walls.len() - 1)
+    }
+
+    /// Makes the domain periodic in `x` and/or `y` (or open again with
+    /// [`PeriodicDomain::open`]); see [`crate::periodic`]. Positions are wrapped into
+    /// the box at the next contact-list build and after every drift. Every step then
+    /// refuses a period shorter than `2(2R_max + skin + bond gap)` and gravity along a
+    /// periodic axis.
+    pub fn set_periodic(&mut self, domain: PeriodicDomain) {
+        self.periodic = domain;
+        self.verlet.stale = true;
+        self.primed = false;
+    }
+
+    /// The periodic domain (open unless set with [`World::set_periodic`]).
+    pub fn periodic(&self) -> &PeriodicDomain {
+        &self.periodic
     }
 
     /// Sets the mass-scaling factor `s` (> 0): inertial mass `s·m` and inertia `s·I`.
@@ -338,10 +359,19 @@ impl World {
         };
         let reach = hooks.rule().max_gap().unwrap_or(params.skin).max(0.0);
         let b = &self.bodies;
-        let pairs = search::body_pairs(&b.position, &b.radius, &b.flags, reach);
+        let dom = self.periodic;
+        if dom.is_periodic() {
+            periodic::check_scene(&dom, &b.radius, reach, &params.gravity)?;
+        }
+        let pairs = search::periodic_body_pairs(&dom, &b.position, &b.radius, &b.flags, reach);
         let coord = cycle::coordination(b.len(), &self.contacts, &self.wall_contacts);
         let clock = self.bond_clock(params);
-        cycle::bond_all(hooks, &self.bodies, &pairs, &coord, &mut self.bonds, &clock)
+        let (bodies, bonds) = (&self.bodies, &mut self.bonds);
+        if dom.is_periodic() {
+            cycle::bond_all(&dom, hooks, bodies, &pairs, &coord, bonds, &clock)
+        } else {
+            cycle::bond_all(&Open, hooks, bodies, &pairs, &coord, bonds, &clock)
+        }
     }
 
     fn bond_clock(&self, p: &Params) -> cycle::Clock {
@@ -628,6 +658,9 @@ impl World {
         }
         let lim = half * half;
         let (pos, refp) = (&self.bodies.position, &self.verlet.reference);
+        if self.periodic.is_periodic() {
+            return periodic::moved_beyond(&self.periodic, pos, refp, lim);
+        }
         pos.par_iter()
             .with_min_len(4096)
             .zip(refp.par_iter())
@@ -636,6 +669,16 @@ impl World {
 
     fn rebuild(&mut self, law: &dyn ContactLaw, p: &Params) -> Result<()> {
         let t0 = Instant::now();
+        if self.periodic.is_periodic() {
+            let reach = p.skin
+                + p.bonds
+                    .as_ref()
+                    .and_then(|h| h.rule().max_gap())
+                    .unwrap_or(0.0)
+                    .max(0.0);
+            periodic::check_scene(&self.periodic, &self.bodies.radius, reach, &p.gravity)?;
+            periodic::wrap_all(&self.periodic, &mut self.bodies.position);
+        }
         if p.sort_every > 0 && self.verlet.builds.is_multiple_of(p.sort_every as u64) {
             self.spatial_sort(p.skin);
         }
@@ -643,7 +686,11 @@ impl World {
         // Bond formation sees every pair within its gap: the list reaches `g_s` further.
         let bond_reach = p.bonds.as_ref().and_then(|h| h.rule().max_gap());
         let reach = p.skin + bond_reach.unwrap_or(0.0).max(0.0);
-        let pairs = search::body_pairs(&b.position, &b.radius, &b.flags, reach);
+        let pairs = if self.periodic.is_periodic() {
+            search::periodic_body_pairs(&self.periodic, &b.position, &b.radius, &b.flags, reach)
+        } else {
+            search::body_pairs(&b.position, &b.radius, &b.flags, reach)
+        };
         let wall_pairs =
             search::wall_pairs(&b.position, &b.radius, &b.flags, &self.walls.walls, p.skin);
         let recompute = self.verlet.recompute;
@@ -891,13 +938,16 @@ pub fn step(params: &Params, world: &mut World) -> Result<()> {
 fn step_with<L: ContactLaw>(law: &L, p: &Params, w: &mut World) -> Result<()> {
     if !w.primed {
         w.rebuild(law, p)?;
-        contact_forces(law, p, w);
+        forces(law, p, w);
         bond_cycle(p, w, false)?;
         sum_forces(p, w, false)?;
         w.primed = true;
     }
     let t0 = Instant::now();
     kick_drift(p, w)?;
+    if w.periodic.is_periodic() {
+        periodic::wrap_all(&w.periodic, &mut w.bodies.position);
+    }
     for wall in &mut w.walls.walls {
         wall.advance(p.dt);
     }
@@ -908,7 +958,7 @@ fn step_with<L: ContactLaw>(law: &L, p: &Params, w: &mut World) -> Result<()> {
     if w.needs_rebuild(p) {
         w.rebuild(law, p)?;
     }
-    contact_forces(law, p, w);
+    forces(law, p, w);
     bond_cycle(p, w, true)?;
     sum_forces(p, w, true)
 }
@@ -949,15 +999,17 @@ fn bond_cycle(p: &Params, w: &mut World, advance: bool) -> Result<()> {
     } else {
         Vec::new()
     };
-    let r = cycle::run(
-        p.bonds.as_ref(),
-        &w.bodies,
-        &w.contacts,
-        &mut w.bonds,
-        &coord,
-        &clock,
-        advance,
-    );
+    let (hooks, bodies, contacts, bonds) = (p.bonds.as_ref(), &w.bodies, &w.contacts, &mut w.bonds);
+    let r = if w.periodic.is_periodic() {
+        let dom = w.periodic;
+        cycle::run(
+            &dom, hooks, bodies, contacts, bonds, &coord, &clock, advance,
+        )
+    } else {
+        cycle::run(
+            &Open, hooks, bodies, contacts, bonds, &coord, &clock, advance,
+        )
+    };
     w.timings.contacts += t0.elapsed();
     r
 }
@@ -999,7 +1051,18 @@ fn kick_drift(p: &Params, w: &mut World) -> Result<()> {
     Ok(())
 }
 
-fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
+/// The contact forces, compiled once for open domains and once for periodic ones (the
+/// choice is made here, once per step, not per contact).
+fn forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
+    if w.periodic.is_periodic() {
+        let dom = w.periodic;
+        contact_forces(law, &dom, p, w);
+    } else {
+        contact_forces(law, &Open, p, w);
+    }
+}
+
+fn contact_forces<L: ContactLaw, B: Branch>(law: &L, branch: &B, p: &Params, w: &mut World) {
     let t0 = Instant::now();
     let dt = p.dt;
     let b = &w.bodies;
@@ -1022,7 +1085,7 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
                 let k = base + o;
                 let [i, j] = pairs[k];
                 let (i, j) = (i as usize, j as usize);
-                let d = pos[j] - pos[i];
+                let d = branch.branch(pos[j] - pos[i]);
                 let sum = rad[i] + rad[j];
                 let d2 = d.norm_squared();
                 if d2 >= sum * sum {

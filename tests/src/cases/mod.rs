@@ -5,4 +5,5 @@ pub mod clump;
 pub mod dem;
 pub mod heat;
 pub mod mortar;
+pub mod periodic;
 pub mod wall;

@@ -18,6 +18,12 @@
 //! spin `½(ω_i + ω_j)·n Δt`. The velocities are the half-step ones of velocity Verlet,
 //! as for the contact law. Torques: `a_i n × F̄_s + M̄` on `i`, `a_j n × F̄_s − M̄` on `j`.
 //!
+//! In a periodic domain ([`crate::periodic`]) `x_j − x_i` is the minimum-image branch
+//! vector, and the contact point given to the hooks is `x_c = x_i + a_i n` wrapped into
+//! the box. A bond is keyed by its bodies' global ids, so it survives either body
+//! wrapping; its frame normal (from the smaller id to the larger) keeps its sign because
+//! the minimum image is odd, `min_image(−d) = −min_image(d)`.
+//!
 //! The bonds are updated in parallel, each alone; the per-body sum then runs in the
 //! fixed bond order of [`super::BondSet`], so results are bitwise identical for any
 //! number of threads.
@@ -27,6 +33,7 @@ use super::{BondCounters, BondHooks, BondIncrement, BondQuery, FormationQuery, P
 use crate::body::BodySet;
 use crate::contact::ContactList;
 use crate::error::{DemError, Result};
+use crate::periodic::Branch;
 use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 
@@ -134,8 +141,8 @@ struct Geometry {
     a_j: f64,
 }
 
-fn geometry(bodies: &BodySet, i: usize, j: usize) -> Option<Geometry> {
-    let d = bodies.position[j] - bodies.position[i];
+fn geometry<B: Branch>(branch: &B, bodies: &BodySet, i: usize, j: usize) -> Option<Geometry> {
+    let d = branch.branch(bodies.position[j] - bodies.position[i]);
     let dist = d.norm();
     if !(dist > 0.0 && dist.is_finite()) {
         return None;
@@ -154,7 +161,9 @@ fn geometry(bodies: &BodySet, i: usize, j: usize) -> Option<Geometry> {
 /// contacts per body (storage order; may be empty with fixed properties). `advance` is
 /// false for the first force evaluation of a run (no motion has happened yet: zero
 /// increments).
-pub(crate) fn run(
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn run<B: Branch>(
+    branch: &B,
     hooks: Option<&BondHooks>,
     bodies: &BodySet,
     contacts: &ContactList,
@@ -213,7 +222,7 @@ pub(crate) fn run(
                 let [i, j] = index[k];
                 let (i, j) = (i as usize, j as usize);
                 let fail = |reason: String| Some((k, bond_error(ids[k], clock.step, reason)));
-                let Some(g) = geometry(bodies, i, j) else {
+                let Some(g) = geometry(branch, bodies, i, j) else {
                     return (counters, fail("coincident or non-finite centres".into()));
                 };
                 let n = g.n;
@@ -225,7 +234,9 @@ pub(crate) fn run(
                     Some(p) => p,
                     None => {
                         let query = BondQuery {
-                            contact_point: Point3::from(bodies.position[i] + n * g.a_i),
+                            contact_point: Point3::from(
+                                branch.place(bodies.position[i] + n * g.a_i),
+                            ),
                             bond_length: g.dist,
                             coordination: [coord[i], coord[j]],
                             time: clock.time,
@@ -292,7 +303,7 @@ pub(crate) fn run(
     if let Some((_, e)) = first {
         return Err(e);
     }
-    form(hooks, bodies, contacts, set, clock, &mut counters)?;
+    form(branch, hooks, bodies, contacts, set, clock, &mut counters)?;
     counters.intact = set.intact() as u64;
     set.last = counters;
     let intact = counters.intact;
@@ -305,7 +316,8 @@ pub(crate) fn run(
 }
 
 /// Formation and re-gluing along the (sorted) contact list.
-fn form(
+fn form<B: Branch>(
+    branch: &B,
     hooks: &BondHooks,
     bodies: &BodySet,
     contacts: &ContactList,
@@ -334,12 +346,12 @@ fn form(
         if bodies.flags[i].ghost || bodies.flags[j].ghost {
             continue;
         }
-        let Some(g) = geometry(bodies, i, j) else {
+        let Some(g) = geometry(branch, bodies, i, j) else {
             continue;
         };
         let query = FormationQuery {
             gap: g.gap,
-            contact_point: Point3::from(bodies.position[i] + g.n * g.a_i),
+            contact_point: Point3::from(branch.place(bodies.position[i] + g.n * g.a_i)),
             was_bonded: bonded.is_some(),
             time: clock.time,
         };
@@ -390,7 +402,8 @@ fn form(
 /// Bonds every listed pair the rule accepts (specimen set-up), with zero force, and
 /// evaluates the model once for each new bond so that the critical step sees it.
 /// Returns how many bonds were made.
-pub(crate) fn bond_all(
+pub(crate) fn bond_all<B: Branch>(
+    branch: &B,
     hooks: &BondHooks,
     bodies: &BodySet,
     pairs: &[[u32; 2]],
@@ -408,10 +421,10 @@ pub(crate) fn bond_all(
         if set.ids.binary_search(&key).is_ok() {
             continue;
         }
-        let Some(g) = geometry(bodies, i, j) else {
+        let Some(g) = geometry(branch, bodies, i, j) else {
             continue;
         };
-        let contact_point = Point3::from(bodies.position[i] + g.n * g.a_i);
+        let contact_point = Point3::from(branch.place(bodies.position[i] + g.n * g.a_i));
         let q = FormationQuery {
             gap: g.gap,
             contact_point,

@@ -65,7 +65,8 @@ fn cells(out: &mut String, n: usize, per: usize, ty: u8) {
     out.push_str("</DataArray>\n");
 }
 
-/// The bodies of `world` as a VTK unstructured grid document.
+/// The bodies of `world` as a VTK unstructured grid document (positions as stored:
+/// wrapped into the box in a periodic domain).
 pub fn bodies_vtu(world: &World) -> String {
     let b = world.bodies();
     let n = b.len();
@@ -96,7 +97,9 @@ pub fn bodies_vtu(world: &World) -> String {
     s
 }
 
-/// The touching body pairs of `world` as a VTK unstructured grid of lines.
+/// The touching body pairs of `world` as a VTK unstructured grid of lines (from `x_i`
+/// to `x_i + min_image(x_j − x_i)` in a periodic domain, so a pair across the boundary
+/// is drawn as the short line out of the box, not across it).
 pub fn contacts_vtu(world: &World) -> String {
     let b = world.bodies();
     let c = world.contacts();
@@ -132,8 +135,11 @@ pub fn contacts_vtu(world: &World) -> String {
         &mut s,
         "position",
         touching.iter().flat_map(|&k| {
+            // In a periodic domain the line runs to the minimum image of `j`.
             let (i, j) = c.pair(k);
-            [b.position(i).coords.into(), b.position(j).coords.into()]
+            let xi = b.position(i).coords;
+            let xj = xi + world.periodic().min_image(b.position(j).coords - xi);
+            [xi.into(), xj.into()]
         }),
     );
     s.push_str("</Points>\n<Cells>\n");

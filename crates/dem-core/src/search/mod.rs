@@ -16,8 +16,19 @@
 //!
 //! Ghost bodies (copies of bodies owned by another subdomain) are searched like the
 //! others, but ghost–ghost pairs are not listed.
+//!
+//! **Periodic domains** ([`periodic_body_pairs`]): the grids also hold image copies of
+//! the bodies within the cutoff `r_c = 2R_max + s` of a periodic face, shifted by
+//! `±L_k` (and by both periods near an edge of a doubly periodic box), so that a body
+//! near one face finds its partners near the opposite face in the cells around it. The
+//! test of a candidate is the one of the open domain on the minimum-image separation,
+//! `|min_image(x_j − x_i)| < R_i + R_j + s`, and an image counts as its body for the
+//! once-per-pair rule (smaller class, then lower index), so the list is the one an
+//! `O(N²)` minimum-image scan gives, bit for bit. With periods `L_k ≥ 2r_c` (checked
+//! by the world) a body has at most one image within reach of another.
 
 use crate::body::BodyFlags;
+use crate::periodic::PeriodicDomain;
 use crate::wall::{Wall, WallKind};
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -127,20 +138,11 @@ pub fn body_pairs(
     if n < 2 {
         return Vec::new();
     }
-    let r_min = radius.iter().copied().fold(f64::INFINITY, f64::min);
-    let class_of = |r: f64| ((r / r_min).log2().floor().max(0.0) as usize).min(MAX_CLASSES - 1);
-    let mut members: Vec<Vec<u32>> = vec![Vec::new(); MAX_CLASSES];
-    let mut r_max = [0.0f64; MAX_CLASSES];
-    let class: Vec<u8> = radius
-        .iter()
-        .enumerate()
-        .map(|(i, &r)| {
-            let c = class_of(r);
-            members[c].push(i as u32);
-            r_max[c] = r_max[c].max(r);
-            c as u8
-        })
-        .collect();
+    let Classes {
+        class,
+        members,
+        r_max,
+    } = classes(radius);
     let grids: Vec<Option<Grid>> = (0..MAX_CLASSES)
         .map(|c| (!members[c].is_empty()).then(|| Grid::build(&members[c], pos, r_max[c], skin)))
         .collect();
@@ -168,6 +170,133 @@ pub fn body_pairs(
         })
         .collect();
     pairs.par_sort_unstable();
+    pairs
+}
+
+/// Size classes of radius ratio 2: the class of each body, the members and the largest
+/// radius of each class.
+struct Classes {
+    class: Vec<u8>,
+    members: Vec<Vec<u32>>,
+    r_max: [f64; MAX_CLASSES],
+}
+
+fn classes(radius: &[f64]) -> Classes {
+    let r_min = radius.iter().copied().fold(f64::INFINITY, f64::min);
+    let class_of = |r: f64| ((r / r_min).log2().floor().max(0.0) as usize).min(MAX_CLASSES - 1);
+    let mut members: Vec<Vec<u32>> = vec![Vec::new(); MAX_CLASSES];
+    let mut r_max = [0.0f64; MAX_CLASSES];
+    let class: Vec<u8> = radius
+        .iter()
+        .enumerate()
+        .map(|(i, &r)| {
+            let c = class_of(r);
+            members[c].push(i as u32);
+            r_max[c] = r_max[c].max(r);
+            c as u8
+        })
+        .collect();
+    Classes {
+        class,
+        members,
+        r_max,
+    }
+}
+
+/// Every pair `[i, j]`, `i < j`, with `|min_image(x_j − x_i)| < R_i + R_j + skin` in
+/// the periodic `domain`, except ghost–ghost pairs, sorted; the same as [`body_pairs`]
+/// when no axis is periodic. Positions need not be wrapped. Every period should be at
+/// least `2(2R_max + skin)` ([`PeriodicDomain::check_cutoff`]; the world refuses
+/// shorter ones): only then is the minimum image the one image within reach.
+pub fn periodic_body_pairs(
+    domain: &PeriodicDomain,
+    pos: &[Vector3<f64>],
+    radius: &[f64],
+    flags: &[BodyFlags],
+    skin: f64,
+) -> Vec<[u32; 2]> {
+    if !domain.is_periodic() {
+        return body_pairs(pos, radius, flags, skin);
+    }
+    let n = pos.len();
+    if n < 2 {
+        return Vec::new();
+    }
+    let Classes {
+        class,
+        members,
+        r_max,
+    } = classes(radius);
+    // Grid positions: wrapped bodies, then their images near the faces. The margin
+    // covers the round-off of wrapping and shifting (the decisive test below uses the
+    // unwrapped positions), so no candidate within the cutoff is missed.
+    let r_all = r_max.iter().copied().fold(0.0, f64::max);
+    let span = [0, 1].map(|k| {
+        domain
+            .axis(k)
+            .map_or(0.0, |p| p.lo().abs().max(p.hi().abs()))
+    });
+    let margin = 1e-9 * (r_all + skin) + 64.0 * f64::EPSILON * span[0].max(span[1]);
+    let cut = 2.0 * r_all + skin + margin;
+    let mut grid_pos: Vec<Vector3<f64>> = pos.iter().map(|x| domain.wrapped(*x)).collect();
+    let mut origin: Vec<u32> = (0..n as u32).collect();
+    let mut image_members: Vec<Vec<u32>> = vec![Vec::new(); MAX_CLASSES];
+    let shifts = |x: &Vector3<f64>, k: usize| -> f64 {
+        match domain.axis(k) {
+            Some(p) if x[k] < p.lo() + cut => p.length(),
+            Some(p) if x[k] >= p.hi() - cut => -p.length(),
+            _ => 0.0,
+        }
+    };
+    for i in 0..n {
+        let x = grid_pos[i];
+        let (sx, sy) = (shifts(&x, 0), shifts(&x, 1));
+        // Each nonzero shift once: along x, along y, and along both near an edge.
+        let images = [
+            (sx != 0.0).then_some((sx, 0.0)),
+            (sy != 0.0).then_some((0.0, sy)),
+            (sx != 0.0 && sy != 0.0).then_some((sx, sy)),
+        ];
+        for (dx, dy) in images.into_iter().flatten() {
+            image_members[class[i] as usize].push(grid_pos.len() as u32);
+            grid_pos.push(x + Vector3::new(dx, dy, 0.0));
+            origin.push(i as u32);
+        }
+    }
+    let grids: Vec<Option<Grid>> = (0..MAX_CLASSES)
+        .map(|c| {
+            let mut all = members[c].clone();
+            all.extend_from_slice(&image_members[c]);
+            (!all.is_empty()).then(|| Grid::build(&all, &grid_pos, r_max[c], skin))
+        })
+        .collect();
+    let mut pairs: Vec<[u32; 2]> = (0..n)
+        .into_par_iter()
+        .with_min_len(512)
+        .flat_map_iter(|i| {
+            let mut out = Vec::new();
+            let a = class[i] as usize;
+            let (xi, ri, gi) = (pos[i], radius[i], flags[i].ghost);
+            let gxi = grid_pos[i];
+            for (b, grid) in grids.iter().enumerate().skip(a) {
+                let Some(grid) = grid else { continue };
+                grid.for_each_near(&gxi, ri + grid.r_max + skin + margin, |g| {
+                    let j = origin[g as usize] as usize;
+                    if j == i || (b == a && j < i) || (gi && flags[j].ghost) {
+                        return;
+                    }
+                    let cut = ri + radius[j] + skin;
+                    if domain.min_image(pos[j] - xi).norm_squared() < cut * cut {
+                        out.push([i.min(j) as u32, i.max(j) as u32]);
+                    }
+                });
+            }
+            out
+        })
+        .collect();
+    pairs.par_sort_unstable();
+    // Periods shorter than the limit may show a partner twice (itself and an image).
+    pairs.dedup();
     pairs
 }
 
@@ -234,6 +363,86 @@ mod tests {
             let got = body_pairs(&pos, &radius, &flags, skin);
             assert_eq!(got, brute(&pos, &radius, skin), "skin {skin}");
         }
+    }
+
+    fn brute_periodic(
+        d: &PeriodicDomain,
+        pos: &[Vector3<f64>],
+        radius: &[f64],
+        skin: f64,
+    ) -> Vec<[u32; 2]> {
+        let mut v = Vec::new();
+        for i in 0..pos.len() {
+            for j in i + 1..pos.len() {
+                let cut = radius[i] + radius[j] + skin;
+                if d.min_image(pos[j] - pos[i]).norm_squared() < cut * cut {
+                    v.push([i as u32, j as u32]);
+                }
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn periodic_grid_finds_exactly_the_brute_force_minimum_image_pairs() {
+        // The polydisperse scatter of the open test (radii 1 to 11.2), positions drawn
+        // over a range wider than the box (unwrapped input), in a box periodic in x,
+        // in y, and in both; the list must be the O(N²) minimum-image scan's.
+        let mut s: u64 = 987654321;
+        let mut next = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut pos = Vec::new();
+        let mut radius = Vec::new();
+        for _ in 0..700 {
+            pos.push(Vector3::new(
+                next() * 120.0 - 20.0,
+                next() * 120.0 - 20.0,
+                next() * 60.0,
+            ));
+            let u = next();
+            radius.push(1.0 + 10.2 * u * u * u);
+        }
+        let flags = vec![BodyFlags::default(); pos.len()];
+        let x = PeriodicDomain::open().with_x(0.0, 80.0).unwrap();
+        let y = PeriodicDomain::open().with_y(-5.0, 75.0).unwrap();
+        let xy = x.with_y(-5.0, 75.0).unwrap();
+        for d in [x, y, xy] {
+            for &skin in &[0.0, 0.3, 2.0] {
+                // The limit of the world: L = 80 ≥ 2(2·11.2 + 2).
+                assert!(d.check_cutoff(2.0 * 11.2 + skin).is_ok());
+                let got = periodic_body_pairs(&d, &pos, &radius, &flags, skin);
+                let want = brute_periodic(&d, &pos, &radius, skin);
+                assert!(want.len() > brute(&pos, &radius, skin).len() / 2, "{d:?}");
+                assert_eq!(got, want, "{d:?} skin {skin}");
+            }
+        }
+        // Without a periodic axis it is the open search.
+        let open = PeriodicDomain::open();
+        assert_eq!(
+            periodic_body_pairs(&open, &pos, &radius, &flags, 0.3),
+            body_pairs(&pos, &radius, &flags, 0.3)
+        );
+    }
+
+    #[test]
+    fn a_pair_across_the_corner_of_a_doubly_periodic_box_is_found_once() {
+        let d = PeriodicDomain::open()
+            .with_x(0.0, 10.0)
+            .unwrap()
+            .with_y(0.0, 10.0)
+            .unwrap();
+        let pos = vec![Vector3::new(0.2, 0.2, 0.0), Vector3::new(9.9, 9.9, 0.0)];
+        let radius = vec![0.5; 2];
+        let flags = vec![BodyFlags::default(); 2];
+        // Minimum-image distance √(0.3² + 0.3²) = 0.42 < 1.
+        assert_eq!(
+            periodic_body_pairs(&d, &pos, &radius, &flags, 0.0),
+            vec![[0, 1]]
+        );
     }
 
     #[test]
