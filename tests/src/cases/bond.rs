@@ -9,6 +9,8 @@
 //!   same moments integrated over a pie of springs by quadrature; bending break at
 //!   `M = σ̄_c·Ī/(β̄R̄)`;
 //! - re-gluing at the first gap `g ≤ g_s`;
+//! - in the engine (through `step`, a bonded pair with one body fixed and the other
+//!   turned by `θ`): bending moment `k̄_nĪθ` and twist moment `k̄_sJ̄θ`;
 //! - Burgers creep `u(t) = F/K_m + F t/C_m + (F/K_k)(1 − e^{−K_k t/C_k})`, and at
 //!   `Δt = 100·C_k/K_k` the Crank–Nicolson Kelvin response `u_k,n = (F/K_k)(1 − rⁿ)`,
 //!   `r = (1 − h)/(1 + h)`, `h = K_kΔt/(2C_k)`.
@@ -497,6 +499,104 @@ mod engine {
         ])
     }
 
+    /// A bonded pair, body 0 fixed, body 1 spun at a constant angular velocity about
+    /// `axis` for `steps` steps (a total rotation `theta`), through [`step`]. Returns the
+    /// bond's `(bending moment, twist moment)` on body 0 after the run, the rotation
+    /// `theta` the bond saw and the relative drift of body 1's angular velocity.
+    fn rotate_pair(
+        axis: Vector3<f64>,
+        theta: f64,
+        steps: usize,
+    ) -> Result<(Vector3<f64>, f64, f64), CaseError> {
+        let mut w = World::new(MaterialTable::new(vec![material(2500.0)?]).map_err(err("table"))?);
+        for x in [0.0, 2.0 * R] {
+            w.add_body(
+                BodyBuilder::sphere(R)
+                    .position(Point3::new(x, 0.0, 0.0))
+                    .fixed(x == 0.0),
+            )
+            .map_err(err("body"))?;
+        }
+        // Inertia × 1e12: the bond torque (≈ 1e-4 N·m) changes the prescribed spin by
+        // a few 1e-8 relative over the run (measured and reported below).
+        w.set_mass_scale(1.0e12).map_err(err("mass scale"))?;
+        // Strengths far above the peripheral stresses (≈ 1e5 Pa at θ = 1e-3): no break.
+        let props = BondProperties {
+            tensile_strength: 1.0e12,
+            cohesion: 1.0e12,
+            ..bond(1.0e12, 0.4e11)
+        };
+        let p = Params::new(DT, law()?)
+            .map_err(err("params"))?
+            .with_skin(1.0e-6)
+            .map_err(err("skin"))?
+            .with_bonds(
+                Arc::new(ConstantBondModel::new(props).map_err(err("model"))?),
+                Arc::new(GapRule::new(1.0e-6).map_err(err("rule"))?),
+            );
+        if w.bond_touching(&p).map_err(err("bond set-up"))? != 1 {
+            return Err(CaseError("the pair was not bonded".into()));
+        }
+        let omega = axis * (theta / (steps as f64 * DT));
+        w.bodies_mut()
+            .set_angular_velocity(1, omega)
+            .map_err(err("spin"))?;
+        for _ in 0..steps {
+            step(&p, &mut w).map_err(err("step"))?;
+        }
+        let drift = (w.bodies().angular_velocity(1) - omega).norm() / omega.norm();
+        let b = w
+            .bonds()
+            .get(0, 1)
+            .filter(|b| b.is_intact())
+            .ok_or_else(|| CaseError("the bond did not survive".into()))?;
+        Ok((b.state().bending_moment(), b.state().twist_moment(), drift))
+    }
+
+    /// The steps of the prescribed rotation and its size, rad: small against the break
+    /// and the frame (the centres do not move, so the bond normal stays x).
+    const ROT_STEPS: usize = 1000;
+    const THETA: f64 = 1.0e-3;
+
+    /// Bending: body 1 turned by `θ` about y (perpendicular to the bond normal x); the
+    /// bond moment is `k̄_n·Ī·θ`, `Ī = πR̄⁴/4` (Potyondy & Cundall 2004, eq. 7).
+    pub fn bending(_ctx: &Context) -> Result<Vec<Row>, CaseError> {
+        let (m_b, m_t, drift) = rotate_pair(Vector3::y(), THETA, ROT_STEPS)?;
+        let i_bar = PI * R.powi(4) / 4.0;
+        let expected = 1.0e11 * i_bar * THETA;
+        Ok(vec![
+            // 1e-6: the spin drifts by `drift` (< 1e-7, checked below), so the rotation
+            // the bond saw differs from θ by less than that; the rest is round-off of
+            // 1000 equal increments.
+            Row::relative("bending_moment", m_b.y, expected, 1e-6, "N*m"),
+            // The moment lies along the rotation axis: no component about x or z
+            // beyond round-off of the expected value.
+            Row::absolute(
+                "bending_moment_off_axis",
+                (m_b - Vector3::y() * m_b.y).norm(),
+                0.0,
+                1e-9 * expected,
+                "N*m",
+            ),
+            Row::absolute("twist_moment", m_t, 0.0, 1e-9 * expected, "N*m"),
+            Row::range("spin_drift", drift, None, Some(1e-7), "1"),
+        ])
+    }
+
+    /// Twist: body 1 turned by `θ` about x (the bond normal); the bond moment is
+    /// `k̄_s·J̄·θ`, `J̄ = πR̄⁴/2` (Potyondy & Cundall 2004, eq. 7).
+    pub fn twist(_ctx: &Context) -> Result<Vec<Row>, CaseError> {
+        let (m_b, m_t, drift) = rotate_pair(Vector3::x(), THETA, ROT_STEPS)?;
+        let j_bar = PI * R.powi(4) / 2.0;
+        let expected = 0.4e11 * j_bar * THETA;
+        Ok(vec![
+            // 1e-6: as for bending, bounded by the measured spin drift.
+            Row::relative("twist_moment", m_t, expected, 1e-6, "N*m"),
+            Row::absolute("bending_moment", m_b.norm(), 0.0, 1e-9 * expected, "N*m"),
+            Row::range("spin_drift", drift, None, Some(1e-7), "1"),
+        ])
+    }
+
     struct Counting(BondProperties, AtomicU64);
 
     impl BondModel for Counting {
@@ -733,6 +833,16 @@ pub fn cases() -> Vec<Case> {
             "bond-pair-tension-engine",
             "Two bonded spheres pulled apart at constant speed through the engine's cycle: the bond breaks in tension at sigma_c * A (0.5 %), then no force acts.",
             engine::pair_tension,
+        ),
+        verify(
+            "bond-bending-engine",
+            "A bonded pair in the engine, one body fixed, the other turned by 1 mrad about an axis perpendicular to the bond normal: bond moment = kn * pi R^4/4 * theta (1e-6).",
+            engine::bending,
+        ),
+        verify(
+            "bond-twist-engine",
+            "A bonded pair in the engine, one body fixed, the other turned by 1 mrad about the bond normal: bond moment = ks * pi R^4/2 * theta (1e-6).",
+            engine::twist,
         ),
         verify(
             "bond-cantilever",
