@@ -14,7 +14,9 @@ pub mod wall;
 mod world;
 
 pub use body::{BodyBuilder, BodyFlags, BodySet};
-pub use contact::{ContactLaw, ContactList, ContactModel, HertzMindlin, LinearSpringDashpot};
+pub use contact::{
+    BurgersLaw, ContactLaw, ContactList, ContactModel, HertzMindlin, LinearSpringDashpot,
+};
 pub use error::{DemError, Result};
 pub use integrate::{Damping, TimeStepPolicy};
 pub use material::{Material, MaterialPair, MaterialTable, PairOverride};

@@ -2,6 +2,8 @@
 
 use crate::body::{BodyBuilder, BodySet};
 use crate::bond::{BondFormationRule, BondHooks, BondModel, BondSet, cycle};
+use crate::contact::burgers::BurgersModel;
+use crate::contact::burgers_law::{self, BurgersHook, BurgersLaw};
 use crate::contact::{
     ContactLaw, ContactList, ContactModel, ContactState, Kinematics, PairProperties, release,
     respond,
@@ -34,6 +36,8 @@ pub struct Params {
     sort_every: u32,
     #[serde(skip)]
     bonds: Option<BondHooks>,
+    #[serde(skip)]
+    burgers: Option<BurgersHook>,
 }
 
 impl Params {
@@ -49,6 +53,7 @@ impl Params {
             policy: TimeStepPolicy::Refuse,
             sort_every: 0,
             bonds: None,
+            burgers: None,
         })
     }
     /// Gravitational acceleration, m/s².
@@ -98,6 +103,19 @@ impl Params {
     /// The bond hooks, if bonds are on.
     pub fn bond_hooks(&self) -> Option<&BondHooks> {
         self.bonds.as_ref()
+    }
+
+    /// Burgers constants per contact: under [`ContactModel::Burgers`], every step `model`
+    /// gives each touching contact its normal and shear elements (see
+    /// [`crate::contact::burgers_law`]); without it the variant's constants apply. Not
+    /// saved with the parameters; supply it again after a restart.
+    pub fn with_burgers_model(mut self, model: Arc<dyn BurgersModel>) -> Params {
+        self.burgers = Some(BurgersHook(model));
+        self
+    }
+    /// The Burgers constants hook, if set.
+    pub fn burgers_model(&self) -> Option<&dyn BurgersModel> {
+        self.burgers.as_ref().map(|h| &*h.0)
     }
 
     /// The same parameters with another time step (s, > 0).
@@ -436,6 +454,17 @@ impl World {
     /// listed contacts (touching or within the skin), `ζ` the largest damping ratio
     /// among them; other laws: the smallest per-contact step (Rayleigh for Hertz).
     pub fn critical_timestep(&self, params: &Params) -> Option<(f64, String)> {
+        if let ContactModel::Burgers(b) = &params.model {
+            return burgers_law::critical_timestep(
+                b,
+                params.dt,
+                &self.bodies,
+                self.mass_scale,
+                &self.contacts,
+                &self.wall_contacts,
+                &self.bonds,
+            );
+        }
         let law = params.model.law();
         let name = law.name();
         let b = &self.bodies;
@@ -647,19 +676,28 @@ impl World {
         let wall_pairs =
             search::wall_pairs(&b.position, &b.radius, &b.flags, &self.walls.walls, p.skin);
         let recompute = self.verlet.recompute;
-        let old = std::mem::take(&mut self.contacts);
-        let (list, d, _) = merge(old, pairs, recompute, |[i, j]| {
+        let burgers = law.burgers().is_some();
+        let mut old = std::mem::take(&mut self.contacts);
+        let carried = burgers.then(|| (old.pairs.clone(), std::mem::take(&mut old.burgers)));
+        let (mut list, d, _) = merge(old, pairs, recompute, |[i, j]| {
             law.coefficients(&self.pair_properties(i as usize, Some(j as usize)))
         });
+        if let Some((p, h)) = carried {
+            list.burgers = burgers_law::carry_history(&p, &h, &list.pairs);
+        }
         self.contacts = list;
         self.retired_dissipated += d;
-        let old = std::mem::take(&mut self.wall_contacts);
-        let (list, d, w) = merge(old, wall_pairs, recompute, |[i, k]| {
+        let mut old = std::mem::take(&mut self.wall_contacts);
+        let carried = burgers.then(|| (old.pairs.clone(), std::mem::take(&mut old.burgers)));
+        let (mut list, d, w) = merge(old, wall_pairs, recompute, |[i, k]| {
             let mut prop = self.pair_properties(i as usize, None);
             let mw = self.walls.walls[k as usize].material();
             prop.pair = *self.materials.pair(self.bodies.material(i as usize), mw);
             law.coefficients(&prop)
         });
+        if let Some((p, h)) = carried {
+            list.burgers = burgers_law::carry_history(&p, &h, &list.pairs);
+        }
         self.wall_contacts = list;
         self.retired_dissipated += d;
         self.retired_wall_work += w;
@@ -748,7 +786,9 @@ impl World {
         if self.verlet.reference.len() == n {
             permute(&mut self.verlet.reference, &order);
         }
+        let hist = std::mem::take(&mut self.contacts.burgers);
         let (pairs, coeff, state) = std::mem::take(&mut self.contacts).into_parts();
+        let hist = burgers_law::remap_history(&pairs, hist, &new_of, false);
         let mut entries: Vec<([u32; 2], crate::contact::Coefficients, ContactState)> = pairs
             .iter()
             .zip(coeff)
@@ -771,7 +811,10 @@ impl World {
             entries.iter().map(|e| e.1).collect(),
             entries.into_iter().map(|e| e.2).collect(),
         );
+        self.contacts.burgers = hist;
+        let wall_hist = std::mem::take(&mut self.wall_contacts.burgers);
         let (pairs, coeff, state) = std::mem::take(&mut self.wall_contacts).into_parts();
+        let wall_hist = burgers_law::remap_history(&pairs, wall_hist, &new_of, true);
         let mut entries: Vec<([u32; 2], crate::contact::Coefficients, ContactState)> = pairs
             .iter()
             .zip(coeff)
@@ -784,6 +827,7 @@ impl World {
             entries.iter().map(|e| e.1).collect(),
             entries.into_iter().map(|e| e.2).collect(),
         );
+        self.wall_contacts.burgers = wall_hist;
     }
 
     fn build_csr(&mut self) {
@@ -885,13 +929,14 @@ pub fn step(params: &Params, world: &mut World) -> Result<()> {
     match &params.model {
         ContactModel::Linear(l) => step_with(l, params, world),
         ContactModel::HertzMindlin(h) => step_with(h, params, world),
+        ContactModel::Burgers(b) => step_with(b, params, world),
     }
 }
 
 fn step_with<L: ContactLaw>(law: &L, p: &Params, w: &mut World) -> Result<()> {
     if !w.primed {
         w.rebuild(law, p)?;
-        contact_forces(law, p, w);
+        contact_stage(law, p, w, false)?;
         bond_cycle(p, w, false)?;
         sum_forces(p, w, false)?;
         w.primed = true;
@@ -908,9 +953,38 @@ fn step_with<L: ContactLaw>(law: &L, p: &Params, w: &mut World) -> Result<()> {
     if w.needs_rebuild(p) {
         w.rebuild(law, p)?;
     }
-    contact_forces(law, p, w);
+    contact_stage(law, p, w, true)?;
     bond_cycle(p, w, true)?;
     sum_forces(p, w, true)
+}
+
+/// The contact forces of the step: the Burgers law has its own loops (chosen once per
+/// step; monomorphised away for the other laws), every other law the shared kernel.
+/// `advance` is false for the prime evaluation.
+#[inline(always)]
+fn contact_stage<L: ContactLaw>(law: &L, p: &Params, w: &mut World, advance: bool) -> Result<()> {
+    match law.burgers() {
+        Some(b) => burgers_forces(b, p, w, advance),
+        None => {
+            contact_forces(law, p, w);
+            Ok(())
+        }
+    }
+}
+
+/// Burgers contact forces ([`crate::contact::burgers_law`]), timed with the contacts.
+fn burgers_forces(law: &BurgersLaw, p: &Params, w: &mut World, advance: bool) -> Result<()> {
+    let t0 = Instant::now();
+    let cycle = burgers_law::Cycle {
+        dt: p.dt,
+        time: w.time,
+        advance,
+        hook: p.burgers_model(),
+    };
+    burgers_law::pair_forces(law, &cycle, &w.bodies, &mut w.contacts)?;
+    burgers_law::wall_forces(law, &cycle, &w.bodies, &w.walls.walls, &mut w.wall_contacts)?;
+    w.timings.contacts += t0.elapsed();
+    Ok(())
 }
 
 /// Touching contacts (body and wall) per body, storage order, in parallel over the
@@ -1010,6 +1084,7 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
         table,
         state,
         out,
+        ..
     } = &mut w.contacts;
     let (pairs, ids, table) = (&*pairs, &*ids, &*table);
     state
@@ -1058,6 +1133,7 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
         table,
         state,
         out,
+        ..
     } = &mut w.wall_contacts;
     let (pairs, ids, table) = (&*pairs, &*ids, &*table);
     state

@@ -74,7 +74,7 @@ pub struct BurgersVectorState {
 
 /// The coefficients of one Crank–Nicolson step of size `Δt`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Step {
+pub(crate) struct Step {
     /// `A/B`.
     a_over_b: f64,
     /// `1/B`.
@@ -85,6 +85,44 @@ struct Step {
     c: f64,
     /// `D`, m/N.
     d: f64,
+}
+
+impl Step {
+    /// `f' = [Δu + (1 − A/B)·u_k − D·f]/C` for a scalar element.
+    #[inline(always)]
+    pub(crate) fn force(&self, increment: f64, uk: f64, f: f64) -> f64 {
+        (increment + (1.0 - self.a_over_b) * uk - self.d * f) / self.c
+    }
+    /// `u_k' = [A·u_k + (Δt/(2C_k))·(f' + f)]/B` for a scalar element.
+    #[inline(always)]
+    pub(crate) fn kelvin(&self, uk: f64, f: f64, f_new: f64) -> f64 {
+        self.a_over_b * uk + self.half_kelvin * self.inv_b * (f_new + f)
+    }
+    /// [`Step::force`] component by component.
+    #[inline(always)]
+    pub(crate) fn force_vec(
+        &self,
+        increment: &Vector3<f64>,
+        uk: &Vector3<f64>,
+        f: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        (increment + uk * (1.0 - self.a_over_b) - f * self.d) / self.c
+    }
+    /// [`Step::kelvin`] component by component.
+    #[inline(always)]
+    pub(crate) fn kelvin_vec(
+        &self,
+        uk: &Vector3<f64>,
+        f: &Vector3<f64>,
+        f_new: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        uk * self.a_over_b + (f_new + f) * (self.half_kelvin * self.inv_b)
+    }
+    /// Instantaneous stiffness `1/C`, N/m.
+    #[inline(always)]
+    pub(crate) fn stiffness(&self) -> f64 {
+        1.0 / self.c
+    }
 }
 
 impl Burgers {
@@ -135,7 +173,7 @@ impl Burgers {
         self.maxwell_viscosity / self.maxwell_stiffness
     }
 
-    fn coefficients(&self, dt: f64) -> Result<Step> {
+    pub(crate) fn coefficients(&self, dt: f64) -> Result<Step> {
         let dt = positive("burgers.dt", dt)?;
         let half_kelvin = dt / (2.0 * self.kelvin_viscosity);
         let a = 1.0 - self.kelvin_stiffness * half_kelvin;
@@ -231,9 +269,15 @@ impl BurgersContact {
 /// What the engine tells a [`BurgersModel`] about one contact, every cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BurgersQuery {
+    /// Global id of the first body of the contact (the one the normal points from).
+    #[serde(default)]
+    pub body_i: u64,
+    /// Global id of the second body; `None` for a wall contact.
+    #[serde(default)]
+    pub body_j: Option<u64>,
     /// Contact point, m.
     pub contact_point: Point3<f64>,
-    /// Distance between the two centroids, m.
+    /// Distance between the two centroids (centre–wall distance for a wall), m.
     pub distance: f64,
     /// Simulated time, s.
     pub time: f64,

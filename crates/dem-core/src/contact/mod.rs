@@ -31,9 +31,11 @@
 //! together and is second order in `Δt`.
 
 pub mod burgers;
+pub mod burgers_law;
 pub mod hertz;
 pub mod linear;
 
+pub use burgers_law::BurgersLaw;
 pub use hertz::HertzMindlin;
 pub use linear::{LinearSpringDashpot, LinearStiffness};
 
@@ -104,6 +106,12 @@ pub trait ContactLaw: Send + Sync {
     fn constant_stiffness(&self) -> bool {
         false
     }
+    /// The Burgers law, when this is one: its forces come from [`burgers_law`] instead
+    /// of the shared kernel (decided once per step; `None` for every other law).
+    #[inline(always)]
+    fn burgers(&self) -> Option<&BurgersLaw> {
+        None
+    }
 }
 
 /// The contact law of a run: the one place where laws are dispatched.
@@ -113,6 +121,8 @@ pub enum ContactModel {
     Linear(LinearSpringDashpot),
     /// Hertz–Mindlin ([`hertz`]).
     HertzMindlin(HertzMindlin),
+    /// Burgers viscoelastic contacts ([`burgers_law`]).
+    Burgers(BurgersLaw),
 }
 
 impl ContactModel {
@@ -121,6 +131,7 @@ impl ContactModel {
         match self {
             ContactModel::Linear(l) => l,
             ContactModel::HertzMindlin(h) => h,
+            ContactModel::Burgers(b) => b,
         }
     }
 }
@@ -169,6 +180,9 @@ pub struct ContactList {
     /// Recomputed every step before it is read; not saved.
     #[serde(skip)]
     pub(crate) out: Vec<ContactForce>,
+    /// Burgers histories, one per entry under the Burgers law, empty under any other.
+    #[serde(default)]
+    pub(crate) burgers: Vec<burgers_law::BurgersHistory>,
 }
 
 impl ContactList {
@@ -191,6 +205,11 @@ impl ContactList {
     /// State (history and force) of entry `k`.
     pub fn state(&self, k: usize) -> &ContactState {
         &self.state[k]
+    }
+
+    /// Burgers history of entry `k` (`None` unless the run uses the Burgers law).
+    pub fn burgers_history(&self, k: usize) -> Option<&burgers_law::BurgersHistory> {
+        self.burgers.get(k)
     }
 
     /// Constants of entry `k`.
@@ -238,6 +257,7 @@ impl ContactList {
             table,
             state,
             out,
+            burgers: Vec::new(),
         }
     }
 

@@ -637,6 +637,8 @@ fn burgers_hook_returns_its_constants_and_the_larger_stiffness() {
     };
     let model: &dyn BurgersModel = &ConstantBurgersModel { contact };
     let q = BurgersQuery {
+        body_i: 0,
+        body_j: Some(1),
         contact_point: Point3::origin(),
         distance: 0.01,
         time: 2.0,

@@ -2,6 +2,7 @@
 
 mod bond;
 mod bond_engine;
+mod burgers;
 mod clump;
 mod conservation;
 mod determinism;
