@@ -11,6 +11,9 @@ use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 
+/// The owner of a free sphere in the body → clump index ([`BodySet::clump_of`]).
+pub(crate) const FREE: u32 = u32::MAX;
+
 /// Flags of a body.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct BodyFlags {
@@ -99,6 +102,13 @@ pub struct BodySet {
     pub(crate) flags: Vec<BodyFlags>,
     /// Energy removed by local and global damping from each body, J.
     pub(crate) damping_dissipated: Vec<f64>,
+    /// Storage index of the clump a pebble belongs to ([`FREE`] for a free sphere).
+    #[serde(default)]
+    pub(crate) owner: Vec<u32>,
+    /// Pebble slot of a pebble in [`crate::clump::ClumpSet`] (its principal-frame
+    /// offset), [`FREE`] for a free sphere.
+    #[serde(default)]
+    pub(crate) slot: Vec<u32>,
     next_id: u64,
     #[serde(skip)]
     index: HashMap<u64, usize>,
@@ -136,9 +146,19 @@ impl BodySet {
         self.material.push(b.material as u32);
         self.flags.push(b.flags);
         self.damping_dissipated.push(0.0);
+        self.owner.push(FREE);
+        self.slot.push(FREE);
         self.index.insert(id, i);
         self.next_id = self.next_id.max(id + 1);
         Ok(i)
+    }
+
+    /// Marks bodies missing from the owner arrays (checkpoints written before clumps
+    /// existed) as free spheres.
+    pub(crate) fn fill_owners(&mut self) {
+        let n = self.id.len();
+        self.owner.resize(n, FREE);
+        self.slot.resize(n, FREE);
     }
 
     /// Rebuilds the id → index map (after deserialising).
@@ -186,7 +206,10 @@ impl BodySet {
     pub fn radius(&self, i: usize) -> f64 {
         self.radius[i]
     }
-    /// Physical mass of body `i`, kg (before mass scaling).
+    /// Physical mass of body `i`, kg (before mass scaling). For a pebble of a clump,
+    /// the mass it contributes to contact constants and to the critical step: the
+    /// effective mass `m* = 1/(1/M + |p|²/I₁)` of its clump at its centre (see
+    /// [`crate::clump::set`]).
     pub fn mass(&self, i: usize) -> f64 {
         self.mass[i]
     }
@@ -201,6 +224,15 @@ impl BodySet {
     /// Flags of body `i`.
     pub fn flags(&self, i: usize) -> BodyFlags {
         self.flags[i]
+    }
+    /// Storage index in [`crate::clump::ClumpSet`] of the clump body `i` is a pebble
+    /// of, `None` for a free sphere. A pebble is moved by its clump: setting its
+    /// velocity has no effect on the motion.
+    pub fn clump_of(&self, i: usize) -> Option<usize> {
+        match self.owner.get(i) {
+            Some(&c) if c != FREE => Some(c as usize),
+            _ => None,
+        }
     }
     /// All centres (storage order), m.
     pub fn positions(&self) -> &[Vector3<f64>] {

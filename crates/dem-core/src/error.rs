@@ -39,6 +39,16 @@ pub enum DemError {
         /// The step at which it was found.
         step: u64,
     },
+    /// A force, torque, position or orientation of a clump became NaN or infinite.
+    #[error("non-finite {quantity} of clump {clump} (global clump id) at step {step}")]
+    ClumpNonFinite {
+        /// Which quantity: `force`, `torque`, `position or orientation`.
+        quantity: &'static str,
+        /// Global id of the clump.
+        clump: u64,
+        /// The step at which it was found.
+        step: u64,
+    },
     /// The time step exceeds the critical step of a contact and the policy refuses it.
     #[error("time step {dt} s exceeds the critical step {critical} s of {limit}")]
     TimeStepAboveCritical {

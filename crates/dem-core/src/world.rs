@@ -1,7 +1,9 @@
 //! The state of a run ([`World`]), its parameters ([`Params`]) and the one [`step`].
 
-use crate::body::{BodyBuilder, BodySet};
+use crate::body::{BodyBuilder, BodySet, FREE};
 use crate::bond::{BondFormationRule, BondHooks, BondModel, BondSet, cycle};
+use crate::clump::ClumpSet;
+use crate::clump::{motion as clump_motion, set::drop_internal};
 use crate::contact::{
     ContactLaw, ContactList, ContactModel, ContactState, Kinematics, PairProperties, release,
     respond,
@@ -16,6 +18,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
+
+mod clumps;
 
 /// Contacts per parallel work item; fixed so the work split never changes results
 /// (each contact is computed alone; only its storage slot is shared).
@@ -232,6 +236,8 @@ pub struct World {
     primed: bool,
     #[serde(default)]
     bonds: BondSet,
+    #[serde(default)]
+    clumps: ClumpSet,
     #[serde(skip)]
     csr: Csr,
     #[serde(skip)]
@@ -259,6 +265,7 @@ impl World {
             warnings: Vec::new(),
             primed: false,
             bonds: BondSet::default(),
+            clumps: ClumpSet::default(),
             csr: Csr::default(),
             timings: Timings::default(),
         }
@@ -338,7 +345,10 @@ impl World {
         };
         let reach = hooks.rule().max_gap().unwrap_or(params.skin).max(0.0);
         let b = &self.bodies;
-        let pairs = search::body_pairs(&b.position, &b.radius, &b.flags, reach);
+        let mut pairs = search::body_pairs(&b.position, &b.radius, &b.flags, reach);
+        if !self.clumps.is_empty() {
+            pairs = drop_internal(pairs, &b.owner);
+        }
         let coord = cycle::coordination(b.len(), &self.contacts, &self.wall_contacts);
         let clock = self.bond_clock(params);
         cycle::bond_all(hooks, &self.bodies, &pairs, &coord, &mut self.bonds, &clock)
@@ -375,7 +385,8 @@ impl World {
     }
 
     /// Mean coordination number: `2·(touching body pairs)/(owned bodies)`; wall
-    /// contacts are not counted.
+    /// contacts are not counted. Pebbles of clumps count as bodies (pairs within a
+    /// clump are never listed); [`World::clump_coordination`] counts clumps.
     pub fn mean_coordination(&self) -> f64 {
         let owned = self.bodies.flags.iter().filter(|f| !f.ghost).count();
         if owned == 0 {
@@ -408,7 +419,7 @@ impl World {
         let b = &self.bodies;
         let mut e = Energy::default();
         for i in 0..b.len() {
-            if b.flags[i].ghost {
+            if b.flags[i].ghost || b.owner[i] != FREE {
                 continue;
             }
             e.kinetic_translational += 0.5 * s * b.mass[i] * b.velocity[i].norm_squared();
@@ -422,6 +433,13 @@ impl World {
                 e.wall_work += st.wall_work;
                 e.elastic += st.elastic;
             }
+        }
+        if !self.clumps.is_empty() {
+            let [kt, kr, g, d] = clump_motion::energy(&self.clumps, &params.gravity, s);
+            e.kinetic_translational += kt;
+            e.kinetic_rotational += kr;
+            e.gravitational += g;
+            e.dissipated_damping += d;
         }
         e.bond_elastic = self.bonds.strain_energy();
         e.dissipated_bonds = self.bonds.dissipated();
@@ -471,6 +489,7 @@ impl World {
             }
             self.bonds
                 .add_bounds(b, s, &mut bound, &mut zeta, &mut count);
+            clump_motion::gather_bounds(&self.clumps, &mut bound, &mut zeta, &mut count);
             let mut best: Option<(f64, usize)> = None;
             for i in (0..n).filter(|&i| movable(i) && bound[i] > 0.0) {
                 let z = zeta[i];
@@ -575,6 +594,8 @@ impl World {
     /// Rebuilds derived, unsaved data after deserialising.
     pub(crate) fn restore(&mut self) {
         self.bodies.reindex();
+        self.bodies.fill_owners();
+        self.clumps.reindex();
         for list in [&mut self.contacts, &mut self.wall_contacts] {
             list.out = vec![Default::default(); list.pairs.len()];
         }
@@ -643,7 +664,10 @@ impl World {
         // Bond formation sees every pair within its gap: the list reaches `g_s` further.
         let bond_reach = p.bonds.as_ref().and_then(|h| h.rule().max_gap());
         let reach = p.skin + bond_reach.unwrap_or(0.0).max(0.0);
-        let pairs = search::body_pairs(&b.position, &b.radius, &b.flags, reach);
+        let mut pairs = search::body_pairs(&b.position, &b.radius, &b.flags, reach);
+        if !self.clumps.is_empty() {
+            pairs = drop_internal(pairs, &b.owner);
+        }
         let wall_pairs =
             search::wall_pairs(&b.position, &b.radius, &b.flags, &self.walls.walls, p.skin);
         let recompute = self.verlet.recompute;
@@ -744,7 +768,10 @@ impl World {
         permute(&mut b.material, &order);
         permute(&mut b.flags, &order);
         permute(&mut b.damping_dissipated, &order);
+        permute(&mut b.owner, &order);
+        permute(&mut b.slot, &order);
         b.reindex();
+        self.clumps.remap(&new_of);
         if self.verlet.reference.len() == n {
             permute(&mut self.verlet.reference, &order);
         }
@@ -963,12 +990,22 @@ fn bond_cycle(p: &Params, w: &mut World, advance: bool) -> Result<()> {
 }
 
 fn kick_drift(p: &Params, w: &mut World) -> Result<()> {
+    if w.clumps.is_empty() {
+        return kick_drift_bodies::<false>(p, w);
+    }
+    kick_drift_bodies::<true>(p, w)?;
+    let (dt, s, step) = (p.dt, w.mass_scale, w.steps + 1);
+    clump_motion::kick_drift(&mut w.clumps, &mut w.bodies, dt, s, step)
+}
+
+/// Kick and drift of the free bodies (`CLUMPS`: skip pebbles, which their clumps move).
+fn kick_drift_bodies<const CLUMPS: bool>(p: &Params, w: &mut World) -> Result<()> {
     let half = 0.5 * p.dt;
     let dt = p.dt;
     let s = w.mass_scale;
     let b = &mut w.bodies;
-    let (force, torque, mass, inertia, flags) =
-        (&b.force, &b.torque, &b.mass, &b.inertia, &b.flags);
+    let (force, torque, mass, inertia, flags, owner) =
+        (&b.force, &b.torque, &b.mass, &b.inertia, &b.flags, &b.owner);
     let ok = b
         .position
         .par_iter_mut()
@@ -977,7 +1014,7 @@ fn kick_drift(p: &Params, w: &mut World) -> Result<()> {
         .zip(b.angular_velocity.par_iter_mut())
         .enumerate()
         .map(|(i, ((x, v), om))| {
-            if flags[i].fixed || flags[i].ghost {
+            if flags[i].fixed || flags[i].ghost || (CLUMPS && owner[i] != FREE) {
                 return true;
             }
             *v += force[i] * (half / (s * mass[i]));
@@ -1100,6 +1137,20 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
 }
 
 fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
+    if w.clumps.is_empty() {
+        return sum_forces_bodies::<false>(p, w, kick);
+    }
+    sum_forces_bodies::<true>(p, w, kick)?;
+    let t0 = Instant::now();
+    let (g, d, dt, s, step) = (p.gravity, p.damping, p.dt, w.mass_scale, w.steps);
+    let r = clump_motion::sum_and_kick(&mut w.clumps, &mut w.bodies, &g, d, dt, s, kick, step);
+    w.timings.integration += t0.elapsed();
+    r
+}
+
+/// Force summation, damping and kick of the bodies (`CLUMPS`: pebbles get their
+/// contact and bond forces only, no gravity, damping or kick; their clumps take them).
+fn sum_forces_bodies<const CLUMPS: bool>(p: &Params, w: &mut World, kick: bool) -> Result<()> {
     let t0 = Instant::now();
     let half = 0.5 * p.dt;
     let dt = p.dt;
@@ -1110,7 +1161,7 @@ fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
     let (cs, ws) = (&w.contacts.out, &w.wall_contacts.out);
     let bonds = &w.bonds;
     let b = &mut w.bodies;
-    let (mass, inertia, flags) = (&b.mass, &b.inertia, &b.flags);
+    let (mass, inertia, flags, owner) = (&b.mass, &b.inertia, &b.flags, &b.owner);
     let ok = b
         .force
         .par_iter_mut()
@@ -1121,7 +1172,12 @@ fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
         .zip(b.damping_dissipated.par_iter_mut())
         .enumerate()
         .map(|(i, ((((f_out, t_out), v), om), diss))| {
-            let mut f = g * mass[i];
+            let pebble = CLUMPS && owner[i] != FREE;
+            let mut f = if pebble {
+                Vector3::zeros()
+            } else {
+                g * mass[i]
+            };
             let mut t = Vector3::zeros();
             let (a, e) = (csr.start[i] as usize, csr.start[i + 1] as usize);
             for &entry in &csr.entries[a..e] {
@@ -1140,7 +1196,7 @@ fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
                 t += c.torque_i;
             }
             bonds.add_to(i, &mut f, &mut t);
-            let movable = !(flags[i].fixed || flags[i].ghost);
+            let movable = !(flags[i].fixed || flags[i].ghost || pebble);
             if movable && (damp.local > 0.0 || damp.global > 0.0) {
                 let mut fd = Vector3::zeros();
                 let mut td = Vector3::zeros();
@@ -1183,6 +1239,13 @@ fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
                 }
             })
             .unwrap_or((0, "force"));
+        if let Some(c) = b.clump_of(i) {
+            return Err(DemError::ClumpNonFinite {
+                quantity: q,
+                clump: w.clumps.id(c),
+                step: w.steps,
+            });
+        }
         return Err(DemError::NonFinite {
             quantity: q,
             body: b.id[i],

@@ -14,12 +14,19 @@
 //! - [`rigid`]: pebbles of a placed clump, velocities of its material points, and the
 //!   [`Wrench`] that pebble forces put on it.
 //!
-//! Its motion is integrated by [`crate::integrate::rotation`].
+//! - [`set`]: clumps in the engine ([`ClumpSet`], [`ClumpBuilder`], [`ClumpShape`]),
+//!   their pebbles spheres of the [`crate::BodySet`], and [`motion`]: what a step does
+//!   to them.
+//!
+//! Its rotation is integrated by [`crate::integrate::rotation`].
 
 pub mod mass;
+pub mod motion;
 pub mod rigid;
+pub mod set;
 pub mod template;
 
 pub use mass::{MassProperties, PrincipalClump, PrincipalFrame, principal_axes};
 pub use rigid::{Wrench, pebbles_in_space, point_velocity};
+pub use set::{ClumpBuilder, ClumpSet, ClumpShape, MASS_RESOLUTION};
 pub use template::{ClumpTemplate, Pebble};

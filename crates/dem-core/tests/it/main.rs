@@ -3,6 +3,7 @@
 mod bond;
 mod bond_engine;
 mod clump;
+mod clump_engine;
 mod conservation;
 mod determinism;
 mod extremes;
