@@ -4,6 +4,7 @@ mod bond;
 mod bond_engine;
 mod burgers;
 mod clump;
+mod clump_engine;
 mod conservation;
 mod determinism;
 mod extremes;
