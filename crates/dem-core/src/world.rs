@@ -478,7 +478,9 @@ impl World {
     /// first step or with no contacts listed). Linear laws: the per-body bound
     /// `2(√(1+ζ²) − ζ)/ω_max`, `ω²_max = max_i Σ_c k_c(1/m̃_i + 1/√(m̃_i m̃_j))` over the
     /// listed contacts (touching or within the skin), `ζ` the largest damping ratio
-    /// among them; other laws: the smallest per-contact step (Rayleigh for Hertz).
+    /// among them, and for each force-driven wall of mass `M` the step `2/√(Σ_c k_c/M)`
+    /// of its listed contacts; other laws: the smallest per-contact step (Rayleigh for
+    /// Hertz).
     pub fn critical_timestep(&self, params: &Params) -> Option<(f64, String)> {
         let law = params.model.law();
         let name = law.name();
@@ -531,7 +533,7 @@ impl World {
                     best = Some((dt, i));
                 }
             }
-            return best.map(|(dt, i)| {
+            let bodies = best.map(|(dt, i)| {
                 (
                     dt,
                     format!(
@@ -546,6 +548,10 @@ impl World {
                     ),
                 )
             });
+            return match self.driven_wall_critical_timestep() {
+                Some(w) if bodies.as_ref().is_none_or(|b| w.0 < b.0) => Some(w),
+                _ => bodies,
+            };
         }
         let mut best: Option<(f64, String)> = None;
         if !self.bonds.is_empty() {
@@ -591,6 +597,37 @@ impl World {
                     p.wall()
                 );
                 best = Some((c.critical_dt, what));
+            }
+        }
+        best
+    }
+
+    /// The smallest critical step of the force-driven walls' free motion under linear
+    /// contacts: `2/√(Σ_c k_c/M)` over the wall's listed contacts (its bodies held still:
+    /// the wall on its springs), `None` without driven walls or contacts.
+    fn driven_wall_critical_timestep(&self) -> Option<(f64, String)> {
+        if !self.walls.any_driven() {
+            return None;
+        }
+        let mut stiffness = vec![0.0f64; self.walls.len()];
+        for (c, &[_, k]) in self.wall_contacts.coeffs().zip(&self.wall_contacts.pairs) {
+            stiffness[k as usize] += c.kn;
+        }
+        for p in self.mesh_contacts.iter() {
+            stiffness[p.wall()] += p.coefficients().kn * p.entries().len().max(1) as f64;
+        }
+        let mut best: Option<(f64, String)> = None;
+        for (k, m) in self.walls.motions.iter().enumerate() {
+            if let WallMotion::Driven(d) = m
+                && stiffness[k] > 0.0
+            {
+                let dt = 2.0 / (stiffness[k] / d.mass()).sqrt();
+                if best.as_ref().is_none_or(|b| dt < b.0) {
+                    best = Some((
+                        dt,
+                        format!("the contacts of driven wall {k} (mass {} kg)", d.mass()),
+                    ));
+                }
             }
         }
         best

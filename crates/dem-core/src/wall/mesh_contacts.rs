@@ -249,8 +249,8 @@ impl MeshContactSet {
         }
     }
 
-    /// The critical-step data of the candidates: `(body, k_n, γ_n, critical step,
-    /// touching features)` each.
+    /// The critical-step data of the candidates: `(body, constants, touching
+    /// features)` each.
     pub(crate) fn limits(&self) -> impl Iterator<Item = (usize, &Coefficients, usize)> {
         self.pairs
             .iter()

@@ -166,3 +166,32 @@ fn driven_motions_are_validated_naming_the_field() {
         .with_force(Vector3::new(0.0, f64::INFINITY, 0.0));
     assert!(msg(e).contains("motion.force"));
 }
+
+#[test]
+fn a_driven_wall_too_light_for_its_springs_is_refused_naming_it() {
+    // A 0.1 g lid on a 1e5 N/m spring: 2/√(k/M) = 63 µs. The 1.3 g sphere between two
+    // such springs allows 2/√(2k/m) ≈ 0.16 ms (no damping), so a 0.1 ms step is refused
+    // by the lid alone.
+    let mat = Material::new(1.0e8, 0.3, 2500.0).unwrap();
+    let mut w = World::new(MaterialTable::new(vec![mat]).unwrap());
+    let r = 0.005;
+    w.add_wall(WallKind::Plane(
+        PlaneWall::new(Point3::origin(), Vector3::z(), 0).unwrap(),
+    ))
+    .unwrap();
+    let lid = PlaneWall::new(Point3::new(0.0, 0.0, 2.0 * r), -Vector3::z(), 0).unwrap();
+    w.add_wall_with(
+        WallKind::Plane(lid),
+        WallMotion::Driven(DrivenMotion::vertical(1.0e-4).unwrap()),
+    )
+    .unwrap();
+    w.add_body(BodyBuilder::sphere(r).position(Point3::new(0.0, 0.0, r)))
+        .unwrap();
+    let model = ContactModel::Linear(LinearSpringDashpot::fixed(1.0e5, 1.0e5).unwrap());
+    let p = Params::new(1.0e-4, model)
+        .unwrap()
+        .with_skin(0.001)
+        .unwrap();
+    let e = step(&p, &mut w).unwrap_err().to_string();
+    assert!(e.contains("driven wall 1"), "{e}");
+}
