@@ -195,3 +195,44 @@ fn a_driven_wall_too_light_for_its_springs_is_refused_naming_it() {
     let e = step(&p, &mut w).unwrap_err().to_string();
     assert!(e.contains("driven wall 1"), "{e}");
 }
+
+#[test]
+fn mesh_contacts_follow_their_bodies_through_spatial_sorts_and_are_counted() {
+    // Reordering the bodies at every build must carry each (sphere, mesh) candidate to
+    // the sphere's new index: every candidate's sphere lies within reach of the mesh,
+    // and every touching feature's overlap is the one the mesh reports for it now.
+    let (mut w, p) = box_with_roller(5);
+    let p = p.with_spatial_sort(1);
+    let mut seen = 0;
+    for _ in 0..3000 {
+        step(&p, &mut w).unwrap();
+        let k = w.walls().len() - 1;
+        let WallKind::Mesh(mesh) = w.walls().get(k) else {
+            panic!("the last wall is the mesh drum");
+        };
+        for pair in w.mesh_contacts().iter() {
+            let i = pair.body();
+            let (x, r) = (w.bodies().position(i), w.bodies().radius(i));
+            // Within the skin (3e-4 m) plus what the drum and sphere moved since the
+            // build (under half the skin each).
+            assert!(
+                mesh.nearest(&x).1 - r < 6e-4,
+                "candidate {i} is far from the mesh"
+            );
+            for e in pair.entries() {
+                // A step ends with the forces at the current positions and pose: the
+                // mesh must report the same overlap for the same feature now.
+                let now = mesh.contacts(&x, r);
+                let c = now.iter().find(|c| c.feature == e.feature);
+                assert!(c.is_some_and(|c| c.overlap == e.state.overlap), "body {i}");
+                seen += 1;
+            }
+        }
+        let counts: u32 = w.contact_counts().iter().sum();
+        let expected = 2 * w.contacts().touching()
+            + w.wall_contacts().touching()
+            + w.mesh_contacts().touching();
+        assert_eq!(counts as usize, expected);
+    }
+    assert!(seen > 0, "the drum must have touched");
+}
