@@ -7,5 +7,6 @@ mod conservation;
 mod determinism;
 mod extremes;
 mod mesh;
+mod periodic;
 mod scenes;
 mod walls_io;
