@@ -209,6 +209,7 @@ impl BondModel for Recording {
 
 struct BondRun {
     tension: Vec<f64>,
+    shear: Vec<f64>,
     points: Vec<Point3<f64>>,
     wraps: usize,
     intact: usize,
@@ -217,20 +218,21 @@ struct BondRun {
     formed: u64,
 }
 
-/// Two touching spheres along x from `x0`, bonded, translating at 1 m/s with body 1
-/// pulled at `dv` more; kinematic (mass scale 1e12: the bond's few N change the
-/// velocities by < 1e-9 relative over the run).
-fn bonded(x0: f64, periodic: bool, dv: f64, steps: usize) -> Result<BondRun, CaseError> {
+/// Two touching spheres along x from `x0`, bonded, translating at 1 m/s along x with
+/// body 1 moving at `dv` more (opening and shearing the bond); kinematic (mass scale
+/// 1e12: the bond's ~1 N changes the velocities by 1e-13 m/s per step, 4e-7 of `dv`
+/// over the run).
+fn bonded(x0: f64, periodic: bool, dv: Vector3<f64>, steps: usize) -> Result<BondRun, CaseError> {
     let mat = Material::new(1.0e7, 0.3, 2500.0)
         .and_then(|m| m.with_friction(0.5))
         .map_err(err("material"))?;
     let mut w = World::new(MaterialTable::new(vec![mat]).map_err(err("table"))?);
     for (k, x) in [x0, x0 + 2.0 * R].into_iter().enumerate() {
-        let v = 1.0 + if k == 1 { dv } else { 0.0 };
+        let v = Vector3::x() + if k == 1 { dv } else { Vector3::zeros() };
         w.add_body(
             BodyBuilder::sphere(R)
                 .position(Point3::new(x, 0.0, 0.0))
-                .velocity(Vector3::new(v, 0.0, 0.0)),
+                .velocity(v),
         )
         .map_err(err("sphere"))?;
     }
@@ -259,6 +261,7 @@ fn bonded(x0: f64, periodic: bool, dv: f64, steps: usize) -> Result<BondRun, Cas
         return Err(CaseError(format!("{made} bonds made, 1 expected")));
     }
     let mut tension = Vec::with_capacity(steps);
+    let mut shear = Vec::with_capacity(steps);
     let mut wraps = 0;
     let mut last = [x0, x0 + 2.0 * R];
     let mut points = Vec::with_capacity(steps);
@@ -278,6 +281,7 @@ fn bonded(x0: f64, periodic: bool, dv: f64, steps: usize) -> Result<BondRun, Cas
         }
         let bond = w.bonds().get(0, 1);
         tension.push(bond.map_or(f64::NAN, |b| b.state().normal_force().tension()));
+        shear.push(bond.map_or(f64::NAN, |b| b.state().shear_force().norm()));
         if let Ok(v) = model.points.lock() {
             points.push(v.last().copied().unwrap_or(Point3::new(f64::NAN, 0.0, 0.0)));
         }
@@ -285,6 +289,7 @@ fn bonded(x0: f64, periodic: bool, dv: f64, steps: usize) -> Result<BondRun, Cas
     let t = w.bonds().totals();
     Ok(BondRun {
         tension,
+        shear,
         points,
         wraps,
         intact: w.bonds().intact(),
@@ -296,18 +301,21 @@ fn bonded(x0: f64, periodic: bool, dv: f64, steps: usize) -> Result<BondRun, Cas
 
 fn bond_crossing(_ctx: &Context) -> Result<Vec<Row>, CaseError> {
     // 3500 steps of 1 µm: both centres (from L − 2.5R and L − 0.5R) cross x = L.
-    let (steps, dv, dt) = (3500, 1.0e-3, 1.0e-6);
+    let (steps, dt) = (3500, 1.0e-6);
+    let dv = Vector3::new(1.0e-3, 0.5e-3, 0.0);
     let x0 = L - 2.5 * R;
     let per = bonded(x0, true, dv, steps)?;
     let open = bonded(x0, false, dv, steps)?;
-    let peak = open.tension.iter().copied().fold(0.0, f64::max);
-    let dev = per
-        .tension
-        .iter()
-        .zip(&open.tension)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max)
-        / peak;
+    let deviation = |a: &[f64], b: &[f64]| {
+        let peak = b.iter().copied().fold(0.0, f64::max);
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+            / peak
+    };
+    let dev = deviation(&per.tension, &open.tension);
+    let dev_shear = deviation(&per.shear, &open.shear);
     // The contact point of the periodic run is the open one wrapped into the box.
     let dom = PeriodicDomain::open()
         .with_x(0.0, L)
@@ -319,18 +327,29 @@ fn bond_crossing(_ctx: &Context) -> Result<Vec<Row>, CaseError> {
         .map(|(a, b)| (a.coords - dom.wrapped(b.coords)).norm())
         .fold(0.0, f64::max);
     let inside = per.points.iter().all(|q| q.x >= 0.0 && q.x < L);
-    // Closed form: opening Δv·t over `steps` steps, tension k̄_n·Ā·Δv·t.
+    // Closed form: the openings v_c·n Δt sum to the change of the centre distance,
+    // |d(t)| − 2R with d(t) = (2R + Δv_x t, Δv_y t); tension k̄_n·Ā·(|d(t)| − 2R).
     let p = mortar();
     let area = std::f64::consts::PI * p.radius * p.radius;
-    let closed = p.normal_stiffness * area * dv * steps as f64 * dt;
+    let t = steps as f64 * dt;
+    let d = Vector3::new(2.0 * R + dv.x * t, dv.y * t, 0.0);
+    let closed = p.normal_stiffness * area * (d.norm() - 2.0 * R);
     let last = per.tension.last().copied().unwrap_or(f64::NAN);
-    // Round-off of the branch vector, a few ulp(L) ≈ 1.7e-18 m per step against an
-    // opening of 3.5e-6 m, summed over 3500 steps: < 1e-8; 1e-7 keeps a margin of 10.
-    let tol = 1.0e-7;
+    // Round-off of the branch vector, a few ulp(L) ≈ 1.7e-18 m per step, turns the
+    // normal by ~1e-15 rad; summed over 3500 steps of increments: < 1e-11 of the
+    // peak; 1e-9 keeps a margin of 100.
+    let tol = 1.0e-9;
     Ok(vec![
         Row::absolute("tension_history_deviation_over_peak", dev, 0.0, tol, "1"),
-        // 1e-6: the kinematic drive holds the velocities to 1e-9 relative, and the
-        // tension sums 3500 increments of the same size (round-off 1e-12).
+        Row::absolute(
+            "shear_history_deviation_over_peak",
+            dev_shear,
+            0.0,
+            tol,
+            "1",
+        ),
+        // 1e-6: the velocities drift by 4e-7 of Δv (kinematic drive), and the sum of
+        // openings differs from |d(t)| − 2R by ½Δt Δv·(n(t) − n(0)) ≈ 6e-8 relative.
         Row::relative("final_tension", last, closed, 1.0e-6, "N"),
         Row::absolute("bodies_wrapped", per.wraps as f64, 2.0, 0.0, "1"),
         Row::absolute("bonds_intact", per.intact as f64, 1.0, 0.0, "1"),
@@ -525,6 +544,70 @@ fn periodic_momentum(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     Ok(rows)
 }
 
+/// Bit patterns of every position, velocity and angular velocity.
+fn bits(w: &World) -> Vec<u64> {
+    let b = w.bodies();
+    (0..b.len())
+        .flat_map(|i| {
+            let (x, v, om) = (b.position(i).coords, b.velocity(i), b.angular_velocity(i));
+            [x.x, x.y, x.z, v.x, v.y, v.z, om.x, om.y, om.z].map(f64::to_bits)
+        })
+        .collect()
+}
+
+fn run_on(threads: usize, w: &mut World, p: &Params, steps: usize) -> Result<(), CaseError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CaseError::from_err("thread pool", e))?;
+    pool.install(|| {
+        for _ in 0..steps {
+            step(p, w).map_err(err("gas step"))?;
+        }
+        Ok(())
+    })
+}
+
+/// The frictional gas on one and two threads, and restarted from a checkpoint halfway:
+/// the same bits each way.
+fn periodic_determinism(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let steps = if ctx.full() { 10_000 } else { 1_000 };
+    let (w0, p) = gas(8, 77, false)?;
+    let mut one = w0.clone();
+    run_on(1, &mut one, &p, steps)?;
+    let mut two = w0.clone();
+    run_on(2, &mut two, &p, steps)?;
+    let mut first = w0;
+    run_on(2, &mut first, &p, steps / 2)?;
+    let bytes = dem_core::io::checkpoint::to_bytes(&first).map_err(err("checkpoint"))?;
+    let mut restarted =
+        dem_core::io::checkpoint::from_bytes(&bytes, "memory").map_err(err("restart"))?;
+    run_on(2, &mut restarted, &p, steps - steps / 2)?;
+    Ok(vec![
+        Row::absolute(
+            "identical_on_1_and_2_threads",
+            flag(bits(&one) == bits(&two)),
+            1.0,
+            0.0,
+            "1",
+        ),
+        Row::absolute(
+            "restart_identical",
+            flag(bits(&restarted) == bits(&two)),
+            1.0,
+            0.0,
+            "1",
+        ),
+        Row::absolute(
+            "restart_keeps_the_domain",
+            flag(restarted.periodic() == two.periodic() && two.periodic().is_periodic()),
+            1.0,
+            0.0,
+            "1",
+        ),
+    ])
+}
+
 /// The cases of this module.
 pub fn cases() -> Vec<Case> {
     vec![
@@ -535,13 +618,18 @@ pub fn cases() -> Vec<Case> {
         ),
         verify(
             "periodic-bond-crossing",
-            "A bonded pair translating at 1 m/s and stretched at 1 mm/s crosses the face of a 10 mm period (both bodies wrap): the bond stays intact, no break or re-form, tension equal to the open-domain run to 1e-7 and to k_n A dv t to 1e-6, contact points the open ones wrapped.",
+            "A bonded pair translating at 1 m/s, opened at 1 mm/s and sheared at 0.5 mm/s, crosses the face of a 10 mm period (both bodies wrap): the bond stays intact, no break or re-form, tension and shear equal to the open-domain run to 1e-9, tension to k_n A (|d| - 2R) to 1e-6, contact points the open ones wrapped.",
             bond_crossing,
         ),
         verify(
             "periodic-momentum",
             "320 spheres periodic in x and y between frictionless planes, no gravity: linear momentum along x and y conserved to round-off (inelastic frictional Hooke and elastic Hertz runs), energy of the elastic run to 1e-3.",
             periodic_momentum,
+        ),
+        verify(
+            "periodic-determinism",
+            "The 320-sphere frictional periodic gas: the same bits on 1 and 2 threads, and after a restart from a checkpoint halfway.",
+            periodic_determinism,
         ),
     ]
 }
