@@ -752,7 +752,9 @@ impl World {
 
     /// Permutes the bodies into the raster order of a grid of cell `2R_min + skin`
     /// (ties by global id) and remaps both contact lists, keeping every history: a pair
-    /// whose order flips has its vectors expressed for the other body.
+    /// whose order flips has its vectors expressed for the other body. In a periodic
+    /// domain the positions were wrapped just before (in `rebuild`), so the cells cover
+    /// the box, and a flipped pair's minimum image is the exact negative of the old one.
     fn spatial_sort(&mut self, skin: f64) {
         let b = &mut self.bodies;
         let n = b.len();
