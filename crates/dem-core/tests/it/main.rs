@@ -10,5 +10,6 @@ mod determinism;
 mod extremes;
 mod mesh;
 mod mesh_engine;
+mod periodic;
 mod scenes;
 mod walls_io;
