@@ -11,6 +11,7 @@ pub fn cases() -> Vec<Case> {
     all.extend(cases::heat::cases());
     all.extend(cases::dem::cases());
     all.extend(cases::bond::cases());
+    all.extend(cases::burgers::cases());
     all.extend(cases::clump::cases());
     all.extend(cases::wall::cases());
     all
