@@ -269,3 +269,41 @@ fn a_hook_error_stops_the_step() {
     }
     assert!(failed, "the failing hook was never reported");
 }
+
+#[test]
+fn spatial_sort_carries_the_burgers_histories() {
+    let run = |sort: u32| {
+        let (mut w, p) = burgers_box(64, 9, 2.0e-6, false);
+        let p = p.with_spatial_sort(sort);
+        let mut touching = 0;
+        for _ in 0..STEPS {
+            step(&p, &mut w).unwrap();
+            touching += w.contacts().touching();
+        }
+        (w, touching)
+    };
+    const STEPS: usize = 3000;
+    let ((s, touching), (u, _)) = (run(1), run(0));
+    assert!(touching > 1000, "only {touching} body contact-steps");
+    assert!(s.list_builds() > 3, "the test must cross several rebuilds");
+    assert!((0..s.bodies().len()).any(|i| s.bodies().id(i) != i as u64));
+    // Reordering changes only the order of floating-point sums: measured 1.6e-17 m
+    // apart after 3000 steps. A shear Kelvin state carried without its sign flip for a
+    // reordered pair moves the bodies by 2e-5 m (checked by breaking it).
+    let pos = |w: &World| {
+        let b = w.bodies();
+        let mut v: Vec<(u64, Point3<f64>)> =
+            (0..b.len()).map(|i| (b.id(i), b.position(i))).collect();
+        v.sort_by_key(|e| e.0);
+        v
+    };
+    let worst = pos(&s)
+        .into_iter()
+        .zip(pos(&u))
+        .map(|((_, a), (_, b))| (a - b).norm())
+        .fold(0.0f64, f64::max);
+    assert!(
+        worst < 1e-12,
+        "sorted and unsorted runs differ by {worst} m"
+    );
+}
