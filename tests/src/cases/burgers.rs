@@ -149,6 +149,10 @@ fn creep(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let rate = (overlap(&w) - late) / (total - t_late);
     let rate_closed = (e.creep(force, total) - e.creep(force, t_late)) / (total - t_late);
     let f_n = w.wall_contacts().state(0).normal_force;
+    let h = *w
+        .wall_contacts()
+        .burgers_history(0)
+        .ok_or_else(|| CaseError("no Burgers history".into()))?;
     Ok(vec![
         // 1 %: the required tolerance, over the whole curve.
         Row::range("creep_max_relative_error", worst, None, Some(0.01), "1"),
@@ -164,6 +168,21 @@ fn creep(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         Row::relative("creep_rate_late", rate, rate_closed, 0.01, "m/s"),
         // Static balance: the contact carries the load (inertia and damping ~0).
         Row::relative("normal_force_final", f_n, force, 1e-3, "N"),
+        // The split of the creep: Maxwell dashpot F t/C_m, Kelvin (F/K_k)(1 − e^{−t/τ_k}).
+        Row::relative(
+            "maxwell_dashpot_displacement",
+            h.dashpot_normal,
+            force * total / e.cm,
+            0.01,
+            "m",
+        ),
+        Row::relative(
+            "kelvin_displacement",
+            h.kelvin_normal,
+            force / e.kk * (1.0 - (-total * e.kk / e.ck).exp()),
+            0.01,
+            "m",
+        ),
     ])
 }
 

@@ -25,7 +25,7 @@
 //!    relative to `i`).
 //! 4. **Tension switch.** Off (the default, PFC `M_t = 1`): when `F_n' < 0` the contact
 //!    would pull; its normal and shear forces are set to zero and its whole Burgers state
-//!    is reset (`u_k,n = u_k,s = 0`, `F_n = F_s = 0`), so it restarts unstrained from the
+//!    is reset (`u_k,n = u_k,s = 0`, `F_n = F_s = 0`, dashpot displacements 0), so it restarts unstrained from the
 //!    current overlap. On (PFC `M_t = 0`): `F_n'` may be negative (tension) for as long as
 //!    the surfaces overlap. In both cases the contact is released when `δ ≤ 0`.
 //! 5. **Slider.** If `|F_s'| > μ·max(F_n', 0)` the shear force is scaled to that length
@@ -147,15 +147,24 @@ impl ContactLaw for BurgersLaw {
     }
 }
 
-/// The Burgers state of one contact that [`ContactState`] does not hold: the Kelvin
-/// displacements. (The forces `F_n`, `F_s` are the contact's `normal_force` and
-/// `shear`; the overlap of the last evaluation is its `overlap`.)
+/// The Burgers state of one contact that [`ContactState`] does not hold: the Kelvin and
+/// Maxwell-dashpot displacements. (The forces `F_n`, `F_s` are the contact's
+/// `normal_force` and `shear`, so the Maxwell springs hold `F/K_m`; the overlap of the
+/// last evaluation is its `overlap`.) The update needs only `u_k` and `F`; the dashpot
+/// displacements are kept as output: the viscous (permanent) part of the deformation.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct BurgersHistory {
     /// Kelvin displacement of the normal element `u_k,n`, m (along the overlap).
     pub kelvin_normal: f64,
     /// Kelvin displacement of the shear element `u_k,s`, m (tangent plane).
     pub kelvin_shear: Vector3<f64>,
+    /// Maxwell dashpot displacement of the normal element `u_mC,n`, m:
+    /// `u_mC' = u_mC + Δt(F_n' + F_n)/(2C_m)`.
+    #[serde(default)]
+    pub dashpot_normal: f64,
+    /// Maxwell dashpot displacement of the shear element `u_mC,s`, m (tangent plane).
+    #[serde(default)]
+    pub dashpot_shear: Vector3<f64>,
     /// Instantaneous stiffness `max(1/C_n, 1/C_s)` of the last evaluation, N/m (0 before
     /// the first), for the critical step.
     pub stiffness: f64,
@@ -246,14 +255,17 @@ fn respond_burgers(
     // 3. shear element in the current tangent plane.
     let fs = into_plane(s.shear, &n);
     let uk_s = into_plane(h.kelvin_shear, &n);
+    let um_s = into_plane(h.dashpot_shear, &n);
     let mut fs_new = e.s.force_vec(&(vt * dt), &uk_s, &fs);
-    let (uk_n_new, uk_s_new);
+    let (uk_n_new, uk_s_new, um_n_new, um_s_new);
     if !tension && fn_new < 0.0 {
         // 4. tension switch off: no pull; the Burgers state restarts.
         fn_new = 0.0;
         fs_new = Vector3::zeros();
         uk_n_new = 0.0;
         uk_s_new = Vector3::zeros();
+        um_n_new = 0.0;
+        um_s_new = Vector3::zeros();
     } else {
         // 5. slider, then the Kelvin elements with the forces transmitted.
         let limit = c.friction * fn_new.max(0.0);
@@ -263,6 +275,8 @@ fn respond_burgers(
         }
         uk_n_new = e.n.kelvin(uk_n, f_n, fn_new);
         uk_s_new = e.s.kelvin_vec(&uk_s, &fs, &fs_new);
+        um_n_new = h.dashpot_normal + dt * (fn_new + f_n) / (2.0 * e.normal.maxwell_viscosity());
+        um_s_new = um_s + (fs_new + fs) * (dt / (2.0 * e.shear.maxwell_viscosity()));
     }
     // 6. force and torques.
     let force = fs_new - n * fn_new;
@@ -288,6 +302,8 @@ fn respond_burgers(
     s.shear = fs_new;
     h.kelvin_normal = uk_n_new;
     h.kelvin_shear = uk_s_new;
+    h.dashpot_normal = um_n_new;
+    h.dashpot_shear = um_s_new;
     h.stiffness = e.n.stiffness().max(e.s.stiffness());
 }
 
@@ -539,6 +555,7 @@ pub(crate) fn remap_history(
                 ([ni, nj], h)
             } else {
                 h.kelvin_shear = -h.kelvin_shear;
+                h.dashpot_shear = -h.dashpot_shear;
                 ([nj, ni], h)
             }
         })
