@@ -13,6 +13,9 @@
 //! - drum: distance from a point to a solid finite cylinder in closed form for each
 //!   region (mantle, flat end cap, rim circle), rolling contact `v + ω × r = 0`.
 
+pub mod bench;
+pub mod engine;
+
 use crate::case::{Case, CaseError, Context};
 use crate::record::Row;
 use dem_core::clump::{ClumpTemplate, Pebble, principal_axes};
@@ -380,8 +383,16 @@ fn verify(name: &'static str, summary: &'static str, run: crate::case::CaseFn) -
     Case::verify("dem-core", name, summary, run)
 }
 
-/// The clump and drum cases of `dem-core`.
+/// The clump and drum cases of `dem-core`, then the engine cases and benchmarks of
+/// clumps ([`engine`], [`bench`]).
 pub fn cases() -> Vec<Case> {
+    let mut all = base_cases();
+    all.extend(engine::cases());
+    all.extend(bench::cases());
+    all
+}
+
+fn base_cases() -> Vec<Case> {
     vec![
         verify(
             "clump-mass-two-overlapping",

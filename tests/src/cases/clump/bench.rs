@@ -1,0 +1,356 @@
+//! Benchmarks of clumps in `dem-core`: `clumps-4k` (throughput of a dense bed of
+//! four-pebble clumps on 1 and 2 threads) and `clump-fidelity` (what the pebble count
+//! of one elongated shape does to the packing and the cost).
+
+use crate::case::{Case, CaseError, Context};
+use crate::driver::peak_rss_bytes;
+use crate::record::Row;
+use dem_core::clump::{ClumpBuilder, ClumpTemplate};
+use dem_core::na::{Point3, UnitQuaternion, Vector3};
+use dem_core::{
+    ContactModel, Damping, LinearSpringDashpot, Material, MaterialTable, Params, PlaneWall,
+    WallKind, World, step,
+};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::time::Instant;
+
+fn err(doing: &str) -> impl Fn(dem_core::DemError) -> CaseError + '_ {
+    move |e| CaseError::from_err(doing, e)
+}
+
+/// Aggregate-like density, kg/m³.
+const RHO: f64 = 2650.0;
+
+/// Time step as a fraction of the estimated critical step of one pebble against a
+/// copy of itself: a dense bed lists several contacts per pebble and several pebbles
+/// per clump, and the engine's per-clump bound is then about five times lower.
+const DT_FRACTION: f64 = 0.15;
+
+/// E = 5 MPa, ν = 0.3, e = 0.5, μ = 0.5, ρ = 2650 kg/m³ (the settle-30k material
+/// with an aggregate density).
+fn bed_material() -> Result<MaterialTable, CaseError> {
+    let m = Material::new(5.0e6, 0.3, RHO)
+        .and_then(|m| m.with_restitution(0.5))
+        .and_then(|m| m.with_friction(0.5))
+        .map_err(err("material"))?;
+    MaterialTable::new(vec![m]).map_err(err("table"))
+}
+
+/// Linear spring–dashpot (LIGGGHTS `hooke`, V_c = 1 m/s), gravity, skin 0.4 mm.
+fn bed_params(damping: Damping) -> Result<Params, CaseError> {
+    let law = LinearSpringDashpot::hooke(1.0).map_err(err("law"))?;
+    Params::new(1.0, ContactModel::Linear(law))
+        .and_then(|p| p.with_gravity(Vector3::new(0.0, 0.0, -9.81)))
+        .and_then(|p| p.with_skin(0.0004))
+        .map(|p| p.with_damping(damping).with_spatial_sort(8))
+        .map_err(err("params"))
+}
+
+fn add_walls(world: &mut World, side: f64) -> Result<(), CaseError> {
+    let planes = [
+        (Point3::new(0.0, 0.0, 0.0), Vector3::z()),
+        (Point3::new(0.0, 0.0, 0.0), Vector3::x()),
+        (Point3::new(side, 0.0, 0.0), -Vector3::x()),
+        (Point3::new(0.0, 0.0, 0.0), Vector3::y()),
+        (Point3::new(0.0, side, 0.0), -Vector3::y()),
+    ];
+    for (p, n) in planes {
+        let plane = PlaneWall::new(p, n, 0).map_err(err("plane"))?;
+        world
+            .add_wall(WallKind::Plane(plane))
+            .map_err(err("wall"))?;
+    }
+    Ok(())
+}
+
+/// `nx × nx × nz` clumps of `template` on a lattice of pitch `2·reach + 0.2 mm` (no
+/// overlap; `reach` the bounding radius of the clump about its centre of mass unless
+/// given, so that templates of different fidelity can share one box), uniformly random
+/// orientations (seeded), at rest, in a box of side `nx·pitch` with a floor and four
+/// side walls. Returns the world and its box side, m.
+pub fn clump_bed(
+    template: &ClumpTemplate,
+    nx: usize,
+    nz: usize,
+    reach: Option<f64>,
+    seed: u64,
+) -> Result<(World, f64), CaseError> {
+    let mut world = World::new(bed_material()?);
+    let shape = world.add_clump_template(template).map_err(err("shape"))?;
+    let reach = reach.unwrap_or_else(|| {
+        world.clumps().shapes()[shape]
+            .principal()
+            .template
+            .bounding_radius()
+    });
+    let pitch = 2.0 * reach + 0.0002;
+    let side = nx as f64 * pitch;
+    add_walls(&mut world, side)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    for iz in 0..nz {
+        for iy in 0..nx {
+            for ix in 0..nx {
+                let q = random_rotation(&mut rng);
+                let c = Point3::new(
+                    (ix as f64 + 0.5) * pitch,
+                    (iy as f64 + 0.5) * pitch,
+                    (iz as f64 + 0.5) * pitch,
+                );
+                world
+                    .add_clump(ClumpBuilder::new(shape).position(c).orientation(q))
+                    .map_err(err("clump"))?;
+            }
+        }
+    }
+    Ok((world, side))
+}
+
+/// A uniformly random rotation: a 4-vector uniform in the unit ball, normalised.
+fn random_rotation(rng: &mut ChaCha8Rng) -> UnitQuaternion<f64> {
+    loop {
+        let u: [f64; 4] = [0; 4].map(|_| rng.random_range(-1.0..1.0));
+        let n2: f64 = u.iter().map(|x| x * x).sum();
+        if n2 > 1e-6 && n2 <= 1.0 {
+            return UnitQuaternion::from_quaternion(dem_core::na::Quaternion::new(
+                u[0], u[1], u[2], u[3],
+            ));
+        }
+    }
+}
+
+fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T, CaseError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CaseError::from_err("thread pool", e))?;
+    Ok(pool.install(f))
+}
+
+/// Bits of every clump's centre, velocity, body momentum and orientation.
+fn clump_bits(world: &World) -> Vec<u64> {
+    let c = world.clumps();
+    (0..c.len())
+        .flat_map(|k| {
+            let (x, v, r) = (c.position(k).coords, c.velocity(k), c.rotor(k));
+            let q = r.orientation.coords;
+            let l = r.body_momentum;
+            [
+                x.x, x.y, x.z, v.x, v.y, v.z, l.x, l.y, l.z, q.x, q.y, q.z, q.w,
+            ]
+            .map(f64::to_bits)
+        })
+        .collect()
+}
+
+/// Top of the bed: the highest pebble surface among pebbles touching another body or
+/// a wall, m.
+fn bed_height(world: &World) -> f64 {
+    let b = world.bodies();
+    let counts = world.contact_counts();
+    (0..b.len())
+        .filter(|&i| counts[i] > 0)
+        .map(|i| b.position(i).z + b.radius(i))
+        .fold(0.0, f64::max)
+}
+
+fn run(p: &Params, w: &mut World, steps: u64) -> Result<(), CaseError> {
+    for _ in 0..steps {
+        step(p, w).map_err(err("step"))?;
+    }
+    Ok(())
+}
+
+/// `clumps-4k`: 16 × 16 × 16 = 4,096 clumps of `ellipsoid(6, 3, 2.1 mm, 4)` settle
+/// for 0.3 s of physical time, then 4,000 timed steps on 1 and 2 threads from the
+/// settled bed (quick: 4 × 4 × 4 clumps, 0.06 s, then 200 steps).
+pub fn clumps_4k(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let (nx, timed) = if ctx.full() { (16, 4_000) } else { (4, 200) };
+    let template = ClumpTemplate::ellipsoid(0.006, 0.003, 0.0021, 4).map_err(err("template"))?;
+    let (world, _) = clump_bed(&template, nx, nx, None, 42)?;
+    let p = bed_params(Damping::none())?;
+    let dt = DT_FRACTION * world.estimate_critical_timestep(&p);
+    let p = p.with_dt(dt).map_err(err("dt"))?;
+    // Long enough for the top layer to fall the height of the lattice and settle.
+    let settle_time = if ctx.full() { 0.3 } else { 0.06 };
+    let settle = (settle_time / dt).ceil() as u64;
+    let n = world.clumps().len() as f64;
+    let max_threads = ctx.threads.iter().copied().max().unwrap_or(1);
+    let bed = on_threads(max_threads, || -> Result<World, CaseError> {
+        let mut w = world;
+        run(&p, &mut w, settle)?;
+        Ok(w)
+    })??;
+    let mut rows = vec![
+        Row::measured("clumps", n, "1"),
+        Row::measured("pebbles", bed.bodies().len() as f64, "1"),
+        Row::measured("dt", dt, "s"),
+        Row::measured("settle_steps", settle as f64, "1"),
+        Row::measured("timed_steps", timed as f64, "1"),
+    ];
+    let mut finals: Vec<World> = Vec::new();
+    for &t in &ctx.threads {
+        let mut w = bed.clone();
+        let before = w.timings();
+        let start = Instant::now();
+        on_threads(t, || run(&p, &mut w, timed))??;
+        let secs = start.elapsed().as_secs_f64();
+        let after = w.timings();
+        rows.push(
+            Row::measured(
+                &format!("clump_steps_per_s_threads_{t}"),
+                n * timed as f64 / secs,
+                "1/s",
+            )
+            .with_threads(t),
+        );
+        for (name, a, b) in [
+            ("time_search", after.search, before.search),
+            ("time_contacts", after.contacts, before.contacts),
+            ("time_integration", after.integration, before.integration),
+        ] {
+            rows.push(
+                Row::measured(&format!("{name}_threads_{t}"), (a - b).as_secs_f64(), "s")
+                    .with_threads(t),
+            );
+        }
+        finals.push(w);
+    }
+    let last = finals
+        .pop()
+        .ok_or_else(|| CaseError("no thread counts".into()))?;
+    let same = finals.iter().all(|w| clump_bits(w) == clump_bits(&last));
+    rows.push(Row::measured(
+        "mean_clump_coordination",
+        last.clump_coordination(),
+        "1",
+    ));
+    rows.push(Row::measured(
+        "mean_pebble_coordination",
+        last.mean_coordination(),
+        "1",
+    ));
+    rows.push(Row::measured("bed_height", bed_height(&last), "m"));
+    rows.push(Row::measured("list_builds", last.list_builds() as f64, "1"));
+    rows.push(Row::measured(
+        "identical_across_threads",
+        if same { 1.0 } else { 0.0 },
+        "1",
+    ));
+    rows.push(Row::measured("peak_rss", peak_rss_bytes(), "B"));
+    Ok(rows)
+}
+
+/// Pebble counts of `clump-fidelity`.
+pub const FIDELITY_COUNTS: [usize; 5] = [1, 2, 4, 8, 16];
+
+/// What one pebble count gives: packing fraction, clump coordination, s per step.
+struct Fidelity {
+    n: usize,
+    packing: f64,
+    coordination: f64,
+    cost: f64,
+    pebble_coordination: f64,
+}
+
+/// `clump-fidelity`: `nx × nx × nx` clumps of `ellipsoid(L, 0.5 L, 0.35 L, n)`,
+/// L = 8 mm, for n = 1, 2, 4, 8, 16, in the same box from the same seed, settle
+/// under gravity with local damping 0.2 for the same physical time; rows per n
+/// against the 16-pebble result (quick: 3 × 3 × 3 clumps, 0.06 s).
+pub fn clump_fidelity(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let (nx, time) = if ctx.full() { (10, 0.3) } else { (3, 0.06) };
+    let l = 0.008;
+    let threads = ctx.threads.iter().copied().max().unwrap_or(1);
+    // One box for every n: the lattice pitch of the longest template (n = 1 is a
+    // sphere of diameter 0.35 L; the chains reach the full length).
+    let mut results = Vec::new();
+    let mut side = 0.0f64;
+    for &n in &FIDELITY_COUNTS {
+        let t = ClumpTemplate::ellipsoid(l, 0.5 * l, 0.35 * l, n).map_err(err("template"))?;
+        side = side.max(t.bounding_radius());
+    }
+    for &n in &FIDELITY_COUNTS {
+        let template =
+            ClumpTemplate::ellipsoid(l, 0.5 * l, 0.35 * l, n).map_err(err("template"))?;
+        let (mut world, box_side) = clump_bed(&template, nx, nx, Some(side), 7)?;
+        let p = bed_params(Damping::new(0.2, 0.0).map_err(err("damping"))?)?;
+        let dt = DT_FRACTION * world.estimate_critical_timestep(&p);
+        let p = p.with_dt(dt).map_err(err("dt"))?;
+        let steps = (time / dt).ceil() as u64;
+        let start = Instant::now();
+        on_threads(threads, || run(&p, &mut world, steps))??;
+        let cost = start.elapsed().as_secs_f64() / steps as f64;
+        let c = world.clumps();
+        let volume: f64 = (0..c.len()).map(|k| c.volume(k)).sum();
+        let h = bed_height(&world);
+        results.push(Fidelity {
+            n,
+            packing: volume / (box_side * box_side * h),
+            coordination: world.clump_coordination(),
+            cost,
+            pebble_coordination: world.mean_coordination(),
+        });
+    }
+    let reference = results
+        .last()
+        .ok_or_else(|| CaseError("no pebble counts".into()))?;
+    let (phi16, z16, cost16) = (reference.packing, reference.coordination, reference.cost);
+    let mut rows = vec![
+        Row::measured("clumps", (nx * nx * nx) as f64, "1"),
+        Row::measured("settle_time", time, "s"),
+    ];
+    for r in &results {
+        let n = r.n;
+        rows.push(Row::measured(
+            &format!("packing_fraction_n{n}"),
+            r.packing,
+            "1",
+        ));
+        rows.push(Row::measured(
+            &format!("packing_fraction_rel_error_n{n}"),
+            (r.packing - phi16) / phi16,
+            "1",
+        ));
+        rows.push(Row::measured(
+            &format!("clump_coordination_n{n}"),
+            r.coordination,
+            "1",
+        ));
+        rows.push(Row::measured(
+            &format!("clump_coordination_rel_error_n{n}"),
+            (r.coordination - z16) / z16,
+            "1",
+        ));
+        rows.push(Row::measured(
+            &format!("pebble_coordination_n{n}"),
+            r.pebble_coordination,
+            "1",
+        ));
+        rows.push(Row::measured(&format!("cost_per_step_n{n}"), r.cost, "s").with_threads(threads));
+        rows.push(
+            Row::measured(&format!("cost_ratio_to_n16_n{n}"), r.cost / cost16, "1")
+                .with_threads(threads),
+        );
+    }
+    Ok(rows)
+}
+
+fn bench(name: &'static str, summary: &'static str, run: crate::case::CaseFn) -> Case {
+    Case::bench("dem-core", name, summary, run)
+}
+
+/// The clump benchmarks.
+pub fn cases() -> Vec<Case> {
+    vec![
+        bench(
+            "clumps-4k",
+            "4,096 four-pebble elongated clumps (ellipsoid 6 x 3 x 2.1 mm, 2650 kg/m^3, linear spring-dashpot) settle into a box, then timed steps on the dense bed: clump-steps/s on 1 and 2 threads, coordination, identical bits across threads.",
+            clumps_4k,
+        ),
+        bench(
+            "clump-fidelity",
+            "1,000 clumps of one elongated shape (ellipsoid L x 0.5L x 0.35L, L = 8 mm) with 1, 2, 4, 8, 16 pebbles each, settled under gravity in the same box from the same seed: packing fraction, clump coordination and cost per step against the 16-pebble result.",
+            clump_fidelity,
+        ),
+    ]
+}
