@@ -2,10 +2,10 @@
 
 use crate::body::{BodyBuilder, BodySet, FREE};
 use crate::bond::{BondFormationRule, BondHooks, BondModel, BondSet, cycle};
-use crate::contact::burgers::BurgersModel;
-use crate::contact::burgers_law::{self, BurgersHook, BurgersLaw};
 use crate::clump::ClumpSet;
 use crate::clump::{motion as clump_motion, set::drop_internal};
+use crate::contact::burgers::BurgersModel;
+use crate::contact::burgers_law::{self, BurgersHook, BurgersLaw};
 use crate::contact::{
     ContactLaw, ContactList, ContactModel, ContactState, Kinematics, PairProperties, release,
     respond,
@@ -828,6 +828,15 @@ impl World {
                     .unwrap_or(0.0)
                     .max(0.0);
             periodic::check_scene(&self.periodic, &self.bodies.radius, reach, &p.gravity)?;
+            // Lever arms `x_k − x_c` are taken as minimum images: every pebble must lie
+            // within half a period of its centre of mass.
+            let arm = self
+                .clumps
+                .offset
+                .iter()
+                .map(|o| o.norm())
+                .fold(0.0, f64::max);
+            self.periodic.check_cutoff(arm)?;
             periodic::wrap_all(&self.periodic, &mut self.bodies.position);
         }
         if p.sort_every > 0 && self.verlet.builds.is_multiple_of(p.sort_every as u64) {
@@ -1220,6 +1229,16 @@ fn contact_stage<L: ContactLaw>(law: &L, p: &Params, w: &mut World, advance: boo
 
 /// Burgers contact forces ([`crate::contact::burgers_law`]), timed with the contacts.
 fn burgers_forces(law: &BurgersLaw, p: &Params, w: &mut World, advance: bool) -> Result<()> {
+    if w.walls.any_mesh() {
+        // The per-feature mesh histories hold no Burgers state yet: refuse rather than
+        // run the mesh contacts with the instantaneous spring alone.
+        return Err(DemError::InvalidParameter {
+            field: "params.model",
+            value: f64::NAN,
+            reason: "the Burgers law does not support triangle-mesh walls; use plane or \
+                     cylinder walls, or the linear or Hertz-Mindlin law",
+        });
+    }
     let t0 = Instant::now();
     let cycle = burgers_law::Cycle {
         dt: p.dt,
@@ -1227,7 +1246,12 @@ fn burgers_forces(law: &BurgersLaw, p: &Params, w: &mut World, advance: bool) ->
         advance,
         hook: p.burgers_model(),
     };
-    burgers_law::pair_forces(law, &cycle, &w.bodies, &mut w.contacts)?;
+    if w.periodic.is_periodic() {
+        let dom = w.periodic;
+        burgers_law::pair_forces(law, &cycle, &w.bodies, &mut w.contacts, &dom)?;
+    } else {
+        burgers_law::pair_forces(law, &cycle, &w.bodies, &mut w.contacts, &Open)?;
+    }
     burgers_law::wall_forces(law, &cycle, &w.bodies, &w.walls.walls, &mut w.wall_contacts)?;
     w.timings.contacts += t0.elapsed();
     Ok(())
@@ -1292,7 +1316,7 @@ fn kick_drift(p: &Params, w: &mut World) -> Result<()> {
     }
     kick_drift_bodies::<true>(p, w)?;
     let (dt, s, step) = (p.dt, w.mass_scale, w.steps + 1);
-    clump_motion::kick_drift(&mut w.clumps, &mut w.bodies, dt, s, step)
+    clump_motion::kick_drift(&mut w.clumps, &mut w.bodies, &w.periodic, dt, s, step)
 }
 
 /// Kick and drift of the free bodies (`CLUMPS`: skip pebbles, which their clumps move).
@@ -1461,7 +1485,9 @@ fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
     }
     let t0 = Instant::now();
     let (g, d, dt, s, step) = (p.gravity, p.damping, p.dt, w.mass_scale, w.steps);
-    let r = clump_motion::sum_and_kick(&mut w.clumps, &mut w.bodies, &g, d, dt, s, kick, step);
+    let dom = w.periodic;
+    let r =
+        clump_motion::sum_and_kick(&mut w.clumps, &mut w.bodies, &dom, &g, d, dt, s, kick, step);
     w.timings.integration += t0.elapsed();
     r
 }

@@ -36,6 +36,7 @@ use super::set::ClumpSet;
 use crate::body::{BodySet, FREE};
 use crate::error::{DemError, Result};
 use crate::integrate::Damping;
+use crate::periodic::PeriodicDomain;
 use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 
@@ -47,10 +48,14 @@ fn finite(v: &Vector3<f64>) -> bool {
 }
 
 /// Steps 1 and 2: half kick, drift, rotor drift, pebbles placed. `step` is the number
-/// of the step being taken (for errors).
+/// of the step being taken (for errors). In a periodic `domain` the centre of mass is
+/// wrapped into the box after the drift and each pebble is stored wrapped, its chord
+/// velocity taken through the minimum image (a pebble that crosses a face does not
+/// see a jump of one period).
 pub(crate) fn kick_drift(
     clumps: &mut ClumpSet,
     bodies: &mut BodySet,
+    domain: &PeriodicDomain,
     dt: f64,
     s: f64,
     step: u64,
@@ -68,6 +73,7 @@ pub(crate) fn kick_drift(
             *v += force[c] * (half / (s * mass[c]));
             rotor.kick(&torque[c], half / s);
             *x += *v * dt;
+            domain.wrap(x);
             rotor.drift(dt);
             finite(x) && rotor.orientation.coords.iter().all(|c| c.is_finite())
         })
@@ -89,14 +95,19 @@ pub(crate) fn kick_drift(
             step,
         });
     }
-    place_pebbles(clumps, bodies, Some(dt));
+    place_pebbles(clumps, bodies, domain, Some(dt));
     Ok(())
 }
 
 /// Pebble velocities and angular velocities from the clump state, in parallel over
 /// bodies; with `drift = Some(dt)` the positions too, and the velocity is then the
 /// chord velocity of the step (see the module docs).
-fn place_pebbles(clumps: &ClumpSet, bodies: &mut BodySet, drift: Option<f64>) {
+fn place_pebbles(
+    clumps: &ClumpSet,
+    bodies: &mut BodySet,
+    domain: &PeriodicDomain,
+    drift: Option<f64>,
+) {
     let (owner, slot) = (&bodies.owner, &bodies.slot);
     let (xc, vc, rotor, offset) = (
         &clumps.position,
@@ -122,8 +133,8 @@ fn place_pebbles(clumps: &ClumpSet, bodies: &mut BodySet, drift: Option<f64>) {
             match drift {
                 Some(dt) => {
                     let x_new = xc[c] + r;
-                    *v = (x_new - *x) / dt;
-                    *x = x_new;
+                    *v = domain.min_image(x_new - *x) / dt;
+                    *x = domain.wrapped(x_new);
                 }
                 None => *v = vc[c] + w.cross(&r),
             }
@@ -133,11 +144,13 @@ fn place_pebbles(clumps: &ClumpSet, bodies: &mut BodySet, drift: Option<f64>) {
 
 /// Steps 3 and 4: the clump wrench from the pebble forces already summed per body,
 /// gravity on `M`, damping, and (when `kick`) the second half kick and the pebble
-/// velocities. `step` is the number of the step just taken (for errors).
+/// velocities. `step` is the number of the step just taken (for errors). Lever arms
+/// `x_k − x_c` are minimum images in a periodic `domain`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn sum_and_kick(
     clumps: &mut ClumpSet,
     bodies: &mut BodySet,
+    domain: &PeriodicDomain,
     gravity: &Vector3<f64>,
     damp: Damping,
     dt: f64,
@@ -176,7 +189,8 @@ pub(crate) fn sum_and_kick(
             let e = start.get(c + 1).map_or(n_slots, |&x| x as usize);
             for &i in &member[a..e] {
                 let i = i as usize;
-                w.add_force_at(&xc, &Point3::from(b.position[i]), &b.force[i]);
+                let arm = domain.min_image(b.position[i] - xc.coords);
+                w.add_force_at(&xc, &Point3::from(xc.coords + arm), &b.force[i]);
                 w.add_torque(&b.torque[i]);
             }
             let mut f = w.force + gravity * mass[c];
@@ -228,7 +242,7 @@ pub(crate) fn sum_and_kick(
         });
     }
     if kick {
-        place_pebbles(clumps, bodies, None);
+        place_pebbles(clumps, bodies, domain, None);
     }
     Ok(())
 }

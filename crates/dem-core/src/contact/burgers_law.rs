@@ -63,6 +63,7 @@ use super::{PairProperties, release};
 use crate::body::BodySet;
 use crate::bond::BondSet;
 use crate::error::{DemError, Result};
+use crate::periodic::Branch;
 use crate::wall::{Wall, WallKind};
 use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
@@ -336,12 +337,14 @@ fn sized(list: &mut ContactList) {
     }
 }
 
-/// Burgers forces of the body–body contacts.
-pub(crate) fn pair_forces(
+/// Burgers forces of the body–body contacts; `branch` gives the branch vector
+/// `x_j − x_i` (the minimum image in a periodic domain).
+pub(crate) fn pair_forces<B: Branch>(
     law: &BurgersLaw,
     cy: &Cycle,
     bodies: &BodySet,
     list: &mut ContactList,
+    branch: &B,
 ) -> Result<()> {
     sized(list);
     let defaults = Elements::new(&law.contact, cy.dt)?;
@@ -373,7 +376,7 @@ pub(crate) fn pair_forces(
                 let kx = base + o;
                 let [i, j] = pairs[kx];
                 let (i, j) = (i as usize, j as usize);
-                let d = pos[j] - pos[i];
+                let d = branch.branch(pos[j] - pos[i]);
                 let sum = rad[i] + rad[j];
                 let d2 = d.norm_squared();
                 if d2 >= sum * sum {

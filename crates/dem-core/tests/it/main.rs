@@ -5,6 +5,7 @@ mod bond_engine;
 mod burgers;
 mod clump;
 mod clump_engine;
+mod combined;
 mod conservation;
 mod determinism;
 mod extremes;
