@@ -706,117 +706,137 @@ fn roller_equilibrium(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     // 1. Released at rest touching the row (overlap 0): it sinks and rings about δ_eq
     // with ω = √(n k_n/M), damped by the contact dashpots γ = 2ζ√(k_n m) of the bed
     // spheres (mass m): ζ_d = n γ/(2√(n k_n M)).
-    let mut w = bed_world()?;
-    bed(&mut w, 1)?;
-    let drum = CylinderWall::new(
-        Point3::new(0.0, 0.0, 0.04 + big_r),
-        Vector3::y(),
-        big_r,
-        1.0,
-        0,
-    )
-    .map_err(err("drum"))?;
-    let k = w
-        .add_wall_with(
-            WallKind::Cylinder(drum),
-            WallMotion::Driven(DrivenMotion::vertical(mass).map_err(err("drive"))?),
-        )
-        .map_err(err("roller"))?;
-    let m = w.bodies().mass(0);
+    let centre = Point3::new(0.0, 0.0, 0.04 + big_r);
+    let analytic = CylinderWall::new(centre, Vector3::y(), big_r, 1.0, 0).map_err(err("drum"))?;
+    // The faceted drum with a vertex line at the bottom (on the circle), 1024 x 8.
+    let faceted = MeshWall::drum(Point3::origin(), Vector3::y(), big_r, 1.0, 1024, 8, 0)
+        .and_then(|d| d.with_pose(centre, UnitQuaternion::identity()))
+        .map_err(err("mesh drum"))?;
     let e = 0.3f64;
     let zeta = -e.ln() / (PI * PI + e.ln() * e.ln()).sqrt();
     let omega = (n * kn / mass).sqrt();
-    let zeta_d = n * 2.0 * zeta * (kn * m).sqrt() / (2.0 * (n * kn * mass).sqrt());
     let t_rest = if ctx.full() { 2.4 } else { 1.2 };
-    while w.time() < t_rest - 0.5 * dt {
-        step(&p, &mut w).map_err(err("step"))?;
-    }
-    // The ring's amplitude left: δ_eq e^{−ζ_d ω t}, in force M g e^{−ζ_d ω t}.
-    let envelope = (-zeta_d * omega * w.time()).exp();
-    let overlap = 0.04 + big_r - w.walls().get(k).position().z;
-    let mut rows = vec![
-        Row::measured("damping_ratio", zeta_d, "1"),
-        Row::measured("ring_envelope", envelope, "1"),
+    let mut rows = Vec::new();
+    for (label, drum) in [
+        ("analytic", WallKind::Cylinder(analytic)),
+        ("mesh", WallKind::Mesh(faceted)),
+    ] {
+        let mut w = bed_world()?;
+        bed(&mut w, 1)?;
+        let k = w
+            .add_wall_with(
+                drum,
+                WallMotion::Driven(DrivenMotion::vertical(mass).map_err(err("drive"))?),
+            )
+            .map_err(err("roller"))?;
+        let m = w.bodies().mass(0);
+        let zeta_d = n * 2.0 * zeta * (kn * m).sqrt() / (2.0 * (n * kn * mass).sqrt());
+        while w.time() < t_rest - 0.5 * dt {
+            step(&p, &mut w).map_err(err("step"))?;
+        }
+        // The ring's amplitude left: δ_eq e^{−ζ_d ω t}, in force M g e^{−ζ_d ω t}.
+        let envelope = (-zeta_d * omega * w.time()).exp();
+        let overlap = 0.04 + big_r - w.walls().get(k).position().z;
+        if label == "analytic" {
+            rows.push(Row::measured("damping_ratio", zeta_d, "1"));
+            rows.push(Row::measured("ring_envelope", envelope, "1"));
+        }
         // Within the closed-form envelope of the damped ring (plus 1e-9 for round-off).
-        Row::relative(
-            "rest_reaction",
+        rows.push(Row::relative(
+            &format!("{label}_rest_reaction"),
             reaction_z(&w, k),
             weight,
             envelope + 1e-9,
             "N",
-        ),
-        Row::relative("rest_overlap", overlap, delta, envelope + 1e-9, "m"),
-    ];
+        ));
+        rows.push(Row::relative(
+            &format!("{label}_rest_overlap"),
+            overlap,
+            delta,
+            envelope + 1e-9,
+            "m",
+        ));
+    }
     // 2. Rolling at 1 m/s (spin v/R) over 8 rows of fixed spheres from rest on the
     // first: the drum rides the bumps; the momentum balance of its free axis gives
     // mean(R_z) = M g + M (v_z,end − v_z,0)/T, and its height stays within the bumps.
-    let mut w = bed_world()?;
-    bed(&mut w, 8)?;
     let v = 1.0;
-    let drum = CylinderWall::new(
-        Point3::new(0.0, 0.0, 0.04 + big_r - delta),
-        Vector3::y(),
-        big_r,
-        1.0,
-        0,
-    )
-    .and_then(|c| c.with_velocity(Vector3::new(v, 0.0, 0.0)))
-    .and_then(|c| c.with_spin(v / big_r))
-    .map_err(err("drum"))?;
-    let k = w
-        .add_wall_with(
-            WallKind::Cylinder(drum),
-            WallMotion::Driven(DrivenMotion::vertical(mass).map_err(err("drive"))?),
-        )
-        .map_err(err("roller"))?;
-    let t_roll = 0.24;
-    let (mut sum, mut count) = (0.0, 0usize);
-    let (mut z_lo, mut z_hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    step(&p, &mut w).map_err(err("step"))?;
-    let v_start = match w.walls().motion(k) {
-        WallMotion::Driven(d) => d.velocity().z,
-        WallMotion::Kinematic => 0.0,
-    };
-    let (mut prev, t0) = (reaction_z(&w, k), w.time());
-    while w.time() < t_roll - 0.5 * dt {
-        step(&p, &mut w).map_err(err("step"))?;
-        let r = reaction_z(&w, k);
-        sum += 0.5 * (prev + r);
-        count += 1;
-        prev = r;
-        let z = w.walls().get(k).position().z;
-        z_lo = z_lo.min(z);
-        z_hi = z_hi.max(z);
-    }
-    let v_end = match w.walls().motion(k) {
-        WallMotion::Driven(d) => d.velocity().z,
-        WallMotion::Kinematic => 0.0,
-    };
-    let span = w.time() - t0;
-    let mean = sum / count as f64;
+    let start = Point3::new(0.0, 0.0, 0.04 + big_r - delta);
+    let analytic = CylinderWall::new(start, Vector3::y(), big_r, 1.0, 0)
+        .and_then(|c| c.with_velocity(Vector3::new(v, 0.0, 0.0)))
+        .and_then(|c| c.with_spin(v / big_r))
+        .map_err(err("drum"))?;
+    let faceted = MeshWall::drum(Point3::origin(), Vector3::y(), big_r, 1.0, 1024, 8, 0)
+        .and_then(|d| d.with_pose(start, UnitQuaternion::identity()))
+        .and_then(|d| d.with_velocity(Vector3::new(v, 0.0, 0.0)))
+        .and_then(|d| d.with_spin(Vector3::new(0.0, v / big_r, 0.0)))
+        .map_err(err("mesh drum"))?;
     // The bumps: between two rows 40 mm apart the drum sinks by R − √(R² − 0.02²).
     let dip = big_r - (big_r * big_r - 0.02f64 * 0.02).sqrt();
-    rows.extend([
-        Row::measured("rolling_mean_reaction", mean, "N"),
-        // Trapezoid of the reactions = the impulse the free axis received: round-off.
-        Row::relative(
-            "rolling_momentum_balance",
-            mean,
-            weight + mass * (v_end - v_start) / span,
-            1e-9,
-            "N",
-        ),
-        // On average it carries its weight: the residual M Δv_z/T stays within 5 % of
-        // M g over 0.24 s (six rows crossed).
-        Row::relative("rolling_mean_vs_weight", mean, weight, 0.05, "N"),
-        Row::range(
-            "rolling_height_span",
-            z_hi - z_lo,
-            None,
-            Some(dip + 0.002),
-            "m",
-        ),
-    ]);
+    let t_roll = 0.24;
+    for (label, drum) in [
+        ("analytic", WallKind::Cylinder(analytic)),
+        ("mesh", WallKind::Mesh(faceted)),
+    ] {
+        let mut w = bed_world()?;
+        bed(&mut w, 8)?;
+        let k = w
+            .add_wall_with(
+                drum,
+                WallMotion::Driven(DrivenMotion::vertical(mass).map_err(err("drive"))?),
+            )
+            .map_err(err("roller"))?;
+        let (mut sum, mut count) = (0.0, 0usize);
+        let (mut z_lo, mut z_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        step(&p, &mut w).map_err(err("step"))?;
+        let v_z = |w: &World| match w.walls().motion(k) {
+            WallMotion::Driven(d) => d.velocity().z,
+            WallMotion::Kinematic => 0.0,
+        };
+        let v_start = v_z(&w);
+        let (mut prev, t0) = (reaction_z(&w, k), w.time());
+        while w.time() < t_roll - 0.5 * dt {
+            step(&p, &mut w).map_err(err("step"))?;
+            let r = reaction_z(&w, k);
+            sum += 0.5 * (prev + r);
+            count += 1;
+            prev = r;
+            let z = w.walls().get(k).position().z;
+            z_lo = z_lo.min(z);
+            z_hi = z_hi.max(z);
+        }
+        let span = w.time() - t0;
+        let mean = sum / count as f64;
+        rows.extend([
+            Row::measured(&format!("{label}_rolling_mean_reaction"), mean, "N"),
+            // Trapezoid of the reactions = the impulse the free axis received: round-off.
+            Row::relative(
+                &format!("{label}_rolling_momentum_balance"),
+                mean,
+                weight + mass * (v_z(&w) - v_start) / span,
+                1e-9,
+                "N",
+            ),
+            // On average it carries its weight: the residual M Δv_z/T stays within 5 %
+            // of M g over 0.24 s (six rows crossed).
+            Row::relative(
+                &format!("{label}_rolling_mean_vs_weight"),
+                mean,
+                weight,
+                0.05,
+                "N",
+            ),
+            // It stays on the bed: its height varies by less than the bump depth plus
+            // 2 mm (it bounces by a few bump depths, it does not fly off).
+            Row::range(
+                &format!("{label}_rolling_height_span"),
+                z_hi - z_lo,
+                None,
+                Some(dip + 0.002),
+                "m",
+            ),
+        ]);
+    }
     Ok(rows)
 }
 
@@ -864,7 +884,7 @@ pub fn cases() -> Vec<Case> {
         ),
         verify(
             "wall-roller-equilibrium",
-            "A 5 t drum R = 0.6 m free vertically, released touching a row of 25 fixed spheres r = 20 mm (k_n = 1e8 N/m): after 1.2 s the reaction is M g and the overlap M g/(25 k_n) within the closed-form envelope of the damped ring; rolling at 1 m/s (spin v/R) over 8 rows: mean reaction = M g + M dv/T to 1e-9 (momentum of the free axis) and within 5 % of M g.",
+            "A 5 t drum R = 0.6 m free vertically (analytic, and faceted 1024 x 8), released touching a row of 25 fixed spheres r = 20 mm (k_n = 1e8 N/m): after 1.2 s the reaction is M g and the overlap M g/(25 k_n) within the closed-form envelope of the damped ring; rolling at 1 m/s (spin v/R) over 8 rows, both drums: mean reaction = M g + M dv/T to 1e-9 (momentum of the free axis) and within 5 % of M g.",
             roller_equilibrium,
         ),
         Case {
