@@ -236,3 +236,48 @@ fn mesh_contacts_follow_their_bodies_through_spatial_sorts_and_are_counted() {
     }
     assert!(seen > 0, "the drum must have touched");
 }
+
+#[test]
+fn a_checkpoint_written_before_mesh_contacts_and_wall_motions_still_loads() {
+    // The state of a plane-only world without the fields this version added (the mesh
+    // contact set, the wall motions): it loads with their defaults and continues with
+    // the same bits as the world that wrote it.
+    let (mut w, p) = jittered_box(27, 4, false);
+    for _ in 0..100 {
+        step(&p, &mut w).unwrap();
+    }
+    let bytes = checkpoint::to_bytes(&w).unwrap();
+    let json_at = bytes
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| **b == b'\n')
+        .nth(2)
+        .unwrap()
+        .0
+        + 1;
+    let mut state: serde_json::Value = serde_json::from_slice(&bytes[json_at..]).unwrap();
+    let world = state.as_object_mut().unwrap();
+    assert!(world.remove("mesh_contacts").is_some());
+    let walls = world.get_mut("walls").unwrap().as_object_mut().unwrap();
+    assert!(walls.remove("motions").is_some());
+    let json = serde_json::to_vec(&state).unwrap();
+    // FNV-1a 64, as the checkpoint header states it.
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in &json {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    let mut old = format!(
+        "dem-core checkpoint 1\nlength {}\nfnv1a64 {h:016x}\n",
+        json.len()
+    )
+    .into_bytes();
+    old.extend_from_slice(&json);
+    let mut r = checkpoint::from_bytes(&old, "old").unwrap();
+    for _ in 0..100 {
+        step(&p, &mut w).unwrap();
+        step(&p, &mut r).unwrap();
+    }
+    assert_eq!(bits(&w), bits(&r));
+    assert_eq!(w.energy(&p), r.energy(&p));
+}
