@@ -48,16 +48,18 @@
 //! concave valley both faces keep their contacts, as they should. A sphere rolling over
 //! a flat shared edge therefore sees one contact with the plane's overlap all the way.
 //!
-//! # How the engine should consume it
+//! # How the engine consumes it
 //!
 //! [`MeshWall::contacts`] is a pure function of the mesh pose and the sphere. The engine
-//! should call it for each sphere near the mesh (the mesh box loosened by the skin),
-//! and keep the tangential history of each contact under the key
-//! `(sphere, wall, MeshFeature)`: a contact that moves from a face to its edge changes
-//! key, and the history of a key that is no longer reported is dropped, as for any
-//! contact that opens. Each contact then goes through the same law as a plane contact
-//! (wall radius and mass infinite), with [`MeshContact::velocity`] as the wall velocity.
-//! The engine does this in [`crate::wall::mesh_contacts`].
+//! ([`crate::wall::mesh_contacts`]) calls it every step for each sphere listed near the
+//! mesh (the mesh box loosened by the radius and the skin, then the nearest-point
+//! distance, [`MeshWall::nearest`]), and keeps the tangential history of each contact
+//! under the key `(sphere, wall, MeshFeature)`. A contact that moves from a face to its
+//! edge or to the next face changes key: the new key takes over the history of the
+//! vanished adjacent one (it is the same contact, moved); a key no longer reported and
+//! not taken over closes its books and is dropped, as any contact that opens. Each
+//! contact goes through the same law as a plane contact (wall radius and mass
+//! infinite), with [`MeshContact::velocity`] as the wall velocity.
 //!
 //! # Checkpoints
 //!
