@@ -452,7 +452,9 @@ impl World {
     /// first step or with no contacts listed). Linear laws: the per-body bound
     /// `2(√(1+ζ²) − ζ)/ω_max`, `ω²_max = max_i Σ_c k_c(1/m̃_i + 1/√(m̃_i m̃_j))` over the
     /// listed contacts (touching or within the skin), `ζ` the largest damping ratio
-    /// among them; other laws: the smallest per-contact step (Rayleigh for Hertz).
+    /// among them; Burgers: the same bound with the step stiffness `1/C` of each contact
+    /// and no dashpot term ([`crate::contact::burgers_law`]); other laws: the smallest
+    /// per-contact step (Rayleigh for Hertz).
     pub fn critical_timestep(&self, params: &Params) -> Option<(f64, String)> {
         if let ContactModel::Burgers(b) = &params.model {
             return burgers_law::critical_timestep(
