@@ -409,8 +409,8 @@ fn tension_switch(_ctx: &Context) -> Result<Vec<Row>, CaseError> {
         .fold(0.0f64, |a, (x, y)| a.max((x.0 - y.0).abs()));
     let (last_f, last_d) = *off.last().ok_or_else(|| CaseError("no steps".into()))?;
     Ok(vec![
-        // 1e-3 of the peak force: CN at Δt = τ_k/100 errs by ~(Δt/τ_k)²/12 ≈ 1e-5; the
-        // prescribed speed drifts by < 1e-5.
+        // 1e-3 of the peak force: CN at Δt = τ_k/100 is second order (measured 5.6e-5,
+        // mostly at the reversal of the speed); the prescribed speed drifts by < 1e-5.
         Row::range("on_force_vs_reference_max", worst, None, Some(1e-3), "1"),
         Row::range("on_min_normal_force", min_on, None, Some(-0.1 * peak), "N"),
         Row::relative(
