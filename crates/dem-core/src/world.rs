@@ -545,8 +545,9 @@ impl World {
     /// `2(√(1+ζ²) − ζ)/ω_max`, `ω²_max = max_i Σ_c k_c(1/m̃_i + 1/√(m̃_i m̃_j))` over the
     /// listed contacts (touching or within the skin), `ζ` the largest damping ratio
     /// among them, and for each force-driven wall of mass `M` the step `2/√(Σ_c k_c/M)`
-    /// of its listed contacts; other laws: the smallest per-contact step (Rayleigh for
-    /// Hertz).
+    /// of its listed contacts; Burgers: the same bound with the step stiffness `1/C` of
+    /// each contact and no dashpot term ([`crate::contact::burgers_law`]); other laws:
+    /// the smallest per-contact step (Rayleigh for Hertz).
     pub fn critical_timestep(&self, params: &Params) -> Option<(f64, String)> {
         if let ContactModel::Burgers(b) = &params.model {
             return burgers_law::critical_timestep(
