@@ -32,7 +32,7 @@
 //! (placement), so results do not depend on the number of threads.
 
 use super::rigid::Wrench;
-use super::set::ClumpSet;
+use super::set::{ClumpSet, Frame};
 use crate::body::{BodySet, FREE};
 use crate::error::{DemError, Result};
 use crate::integrate::Damping;
@@ -56,6 +56,7 @@ pub(crate) fn kick_drift(
     step: u64,
 ) -> Result<()> {
     let half = 0.5 * dt;
+    clumps.frame.resize(clumps.id.len(), Frame::default());
     let (force, torque, mass) = (&clumps.force, &clumps.torque, &clumps.mass);
     let ok = clumps
         .position
@@ -63,12 +64,14 @@ pub(crate) fn kick_drift(
         .with_min_len(MIN_LEN)
         .zip(clumps.velocity.par_iter_mut())
         .zip(clumps.rotor.par_iter_mut())
+        .zip(clumps.frame.par_iter_mut())
         .enumerate()
-        .map(|(c, ((x, v), rotor))| {
+        .map(|(c, (((x, v), rotor), frame))| {
             *v += force[c] * (half / (s * mass[c]));
             rotor.kick(&torque[c], half / s);
             *x += *v * dt;
             rotor.drift(dt);
+            *frame = Frame::of(rotor);
             finite(x) && rotor.orientation.coords.iter().all(|c| c.is_finite())
         })
         .reduce(|| true, |a, b| a && b);
@@ -98,10 +101,10 @@ pub(crate) fn kick_drift(
 /// chord velocity of the step (see the module docs).
 fn place_pebbles(clumps: &ClumpSet, bodies: &mut BodySet, drift: Option<f64>) {
     let (owner, slot) = (&bodies.owner, &bodies.slot);
-    let (xc, vc, rotor, offset) = (
+    let (xc, vc, frame, offset) = (
         &clumps.position,
         &clumps.velocity,
-        &clumps.rotor,
+        &clumps.frame,
         &clumps.offset,
     );
     bodies
@@ -117,8 +120,9 @@ fn place_pebbles(clumps: &ClumpSet, bodies: &mut BodySet, drift: Option<f64>) {
                 return;
             }
             let c = c as usize;
-            let r = rotor[c].orientation * offset[slot[i] as usize];
-            let w = rotor[c].angular_velocity();
+            let f = &frame[c];
+            let r = f.rotation * offset[slot[i] as usize];
+            let w = f.omega;
             match drift {
                 Some(dt) => {
                     let x_new = xc[c] + r;
@@ -147,6 +151,7 @@ pub(crate) fn sum_and_kick(
 ) -> Result<()> {
     let half = 0.5 * dt;
     let b = &*bodies;
+    clumps.frame.resize(clumps.id.len(), Frame::default());
     let ClumpSet {
         position,
         velocity,
@@ -157,6 +162,7 @@ pub(crate) fn sum_and_kick(
         damping_dissipated,
         start,
         member,
+        frame,
         ..
     } = clumps;
     let (position, mass, start, member) = (&*position, &*mass, &*start, &*member);
@@ -168,8 +174,9 @@ pub(crate) fn sum_and_kick(
         .zip(velocity.par_iter_mut())
         .zip(rotor.par_iter_mut())
         .zip(damping_dissipated.par_iter_mut())
+        .zip(frame.par_iter_mut())
         .enumerate()
-        .map(|(c, ((((f_out, t_out), v), rot), diss))| {
+        .map(|(c, (((((f_out, t_out), v), rot), diss), fr))| {
             let xc = Point3::from(position[c]);
             let mut w = Wrench::zero();
             let a = start[c] as usize;
@@ -205,6 +212,7 @@ pub(crate) fn sum_and_kick(
             if kick {
                 *v += f * (half / (s * mass[c]));
                 rot.kick(&t, half / s);
+                fr.omega = fr.rotation * rot.body_angular_velocity();
             }
             ok
         })

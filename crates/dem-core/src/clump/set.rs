@@ -44,7 +44,7 @@ use crate::body::{BodyBuilder, BodySet, FREE};
 use crate::error::{DemError, Result, finite_vec};
 use crate::integrate::rotation::{PrincipalMoments, RigidRotor};
 use crate::material::MaterialTable;
-use nalgebra::{Point3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Point3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 
@@ -184,6 +184,28 @@ pub struct ClumpSet {
     next_id: u64,
     #[serde(skip)]
     index: HashMap<u64, usize>,
+    /// Rotation matrix and space angular velocity of each clump, recomputed by every
+    /// pass of [`crate::clump::motion`] that moves or kicks it (not saved).
+    #[serde(skip)]
+    pub(crate) frame: Vec<Frame>,
+}
+
+/// The rotation matrix `R(q)` and angular velocity `ω` (rad/s) of a clump, for placing
+/// its pebbles.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Frame {
+    pub rotation: Matrix3<f64>,
+    pub omega: Vector3<f64>,
+}
+
+impl Frame {
+    pub(crate) fn of(rotor: &RigidRotor) -> Frame {
+        let rotation = *rotor.orientation.to_rotation_matrix().matrix();
+        Frame {
+            rotation,
+            omega: rotation * rotor.body_angular_velocity(),
+        }
+    }
 }
 
 impl ClumpSet {
@@ -273,6 +295,7 @@ impl ClumpSet {
         self.force.push(Vector3::zeros());
         self.torque.push(Vector3::zeros());
         self.damping_dissipated.push(0.0);
+        self.frame.push(Frame::of(&rotor));
         self.start.push(first as u32);
         self.index.insert(id, c);
         self.next_id = self.next_id.max(id + 1);

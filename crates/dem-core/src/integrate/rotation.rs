@@ -35,7 +35,7 @@
 //! asymmetric body, `I₁ < I₂ < I₃`, spinning near its unstable intermediate axis).
 
 use crate::error::{DemError, Result, finite_vec, positive};
-use nalgebra::{Unit, UnitQuaternion, Vector3};
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// Principal moments of inertia `(I₁, I₂, I₃)`, each finite and > 0, kg·m².
@@ -113,21 +113,61 @@ impl RigidRotor {
     /// Free rotation over `dt` (s) by the symmetric splitting of the module docs.
     pub fn drift(&mut self, dt: f64) {
         let h = 0.5 * dt;
-        self.sub_rotation(0, h);
-        self.sub_rotation(1, h);
-        self.sub_rotation(2, dt);
-        self.sub_rotation(1, h);
-        self.sub_rotation(0, h);
+        let m = self.moments.0;
+        let (r0, r1, r2) = (h / m.x, h / m.y, dt / m.z);
+        self.sub_rotation::<0>(r0);
+        self.sub_rotation::<1>(r1);
+        self.sub_rotation::<2>(r2);
+        self.sub_rotation::<1>(r1);
+        self.sub_rotation::<0>(r0);
         self.orientation.renormalize();
     }
 
-    /// Exact flow of `T_k = L_{b,k}²/(2 I_k)` over `tau` (s).
-    fn sub_rotation(&mut self, k: usize, tau: f64) {
-        let theta = tau * self.body_momentum[k] / self.moments.0[k];
-        let axis = Unit::new_unchecked(Vector3::ith(k, 1.0));
-        let turn = UnitQuaternion::from_axis_angle(&axis, theta);
-        self.orientation *= turn;
-        self.body_momentum = turn.inverse() * self.body_momentum;
+    /// Exact flow of `T_k = L_{b,k}²/(2 I_k)` over `τ` (`rate = τ/I_k`, 1/(kg·m²)·s):
+    /// the turn `θ = τ L_{b,k}/I_k` about the
+    /// body axis `e_k`, `q ← q ⊗ (cos(θ/2) + sin(θ/2) e_k)` and `L_b ← R_k(−θ) L_b`
+    /// (a plane rotation of the two other components), written out so that one
+    /// `sin_cos` and a few products do it.
+    #[inline(always)]
+    fn sub_rotation<const K: usize>(&mut self, rate: f64) {
+        let k = K;
+        let theta = rate * self.body_momentum[k];
+        let (s, c) = sin_cos(0.5 * theta);
+        let q = self.orientation.quaternion();
+        let (w, v) = (q.w, q.imag());
+        let mut e = Vector3::zeros();
+        e[k] = s;
+        let vv = v * c + e * w + v.cross(&e);
+        let ww = w * c - v[k] * s;
+        self.orientation = UnitQuaternion::new_unchecked(Quaternion::from_parts(ww, vv));
+        // cos θ, sin θ from the half angle.
+        let (ct, st) = (c * c - s * s, 2.0 * s * c);
+        let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+        let (la, lb) = (self.body_momentum[a], self.body_momentum[b]);
+        self.body_momentum[a] = ct * la + st * lb;
+        self.body_momentum[b] = ct * lb - st * la;
+    }
+}
+
+/// `(sin x, cos x)`; below `|x| = 0.01` by their Taylor series to `x⁷` and `x⁸`, whose
+/// remainders (`x⁹/9!`, `x¹⁰/10!` < 3·10⁻²⁴) are far below the rounding of the result,
+/// so that the small turns of a time step cost no library call.
+#[inline(always)]
+fn sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() < 0.01 {
+        let x2 = x * x;
+        // Horner form with the coefficients 1/k! as constants (products, no divisions).
+        const S3: f64 = -1.0 / 6.0;
+        const S5: f64 = 1.0 / 120.0;
+        const S7: f64 = -1.0 / 5040.0;
+        const C4: f64 = 1.0 / 24.0;
+        const C6: f64 = -1.0 / 720.0;
+        const C8: f64 = 1.0 / 40320.0;
+        let s = x + x * x2 * (S3 + x2 * (S5 + x2 * S7));
+        let c = 1.0 - 0.5 * x2 + x2 * x2 * (C4 + x2 * (C6 + x2 * C8));
+        (s, c)
+    } else {
+        x.sin_cos()
     }
 }
 
@@ -139,5 +179,22 @@ fn finite_quat(q: &UnitQuaternion<f64>) -> Result<()> {
             value: bad,
             reason: "every component must be finite",
         }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sin_cos;
+
+    #[test]
+    fn series_sin_cos_matches_the_library_to_rounding() {
+        // Below 0.01 the series must agree with libm to two ulps.
+        for k in 0..=1000 {
+            let x = 0.01 * k as f64 / 1000.0 * (1.0 - 1e-12);
+            let (s, c) = sin_cos(x);
+            assert!((s - x.sin()).abs() <= 2.0 * f64::EPSILON * x.abs(), "{x}");
+            assert!((c - x.cos()).abs() <= 2.0 * f64::EPSILON, "{x}");
+            assert_eq!(sin_cos(-x).0, -s);
+        }
     }
 }
