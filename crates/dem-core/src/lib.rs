@@ -9,15 +9,19 @@ mod error;
 pub mod integrate;
 pub mod io;
 pub mod material;
+pub mod periodic;
 pub mod search;
 pub mod wall;
 mod world;
 
 pub use body::{BodyBuilder, BodyFlags, BodySet};
-pub use contact::{ContactLaw, ContactList, ContactModel, HertzMindlin, LinearSpringDashpot};
+pub use contact::{
+    BurgersLaw, ContactLaw, ContactList, ContactModel, HertzMindlin, LinearSpringDashpot,
+};
 pub use error::{DemError, Result};
 pub use integrate::{Damping, TimeStepPolicy};
 pub use material::{Material, MaterialPair, MaterialTable, PairOverride};
 pub use nalgebra as na;
+pub use periodic::PeriodicDomain;
 pub use wall::{PlaneWall, Wall, WallKind, WallSet};
 pub use world::{Energy, Params, Timings, Warning, World, step};

@@ -1,7 +1,11 @@
 //! The state of a run ([`World`]), its parameters ([`Params`]) and the one [`step`].
 
-use crate::body::{BodyBuilder, BodySet};
+use crate::body::{BodyBuilder, BodySet, FREE};
 use crate::bond::{BondFormationRule, BondHooks, BondModel, BondSet, cycle};
+use crate::clump::ClumpSet;
+use crate::clump::{motion as clump_motion, set::drop_internal};
+use crate::contact::burgers::BurgersModel;
+use crate::contact::burgers_law::{self, BurgersHook, BurgersLaw};
 use crate::contact::{
     ContactLaw, ContactList, ContactModel, ContactState, Kinematics, PairProperties, release,
     respond,
@@ -9,13 +13,16 @@ use crate::contact::{
 use crate::error::{DemError, Result, finite_vec, non_negative, positive};
 use crate::integrate::{Damping, TimeStepPolicy};
 use crate::material::MaterialTable;
+use crate::periodic::{self, Branch, Open, PeriodicDomain};
 use crate::search;
-use crate::wall::{Wall, WallKind, WallSet};
+use crate::wall::{MeshContactSet, Wall, WallKind, WallMotion, WallSet};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
+
+mod clumps;
 
 /// Contacts per parallel work item; fixed so the work split never changes results
 /// (each contact is computed alone; only its storage slot is shared).
@@ -34,6 +41,8 @@ pub struct Params {
     sort_every: u32,
     #[serde(skip)]
     bonds: Option<BondHooks>,
+    #[serde(skip)]
+    burgers: Option<BurgersHook>,
 }
 
 impl Params {
@@ -49,6 +58,7 @@ impl Params {
             policy: TimeStepPolicy::Refuse,
             sort_every: 0,
             bonds: None,
+            burgers: None,
         })
     }
     /// Gravitational acceleration, m/s².
@@ -98,6 +108,19 @@ impl Params {
     /// The bond hooks, if bonds are on.
     pub fn bond_hooks(&self) -> Option<&BondHooks> {
         self.bonds.as_ref()
+    }
+
+    /// Burgers constants per contact: under [`ContactModel::Burgers`], every step `model`
+    /// gives each touching contact its normal and shear elements (see
+    /// [`crate::contact::burgers_law`]); without it the variant's constants apply. Not
+    /// saved with the parameters; supply it again after a restart.
+    pub fn with_burgers_model(mut self, model: Arc<dyn BurgersModel>) -> Params {
+        self.burgers = Some(BurgersHook(model));
+        self
+    }
+    /// The Burgers constants hook, if set.
+    pub fn burgers_model(&self) -> Option<&dyn BurgersModel> {
+        self.burgers.as_ref().map(|h| &*h.0)
     }
 
     /// The same parameters with another time step (s, > 0).
@@ -165,13 +188,16 @@ pub struct Energy {
     pub kinetic_rotational: f64,
     /// Energy in the contact springs (normal and tangential).
     pub elastic: f64,
-    /// Gravitational potential `−Σ m g·x` (zero at the origin).
+    /// Gravitational potential `−Σ m g·x` (zero at the origin). In a periodic domain
+    /// gravity along a periodic axis is refused, so wrapping never changes it.
     pub gravitational: f64,
     /// Dissipated by contact dashpots, sliders and rolling resistance.
     pub dissipated_contacts: f64,
     /// Dissipated by local and global damping.
     pub dissipated_damping: f64,
-    /// Work done on the bodies by moving walls.
+    /// Work done on the bodies by moving walls: by their prescribed motion (the free
+    /// motion of force-driven walls is booked through [`Energy::wall_kinetic`],
+    /// [`Energy::wall_gravitational`] and [`Energy::wall_applied_work`] instead).
     pub wall_work: f64,
     /// Strain energy of the intact bonds.
     #[serde(default)]
@@ -179,10 +205,22 @@ pub struct Energy {
     /// Dissipated by bond dashpots and released by breaking bonds.
     #[serde(default)]
     pub dissipated_bonds: f64,
+    /// Kinetic energy of the free motion of force-driven walls, `Σ M|P v|²/2`
+    /// ([`crate::wall::motion`]).
+    #[serde(default)]
+    pub wall_kinetic: f64,
+    /// Gravitational potential of force-driven walls, `−Σ M g·P x`.
+    #[serde(default)]
+    pub wall_gravitational: f64,
+    /// Work of the applied forces on force-driven walls.
+    #[serde(default)]
+    pub wall_applied_work: f64,
 }
 
 impl Energy {
-    /// Kinetic + elastic + gravitational + dissipated − wall work.
+    /// Kinetic + elastic + gravitational + dissipated − wall work, plus the driven
+    /// walls' kinetic and gravitational energy minus the work of their applied forces
+    /// ([`crate::wall::motion`]).
     pub fn total(&self) -> f64 {
         self.kinetic_translational
             + self.kinetic_rotational
@@ -193,6 +231,9 @@ impl Energy {
             + self.bond_elastic
             + self.dissipated_bonds
             - self.wall_work
+            + self.wall_kinetic
+            + self.wall_gravitational
+            - self.wall_applied_work
     }
 }
 
@@ -232,6 +273,13 @@ pub struct World {
     primed: bool,
     #[serde(default)]
     bonds: BondSet,
+    /// Sphere–mesh contacts, a history per feature ([`crate::wall::mesh_contacts`]).
+    #[serde(default)]
+    mesh_contacts: MeshContactSet,
+    #[serde(default)]
+    periodic: PeriodicDomain,
+    #[serde(default)]
+    clumps: ClumpSet,
     #[serde(skip)]
     csr: Csr,
     #[serde(skip)]
@@ -259,6 +307,9 @@ impl World {
             warnings: Vec::new(),
             primed: false,
             bonds: BondSet::default(),
+            mesh_contacts: MeshContactSet::default(),
+            periodic: PeriodicDomain::open(),
+            clumps: ClumpSet::default(),
             csr: Csr::default(),
             timings: Timings::default(),
         }
@@ -272,13 +323,35 @@ impl World {
         Ok(i)
     }
 
-    /// Adds a wall; returns its index.
+    /// Adds a kinematic wall; returns its index.
     pub fn add_wall(&mut self, w: WallKind) -> Result<usize> {
+        self.add_wall_with(w, WallMotion::Kinematic)
+    }
+
+    /// Adds a wall with its motion (kinematic or force-driven,
+    /// [`crate::wall::motion`]); returns its index.
+    pub fn add_wall_with(&mut self, w: WallKind, motion: WallMotion) -> Result<usize> {
         self.materials.get(w.material())?;
-        self.walls.walls.push(w);
+        self.walls.push(w, motion);
         self.verlet.stale = true;
         self.primed = false;
         Ok(self.walls.len() - 1)
+    }
+
+    /// Makes the domain periodic in `x` and/or `y` (or open again with
+    /// [`PeriodicDomain::open`]); see [`crate::periodic`]. Positions are wrapped into
+    /// the box at the next contact-list build and after every drift. Every step then
+    /// refuses a period shorter than `2(2R_max + skin + bond gap)` and gravity along a
+    /// periodic axis.
+    pub fn set_periodic(&mut self, domain: PeriodicDomain) {
+        self.periodic = domain;
+        self.verlet.stale = true;
+        self.primed = false;
+    }
+
+    /// The periodic domain (open unless set with [`World::set_periodic`]).
+    pub fn periodic(&self) -> &PeriodicDomain {
+        &self.periodic
     }
 
     /// Sets the mass-scaling factor `s` (> 0): inertial mass `s·m` and inertia `s·I`.
@@ -319,6 +392,10 @@ impl World {
     pub fn wall_contacts(&self) -> &ContactList {
         &self.wall_contacts
     }
+    /// Sphere–mesh candidates with their per-feature contacts.
+    pub fn mesh_contacts(&self) -> &MeshContactSet {
+        &self.mesh_contacts
+    }
     /// Bonds, intact and broken, with their counters.
     pub fn bonds(&self) -> &BondSet {
         &self.bonds
@@ -338,10 +415,23 @@ impl World {
         };
         let reach = hooks.rule().max_gap().unwrap_or(params.skin).max(0.0);
         let b = &self.bodies;
-        let pairs = search::body_pairs(&b.position, &b.radius, &b.flags, reach);
-        let coord = cycle::coordination(b.len(), &self.contacts, &self.wall_contacts);
+        let dom = self.periodic;
+        if dom.is_periodic() {
+            periodic::check_scene(&dom, &b.radius, reach, &params.gravity)?;
+        }
+        let mut pairs = search::periodic_body_pairs(&dom, &b.position, &b.radius, &b.flags, reach);
+        if !self.clumps.is_empty() {
+            pairs = drop_internal(pairs, &b.owner);
+        }
+        let mut coord = cycle::coordination(b.len(), &self.contacts, &self.wall_contacts);
+        self.mesh_contacts.count_into(&mut coord);
         let clock = self.bond_clock(params);
-        cycle::bond_all(hooks, &self.bodies, &pairs, &coord, &mut self.bonds, &clock)
+        let (bodies, bonds) = (&self.bodies, &mut self.bonds);
+        if dom.is_periodic() {
+            cycle::bond_all(&dom, hooks, bodies, &pairs, &coord, bonds, &clock)
+        } else {
+            cycle::bond_all(&Open, hooks, bodies, &pairs, &coord, bonds, &clock)
+        }
     }
 
     fn bond_clock(&self, p: &Params) -> cycle::Clock {
@@ -375,7 +465,8 @@ impl World {
     }
 
     /// Mean coordination number: `2·(touching body pairs)/(owned bodies)`; wall
-    /// contacts are not counted.
+    /// contacts are not counted. Pebbles of clumps count as bodies (pairs within a
+    /// clump are never listed); [`World::clump_coordination`] counts clumps.
     pub fn mean_coordination(&self) -> f64 {
         let owned = self.bodies.flags.iter().filter(|f| !f.ghost).count();
         if owned == 0 {
@@ -384,7 +475,7 @@ impl World {
         2.0 * self.contacts.touching() as f64 / owned as f64
     }
 
-    /// Touching contacts (body and wall) per body, storage order.
+    /// Touching contacts (body, wall and mesh features) per body, storage order.
     pub fn contact_counts(&self) -> Vec<u32> {
         let mut c = vec![0u32; self.bodies.len()];
         for (k, s) in self.contacts.state.iter().enumerate() {
@@ -399,6 +490,7 @@ impl World {
                 c[self.wall_contacts.pairs[k][0] as usize] += 1;
             }
         }
+        self.mesh_contacts.count_into(&mut c);
         c
     }
 
@@ -408,7 +500,7 @@ impl World {
         let b = &self.bodies;
         let mut e = Energy::default();
         for i in 0..b.len() {
-            if b.flags[i].ghost {
+            if b.flags[i].ghost || b.owner[i] != FREE {
                 continue;
             }
             e.kinetic_translational += 0.5 * s * b.mass[i] * b.velocity[i].norm_squared();
@@ -423,10 +515,28 @@ impl World {
                 e.elastic += st.elastic;
             }
         }
+        if !self.clumps.is_empty() {
+            let [kt, kr, g, d] = clump_motion::energy(&self.clumps, &params.gravity, s);
+            e.kinetic_translational += kt;
+            e.kinetic_rotational += kr;
+            e.gravitational += g;
+            e.dissipated_damping += d;
+        }
         e.bond_elastic = self.bonds.strain_energy();
         e.dissipated_bonds = self.bonds.dissipated();
-        e.dissipated_contacts += self.retired_dissipated;
-        e.wall_work += self.retired_wall_work;
+        let (d, w, el) = self.mesh_contacts.books();
+        e.dissipated_contacts += d + self.retired_dissipated;
+        e.wall_work += w + self.retired_wall_work;
+        e.elastic += el;
+        for (k, m) in self.walls.motions.iter().enumerate() {
+            if let WallMotion::Driven(d) = m {
+                e.wall_kinetic += d.kinetic();
+                e.wall_gravitational +=
+                    d.potential(&params.gravity, &self.walls.walls[k].position());
+                e.wall_applied_work += d.applied_work();
+                e.wall_work -= d.contact_work();
+            }
+        }
         e
     }
 
@@ -434,8 +544,22 @@ impl World {
     /// first step or with no contacts listed). Linear laws: the per-body bound
     /// `2(√(1+ζ²) − ζ)/ω_max`, `ω²_max = max_i Σ_c k_c(1/m̃_i + 1/√(m̃_i m̃_j))` over the
     /// listed contacts (touching or within the skin), `ζ` the largest damping ratio
-    /// among them; other laws: the smallest per-contact step (Rayleigh for Hertz).
+    /// among them, and for each force-driven wall of mass `M` the step `2/√(Σ_c k_c/M)`
+    /// of its listed contacts; Burgers: the same bound with the step stiffness `1/C` of
+    /// each contact and no dashpot term ([`crate::contact::burgers_law`]); other laws:
+    /// the smallest per-contact step (Rayleigh for Hertz).
     pub fn critical_timestep(&self, params: &Params) -> Option<(f64, String)> {
+        if let ContactModel::Burgers(b) = &params.model {
+            return burgers_law::critical_timestep(
+                b,
+                params.dt,
+                &self.bodies,
+                self.mass_scale,
+                &self.contacts,
+                &self.wall_contacts,
+                &self.bonds,
+            );
+        }
         let law = params.model.law();
         let name = law.name();
         let b = &self.bodies;
@@ -469,8 +593,17 @@ impl World {
                 zeta[i] = zeta[i].max(c.gn / (2.0 * (c.kn * mi).sqrt()));
                 count[i] += 1;
             }
+            // A mesh candidate stiffens its sphere once per touching feature (once at
+            // least: it may touch by the next evaluation).
+            for (i, c, features) in self.mesh_contacts.limits() {
+                let mi = s * b.mass[i];
+                bound[i] += c.kn / mi * features.max(1) as f64;
+                zeta[i] = zeta[i].max(c.gn / (2.0 * (c.kn * mi).sqrt()));
+                count[i] += features.max(1) as u32;
+            }
             self.bonds
                 .add_bounds(b, s, &mut bound, &mut zeta, &mut count);
+            clump_motion::gather_bounds(&self.clumps, &mut bound, &mut zeta, &mut count);
             let mut best: Option<(f64, usize)> = None;
             for i in (0..n).filter(|&i| movable(i) && bound[i] > 0.0) {
                 let z = zeta[i];
@@ -479,7 +612,7 @@ impl World {
                     best = Some((dt, i));
                 }
             }
-            return best.map(|(dt, i)| {
+            let bodies = best.map(|(dt, i)| {
                 (
                     dt,
                     format!(
@@ -494,6 +627,10 @@ impl World {
                     ),
                 )
             });
+            return match self.driven_wall_critical_timestep() {
+                Some(w) if bodies.as_ref().is_none_or(|b| w.0 < b.0) => Some(w),
+                _ => bodies,
+            };
         }
         let mut best: Option<(f64, String)> = None;
         if !self.bonds.is_empty() {
@@ -528,6 +665,48 @@ impl World {
                     )
                 };
                 best = Some((c.critical_dt, what));
+            }
+        }
+        for (k, p) in self.mesh_contacts.iter().enumerate() {
+            let c = p.coefficients();
+            if best.as_ref().is_none_or(|b| c.critical_dt < b.0) {
+                let what = format!(
+                    "{name} contact of body {} with mesh wall {} (candidate {k})",
+                    b.id[p.body()],
+                    p.wall()
+                );
+                best = Some((c.critical_dt, what));
+            }
+        }
+        best
+    }
+
+    /// The smallest critical step of the force-driven walls' free motion under linear
+    /// contacts: `2/√(Σ_c k_c/M)` over the wall's listed contacts (its bodies held still:
+    /// the wall on its springs), `None` without driven walls or contacts.
+    fn driven_wall_critical_timestep(&self) -> Option<(f64, String)> {
+        if !self.walls.any_driven() {
+            return None;
+        }
+        let mut stiffness = vec![0.0f64; self.walls.len()];
+        for (c, &[_, k]) in self.wall_contacts.coeffs().zip(&self.wall_contacts.pairs) {
+            stiffness[k as usize] += c.kn;
+        }
+        for p in self.mesh_contacts.iter() {
+            stiffness[p.wall()] += p.coefficients().kn * p.entries().len().max(1) as f64;
+        }
+        let mut best: Option<(f64, String)> = None;
+        for (k, m) in self.walls.motions.iter().enumerate() {
+            if let WallMotion::Driven(d) = m
+                && stiffness[k] > 0.0
+            {
+                let dt = 2.0 / (stiffness[k] / d.mass()).sqrt();
+                if best.as_ref().is_none_or(|b| dt < b.0) {
+                    best = Some((
+                        dt,
+                        format!("the contacts of driven wall {k} (mass {} kg)", d.mass()),
+                    ));
+                }
             }
         }
         best
@@ -575,9 +754,12 @@ impl World {
     /// Rebuilds derived, unsaved data after deserialising.
     pub(crate) fn restore(&mut self) {
         self.bodies.reindex();
+        self.bodies.fill_owners();
+        self.clumps.reindex();
         for list in [&mut self.contacts, &mut self.wall_contacts] {
             list.out = vec![Default::default(); list.pairs.len()];
         }
+        self.mesh_contacts.index(self.bodies.len());
         self.build_csr();
     }
 
@@ -628,6 +810,9 @@ impl World {
         }
         let lim = half * half;
         let (pos, refp) = (&self.bodies.position, &self.verlet.reference);
+        if self.periodic.is_periodic() {
+            return periodic::moved_beyond(&self.periodic, pos, refp, lim);
+        }
         pos.par_iter()
             .with_min_len(4096)
             .zip(refp.par_iter())
@@ -636,6 +821,25 @@ impl World {
 
     fn rebuild(&mut self, law: &dyn ContactLaw, p: &Params) -> Result<()> {
         let t0 = Instant::now();
+        if self.periodic.is_periodic() {
+            let reach = p.skin
+                + p.bonds
+                    .as_ref()
+                    .and_then(|h| h.rule().max_gap())
+                    .unwrap_or(0.0)
+                    .max(0.0);
+            periodic::check_scene(&self.periodic, &self.bodies.radius, reach, &p.gravity)?;
+            // Lever arms `x_k − x_c` are taken as minimum images: every pebble must lie
+            // within half a period of its centre of mass.
+            let arm = self
+                .clumps
+                .offset
+                .iter()
+                .map(|o| o.norm())
+                .fold(0.0, f64::max);
+            self.periodic.check_cutoff(arm)?;
+            periodic::wrap_all(&self.periodic, &mut self.bodies.position);
+        }
         if p.sort_every > 0 && self.verlet.builds.is_multiple_of(p.sort_every as u64) {
             self.spatial_sort(p.skin);
         }
@@ -643,26 +847,43 @@ impl World {
         // Bond formation sees every pair within its gap: the list reaches `g_s` further.
         let bond_reach = p.bonds.as_ref().and_then(|h| h.rule().max_gap());
         let reach = p.skin + bond_reach.unwrap_or(0.0).max(0.0);
-        let pairs = search::body_pairs(&b.position, &b.radius, &b.flags, reach);
+        let mut pairs = if self.periodic.is_periodic() {
+            search::periodic_body_pairs(&self.periodic, &b.position, &b.radius, &b.flags, reach)
+        } else {
+            search::body_pairs(&b.position, &b.radius, &b.flags, reach)
+        };
+        if !self.clumps.is_empty() {
+            pairs = drop_internal(pairs, &b.owner);
+        }
         let wall_pairs =
             search::wall_pairs(&b.position, &b.radius, &b.flags, &self.walls.walls, p.skin);
         let recompute = self.verlet.recompute;
-        let old = std::mem::take(&mut self.contacts);
-        let (list, d, _) = merge(old, pairs, recompute, |[i, j]| {
+        let burgers = law.burgers().is_some();
+        let mut old = std::mem::take(&mut self.contacts);
+        let carried = burgers.then(|| (old.pairs.clone(), std::mem::take(&mut old.burgers)));
+        let (mut list, d, _) = merge(old, pairs, recompute, |[i, j]| {
             law.coefficients(&self.pair_properties(i as usize, Some(j as usize)))
         });
+        if let Some((p, h)) = carried {
+            list.burgers = burgers_law::carry_history(&p, &h, &list.pairs);
+        }
         self.contacts = list;
         self.retired_dissipated += d;
-        let old = std::mem::take(&mut self.wall_contacts);
-        let (list, d, w) = merge(old, wall_pairs, recompute, |[i, k]| {
+        let mut old = std::mem::take(&mut self.wall_contacts);
+        let carried = burgers.then(|| (old.pairs.clone(), std::mem::take(&mut old.burgers)));
+        let (mut list, d, w) = merge(old, wall_pairs, recompute, |[i, k]| {
             let mut prop = self.pair_properties(i as usize, None);
             let mw = self.walls.walls[k as usize].material();
             prop.pair = *self.materials.pair(self.bodies.material(i as usize), mw);
             law.coefficients(&prop)
         });
+        if let Some((p, h)) = carried {
+            list.burgers = burgers_law::carry_history(&p, &h, &list.pairs);
+        }
         self.wall_contacts = list;
         self.retired_dissipated += d;
         self.retired_wall_work += w;
+        self.rebuild_mesh_contacts(law, p, recompute);
         self.build_csr();
         self.verlet.reference.clone_from(&self.bodies.position);
         self.verlet.skin = p.skin;
@@ -705,7 +926,9 @@ impl World {
 
     /// Permutes the bodies into the raster order of a grid of cell `2R_min + skin`
     /// (ties by global id) and remaps both contact lists, keeping every history: a pair
-    /// whose order flips has its vectors expressed for the other body.
+    /// whose order flips has its vectors expressed for the other body. In a periodic
+    /// domain the positions were wrapped just before (in `rebuild`), so the cells cover
+    /// the box, and a flipped pair's minimum image is the exact negative of the old one.
     fn spatial_sort(&mut self, skin: f64) {
         let b = &mut self.bodies;
         let n = b.len();
@@ -744,11 +967,16 @@ impl World {
         permute(&mut b.material, &order);
         permute(&mut b.flags, &order);
         permute(&mut b.damping_dissipated, &order);
+        permute(&mut b.owner, &order);
+        permute(&mut b.slot, &order);
         b.reindex();
+        self.clumps.remap(&new_of);
         if self.verlet.reference.len() == n {
             permute(&mut self.verlet.reference, &order);
         }
+        let hist = std::mem::take(&mut self.contacts.burgers);
         let (pairs, coeff, state) = std::mem::take(&mut self.contacts).into_parts();
+        let hist = burgers_law::remap_history(&pairs, hist, &new_of, false);
         let mut entries: Vec<([u32; 2], crate::contact::Coefficients, ContactState)> = pairs
             .iter()
             .zip(coeff)
@@ -771,7 +999,10 @@ impl World {
             entries.iter().map(|e| e.1).collect(),
             entries.into_iter().map(|e| e.2).collect(),
         );
+        self.contacts.burgers = hist;
+        let wall_hist = std::mem::take(&mut self.wall_contacts.burgers);
         let (pairs, coeff, state) = std::mem::take(&mut self.wall_contacts).into_parts();
+        let wall_hist = burgers_law::remap_history(&pairs, wall_hist, &new_of, true);
         let mut entries: Vec<([u32; 2], crate::contact::Coefficients, ContactState)> = pairs
             .iter()
             .zip(coeff)
@@ -784,6 +1015,29 @@ impl World {
             entries.iter().map(|e| e.1).collect(),
             entries.into_iter().map(|e| e.2).collect(),
         );
+        self.wall_contacts.burgers = wall_hist;
+        self.mesh_contacts.remap(&new_of);
+    }
+
+    /// The mesh candidates of this build ([`search::mesh_pairs`]) merged into the old
+    /// set (no work without mesh walls).
+    fn rebuild_mesh_contacts(&mut self, law: &dyn ContactLaw, p: &Params, recompute: bool) {
+        if self.mesh_contacts.is_empty() && !self.walls.any_mesh() {
+            return;
+        }
+        let b = &self.bodies;
+        let pairs = search::mesh_pairs(&b.position, &b.radius, &b.flags, &self.walls.walls, p.skin);
+        let old = std::mem::take(&mut self.mesh_contacts);
+        let (mut set, d, w) = MeshContactSet::merge(old, pairs, recompute, |[i, k]| {
+            let mut prop = self.pair_properties(i as usize, None);
+            let mw = self.walls.walls[k as usize].material();
+            prop.pair = *self.materials.pair(self.bodies.material(i as usize), mw);
+            law.coefficients(&prop)
+        });
+        set.index(self.bodies.len());
+        self.mesh_contacts = set;
+        self.retired_dissipated += d;
+        self.retired_wall_work += w;
     }
 
     fn build_csr(&mut self) {
@@ -885,22 +1139,25 @@ pub fn step(params: &Params, world: &mut World) -> Result<()> {
     match &params.model {
         ContactModel::Linear(l) => step_with(l, params, world),
         ContactModel::HertzMindlin(h) => step_with(h, params, world),
+        ContactModel::Burgers(b) => step_with(b, params, world),
     }
 }
 
 fn step_with<L: ContactLaw>(law: &L, p: &Params, w: &mut World) -> Result<()> {
     if !w.primed {
         w.rebuild(law, p)?;
-        contact_forces(law, p, w);
+        contact_stage(law, p, w, false)?;
         bond_cycle(p, w, false)?;
         sum_forces(p, w, false)?;
+        drive_walls(p, w, false)?;
         w.primed = true;
     }
     let t0 = Instant::now();
     kick_drift(p, w)?;
-    for wall in &mut w.walls.walls {
-        wall.advance(p.dt);
+    if w.periodic.is_periodic() {
+        periodic::wrap_all(&w.periodic, &mut w.bodies.position);
     }
+    w.walls.advance(p.dt);
     w.steps += 1;
     w.time = w.steps as f64 * p.dt;
     let t1 = Instant::now();
@@ -908,15 +1165,104 @@ fn step_with<L: ContactLaw>(law: &L, p: &Params, w: &mut World) -> Result<()> {
     if w.needs_rebuild(p) {
         w.rebuild(law, p)?;
     }
-    contact_forces(law, p, w);
+    contact_stage(law, p, w, true)?;
     bond_cycle(p, w, true)?;
-    sum_forces(p, w, true)
+    sum_forces(p, w, true)?;
+    drive_walls(p, w, true)
+}
+
+/// The sphere–mesh contacts of the step ([`crate::wall::mesh_contacts`]); nothing
+/// without mesh candidates.
+fn mesh_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
+    if w.mesh_contacts.is_empty() {
+        return;
+    }
+    let t0 = Instant::now();
+    let b = &w.bodies;
+    w.mesh_contacts.forces(
+        law,
+        &w.walls.walls,
+        &b.position,
+        &b.velocity,
+        &b.angular_velocity,
+        &b.radius,
+        p.dt,
+    );
+    w.timings.contacts += t0.elapsed();
+}
+
+/// The force-driven walls' reactions (every contact of each wall, summed in list
+/// order) and their second half kick ([`crate::wall::motion`]); nothing without
+/// driven walls.
+fn drive_walls(p: &Params, w: &mut World, kick: bool) -> Result<()> {
+    if !w.walls.any_driven() {
+        return Ok(());
+    }
+    let mut reaction = vec![Vector3::zeros(); w.walls.len()];
+    let list = &w.wall_contacts;
+    for (&[_, k], o) in list.pairs.iter().zip(&list.out) {
+        reaction[k as usize] -= o.force;
+    }
+    w.mesh_contacts.reactions_into(&mut reaction);
+    match w.walls.drive(&reaction, &p.gravity, p.dt, kick) {
+        Some(wall) => Err(DemError::WallNonFinite {
+            wall,
+            step: w.steps,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The contact forces of the step: the Burgers law has its own loops (chosen once per
+/// step; monomorphised away for the other laws), every other law the shared kernel.
+/// `advance` is false for the prime evaluation.
+#[inline(always)]
+fn contact_stage<L: ContactLaw>(law: &L, p: &Params, w: &mut World, advance: bool) -> Result<()> {
+    match law.burgers() {
+        Some(b) => burgers_forces(b, p, w, advance),
+        None => {
+            forces(law, p, w);
+            mesh_forces(law, p, w);
+            Ok(())
+        }
+    }
+}
+
+/// Burgers contact forces ([`crate::contact::burgers_law`]), timed with the contacts.
+fn burgers_forces(law: &BurgersLaw, p: &Params, w: &mut World, advance: bool) -> Result<()> {
+    if w.walls.any_mesh() {
+        // The per-feature mesh histories hold no Burgers state yet: refuse rather than
+        // run the mesh contacts with the instantaneous spring alone.
+        return Err(DemError::InvalidParameter {
+            field: "params.model",
+            value: f64::NAN,
+            reason: "the Burgers law does not support triangle-mesh walls; use plane or \
+                     cylinder walls, or the linear or Hertz-Mindlin law",
+        });
+    }
+    let t0 = Instant::now();
+    let cycle = burgers_law::Cycle {
+        dt: p.dt,
+        time: w.time,
+        advance,
+        hook: p.burgers_model(),
+    };
+    if w.periodic.is_periodic() {
+        let dom = w.periodic;
+        burgers_law::pair_forces(law, &cycle, &w.bodies, &mut w.contacts, &dom)?;
+    } else {
+        burgers_law::pair_forces(law, &cycle, &w.bodies, &mut w.contacts, &Open)?;
+    }
+    burgers_law::wall_forces(law, &cycle, &w.bodies, &w.walls.walls, &mut w.wall_contacts)?;
+    w.timings.contacts += t0.elapsed();
+    Ok(())
 }
 
 /// Touching contacts (body and wall) per body, storage order, in parallel over the
 /// per-body contact index: the coordination numbers the bond hook receives.
 fn coordination(w: &World) -> Vec<u32> {
     let (csr, cs, ws) = (&w.csr, &w.contacts.state, &w.wall_contacts.state);
+    let ms = &w.mesh_contacts;
     (0..w.bodies.len())
         .into_par_iter()
         .with_min_len(4096)
@@ -928,7 +1274,8 @@ fn coordination(w: &World) -> Vec<u32> {
                 .count();
             let (a, e) = (csr.wall_start[i] as usize, csr.wall_start[i + 1] as usize);
             let wall = ws[a..e].iter().filter(|s| s.overlap > 0.0).count();
-            (body + wall) as u32
+            let mesh = if ms.is_empty() { 0 } else { ms.count_of(i) };
+            (body + wall + mesh) as u32
         })
         .collect()
 }
@@ -949,26 +1296,38 @@ fn bond_cycle(p: &Params, w: &mut World, advance: bool) -> Result<()> {
     } else {
         Vec::new()
     };
-    let r = cycle::run(
-        p.bonds.as_ref(),
-        &w.bodies,
-        &w.contacts,
-        &mut w.bonds,
-        &coord,
-        &clock,
-        advance,
-    );
+    let (hooks, bodies, contacts, bonds) = (p.bonds.as_ref(), &w.bodies, &w.contacts, &mut w.bonds);
+    let r = if w.periodic.is_periodic() {
+        let dom = w.periodic;
+        cycle::run(
+            &dom, hooks, bodies, contacts, bonds, &coord, &clock, advance,
+        )
+    } else {
+        cycle::run(
+            &Open, hooks, bodies, contacts, bonds, &coord, &clock, advance,
+        )
+    };
     w.timings.contacts += t0.elapsed();
     r
 }
 
 fn kick_drift(p: &Params, w: &mut World) -> Result<()> {
+    if w.clumps.is_empty() {
+        return kick_drift_bodies::<false>(p, w);
+    }
+    kick_drift_bodies::<true>(p, w)?;
+    let (dt, s, step) = (p.dt, w.mass_scale, w.steps + 1);
+    clump_motion::kick_drift(&mut w.clumps, &mut w.bodies, &w.periodic, dt, s, step)
+}
+
+/// Kick and drift of the free bodies (`CLUMPS`: skip pebbles, which their clumps move).
+fn kick_drift_bodies<const CLUMPS: bool>(p: &Params, w: &mut World) -> Result<()> {
     let half = 0.5 * p.dt;
     let dt = p.dt;
     let s = w.mass_scale;
     let b = &mut w.bodies;
-    let (force, torque, mass, inertia, flags) =
-        (&b.force, &b.torque, &b.mass, &b.inertia, &b.flags);
+    let (force, torque, mass, inertia, flags, owner) =
+        (&b.force, &b.torque, &b.mass, &b.inertia, &b.flags, &b.owner);
     let ok = b
         .position
         .par_iter_mut()
@@ -977,7 +1336,7 @@ fn kick_drift(p: &Params, w: &mut World) -> Result<()> {
         .zip(b.angular_velocity.par_iter_mut())
         .enumerate()
         .map(|(i, ((x, v), om))| {
-            if flags[i].fixed || flags[i].ghost {
+            if flags[i].fixed || flags[i].ghost || (CLUMPS && owner[i] != FREE) {
                 return true;
             }
             *v += force[i] * (half / (s * mass[i]));
@@ -999,7 +1358,18 @@ fn kick_drift(p: &Params, w: &mut World) -> Result<()> {
     Ok(())
 }
 
-fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
+/// The contact forces, compiled once for open domains and once for periodic ones (the
+/// choice is made here, once per step, not per contact).
+fn forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
+    if w.periodic.is_periodic() {
+        let dom = w.periodic;
+        contact_forces(law, &dom, p, w);
+    } else {
+        contact_forces(law, &Open, p, w);
+    }
+}
+
+fn contact_forces<L: ContactLaw, B: Branch>(law: &L, branch: &B, p: &Params, w: &mut World) {
     let t0 = Instant::now();
     let dt = p.dt;
     let b = &w.bodies;
@@ -1010,6 +1380,7 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
         table,
         state,
         out,
+        ..
     } = &mut w.contacts;
     let (pairs, ids, table) = (&*pairs, &*ids, &*table);
     state
@@ -1022,7 +1393,7 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
                 let k = base + o;
                 let [i, j] = pairs[k];
                 let (i, j) = (i as usize, j as usize);
-                let d = pos[j] - pos[i];
+                let d = branch.branch(pos[j] - pos[i]);
                 let sum = rad[i] + rad[j];
                 let d2 = d.norm_squared();
                 if d2 >= sum * sum {
@@ -1058,6 +1429,7 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
         table,
         state,
         out,
+        ..
     } = &mut w.wall_contacts;
     let (pairs, ids, table) = (&*pairs, &*ids, &*table);
     state
@@ -1099,7 +1471,36 @@ fn contact_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
     w.timings.contacts += t0.elapsed();
 }
 
+/// Per-body force summation, damping and the second half kick; monomorphised on
+/// whether mesh contacts exist, so that scenes without them pay nothing.
 fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
+    let clumps = !w.clumps.is_empty();
+    match (w.mesh_contacts.is_empty(), clumps) {
+        (true, false) => sum_forces_bodies::<false, false>(p, w, kick)?,
+        (false, false) => sum_forces_bodies::<true, false>(p, w, kick)?,
+        (true, true) => sum_forces_bodies::<false, true>(p, w, kick)?,
+        (false, true) => sum_forces_bodies::<true, true>(p, w, kick)?,
+    }
+    if !clumps {
+        return Ok(());
+    }
+    let t0 = Instant::now();
+    let (g, d, dt, s, step) = (p.gravity, p.damping, p.dt, w.mass_scale, w.steps);
+    let dom = w.periodic;
+    let r =
+        clump_motion::sum_and_kick(&mut w.clumps, &mut w.bodies, &dom, &g, d, dt, s, kick, step);
+    w.timings.integration += t0.elapsed();
+    r
+}
+
+/// Force summation, damping and kick of the bodies (`MESH`: add the sphere–mesh
+/// contacts; `CLUMPS`: pebbles get their contact and bond forces only, no gravity,
+/// damping or kick; their clumps take them).
+fn sum_forces_bodies<const MESH: bool, const CLUMPS: bool>(
+    p: &Params,
+    w: &mut World,
+    kick: bool,
+) -> Result<()> {
     let t0 = Instant::now();
     let half = 0.5 * p.dt;
     let dt = p.dt;
@@ -1109,8 +1510,9 @@ fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
     let csr = &w.csr;
     let (cs, ws) = (&w.contacts.out, &w.wall_contacts.out);
     let bonds = &w.bonds;
+    let mesh = &w.mesh_contacts;
     let b = &mut w.bodies;
-    let (mass, inertia, flags) = (&b.mass, &b.inertia, &b.flags);
+    let (mass, inertia, flags, owner) = (&b.mass, &b.inertia, &b.flags, &b.owner);
     let ok = b
         .force
         .par_iter_mut()
@@ -1121,7 +1523,12 @@ fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
         .zip(b.damping_dissipated.par_iter_mut())
         .enumerate()
         .map(|(i, ((((f_out, t_out), v), om), diss))| {
-            let mut f = g * mass[i];
+            let pebble = CLUMPS && owner[i] != FREE;
+            let mut f = if pebble {
+                Vector3::zeros()
+            } else {
+                g * mass[i]
+            };
             let mut t = Vector3::zeros();
             let (a, e) = (csr.start[i] as usize, csr.start[i + 1] as usize);
             for &entry in &csr.entries[a..e] {
@@ -1139,8 +1546,11 @@ fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
                 f += c.force;
                 t += c.torque_i;
             }
+            if MESH {
+                mesh.add_to(i, &mut f, &mut t);
+            }
             bonds.add_to(i, &mut f, &mut t);
-            let movable = !(flags[i].fixed || flags[i].ghost);
+            let movable = !(flags[i].fixed || flags[i].ghost || pebble);
             if movable && (damp.local > 0.0 || damp.global > 0.0) {
                 let mut fd = Vector3::zeros();
                 let mut td = Vector3::zeros();
@@ -1183,6 +1593,13 @@ fn sum_forces(p: &Params, w: &mut World, kick: bool) -> Result<()> {
                 }
             })
             .unwrap_or((0, "force"));
+        if let Some(c) = b.clump_of(i) {
+            return Err(DemError::ClumpNonFinite {
+                quantity: q,
+                clump: w.clumps.id(c),
+                step: w.steps,
+            });
+        }
         return Err(DemError::NonFinite {
             quantity: q,
             body: b.id[i],

@@ -1,8 +1,10 @@
 //! Case functions, one module per crate under test.
 
 pub mod bond;
+pub mod burgers;
 pub mod clump;
 pub mod dem;
 pub mod heat;
 pub mod mortar;
+pub mod periodic;
 pub mod wall;

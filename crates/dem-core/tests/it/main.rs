@@ -2,10 +2,15 @@
 
 mod bond;
 mod bond_engine;
+mod burgers;
 mod clump;
+mod clump_engine;
+mod combined;
 mod conservation;
 mod determinism;
 mod extremes;
 mod mesh;
+mod mesh_engine;
+mod periodic;
 mod scenes;
 mod walls_io;
