@@ -11,7 +11,7 @@ use crate::contact::{
     respond,
 };
 use crate::error::{DemError, Result, finite_vec, non_negative, positive};
-use crate::integrate::{Damping, TimeStepPolicy};
+use crate::integrate::{Damping, TimeStepPolicy, sign};
 use crate::material::MaterialTable;
 use crate::periodic::{self, Branch, Open, PeriodicDomain};
 use crate::search;
@@ -1607,15 +1607,4 @@ fn sum_forces_bodies<const MESH: bool, const CLUMPS: bool>(
         });
     }
     Ok(())
-}
-
-#[inline(always)]
-fn sign(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
 }

@@ -35,7 +35,7 @@ use super::rigid::Wrench;
 use super::set::{ClumpSet, Frame};
 use crate::body::{BodySet, FREE};
 use crate::error::{DemError, Result};
-use crate::integrate::Damping;
+use crate::integrate::{Damping, sign};
 use crate::periodic::PeriodicDomain;
 use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
@@ -253,17 +253,6 @@ pub(crate) fn sum_and_kick(
         place_pebbles(clumps, bodies, domain, None);
     }
     Ok(())
-}
-
-#[inline(always)]
-fn sign(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
 }
 
 /// Adds each clump's sum of its pebbles' critical-step terms to its first pebble and

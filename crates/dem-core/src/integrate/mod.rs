@@ -61,3 +61,16 @@ pub enum TimeStepPolicy {
     /// Record a [`crate::Warning`] once and go on.
     Warn,
 }
+
+/// `sign(x)`: 1, −1, or 0 at zero (the sign local damping opposes; `f64::signum` gives
+/// ±1 at ±0, which would damp a body at rest).
+#[inline(always)]
+pub(crate) fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}

@@ -2,7 +2,7 @@
 //! clumps with several pebble contacts at once, a clump coming to rest on a plane,
 //! elastic clumps in a box, thread and restart identity, validation.
 
-use crate::scenes::{add_box, on_threads};
+use crate::scenes::{add_box, on_threads, square};
 use dem_core::clump::{ClumpBuilder, ClumpTemplate};
 use dem_core::io::checkpoint;
 use dem_core::na::{Point3, UnitQuaternion, Vector3};
@@ -38,22 +38,6 @@ fn asymmetric() -> ClumpTemplate {
             Point3::new(0.0, 0.009, 0.002),
         ],
         &[0.010, 0.008, 0.006],
-    )
-    .unwrap()
-}
-
-/// Four pebbles on the corners of a square in the body `xy` plane, neighbours
-/// overlapping: a flat clump that meets another face to face with four contacts.
-fn square() -> ClumpTemplate {
-    let a = 0.008;
-    ClumpTemplate::from_spheres(
-        &[
-            Point3::new(-a, -a, 0.0),
-            Point3::new(a, -a, 0.0),
-            Point3::new(a, a, 0.0),
-            Point3::new(-a, a, 0.0),
-        ],
-        &[0.010; 4],
     )
     .unwrap()
 }

@@ -1,6 +1,7 @@
 //! Features together: clumps colliding and crossing a periodic face, Burgers contacts
 //! across a periodic face, and the refusal of Burgers contacts on mesh walls.
 
+use crate::scenes::square;
 use dem_core::clump::{ClumpBuilder, ClumpTemplate};
 use dem_core::contact::burgers::{Burgers, BurgersContact};
 use dem_core::contact::burgers_law::BurgersLaw;
@@ -21,21 +22,6 @@ fn materials() -> MaterialTable {
         .with_friction(0.5)
         .unwrap();
     MaterialTable::new(vec![m]).unwrap()
-}
-
-/// Four overlapping pebbles on a square in the body `xy` plane.
-fn square() -> ClumpTemplate {
-    let a = 0.008;
-    ClumpTemplate::from_spheres(
-        &[
-            Point3::new(-a, -a, 0.0),
-            Point3::new(a, -a, 0.0),
-            Point3::new(a, a, 0.0),
-            Point3::new(-a, a, 0.0),
-        ],
-        &[0.010; 4],
-    )
-    .unwrap()
 }
 
 /// Two flat clumps meeting face to face along `x` just across the face `x = L` of a

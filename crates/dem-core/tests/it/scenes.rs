@@ -1,5 +1,6 @@
 //! Small scenes shared by the tests.
 
+use dem_core::clump::ClumpTemplate;
 use dem_core::na::{Point3, Vector3};
 use dem_core::{
     BodyBuilder, ContactModel, HertzMindlin, LinearSpringDashpot, Material, MaterialTable, Params,
@@ -96,4 +97,20 @@ pub fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
         .build()
         .unwrap()
         .install(f)
+}
+
+/// Four pebbles on the corners of a square in the body `xy` plane, neighbours
+/// overlapping: a flat clump that meets another face to face with four contacts.
+pub fn square() -> ClumpTemplate {
+    let a = 0.008;
+    ClumpTemplate::from_spheres(
+        &[
+            Point3::new(-a, -a, 0.0),
+            Point3::new(a, -a, 0.0),
+            Point3::new(a, a, 0.0),
+            Point3::new(-a, a, 0.0),
+        ],
+        &[0.010; 4],
+    )
+    .unwrap()
 }
