@@ -67,13 +67,15 @@ fn add_walls(world: &mut World, side: f64) -> Result<(), CaseError> {
 /// `nx × nx × nz` clumps of `template` on a lattice of pitch `2·reach + 0.2 mm` (no
 /// overlap; `reach` the bounding radius of the clump about its centre of mass unless
 /// given, so that templates of different fidelity can share one box), uniformly random
-/// orientations (seeded), at rest, in a box of side `nx·pitch` with a floor and four
-/// side walls. Returns the world and its box side, m.
+/// orientations, centres moved by up to `jitter` (m, below 0.1 mm keeps them apart)
+/// along `x` and `y` (all seeded), at rest, in a box of side `nx·pitch` with a floor
+/// and four side walls. Returns the world and its box side, m.
 pub fn clump_bed(
     template: &ClumpTemplate,
     nx: usize,
     nz: usize,
     reach: Option<f64>,
+    jitter: f64,
     seed: u64,
 ) -> Result<(World, f64), CaseError> {
     let mut world = World::new(bed_material()?);
@@ -92,9 +94,16 @@ pub fn clump_bed(
         for iy in 0..nx {
             for ix in 0..nx {
                 let q = random_rotation(&mut rng);
+                let mut j = || {
+                    if jitter > 0.0 {
+                        rng.random_range(-jitter..jitter)
+                    } else {
+                        0.0
+                    }
+                };
                 let c = Point3::new(
-                    (ix as f64 + 0.5) * pitch,
-                    (iy as f64 + 0.5) * pitch,
+                    (ix as f64 + 0.5) * pitch + j(),
+                    (iy as f64 + 0.5) * pitch + j(),
                     (iz as f64 + 0.5) * pitch,
                 );
                 world
@@ -154,6 +163,35 @@ fn bed_height(world: &World) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Mean bed surface: the cross-section cut into `cells × cells` columns, the highest
+/// surface of a pebble touching another body in each (a particle still bouncing off a
+/// side wall alone does not count), averaged over the columns that hold one, m (the
+/// roughness of the top is averaged, not its peak taken).
+fn bed_surface(world: &World, side: f64, cells: usize) -> f64 {
+    let b = world.bodies();
+    let c = world.contacts();
+    let mut counts = vec![0u32; b.len()];
+    for k in (0..c.len()).filter(|&k| c.state(k).overlap > 0.0) {
+        let (i, j) = c.pair(k);
+        counts[i] += 1;
+        counts[j] += 1;
+    }
+    let mut top = vec![0.0f64; cells * cells];
+    let col = |x: f64| ((x / side * cells as f64).floor().max(0.0) as usize).min(cells - 1);
+    for i in (0..b.len()).filter(|&i| counts[i] > 0) {
+        let p = b.position(i);
+        let k = col(p.y) * cells + col(p.x);
+        top[k] = top[k].max(p.z + b.radius(i));
+    }
+    let filled: Vec<f64> = top.into_iter().filter(|&t| t > 0.0).collect();
+    filled.iter().sum::<f64>() / filled.len().max(1) as f64
+}
+
+/// Side of the box of `clump_bed` for `nx` cells of clumps of reach `reach`, m.
+fn side_of_box(nx: usize, reach: f64) -> f64 {
+    nx as f64 * (2.0 * reach + 0.0002)
+}
+
 fn run(p: &Params, w: &mut World, steps: u64) -> Result<(), CaseError> {
     for _ in 0..steps {
         step(p, w).map_err(err("step"))?;
@@ -167,7 +205,7 @@ fn run(p: &Params, w: &mut World, steps: u64) -> Result<(), CaseError> {
 pub fn clumps_4k(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let (nx, timed) = if ctx.full() { (16, 4_000) } else { (4, 200) };
     let template = ClumpTemplate::ellipsoid(0.006, 0.003, 0.0021, 4).map_err(err("template"))?;
-    let (world, _) = clump_bed(&template, nx, nx, None, 42)?;
+    let (world, _) = clump_bed(&template, nx, nx, None, 0.0, 42)?;
     let p = bed_params(Damping::none())?;
     let dt = DT_FRACTION * world.estimate_critical_timestep(&p);
     let p = p.with_dt(dt).map_err(err("dt"))?;
@@ -247,18 +285,29 @@ pub const FIDELITY_COUNTS: [usize; 5] = [1, 2, 4, 8, 16];
 /// What one pebble count gives: packing fraction, clump coordination, s per step.
 struct Fidelity {
     n: usize,
+    dt: f64,
+    height: f64,
     packing: f64,
     coordination: f64,
     cost: f64,
     pebble_coordination: f64,
 }
 
-/// `clump-fidelity`: `nx × nx × nx` clumps of `ellipsoid(L, 0.5 L, 0.35 L, n)`,
+/// `clump-fidelity`: 5 × 5 × 40 clumps of `ellipsoid(L, 0.5 L, 0.35 L, n)`,
 /// L = 8 mm, for n = 1, 2, 4, 8, 16, in the same box from the same seed, settle
-/// under gravity with local damping 0.2 for the same physical time; rows per n
-/// against the 16-pebble result (quick: 3 × 3 × 3 clumps, 0.06 s).
+/// under gravity with local damping 0.2 for the same physical time (time step from
+/// the critical step, lower for more pebbles); rows per n
+/// against the 16-pebble result (quick: 3 × 3 × 3 clumps, 0.06 s). The packing
+/// fraction is the union volume of the clumps over the bed volume below the mean
+/// surface ([`bed_surface`]).
 pub fn clump_fidelity(ctx: &Context) -> Result<Vec<Row>, CaseError> {
-    let (nx, time) = if ctx.full() { (10, 0.3) } else { (3, 0.06) };
+    // A column 5 lattice cells wide and 40 high (1,000 clumps): the settled bed is many
+    // clumps deep for every n, so the surface layer is a small part of it.
+    let (nx, nz, time) = if ctx.full() {
+        (5, 40, 0.6)
+    } else {
+        (3, 3, 0.06)
+    };
     let l = 0.008;
     let threads = ctx.threads.iter().copied().max().unwrap_or(1);
     // One box for every n: the lattice pitch of the longest template (n = 1 is a
@@ -272,9 +321,14 @@ pub fn clump_fidelity(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     for &n in &FIDELITY_COUNTS {
         let template =
             ClumpTemplate::ellipsoid(l, 0.5 * l, 0.35 * l, n).map_err(err("template"))?;
-        let (mut world, box_side) = clump_bed(&template, nx, nx, Some(side), 7)?;
+        // Jitter 0.05 mm: a one-pebble clump is a sphere, and spheres on a perfect
+        // lattice would fall into perfect vertical stacks and stay there.
+        let (mut world, box_side) = clump_bed(&template, nx, nz, Some(side), 5e-5, 7)?;
         let p = bed_params(Damping::new(0.2, 0.0).map_err(err("damping"))?)?;
-        let dt = DT_FRACTION * world.estimate_critical_timestep(&p);
+        // The per-clump bound sums the contacts of all pebbles: about √n times below
+        // the one-pebble estimate in a dense bed, so the fraction falls as √(2/n).
+        let fraction = DT_FRACTION * (2.0 / n as f64).sqrt().min(1.0);
+        let dt = fraction * world.estimate_critical_timestep(&p);
         let p = p.with_dt(dt).map_err(err("dt"))?;
         let steps = (time / dt).ceil() as u64;
         let start = Instant::now();
@@ -282,10 +336,12 @@ pub fn clump_fidelity(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         let cost = start.elapsed().as_secs_f64() / steps as f64;
         let c = world.clumps();
         let volume: f64 = (0..c.len()).map(|k| c.volume(k)).sum();
-        let h = bed_height(&world);
+        let h = bed_surface(&world, box_side, nx);
         results.push(Fidelity {
             n,
+            dt,
             packing: volume / (box_side * box_side * h),
+            height: h,
             coordination: world.clump_coordination(),
             cost,
             pebble_coordination: world.mean_coordination(),
@@ -296,7 +352,8 @@ pub fn clump_fidelity(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         .ok_or_else(|| CaseError("no pebble counts".into()))?;
     let (phi16, z16, cost16) = (reference.packing, reference.coordination, reference.cost);
     let mut rows = vec![
-        Row::measured("clumps", (nx * nx * nx) as f64, "1"),
+        Row::measured("clumps", (nx * nx * nz) as f64, "1"),
+        Row::measured("box_side", side_of_box(nx, side), "m"),
         Row::measured("settle_time", time, "s"),
     ];
     for r in &results {
@@ -326,7 +383,17 @@ pub fn clump_fidelity(ctx: &Context) -> Result<Vec<Row>, CaseError> {
             r.pebble_coordination,
             "1",
         ));
+        rows.push(Row::measured(&format!("bed_height_n{n}"), r.height, "m"));
+        rows.push(Row::measured(&format!("dt_n{n}"), r.dt, "s"));
         rows.push(Row::measured(&format!("cost_per_step_n{n}"), r.cost, "s").with_threads(threads));
+        rows.push(
+            Row::measured(
+                &format!("cost_per_simulated_second_n{n}"),
+                r.cost / r.dt,
+                "s",
+            )
+            .with_threads(threads),
+        );
         rows.push(
             Row::measured(&format!("cost_ratio_to_n16_n{n}"), r.cost / cost16, "1")
                 .with_threads(threads),
@@ -349,7 +416,7 @@ pub fn cases() -> Vec<Case> {
         ),
         bench(
             "clump-fidelity",
-            "1,000 clumps of one elongated shape (ellipsoid L x 0.5L x 0.35L, L = 8 mm) with 1, 2, 4, 8, 16 pebbles each, settled under gravity in the same box from the same seed: packing fraction, clump coordination and cost per step against the 16-pebble result.",
+            "1,000 clumps of one elongated shape (ellipsoid L x 0.5L x 0.35L, L = 8 mm) with 1, 2, 4, 8, 16 pebbles each, settled under gravity for 0.6 s in the same 41 mm column from the same seed: packing fraction (union volume / bed volume below the mean surface), clump coordination and cost per step against the 16-pebble result.",
             clump_fidelity,
         ),
     ]
