@@ -494,3 +494,41 @@ fn a_non_finite_clump_stops_the_run_naming_the_clump_and_step() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn checkpoints_without_clump_fields_still_load_and_run() {
+    // A checkpoint written before clumps existed has no `owner`, `slot` or `clumps`:
+    // it must load as free spheres and continue exactly as the world it came from.
+    let (mut w, p) = crate::scenes::jittered_box(16, 4, false);
+    for _ in 0..50 {
+        step(&p, &mut w).unwrap();
+    }
+    let bytes = checkpoint::to_bytes(&w).unwrap();
+    let json_part = bytes.splitn(4, |&b| b == b'\n').nth(3).unwrap();
+    let mut json: serde_json::Value = serde_json::from_slice(json_part).unwrap();
+    let obj = json.as_object_mut().unwrap();
+    assert!(obj.remove("clumps").is_some());
+    let bodies = obj["bodies"].as_object_mut().unwrap();
+    assert!(bodies.remove("owner").is_some() && bodies.remove("slot").is_some());
+    let body = serde_json::to_vec(&json).unwrap();
+    // The header of `io::checkpoint`: magic, length, FNV-1a 64 of the JSON.
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in &body {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    let mut bytes = format!(
+        "dem-core checkpoint 1\nlength {}\nfnv1a64 {h:016x}\n",
+        body.len()
+    )
+    .into_bytes();
+    bytes.extend_from_slice(&body);
+    let mut old = checkpoint::from_bytes(&bytes, "old").unwrap();
+    assert!(old.clumps().is_empty());
+    assert_eq!(old.bodies().clump_of(0), None);
+    for _ in 0..50 {
+        step(&p, &mut w).unwrap();
+        step(&p, &mut old).unwrap();
+    }
+    assert_eq!(crate::scenes::bits(&w), crate::scenes::bits(&old));
+}
