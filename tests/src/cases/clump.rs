@@ -384,7 +384,7 @@ fn verify(name: &'static str, summary: &'static str, run: crate::case::CaseFn) -
 }
 
 /// The clump and drum cases of `dem-core`, then the engine cases and benchmarks of
-/// clumps ([`engine`], [`bench`]).
+/// clumps ([`engine`], [`mod@bench`]).
 pub fn cases() -> Vec<Case> {
     let mut all = base_cases();
     all.extend(engine::cases());

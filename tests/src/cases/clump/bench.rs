@@ -299,7 +299,7 @@ struct Fidelity {
 /// the critical step, lower for more pebbles); rows per n
 /// against the 16-pebble result (quick: 3 × 3 × 3 clumps, 0.06 s). The packing
 /// fraction is the union volume of the clumps over the bed volume below the mean
-/// surface ([`bed_surface`]).
+/// surface (`bed_surface`).
 pub fn clump_fidelity(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     // A column 5 lattice cells wide and 40 high (1,000 clumps): the settled bed is many
     // clumps deep for every n, so the surface layer is a small part of it.
