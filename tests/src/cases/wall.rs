@@ -240,7 +240,7 @@ fn bench_drum(ctx: &Context) -> Result<Vec<Row>, CaseError> {
 /// The engine-level price of the mesh drum: a bed of spheres (r = 5 mm, two layers on a
 /// floor in a touching cubic stack, gravity) under a drum R = 0.6 m rolling at 0.2 m/s
 /// (spin v/R), pressed 50 µm into the top layer; steps per second with the analytic drum and with the faceted
-/// drum of 1024 x 8 facets.
+/// drum of 1024 x 8 facets (median of five alternating runs of each).
 fn bench_drum_engine(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let (per_side, steps) = if ctx.full() { (40, 2000) } else { (10, 200) };
     let r = 0.005;
@@ -258,16 +258,11 @@ fn bench_drum_engine(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         .and_then(|m| m.with_spin(Vector3::new(0.0, spin, 0.0)))
         .map_err(err("mesh drum"))?;
     let threads = rayon::current_num_threads();
-    let mut rows = Vec::new();
-    let mut rates = Vec::new();
-    for (label, drum) in [
-        ("analytic", WallKind::Cylinder(analytic)),
-        ("mesh_1024", WallKind::Mesh(mesh)),
-    ] {
+    let run = |drum: &WallKind| -> Result<(f64, usize), CaseError> {
         let table = MaterialTable::new(vec![sphere_material(0.0)?]).map_err(err("table"))?;
         let mut w = World::new(table);
         w.add_wall(plane_floor()?).map_err(err("floor"))?;
-        w.add_wall(drum).map_err(err("drum"))?;
+        w.add_wall(drum.clone()).map_err(err("drum"))?;
         for layer in 0..2 {
             for i in 0..per_side {
                 for j in 0..per_side {
@@ -294,7 +289,28 @@ fn bench_drum_engine(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         let on_drum = (0..c.len())
             .filter(|&k| c.pair(k).1 == 1 && c.state(k).overlap > 0.0)
             .count();
-        let touching = on_drum + w.mesh_contacts().touching();
+        Ok((rate, on_drum + w.mesh_contacts().touching()))
+    };
+    let drums = [
+        ("analytic", WallKind::Cylinder(analytic)),
+        ("mesh_1024", WallKind::Mesh(mesh)),
+    ];
+    // The first run of a process is slower (page faults, the thread pool waking): the
+    // two drums alternate over five rounds and each reports its median.
+    let mut samples = [Vec::new(), Vec::new()];
+    let mut touching = [0usize; 2];
+    for _ in 0..5 {
+        for (k, (_, drum)) in drums.iter().enumerate() {
+            let (rate, t) = run(drum)?;
+            samples[k].push(rate);
+            touching[k] = t;
+        }
+    }
+    let mut rows = Vec::new();
+    let mut rates = Vec::new();
+    for (k, (label, _)) in drums.iter().enumerate() {
+        samples[k].sort_by(f64::total_cmp);
+        let rate = samples[k][samples[k].len() / 2];
         rates.push(rate);
         rows.push(
             Row::measured(&format!("engine_{label}_steps_per_s"), rate, "1/s")
@@ -302,7 +318,7 @@ fn bench_drum_engine(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         );
         rows.push(Row::measured(
             &format!("engine_{label}_drum_contacts"),
-            touching as f64,
+            touching[k] as f64,
             "1",
         ));
     }
