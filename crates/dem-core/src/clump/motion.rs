@@ -105,7 +105,7 @@ pub(crate) fn kick_drift(
 /// Pebble velocities and angular velocities from the clump state, in parallel over
 /// bodies; with `drift = Some(dt)` the positions too, and the velocity is then the
 /// chord velocity of the step (see the module docs).
-fn place_pebbles(
+pub(crate) fn place_pebbles(
     clumps: &ClumpSet,
     bodies: &mut BodySet,
     domain: &PeriodicDomain,

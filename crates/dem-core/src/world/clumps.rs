@@ -1,8 +1,11 @@
 //! The clump part of [`World`]: shapes, placement, clump-level counts.
 
 use super::World;
+use crate::clump::set::Frame;
 use crate::clump::{ClumpBuilder, ClumpSet, ClumpTemplate, MASS_RESOLUTION, motion};
-use crate::error::Result;
+use crate::error::{DemError, Result, finite_vec};
+use crate::integrate::rotation::RigidRotor;
+use nalgebra::Vector3;
 
 impl World {
     /// Registers a clump shape, its union mass properties computed once at
@@ -31,6 +34,45 @@ impl World {
         self.verlet.stale = true;
         self.primed = false;
         Ok(c)
+    }
+
+    /// Sets the velocity of clump `c` (storage index) to `velocity` (m/s, finite) and
+    /// its space-frame angular velocity to `angular_velocity` (rad/s, finite): the body
+    /// momentum becomes `L_b = I·(q⁻¹ω)` and every pebble takes the rigid-body velocity
+    /// `v_k = v + ω × (x_k − x_c)` and `ω_k = ω`. (Pebble velocities set through
+    /// [`World::bodies_mut`] are overwritten by their clump at the next step.)
+    pub fn set_clump_velocity(
+        &mut self,
+        c: usize,
+        velocity: Vector3<f64>,
+        angular_velocity: Vector3<f64>,
+    ) -> Result<()> {
+        if c >= self.clumps.len() {
+            return Err(DemError::InvalidParameter {
+                field: "clump",
+                value: c as f64,
+                reason: "no clump has this storage index",
+            });
+        }
+        finite_vec("clump.velocity", &velocity)?;
+        finite_vec("clump.angular_velocity", &angular_velocity)?;
+        let r = &self.clumps.rotor[c];
+        self.clumps.rotor[c] =
+            RigidRotor::from_angular_velocity(r.moments, r.orientation, angular_velocity)?;
+        self.clumps.velocity[c] = velocity;
+        // The cached rotation and angular velocity that place the pebbles (empty after a
+        // checkpoint load until the first drift).
+        let n = self.clumps.len();
+        let frames = &mut self.clumps.frame;
+        if frames.len() != n {
+            let rotors = &self.clumps.rotor;
+            *frames = rotors.iter().map(Frame::of).collect();
+        }
+        frames[c] = Frame::of(&self.clumps.rotor[c]);
+        let domain = self.periodic;
+        motion::place_pebbles(&self.clumps, &mut self.bodies, &domain, None);
+        self.primed = false;
+        Ok(())
     }
 
     /// Clumps.

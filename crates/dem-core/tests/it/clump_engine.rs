@@ -516,3 +516,66 @@ fn checkpoints_without_clump_fields_still_load_and_run() {
     }
     assert_eq!(crate::scenes::bits(&w), crate::scenes::bits(&old));
 }
+
+#[test]
+fn a_clump_given_a_velocity_moves_its_pebbles_rigidly_and_flies_free() {
+    let mut w = World::new(materials(0.5, 0.5));
+    let shape = w.add_clump_template(&asymmetric()).unwrap();
+    let c = w
+        .add_clump(
+            ClumpBuilder::new(shape)
+                .position(Point3::new(0.1, 0.2, 0.3))
+                .orientation(UnitQuaternion::from_euler_angles(0.3, -0.2, 0.7)),
+        )
+        .unwrap();
+    let (v, om) = (Vector3::new(0.4, -0.1, 0.25), Vector3::new(3.0, -1.0, 2.0));
+    w.set_clump_velocity(c, v, om).unwrap();
+    let xc = w.clumps().position(c);
+    let b = w.bodies();
+    for k in 0..b.len() {
+        // The rigid-body velocity of each pebble centre, computed here.
+        let expected = v + om.cross(&(b.position(k) - xc));
+        assert!(
+            (b.velocity(k) - expected).norm() < 1e-15,
+            "pebble {k}: {} vs {expected}",
+            b.velocity(k)
+        );
+        // ω from the cached rotation matrix against ω from the quaternion: rounding.
+        assert!(
+            (b.angular_velocity(k) - om).norm() < 1e-14,
+            "pebble {k} spin"
+        );
+    }
+    assert!((w.clumps().angular_velocity(c) - om).norm() < 1e-14);
+    let l0 = w.clumps().angular_momentum(c);
+    let p = Params::new(1.0e-4, hooke()).unwrap();
+    let n = 1000;
+    for _ in 0..n {
+        step(&p, &mut w).unwrap();
+    }
+    // Free flight: x = x0 + v t (velocity Verlet is exact without forces; rounding of
+    // n additions of v·Δt on 0.3 m), and the space angular momentum is kept.
+    let t = n as f64 * 1.0e-4;
+    let dx = (w.clumps().position(c) - (xc + v * t)).norm();
+    assert!(dx < 1e-13, "{dx} m");
+    let l1 = w.clumps().angular_momentum(c);
+    assert!((l1 - l0).norm() < 1e-12 * l0.norm(), "{l1} vs {l0}");
+    let bad = w.set_clump_velocity(5, v, om).unwrap_err();
+    assert!(matches!(
+        bad,
+        DemError::InvalidParameter { field: "clump", .. }
+    ));
+    let nan = w
+        .set_clump_velocity(c, Vector3::new(f64::NAN, 0.0, 0.0), om)
+        .unwrap_err();
+    assert!(
+        matches!(
+            nan,
+            DemError::InvalidParameter {
+                field: "clump.velocity",
+                ..
+            }
+        ),
+        "{nan}"
+    );
+}
