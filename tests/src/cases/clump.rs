@@ -15,6 +15,7 @@
 
 pub mod bench;
 pub mod engine;
+pub mod peer;
 
 use crate::case::{Case, CaseError, Context};
 use crate::record::Row;

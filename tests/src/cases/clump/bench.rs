@@ -2,7 +2,9 @@
 //! four-pebble clumps on 1 and 2 threads) and `clump-fidelity` (what the pebble count
 //! of one elongated shape does to the packing and the cost).
 
+use super::peer::{BedSpec, lammps_clumps};
 use crate::case::{Case, CaseError, Context};
+use crate::cases::dem::bench::{peer_installed, run_peer};
 use crate::driver::peak_rss_bytes;
 use crate::record::Row;
 use dem_core::clump::{ClumpBuilder, ClumpTemplate};
@@ -205,7 +207,7 @@ fn run(p: &Params, w: &mut World, steps: u64) -> Result<(), CaseError> {
 pub fn clumps_4k(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let (nx, timed) = if ctx.full() { (16, 4_000) } else { (4, 200) };
     let template = ClumpTemplate::ellipsoid(0.006, 0.003, 0.0021, 4).map_err(err("template"))?;
-    let (world, _) = clump_bed(&template, nx, nx, None, 0.0, 42)?;
+    let (world, side) = clump_bed(&template, nx, nx, None, 0.0, 42)?;
     let p = bed_params(Damping::none())?;
     let dt = DT_FRACTION * world.estimate_critical_timestep(&p);
     let p = p.with_dt(dt).map_err(err("dt"))?;
@@ -276,6 +278,61 @@ pub fn clumps_4k(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         "1",
     ));
     rows.push(Row::measured("peak_rss", peak_rss_bytes(), "B"));
+    if ctx.peers && ctx.full() && peer_installed("lmp") {
+        rows.extend(lammps_rows(
+            ctx,
+            &bed,
+            side / nx as f64,
+            nx,
+            dt,
+            (settle, timed),
+        )?);
+    }
+    Ok(rows)
+}
+
+/// LAMMPS `fix rigid/small` on the same bed ([`super::peer`]), 1 process and (when
+/// `mpirun` works here) 2: clump-steps per second of its timed phase.
+fn lammps_rows(
+    ctx: &Context,
+    bed: &World,
+    pitch: f64,
+    n: usize,
+    dt: f64,
+    steps: (u64, u64),
+) -> Result<Vec<Row>, CaseError> {
+    let kn = |list: &dem_core::ContactList| (!list.is_empty()).then(|| list.coefficients(0).kn);
+    let (Some(kp), Some(kw)) = (kn(bed.contacts()), kn(bed.wall_contacts())) else {
+        return Err(CaseError("the settled bed lists no contacts".into()));
+    };
+    let spec = BedSpec {
+        pitch,
+        n,
+        dt,
+        skin: 0.0004,
+        steps,
+        kn: (kp, kw),
+        density: RHO,
+        restitution: 0.5,
+        friction: 0.5,
+    };
+    let peer = lammps_clumps(bed, &spec);
+    let dir = ctx.scratch.join("clumps-4k");
+    let files = [
+        ("clump.mol", peer.molecule.as_str()),
+        ("lammps-clumps.in", peer.input.as_str()),
+    ];
+    let clumps = bed.clumps().len() as f64;
+    let mut rows = Vec::new();
+    let (secs, s, _) = run_peer("lmp", &dir, &files, "lammps-clumps.in", 1)?;
+    rows.push(Row::measured("peer_clump_steps_per_s", clumps * s / secs, "1/s").with_threads(1));
+    // Two MPI processes: reported when mpirun works here; its absence is no error.
+    if let Ok((secs, s, _)) = run_peer("lmp", &dir, &files, "lammps-clumps.in", 2) {
+        rows.push(
+            Row::measured("peer_clump_steps_per_s_procs_2", clumps * s / secs, "1/s")
+                .with_threads(2),
+        );
+    }
     Ok(rows)
 }
 

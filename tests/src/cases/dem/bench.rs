@@ -186,23 +186,40 @@ fn settle_and_time(
 /// Runs LIGGGHTS on `input` in `dir` with `procs` processes; returns the
 /// particle-steps per second of the second run (the timed phase).
 fn run_liggghts(dir: &std::path::Path, input: &str, procs: usize) -> Result<f64, CaseError> {
+    let name = "liggghts-settle.in";
+    let (secs, steps, atoms) = run_peer("liggghts", dir, &[(name, input)], name, procs)?;
+    Ok(atoms * steps / secs)
+}
+
+/// Runs the peer `program` (LIGGGHTS or LAMMPS, which print the same loop line) on
+/// `input` after writing `files` (name, text) into `dir`, on `procs` MPI processes;
+/// returns `(seconds, steps, atoms)` of its second run (the timed phase), from the line
+/// "Loop time of T on P procs for S steps with N atoms" (refused unless `P = procs`).
+pub(crate) fn run_peer(
+    program: &str,
+    dir: &std::path::Path,
+    files: &[(&str, &str)],
+    input: &str,
+    procs: usize,
+) -> Result<(f64, f64, f64), CaseError> {
     std::fs::create_dir_all(dir).map_err(|e| CaseError::from_err("scratch dir", e))?;
-    let file = dir.join("liggghts-settle.in");
-    std::fs::write(&file, input).map_err(|e| CaseError::from_err("peer input", e))?;
+    for (name, text) in files {
+        std::fs::write(dir.join(name), text).map_err(|e| CaseError::from_err("peer input", e))?;
+    }
     let out = if procs == 1 {
-        std::process::Command::new("liggghts")
-            .args(["-in", "liggghts-settle.in", "-log", "none"])
+        std::process::Command::new(program)
+            .args(["-in", input, "-log", "none"])
             .current_dir(dir)
             .output()
     } else {
         std::process::Command::new("mpirun")
             .args(["--allow-run-as-root", "--oversubscribe", "-np"])
             .arg(procs.to_string())
-            .args(["liggghts", "-in", "liggghts-settle.in", "-log", "none"])
+            .args([program, "-in", input, "-log", "none"])
             .current_dir(dir)
             .output()
     }
-    .map_err(|e| CaseError::from_err("running liggghts", e))?;
+    .map_err(|e| CaseError::from_err("running the peer program", e))?;
     let text = String::from_utf8_lossy(&out.stdout);
     let loops: Vec<&str> = text
         .lines()
@@ -210,24 +227,35 @@ fn run_liggghts(dir: &std::path::Path, input: &str, procs: usize) -> Result<f64,
         .collect();
     let line = loops
         .get(1)
-        .ok_or_else(|| CaseError(format!("liggghts printed no second loop line: {text}")))?;
-    // "Loop time of T on P procs for S steps with N atoms"
+        .ok_or_else(|| CaseError(format!("{program} printed no second loop line: {text}")))?;
     let w: Vec<&str> = line.split_whitespace().collect();
     let num = |k: usize| -> Result<f64, CaseError> {
         w.get(k)
             .and_then(|s| s.parse::<f64>().ok())
             .ok_or_else(|| CaseError(format!("cannot parse '{line}'")))
     };
-    Ok(num(11)? * num(8)? / num(3)?)
+    if num(5)? != procs as f64 {
+        return Err(CaseError(format!(
+            "{program} ran on {} processes, not {procs}: '{line}'",
+            num(5)?
+        )));
+    }
+    Ok((num(3)?, num(8)?, num(11)?))
 }
 
-fn liggghts_installed() -> bool {
-    std::process::Command::new("liggghts")
+/// Whether the peer `program` can be started here (`-h` prints its help; LIGGGHTS
+/// then exits with 1, so only the start is checked).
+pub(crate) fn peer_installed(program: &str) -> bool {
+    std::process::Command::new(program)
         .args(["-h", "-log", "none"])
         .current_dir(std::env::temp_dir())
         .stdin(std::process::Stdio::null())
         .output()
         .is_ok()
+}
+
+fn liggghts_installed() -> bool {
+    peer_installed("liggghts")
 }
 
 /// `settle-30k`: 29,952 spheres settle for 20,000 steps, then 10,000 timed steps
