@@ -4,14 +4,14 @@
 
 use super::peer::{BedSpec, lammps_clumps};
 use crate::case::{Case, CaseError, Context};
+use crate::cases::dem::bench::add_walls;
 use crate::cases::dem::bench::{peer_installed, run_peer};
 use crate::driver::peak_rss_bytes;
 use crate::record::Row;
 use dem_core::clump::{ClumpBuilder, ClumpTemplate};
 use dem_core::na::{Point3, UnitQuaternion, Vector3};
 use dem_core::{
-    ContactModel, Damping, LinearSpringDashpot, Material, MaterialTable, Params, PlaneWall,
-    WallKind, World, step,
+    ContactModel, Damping, LinearSpringDashpot, Material, MaterialTable, Params, World, step,
 };
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -47,23 +47,6 @@ fn bed_params(damping: Damping) -> Result<Params, CaseError> {
         .and_then(|p| p.with_skin(0.0004))
         .map(|p| p.with_damping(damping).with_spatial_sort(8))
         .map_err(err("params"))
-}
-
-fn add_walls(world: &mut World, side: f64) -> Result<(), CaseError> {
-    let planes = [
-        (Point3::new(0.0, 0.0, 0.0), Vector3::z()),
-        (Point3::new(0.0, 0.0, 0.0), Vector3::x()),
-        (Point3::new(side, 0.0, 0.0), -Vector3::x()),
-        (Point3::new(0.0, 0.0, 0.0), Vector3::y()),
-        (Point3::new(0.0, side, 0.0), -Vector3::y()),
-    ];
-    for (p, n) in planes {
-        let plane = PlaneWall::new(p, n, 0).map_err(err("plane"))?;
-        world
-            .add_wall(WallKind::Plane(plane))
-            .map_err(err("wall"))?;
-    }
-    Ok(())
 }
 
 /// `nx × nx × nz` clumps of `template` on a lattice of pitch `2·reach + 0.2 mm` (no

@@ -11,12 +11,13 @@
 //!   the bounded `O(Δt²)` error of velocity Verlet.
 
 use crate::case::{Case, CaseError, Context};
+use crate::cases::dem::bench::add_walls;
 use crate::record::Row;
 use dem_core::clump::{ClumpBuilder, ClumpTemplate};
 use dem_core::na::{Point3, UnitQuaternion, Vector3};
 use dem_core::{
-    ContactModel, Damping, Energy, LinearSpringDashpot, Material, MaterialTable, Params, PlaneWall,
-    WallKind, World, step,
+    ContactModel, Damping, Energy, LinearSpringDashpot, Material, MaterialTable, Params, World,
+    step,
 };
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -57,21 +58,6 @@ fn asymmetric() -> Result<ClumpTemplate, CaseError> {
         &[[0.0, 0.0, 0.0], [0.012, 0.0, 0.0], [0.0, 0.009, 0.002]],
         &[0.010, 0.008, 0.006],
     )
-}
-
-fn add_box(w: &mut World, side: f64) -> Result<(), CaseError> {
-    let planes = [
-        (Point3::new(0.0, 0.0, 0.0), Vector3::z()),
-        (Point3::new(0.0, 0.0, 0.0), Vector3::x()),
-        (Point3::new(side, 0.0, 0.0), -Vector3::x()),
-        (Point3::new(0.0, 0.0, 0.0), Vector3::y()),
-        (Point3::new(0.0, side, 0.0), -Vector3::y()),
-    ];
-    for (p, n) in planes {
-        let plane = PlaneWall::new(p, n, 0).map_err(err("plane"))?;
-        w.add_wall(WallKind::Plane(plane)).map_err(err("wall"))?;
-    }
-    Ok(())
 }
 
 fn run(p: &Params, w: &mut World, steps: usize) -> Result<(), CaseError> {
@@ -232,7 +218,7 @@ fn rest_on_plane(_ctx: &Context) -> Result<Vec<Row>, CaseError> {
         &[0.009, 0.008, 0.0075, 0.007],
     )?;
     let mut w = World::new(materials(0.3, 0.5)?);
-    add_box(&mut w, 1.0)?;
+    add_walls(&mut w, 1.0)?;
     let shape = w.add_clump_template(&tetra).map_err(err("shape"))?;
     w.add_clump(
         ClumpBuilder::new(shape)
@@ -274,7 +260,7 @@ fn mechanical(e: &Energy) -> f64 {
 fn elastic_box(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let steps = if ctx.full() { 40_000 } else { 10_000 };
     let mut w = World::new(materials(1.0, 0.0)?);
-    add_box(&mut w, 0.18)?;
+    add_walls(&mut w, 0.18)?;
     let shape = w.add_clump_template(&asymmetric()?).map_err(err("shape"))?;
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     // Pitch 0.045 m > twice the bounding radius (0.0165 m): no overlap at the start.

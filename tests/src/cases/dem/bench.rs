@@ -38,7 +38,9 @@ fn settle_params(skin: f64) -> Result<Params, CaseError> {
         .map_err(err("params"))
 }
 
-fn add_walls(world: &mut World, side: f64) -> Result<(), CaseError> {
+/// A floor `z = 0` and four side planes of an open-topped square box of side `side`
+/// (m) from the origin, material 0.
+pub(crate) fn add_walls(world: &mut World, side: f64) -> Result<(), CaseError> {
     let planes = [
         (Point3::new(0.0, 0.0, 0.0), Vector3::z()),
         (Point3::new(0.0, 0.0, 0.0), Vector3::x()),
