@@ -5,7 +5,7 @@
 use super::peer::{BedSpec, lammps_clumps};
 use crate::case::{Case, CaseError, Context};
 use crate::cases::dem::bench::add_walls;
-use crate::cases::dem::bench::{peer_installed, run_peer};
+use crate::cases::dem::bench::{bed_height, on_threads, peer_installed, run_peer, time_on_threads};
 use crate::driver::peak_rss_bytes;
 use crate::record::Row;
 use dem_core::clump::{ClumpBuilder, ClumpTemplate};
@@ -113,14 +113,6 @@ fn random_rotation(rng: &mut ChaCha8Rng) -> UnitQuaternion<f64> {
     }
 }
 
-fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T, CaseError> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| CaseError::from_err("thread pool", e))?;
-    Ok(pool.install(f))
-}
-
 /// Bits of every clump's centre, velocity, body momentum and orientation.
 fn clump_bits(world: &World) -> Vec<u64> {
     let c = world.clumps();
@@ -135,17 +127,6 @@ fn clump_bits(world: &World) -> Vec<u64> {
             .map(f64::to_bits)
         })
         .collect()
-}
-
-/// Top of the bed: the highest pebble surface among pebbles touching another body or
-/// a wall, m.
-fn bed_height(world: &World) -> f64 {
-    let b = world.bodies();
-    let counts = world.contact_counts();
-    (0..b.len())
-        .filter(|&i| counts[i] > 0)
-        .map(|i| b.position(i).z + b.radius(i))
-        .fold(0.0, f64::max)
 }
 
 /// Mean bed surface: the cross-section cut into `cells × cells` columns, the highest
@@ -211,34 +192,8 @@ pub fn clumps_4k(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         Row::measured("settle_steps", settle as f64, "1"),
         Row::measured("timed_steps", timed as f64, "1"),
     ];
-    let mut finals: Vec<World> = Vec::new();
-    for &t in &ctx.threads {
-        let mut w = bed.clone();
-        let before = w.timings();
-        let start = Instant::now();
-        on_threads(t, || run(&p, &mut w, timed))??;
-        let secs = start.elapsed().as_secs_f64();
-        let after = w.timings();
-        rows.push(
-            Row::measured(
-                &format!("clump_steps_per_s_threads_{t}"),
-                n * timed as f64 / secs,
-                "1/s",
-            )
-            .with_threads(t),
-        );
-        for (name, a, b) in [
-            ("time_search", after.search, before.search),
-            ("time_contacts", after.contacts, before.contacts),
-            ("time_integration", after.integration, before.integration),
-        ] {
-            rows.push(
-                Row::measured(&format!("{name}_threads_{t}"), (a - b).as_secs_f64(), "s")
-                    .with_threads(t),
-            );
-        }
-        finals.push(w);
-    }
+    let (timed_rows, mut finals) = time_on_threads(ctx, &bed, &p, timed, "clump", n)?;
+    rows.extend(timed_rows);
     let last = finals
         .pop()
         .ok_or_else(|| CaseError("no thread counts".into()))?;

@@ -94,7 +94,11 @@ pub fn bed_height(world: &World) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T, CaseError> {
+/// Runs `f` on a pool of `threads` rayon threads.
+pub(crate) fn on_threads<T: Send>(
+    threads: usize,
+    f: impl FnOnce() -> T + Send,
+) -> Result<T, CaseError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -110,6 +114,54 @@ fn bits(world: &World) -> Vec<u64> {
             [p.x, p.y, p.z, v.x, v.y, v.z].map(f64::to_bits)
         })
         .collect()
+}
+
+/// Times `timed` steps of `params` from a copy of `bed` on every thread count of `ctx`:
+/// rows `{what}_steps_per_s_threads_{t}` (`count` bodies × steps / s) and the time split
+/// (search, contacts, integration), and the final worlds in thread-count order.
+pub(crate) fn time_on_threads(
+    ctx: &Context,
+    bed: &World,
+    params: &Params,
+    timed: u64,
+    what: &str,
+    count: f64,
+) -> Result<(Vec<Row>, Vec<World>), CaseError> {
+    let mut rows = Vec::new();
+    let mut finals = Vec::new();
+    for &t in &ctx.threads {
+        let mut w = bed.clone();
+        let before = w.timings();
+        let start = Instant::now();
+        on_threads(t, || -> Result<(), CaseError> {
+            for _ in 0..timed {
+                step(params, &mut w).map_err(err("timed phase"))?;
+            }
+            Ok(())
+        })??;
+        let secs = start.elapsed().as_secs_f64();
+        let after = w.timings();
+        rows.push(
+            Row::measured(
+                &format!("{what}_steps_per_s_threads_{t}"),
+                count * timed as f64 / secs,
+                "1/s",
+            )
+            .with_threads(t),
+        );
+        for (name, a, b) in [
+            ("time_search", after.search, before.search),
+            ("time_contacts", after.contacts, before.contacts),
+            ("time_integration", after.integration, before.integration),
+        ] {
+            rows.push(
+                Row::measured(&format!("{name}_threads_{t}"), (a - b).as_secs_f64(), "s")
+                    .with_threads(t),
+            );
+        }
+        finals.push(w);
+    }
+    Ok((rows, finals))
 }
 
 /// Settles `world` for `settle` steps on the largest thread count, then times `timed`
@@ -131,44 +183,12 @@ fn settle_and_time(
         Ok(w)
     })??;
     let mut rows = vec![Row::measured("bodies", n, "1")];
-    let mut finals: Vec<(usize, World)> = Vec::new();
-    for &t in &ctx.threads {
-        let mut w = bed.clone();
-        let before = w.timings();
-        let start = Instant::now();
-        let res = on_threads(t, || -> Result<(), CaseError> {
-            for _ in 0..timed {
-                step(params, &mut w).map_err(err("timed phase"))?;
-            }
-            Ok(())
-        })?;
-        res?;
-        let secs = start.elapsed().as_secs_f64();
-        let after = w.timings();
-        rows.push(
-            Row::measured(
-                &format!("particle_steps_per_s_threads_{t}"),
-                n * timed as f64 / secs,
-                "1/s",
-            )
-            .with_threads(t),
-        );
-        for (name, a, b) in [
-            ("time_search", after.search, before.search),
-            ("time_contacts", after.contacts, before.contacts),
-            ("time_integration", after.integration, before.integration),
-        ] {
-            rows.push(
-                Row::measured(&format!("{name}_threads_{t}"), (a - b).as_secs_f64(), "s")
-                    .with_threads(t),
-            );
-        }
-        finals.push((t, w));
-    }
-    let (_, last) = finals
+    let (timed_rows, mut finals) = time_on_threads(ctx, &bed, params, timed, "particle", n)?;
+    rows.extend(timed_rows);
+    let last = finals
         .pop()
         .ok_or_else(|| CaseError("no thread counts".into()))?;
-    let same = finals.iter().all(|(_, w)| bits(w) == bits(&last));
+    let same = finals.iter().all(|w| bits(w) == bits(&last));
     rows.push(Row::measured(
         "mean_coordination",
         last.mean_coordination(),
