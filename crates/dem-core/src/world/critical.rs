@@ -1,0 +1,200 @@
+//! The critical time step: the per-body bound of the listed contacts and bonds, the driven walls' bound, and the estimate before any contact exists.
+
+use super::{Params, World};
+use crate::clump::motion as clump_motion;
+use crate::contact::ContactModel;
+use crate::contact::burgers_law::{self};
+use crate::wall::{Wall, WallMotion};
+
+impl World {
+    /// The critical step of the listed contacts and what sets it (`None` before the
+    /// first step or with no contacts listed). Linear laws: the per-body bound
+    /// `2(√(1+ζ²) − ζ)/ω_max`, `ω²_max = max_i Σ_c k_c(1/m̃_i + 1/√(m̃_i m̃_j))` over the
+    /// listed contacts (touching or within the skin), `ζ` the largest damping ratio
+    /// among them, and for each force-driven wall of mass `M` the step `2/√(Σ_c k_c/M)`
+    /// of its listed contacts; Burgers: the same bound with the step stiffness `1/C` of
+    /// each contact and no dashpot term ([`crate::contact::burgers_law`]); other laws:
+    /// the smallest per-contact step (Rayleigh for Hertz).
+    pub fn critical_timestep(&self, params: &Params) -> Option<(f64, String)> {
+        if let ContactModel::Burgers(b) = &params.model {
+            return burgers_law::critical_timestep(
+                b,
+                params.dt,
+                &self.bodies,
+                self.mass_scale,
+                &self.contacts,
+                &self.wall_contacts,
+                &self.bonds,
+            );
+        }
+        let law = params.model.law();
+        let name = law.name();
+        let b = &self.bodies;
+        let s = self.mass_scale;
+        if law.constant_stiffness() {
+            let n = b.len();
+            let mut bound = vec![0.0f64; n];
+            let mut zeta = vec![0.0f64; n];
+            let mut count = vec![0u32; n];
+            let movable = |i: usize| !(b.flags[i].fixed || b.flags[i].ghost);
+            for (c, &[i, j]) in self.contacts.coeffs().zip(&self.contacts.pairs) {
+                let (i, j) = (i as usize, j as usize);
+                let (mi, mj) = (s * b.mass[i], s * b.mass[j]);
+                let m_eff = match (movable(i), movable(j)) {
+                    (true, false) => mi,
+                    (false, true) => mj,
+                    _ => mi * mj / (mi + mj),
+                };
+                let z = c.gn / (2.0 * (c.kn * m_eff).sqrt());
+                let cross = c.kn / (mi * mj).sqrt();
+                for (a, ma, other) in [(i, mi, movable(j)), (j, mj, movable(i))] {
+                    bound[a] += c.kn / ma + if other { cross } else { 0.0 };
+                    zeta[a] = zeta[a].max(z);
+                    count[a] += 1;
+                }
+            }
+            for (c, &[i, _]) in self.wall_contacts.coeffs().zip(&self.wall_contacts.pairs) {
+                let i = i as usize;
+                let mi = s * b.mass[i];
+                bound[i] += c.kn / mi;
+                zeta[i] = zeta[i].max(c.gn / (2.0 * (c.kn * mi).sqrt()));
+                count[i] += 1;
+            }
+            // A mesh candidate stiffens its sphere once per touching feature (once at
+            // least: it may touch by the next evaluation).
+            for (i, c, features) in self.mesh_contacts.limits() {
+                let mi = s * b.mass[i];
+                bound[i] += c.kn / mi * features.max(1) as f64;
+                zeta[i] = zeta[i].max(c.gn / (2.0 * (c.kn * mi).sqrt()));
+                count[i] += features.max(1) as u32;
+            }
+            self.bonds
+                .add_bounds(b, s, &mut bound, &mut zeta, &mut count);
+            clump_motion::gather_bounds(&self.clumps, &mut bound, &mut zeta, &mut count);
+            let mut best: Option<(f64, usize)> = None;
+            for i in (0..n).filter(|&i| movable(i) && bound[i] > 0.0) {
+                let z = zeta[i];
+                let dt = 2.0 / bound[i].sqrt() * ((1.0 + z * z).sqrt() - z);
+                if best.is_none_or(|(d, _)| dt < d) {
+                    best = Some((dt, i));
+                }
+            }
+            let bodies = best.map(|(dt, i)| {
+                (
+                    dt,
+                    format!(
+                        "the {name} {} of body {} ({} listed)",
+                        if self.bonds.is_empty() {
+                            "contacts"
+                        } else {
+                            "contacts and bonds"
+                        },
+                        b.id[i],
+                        count[i]
+                    ),
+                )
+            });
+            return match self.driven_wall_critical_timestep() {
+                Some(w) if bodies.as_ref().is_none_or(|b| w.0 < b.0) => Some(w),
+                _ => bodies,
+            };
+        }
+        let mut best: Option<(f64, String)> = None;
+        if !self.bonds.is_empty() {
+            let n = b.len();
+            let (mut bound, mut zeta, mut count) = (vec![0.0; n], vec![0.0; n], vec![0u32; n]);
+            self.bonds
+                .add_bounds(b, s, &mut bound, &mut zeta, &mut count);
+            for i in (0..n).filter(|&i| bound[i] > 0.0) {
+                let z = zeta[i];
+                let dt = 2.0 / bound[i].sqrt() * ((1.0 + z * z).sqrt() - z);
+                if best.as_ref().is_none_or(|b| dt < b.0) {
+                    best = Some((dt, format!("the bonds of body {} ({})", b.id[i], count[i])));
+                }
+            }
+        }
+        for (list, wall) in [(&self.contacts, false), (&self.wall_contacts, true)] {
+            let Some((k, c)) = list
+                .coeffs()
+                .enumerate()
+                .min_by(|a, b| a.1.critical_dt.total_cmp(&b.1.critical_dt))
+            else {
+                continue;
+            };
+            if best.as_ref().is_none_or(|b| c.critical_dt < b.0) {
+                let [i, j] = list.pairs[k];
+                let what = if wall {
+                    format!("{name} contact of body {} with wall {j}", b.id[i as usize])
+                } else {
+                    format!(
+                        "{name} contact of bodies {} and {}",
+                        b.id[i as usize], b.id[j as usize]
+                    )
+                };
+                best = Some((c.critical_dt, what));
+            }
+        }
+        for (k, p) in self.mesh_contacts.iter().enumerate() {
+            let c = p.coefficients();
+            if best.as_ref().is_none_or(|b| c.critical_dt < b.0) {
+                let what = format!(
+                    "{name} contact of body {} with mesh wall {} (candidate {k})",
+                    b.id[p.body()],
+                    p.wall()
+                );
+                best = Some((c.critical_dt, what));
+            }
+        }
+        best
+    }
+
+    /// The smallest critical step of the force-driven walls' free motion under linear
+    /// contacts: `2/√(Σ_c k_c/M)` over the wall's listed contacts (its bodies held still:
+    /// the wall on its springs), `None` without driven walls or contacts.
+    pub(super) fn driven_wall_critical_timestep(&self) -> Option<(f64, String)> {
+        if !self.walls.any_driven() {
+            return None;
+        }
+        let mut stiffness = vec![0.0f64; self.walls.len()];
+        for (c, &[_, k]) in self.wall_contacts.coeffs().zip(&self.wall_contacts.pairs) {
+            stiffness[k as usize] += c.kn;
+        }
+        for p in self.mesh_contacts.iter() {
+            stiffness[p.wall()] += p.coefficients().kn * p.entries().len().max(1) as f64;
+        }
+        let mut best: Option<(f64, String)> = None;
+        for (k, m) in self.walls.motions.iter().enumerate() {
+            if let WallMotion::Driven(d) = m
+                && stiffness[k] > 0.0
+            {
+                let dt = 2.0 / (stiffness[k] / d.mass()).sqrt();
+                if best.as_ref().is_none_or(|b| dt < b.0) {
+                    best = Some((
+                        dt,
+                        format!("the contacts of driven wall {k} (mass {} kg)", d.mass()),
+                    ));
+                }
+            }
+        }
+        best
+    }
+
+    /// An estimate of the critical step before any contact exists: every body against
+    /// a copy of itself and against every wall, s (`∞` without bodies).
+    pub fn estimate_critical_timestep(&self, params: &Params) -> f64 {
+        let law = params.model.law();
+        let mut dt = f64::INFINITY;
+        for i in 0..self.bodies.len() {
+            dt = dt.min(
+                law.coefficients(&self.pair_properties(i, Some(i)))
+                    .critical_dt,
+            );
+            for w in &self.walls.walls {
+                let mut p = self.pair_properties(i, None);
+                p.pair = *self.materials.pair(self.bodies.material(i), w.material());
+                dt = dt.min(law.coefficients(&p).critical_dt);
+            }
+        }
+        dt
+    }
+}

@@ -1,0 +1,274 @@
+//! The neighbour rebuild: Verlet skin test, contact-list build and merge (histories kept), mesh candidates, the per-body contact index, and the time-step check that follows every build.
+
+use super::{Params, Warning, World};
+use crate::clump::set::drop_internal;
+use crate::contact::burgers_law::{self};
+use crate::contact::{ContactLaw, ContactList, ContactState};
+use crate::error::{DemError, Result};
+use crate::integrate::TimeStepPolicy;
+use crate::periodic;
+use crate::search;
+use crate::wall::{MeshContactSet, Wall};
+use nalgebra::Vector3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub(super) struct Verlet {
+    pub(super) reference: Vec<Vector3<f64>>,
+    pub(super) skin: f64,
+    pub(super) builds: u64,
+    pub(super) stale: bool,
+    pub(super) recompute: bool,
+}
+
+/// Contact indices per body, in contact order: the fixed order of force summation.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Csr {
+    pub(super) start: Vec<u32>,
+    pub(super) entries: Vec<u32>,
+    pub(super) wall_start: Vec<u32>,
+}
+
+impl World {
+    pub(super) fn needs_rebuild(&self, p: &Params) -> bool {
+        if self.verlet.stale || self.verlet.skin != p.skin {
+            return true;
+        }
+        let half = 0.5 * p.skin;
+        if self.walls.walls.iter().any(|w| w.travel() > half) {
+            return true;
+        }
+        let lim = half * half;
+        let (pos, refp) = (&self.bodies.position, &self.verlet.reference);
+        if self.periodic.is_periodic() {
+            return periodic::moved_beyond(&self.periodic, pos, refp, lim);
+        }
+        pos.par_iter()
+            .with_min_len(4096)
+            .zip(refp.par_iter())
+            .any(|(x, r)| (x - r).norm_squared() > lim)
+    }
+
+    pub(super) fn rebuild(&mut self, law: &dyn ContactLaw, p: &Params) -> Result<()> {
+        let t0 = Instant::now();
+        if self.periodic.is_periodic() {
+            let reach = p.skin
+                + p.bonds
+                    .as_ref()
+                    .and_then(|h| h.rule().max_gap())
+                    .unwrap_or(0.0)
+                    .max(0.0);
+            periodic::check_scene(&self.periodic, &self.bodies.radius, reach, &p.gravity)?;
+            // Lever arms `x_k − x_c` are taken as minimum images: every pebble must lie
+            // within half a period of its centre of mass.
+            let arm = self
+                .clumps
+                .offset
+                .iter()
+                .map(|o| o.norm())
+                .fold(0.0, f64::max);
+            self.periodic.check_cutoff(arm)?;
+            periodic::wrap_all(&self.periodic, &mut self.bodies.position);
+        }
+        if p.sort_every > 0 && self.verlet.builds.is_multiple_of(p.sort_every as u64) {
+            self.spatial_sort(p.skin);
+        }
+        let b = &self.bodies;
+        // Bond formation sees every pair within its gap: the list reaches `g_s` further.
+        let bond_reach = p.bonds.as_ref().and_then(|h| h.rule().max_gap());
+        let reach = p.skin + bond_reach.unwrap_or(0.0).max(0.0);
+        let mut pairs = if self.periodic.is_periodic() {
+            search::periodic_body_pairs(&self.periodic, &b.position, &b.radius, &b.flags, reach)
+        } else {
+            search::body_pairs(&b.position, &b.radius, &b.flags, reach)
+        };
+        if !self.clumps.is_empty() {
+            pairs = drop_internal(pairs, &b.owner);
+        }
+        let wall_pairs =
+            search::wall_pairs(&b.position, &b.radius, &b.flags, &self.walls.walls, p.skin);
+        let recompute = self.verlet.recompute;
+        let burgers = law.burgers().is_some();
+        let mut old = std::mem::take(&mut self.contacts);
+        let carried = burgers.then(|| (old.pairs.clone(), std::mem::take(&mut old.burgers)));
+        let (mut list, d, _) = merge(old, pairs, recompute, |[i, j]| {
+            law.coefficients(&self.pair_properties(i as usize, Some(j as usize)))
+        });
+        if let Some((p, h)) = carried {
+            list.burgers = burgers_law::carry_history(&p, &h, &list.pairs);
+        }
+        self.contacts = list;
+        self.retired_dissipated += d;
+        let mut old = std::mem::take(&mut self.wall_contacts);
+        let carried = burgers.then(|| (old.pairs.clone(), std::mem::take(&mut old.burgers)));
+        let (mut list, d, w) = merge(old, wall_pairs, recompute, |[i, k]| {
+            let mut prop = self.pair_properties(i as usize, None);
+            let mw = self.walls.walls[k as usize].material();
+            prop.pair = *self.materials.pair(self.bodies.material(i as usize), mw);
+            law.coefficients(&prop)
+        });
+        if let Some((p, h)) = carried {
+            list.burgers = burgers_law::carry_history(&p, &h, &list.pairs);
+        }
+        self.wall_contacts = list;
+        self.retired_dissipated += d;
+        self.retired_wall_work += w;
+        self.rebuild_mesh_contacts(law, p, recompute);
+        self.build_csr();
+        self.verlet.reference.clone_from(&self.bodies.position);
+        self.verlet.skin = p.skin;
+        self.verlet.builds += 1;
+        self.verlet.stale = false;
+        self.verlet.recompute = false;
+        for w in &mut self.walls.walls {
+            w.mark_built();
+        }
+        self.timings.search += t0.elapsed();
+        if let Some((critical, limit)) = self.critical_timestep(p)
+            && p.dt > critical
+        {
+            match p.policy {
+                TimeStepPolicy::Refuse => {
+                    return Err(DemError::TimeStepAboveCritical {
+                        dt: p.dt,
+                        critical,
+                        limit,
+                    });
+                }
+                TimeStepPolicy::Warn => {
+                    if !self
+                        .warnings
+                        .iter()
+                        .any(|w| matches!(w, Warning::TimeStepAboveCritical { .. }))
+                    {
+                        self.warnings.push(Warning::TimeStepAboveCritical {
+                            dt: p.dt,
+                            critical,
+                            limit,
+                            step: self.steps,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The mesh candidates of this build ([`search::mesh_pairs`]) merged into the old
+    /// set (no work without mesh walls).
+    pub(super) fn rebuild_mesh_contacts(
+        &mut self,
+        law: &dyn ContactLaw,
+        p: &Params,
+        recompute: bool,
+    ) {
+        if self.mesh_contacts.is_empty() && !self.walls.any_mesh() {
+            return;
+        }
+        let b = &self.bodies;
+        let pairs = search::mesh_pairs(&b.position, &b.radius, &b.flags, &self.walls.walls, p.skin);
+        let old = std::mem::take(&mut self.mesh_contacts);
+        let (mut set, d, w) = MeshContactSet::merge(old, pairs, recompute, |[i, k]| {
+            let mut prop = self.pair_properties(i as usize, None);
+            let mw = self.walls.walls[k as usize].material();
+            prop.pair = *self.materials.pair(self.bodies.material(i as usize), mw);
+            law.coefficients(&prop)
+        });
+        set.index(self.bodies.len());
+        self.mesh_contacts = set;
+        self.retired_dissipated += d;
+        self.retired_wall_work += w;
+    }
+
+    pub(super) fn build_csr(&mut self) {
+        let n = self.bodies.len();
+        let mut start = vec![0u32; n + 1];
+        for &[i, j] in &self.contacts.pairs {
+            start[i as usize + 1] += 1;
+            start[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            start[k + 1] += start[k];
+        }
+        let mut fill = start.clone();
+        let mut entries = vec![0u32; 2 * self.contacts.len()];
+        for (k, &[i, j]) in self.contacts.pairs.iter().enumerate() {
+            entries[fill[i as usize] as usize] = 2 * k as u32;
+            fill[i as usize] += 1;
+            entries[fill[j as usize] as usize] = 2 * k as u32 + 1;
+            fill[j as usize] += 1;
+        }
+        let mut wall_start = vec![0u32; n + 1];
+        for &[i, _] in &self.wall_contacts.pairs {
+            wall_start[i as usize + 1] += 1;
+        }
+        for k in 0..n {
+            wall_start[k + 1] += wall_start[k];
+        }
+        self.csr = Csr {
+            start,
+            entries,
+            wall_start,
+        };
+    }
+}
+
+/// Merges a fresh sorted pair list into the old one: kept pairs keep history and
+/// constants, new pairs get constants from `make`, dropped pairs retire their
+/// dissipated energy and wall work (returned).
+pub(super) fn merge(
+    old: ContactList,
+    pairs: Vec<[u32; 2]>,
+    recompute: bool,
+    make: impl Fn([u32; 2]) -> crate::contact::Coefficients,
+) -> (ContactList, f64, f64) {
+    let mut coeff = Vec::with_capacity(pairs.len());
+    let mut state = Vec::with_capacity(pairs.len());
+    let (mut dissipated, mut work) = (0.0, 0.0);
+    let mut kept = Vec::with_capacity(pairs.len());
+    let mut k = 0;
+    // A dropped pair that was touching at the last evaluation stays listed until the
+    // force loop has seen it apart and closed its energy books (matters for skin 0).
+    let mut retire = |k: usize,
+                      kept: &mut Vec<[u32; 2]>,
+                      coeff: &mut Vec<crate::contact::Coefficients>,
+                      state: &mut Vec<ContactState>| {
+        if old.state[k].overlap > 0.0 {
+            kept.push(old.pairs[k]);
+            coeff.push(*old.coefficients(k));
+            state.push(old.state[k]);
+        } else {
+            dissipated += old.state[k].dissipated;
+            work += old.state[k].wall_work;
+        }
+    };
+    for &p in &pairs {
+        while k < old.pairs.len() && old.pairs[k] < p {
+            retire(k, &mut kept, &mut coeff, &mut state);
+            k += 1;
+        }
+        kept.push(p);
+        if k < old.pairs.len() && old.pairs[k] == p {
+            coeff.push(if recompute {
+                make(p)
+            } else {
+                *old.coefficients(k)
+            });
+            state.push(old.state[k]);
+            k += 1;
+        } else {
+            coeff.push(make(p));
+            state.push(ContactState::default());
+        }
+    }
+    for k in k..old.pairs.len() {
+        retire(k, &mut kept, &mut coeff, &mut state);
+    }
+    (
+        ContactList::from_parts(kept, coeff, state),
+        dissipated,
+        work,
+    )
+}
