@@ -24,4 +24,4 @@ pub use material::{Material, MaterialPair, MaterialTable, PairOverride};
 pub use nalgebra as na;
 pub use periodic::PeriodicDomain;
 pub use wall::{PlaneWall, Wall, WallKind, WallSet};
-pub use world::{Energy, Params, Timings, Warning, World, step};
+pub use world::{ContactHistories, Energy, Params, Timings, Warning, World, evaluate, step};

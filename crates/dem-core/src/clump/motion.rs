@@ -216,7 +216,11 @@ pub(crate) fn sum_and_kick(
                     fd -= *v * (damp.global * s * mass[c]);
                     td -= rot.space_momentum() * (damp.global * s);
                 }
-                *diss -= (fd.dot(v) + td.dot(&om)) * dt;
+                // Booked over the step the damping acts for; the prime evaluation
+                // (no kick) spans no time.
+                if kick {
+                    *diss -= (fd.dot(v) + td.dot(&om)) * dt;
+                }
                 f += fd;
                 t += td;
             }

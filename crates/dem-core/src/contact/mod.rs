@@ -267,6 +267,26 @@ impl ContactList {
         (self.pairs, coeff, self.state)
     }
 
+    /// Keeps the entries whose pair `keep` accepts (with their constants, states,
+    /// outputs and Burgers histories), in order.
+    pub(crate) fn retain_pairs(&mut self, mut keep: impl FnMut(&[u32; 2]) -> bool) {
+        let flags: Vec<bool> = self.pairs.iter().map(&mut keep).collect();
+        fn filter<T>(v: &mut Vec<T>, flags: &[bool]) {
+            if v.len() == flags.len() {
+                let mut k = 0;
+                v.retain(|_| {
+                    k += 1;
+                    flags[k - 1]
+                });
+            }
+        }
+        filter(&mut self.pairs, &flags);
+        filter(&mut self.ids, &flags);
+        filter(&mut self.state, &flags);
+        filter(&mut self.out, &flags);
+        filter(&mut self.burgers, &flags);
+    }
+
     /// Number of entries with a positive overlap.
     pub fn touching(&self) -> usize {
         self.state.iter().filter(|s| s.overlap > 0.0).count()

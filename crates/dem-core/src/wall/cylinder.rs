@@ -131,6 +131,13 @@ impl CylinderWall {
     }
     /// Sets the translation velocity (m/s; written by a force-driven
     /// [`crate::wall::motion`]).
+    pub(crate) fn set_spin(&mut self, spin: f64) {
+        self.spin = spin;
+    }
+    /// Moves the drum by `d` (m) at once (a scripted teleport, not a motion).
+    pub(crate) fn translate(&mut self, d: &Vector3<f64>) {
+        self.centre += d;
+    }
     pub(crate) fn set_velocity(&mut self, v: Vector3<f64>) {
         self.velocity = v;
     }

@@ -474,6 +474,13 @@ impl MeshWall {
     }
     /// Sets the translation velocity (m/s; the engine's force-driven motion,
     /// [`crate::wall::motion`], writes its free components here every step).
+    pub(crate) fn set_spin(&mut self, w: Vector3<f64>) {
+        self.spin = w;
+    }
+    /// Moves the mesh by `d` (m) at once (a scripted teleport, not a motion).
+    pub(crate) fn translate(&mut self, d: &Vector3<f64>) {
+        self.origin += d;
+    }
     pub(crate) fn set_velocity(&mut self, v: Vector3<f64>) {
         self.velocity = v;
     }

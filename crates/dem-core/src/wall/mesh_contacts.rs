@@ -203,6 +203,33 @@ impl MeshContactSet {
         self.pairs.sort_by_key(|p| [p.body, p.wall]);
     }
 
+    /// Drops the candidates of wall `k`, closing their books (returned: dissipated,
+    /// including the stored energy they release, and wall work, J); with `renumber`
+    /// (wall `k` is removed) the walls after `k` move down by one.
+    pub(crate) fn drop_wall(&mut self, k: usize, renumber: bool) -> (f64, f64) {
+        let (mut d, mut w) = (0.0, 0.0);
+        self.pairs.retain(|p| {
+            if p.wall as usize != k {
+                return true;
+            }
+            d += p.retired_dissipated;
+            w += p.retired_wall_work;
+            for x in &p.entries {
+                d += x.state.dissipated + x.state.elastic;
+                w += x.state.wall_work;
+            }
+            false
+        });
+        if renumber {
+            for p in &mut self.pairs {
+                if p.wall as usize > k {
+                    p.wall -= 1;
+                }
+            }
+        }
+        (d, w)
+    }
+
     /// `(dissipated, wall work, elastic)` of every entry and closed feature, J.
     pub(crate) fn books(&self) -> (f64, f64, f64) {
         let (mut d, mut w, mut e) = (0.0, 0.0, 0.0);

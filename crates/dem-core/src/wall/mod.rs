@@ -91,6 +91,14 @@ impl WallKind {
             WallKind::Mesh(m) => m.set_velocity(v),
         }
     }
+    /// Moves the wall by `d` (m) at once: its reference point, and every point with it.
+    pub(crate) fn translate(&mut self, d: &Vector3<f64>) {
+        match self {
+            WallKind::Plane(p) => p.translate(d),
+            WallKind::Cylinder(c) => c.translate(d),
+            WallKind::Mesh(m) => m.translate(d),
+        }
+    }
     /// Whether this wall's contacts go to the mesh contact set.
     #[inline(always)]
     pub fn is_mesh(&self) -> bool {
@@ -134,6 +142,35 @@ impl Wall for WallKind {
             WallKind::Cylinder(c) => c.material(),
             WallKind::Mesh(m) => Wall::material(m),
         }
+    }
+}
+
+/// A motion started on wall `w`: free axes at the wall's velocity, a free spin at its
+/// spin.
+pub(crate) fn start_motion(w: &WallKind, motion: WallMotion) -> WallMotion {
+    match motion {
+        WallMotion::Driven(mut d) => {
+            d.start(&w.velocity());
+            if let WallKind::Cylinder(c) = w {
+                d.start_spin(c.spin());
+            }
+            WallMotion::Driven(d)
+        }
+        m => m,
+    }
+}
+
+/// Refuses a free spin on a wall that is not a drum.
+pub(crate) fn check_motion(w: &WallKind, motion: &WallMotion) -> crate::Result<()> {
+    match (w, motion) {
+        (WallKind::Cylinder(_), _) | (_, WallMotion::Kinematic) => Ok(()),
+        (_, WallMotion::Driven(d)) if !d.free_spin() => Ok(()),
+        _ => Err(crate::DemError::InvalidParameter {
+            field: "motion.spin_inertia",
+            value: f64::NAN,
+            reason: "a free spin needs a drum (cylinder wall); plane and mesh walls keep \
+                     their prescribed spin",
+        }),
     }
 }
 
@@ -182,16 +219,17 @@ impl WallSet {
         self.walls.iter().any(WallKind::is_mesh)
     }
 
+    /// Whether any driven wall spins freely.
+    pub fn any_free_spin(&self) -> bool {
+        self.motions
+            .iter()
+            .any(|m| matches!(m, WallMotion::Driven(d) if d.free_spin()))
+    }
+
     /// Adds a wall with its motion (a driven wall starts at the wall's own velocity on
-    /// its free axes).
+    /// its free axes, and a free spin at the drum's own spin).
     pub(crate) fn push(&mut self, w: WallKind, motion: WallMotion) {
-        let motion = match motion {
-            WallMotion::Driven(mut d) => {
-                d.start(&w.velocity());
-                WallMotion::Driven(d)
-            }
-            m => m,
-        };
+        let motion = start_motion(&w, motion);
         self.motions.resize(self.walls.len(), WallMotion::Kinematic);
         self.walls.push(w);
         self.motions.push(motion);
@@ -204,6 +242,9 @@ impl WallSet {
             if let Some(WallMotion::Driven(d)) = self.motions.get_mut(k) {
                 let v = d.kick_drift(dt, &w.velocity());
                 w.set_velocity(v);
+                if let (Some(omega), WallKind::Cylinder(c)) = (d.kick_drift_spin(dt), &mut *w) {
+                    c.set_spin(omega);
+                }
             }
             w.advance(dt);
         }
@@ -215,6 +256,7 @@ impl WallSet {
     pub(crate) fn drive(
         &mut self,
         reaction: &[Vector3<f64>],
+        torque: &[f64],
         g: &Vector3<f64>,
         dt: f64,
         kick: bool,
@@ -223,6 +265,7 @@ impl WallSet {
         for (k, m) in self.motions.iter_mut().enumerate() {
             if let WallMotion::Driven(d) = m {
                 d.evaluate(&reaction[k], g, if kick { dt } else { 0.0 });
+                d.evaluate_spin(torque[k], if kick { dt } else { 0.0 });
                 if kick {
                     d.kick(dt);
                 }

@@ -50,6 +50,20 @@
 //! `E_bodies − (W_wall − W_f) + K + U_g − W_a`, the energy of bodies and walls less
 //! what the prescribed motions and applied forces put in, stays constant up to the
 //! integration error of velocity Verlet, as for the bodies alone.
+//!
+//! # Free spin
+//!
+//! A drum ([`crate::wall::CylinderWall`], axis `â`, centre `p`) may roll freely instead
+//! of spinning as prescribed ([`DrivenMotion::with_free_spin`]): its spin `Ω` about
+//! `â` obeys `I Ω̇ = τ`, with `τ = â·Σ_c [(y_c − p) × (−F_c) − M_{r,c}]` the axial
+//! torque of its contacts on it (`y_c` the contact point on the drum surface, `F_c`
+//! the contact force on the body, `M_{r,c}` the rolling-resistance torque on the
+//! body), summed in contact-list order. The spin takes the same velocity Verlet
+//! kicks as the free translation, and the contacts see the drum surface turning at
+//! `Ω_{n+½}` over the drift. The energy account adds `IΩ²/2` to
+//! [`DrivenMotion::kinetic`] and the contacts' work through the spin,
+//! `Σ_n (Δt/2)(−τ_n − τ_{n+1}) Ω_{n+½}`, to [`DrivenMotion::contact_work`].
+//! The critical step of the spin, `2/√(Σ_c k_{t,c} R²/I)`, joins the driven walls'.
 
 use crate::error::{DemError, Result, finite_vec, positive};
 use nalgebra::Vector3;
@@ -83,6 +97,27 @@ pub struct DrivenMotion {
     /// Work done on the bodies by the contacts through the free motion so far, J.
     #[serde(default)]
     contact_work: f64,
+    /// Sum of the scripted moves of the wall (m, [`crate::World::move_wall`]): the
+    /// gravitational potential is measured along the wall's own path, without them.
+    #[serde(default)]
+    moved: Vector3<f64>,
+    /// Free spin of a drum about its own axis, when on ([`DrivenMotion::with_free_spin`]).
+    #[serde(default)]
+    spin: Option<FreeSpin>,
+}
+
+/// The free spin of a drum about its own axis `â` under the axial torque of its
+/// contacts (module docs, "Free spin").
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FreeSpin {
+    /// Moment of inertia about the axis, kg·m².
+    inertia: f64,
+    /// Spin `Ω` at the last full step, rad/s.
+    omega: f64,
+    /// Axial torque of the contacts on the drum at the last evaluation, N·m.
+    torque: f64,
+    /// Work done on the bodies by the contacts through the free spin so far, J.
+    contact_work: f64,
 }
 
 impl DrivenMotion {
@@ -108,6 +143,8 @@ impl DrivenMotion {
             reaction: Vector3::zeros(),
             applied_work: 0.0,
             contact_work: 0.0,
+            moved: Vector3::zeros(),
+            spin: None,
         })
     }
 
@@ -141,6 +178,70 @@ impl DrivenMotion {
     pub fn force(&self) -> Vector3<f64> {
         self.force
     }
+    /// The same with the spin free: a drum ([`crate::wall::CylinderWall`]) of moment of
+    /// inertia `inertia` (kg·m², finite, > 0) about its axis rolls under the axial
+    /// torque of its contacts, starting from the spin set on the wall, instead of
+    /// spinning as prescribed (module docs, "Free spin"; a solid steel drum of mass
+    /// `M` and radius `R` has `I = M R²/2`). Other wall kinds refuse it when added.
+    pub fn with_free_spin(mut self, inertia: f64) -> Result<DrivenMotion> {
+        let inertia = positive("motion.spin_inertia", inertia)?;
+        self.spin = Some(FreeSpin {
+            inertia,
+            omega: 0.0,
+            torque: 0.0,
+            contact_work: 0.0,
+        });
+        Ok(self)
+    }
+
+    /// Whether the spin is free ([`DrivenMotion::with_free_spin`]).
+    pub fn free_spin(&self) -> bool {
+        self.spin.is_some()
+    }
+    /// Moment of inertia of the free spin, kg·m² (`None` when the spin is prescribed).
+    pub fn spin_inertia(&self) -> Option<f64> {
+        self.spin.map(|s| s.inertia)
+    }
+    /// Free spin at the last full step, rad/s (`None` when the spin is prescribed).
+    pub fn spin(&self) -> Option<f64> {
+        self.spin.map(|s| s.omega)
+    }
+    /// Axial torque of the contacts on the drum at the last evaluation, N·m (`None`
+    /// when the spin is prescribed).
+    pub fn spin_torque(&self) -> Option<f64> {
+        self.spin.map(|s| s.torque)
+    }
+
+    /// Takes the wall's current spin (rad/s) as the free spin's start.
+    pub(crate) fn start_spin(&mut self, omega: f64) {
+        if let Some(s) = &mut self.spin {
+            s.omega = omega;
+        }
+    }
+
+    /// First half kick of the free spin, `Ω_{n+½} = Ω_n + (Δt/2I) τ_n`; returns the
+    /// spin the drum turns at over the drift (`None` when prescribed).
+    pub(crate) fn kick_drift_spin(&mut self, dt: f64) -> Option<f64> {
+        let s = self.spin.as_mut()?;
+        s.omega += s.torque * (0.5 * dt / s.inertia);
+        Some(s.omega)
+    }
+
+    /// Sets the axial torque of this evaluation (N·m); after a drift of `dt` (s; 0 when
+    /// priming) books the contacts' work through the free spin (trapezoid).
+    pub(crate) fn evaluate_spin(&mut self, torque: f64, dt: f64) {
+        if let Some(s) = &mut self.spin {
+            s.contact_work -= 0.5 * dt * (s.torque + torque) * s.omega;
+            s.torque = torque;
+        }
+    }
+
+    /// Sets the applied force (N, finite).
+    pub(crate) fn set_force(&mut self, f: &Vector3<f64>) -> Result<()> {
+        self.force = finite_vec("motion.force", f)?;
+        Ok(())
+    }
+
     /// Whether gravity acts on the wall.
     pub fn gravity(&self) -> bool {
         self.gravity
@@ -162,19 +263,34 @@ impl DrivenMotion {
     /// `W_f = Σ_n (Δt/2)(−R_n − R_{n+1})·P v_{n+½}`, J (the free part of the wall work
     /// its contacts book).
     pub fn contact_work(&self) -> f64 {
-        self.contact_work
+        self.contact_work + self.spin.map_or(0.0, |s| s.contact_work)
     }
-    /// Kinetic energy of the free motion `M|P v|²/2`, J.
+    /// Kinetic energy of the free motion `M|P v|²/2` (plus `IΩ²/2` of a free spin), J.
     pub fn kinetic(&self) -> f64 {
         0.5 * self.mass * self.velocity.norm_squared()
+            + self
+                .spin
+                .map_or(0.0, |s| 0.5 * s.inertia * s.omega * s.omega)
     }
-    /// Gravitational potential `−M g·P x` of the wall at reference point `x` (m), J.
+    /// Gravitational potential `−M g·P (x − x_s)` of the wall at reference point `x`
+    /// (m), J, with `x_s` the sum of its scripted moves (zero unless
+    /// [`crate::World::move_wall`] moved it: a move at once does no work).
     pub fn potential(&self, g: &Vector3<f64>, x: &Vector3<f64>) -> f64 {
         if self.gravity {
-            -self.mass * self.project(g).dot(x)
+            -self.mass * self.project(g).dot(&(x - self.moved))
         } else {
             0.0
         }
+    }
+
+    /// Books a scripted move by `d` (m): the potential does not change through it.
+    pub(crate) fn record_move(&mut self, d: &Vector3<f64>) {
+        self.moved += d;
+    }
+
+    /// Measures the potential from `x` (m) from now on (a motion given mid-run).
+    pub(crate) fn zero_potential_at(&mut self, x: &Vector3<f64>) {
+        self.moved = *x;
     }
 
     /// `P v`: the free components of `v`.
@@ -219,6 +335,9 @@ impl DrivenMotion {
     /// Second half kick `v_{n+1} = v_{n+½} + (Δt/2M) F_{n+1}`.
     pub(crate) fn kick(&mut self, dt: f64) {
         self.velocity += self.total * (0.5 * dt / self.mass);
+        if let Some(s) = &mut self.spin {
+            s.omega += s.torque * (0.5 * dt / s.inertia);
+        }
     }
 
     /// Whether the motion's numbers are finite.
@@ -227,5 +346,8 @@ impl DrivenMotion {
             .iter()
             .chain(self.total.iter())
             .all(|c| c.is_finite())
+            && self
+                .spin
+                .is_none_or(|s| s.omega.is_finite() && s.torque.is_finite())
     }
 }

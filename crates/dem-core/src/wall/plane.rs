@@ -60,6 +60,10 @@ impl PlaneWall {
         self.velocity
     }
     /// Sets the velocity (m/s; written by a force-driven [`crate::wall::motion`]).
+    /// Moves the plane by `d` (m) at once (a scripted teleport, not a motion).
+    pub(crate) fn translate(&mut self, d: &Vector3<f64>) {
+        self.point += d;
+    }
     pub(crate) fn set_velocity(&mut self, v: Vector3<f64>) {
         self.velocity = v;
     }

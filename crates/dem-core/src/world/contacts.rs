@@ -15,8 +15,8 @@ use std::time::Instant;
 const CHUNK: usize = 2048;
 
 /// The sphere–mesh contacts of the step ([`crate::wall::mesh_contacts`]); nothing
-/// without mesh candidates.
-pub(super) fn mesh_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
+/// without mesh candidates. `dt` is the step the histories advance by (0 when priming).
+pub(super) fn mesh_forces<L: ContactLaw>(law: &L, dt: f64, w: &mut World) {
     if w.mesh_contacts.is_empty() {
         return;
     }
@@ -29,14 +29,17 @@ pub(super) fn mesh_forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
         &b.velocity,
         &b.angular_velocity,
         &b.radius,
-        p.dt,
+        dt,
     );
     w.timings.contacts += t0.elapsed();
 }
 
 /// The contact forces of the step: the Burgers law has its own loops (chosen once per
 /// step; monomorphised away for the other laws), every other law the shared kernel.
-/// `advance` is false for the prime evaluation.
+/// `advance` is false for the prime evaluation: the forces of the current state are
+/// evaluated with a zero history increment (no spring increment, no work, no
+/// dissipation), as LAMMPS and LIGGGHTS evaluate their setup forces without updating
+/// the shear history.
 #[inline(always)]
 pub(super) fn contact_stage<L: ContactLaw>(
     law: &L,
@@ -47,8 +50,9 @@ pub(super) fn contact_stage<L: ContactLaw>(
     match law.burgers() {
         Some(b) => burgers_forces(b, p, w, advance),
         None => {
-            forces(law, p, w);
-            mesh_forces(law, p, w);
+            let dt = if advance { p.dt } else { 0.0 };
+            forces(law, dt, w);
+            mesh_forces(law, dt, w);
             Ok(())
         }
     }
@@ -90,24 +94,24 @@ pub(super) fn burgers_forces(
 }
 
 /// The contact forces, compiled once for open domains and once for periodic ones (the
-/// choice is made here, once per step, not per contact).
-pub(super) fn forces<L: ContactLaw>(law: &L, p: &Params, w: &mut World) {
+/// choice is made here, once per step, not per contact). `dt` is the step the
+/// histories advance by (0 when priming).
+pub(super) fn forces<L: ContactLaw>(law: &L, dt: f64, w: &mut World) {
     if w.periodic.is_periodic() {
         let dom = w.periodic;
-        contact_forces(law, &dom, p, w);
+        contact_forces(law, &dom, dt, w);
     } else {
-        contact_forces(law, &Open, p, w);
+        contact_forces(law, &Open, dt, w);
     }
 }
 
 pub(super) fn contact_forces<L: ContactLaw, B: Branch>(
     law: &L,
     branch: &B,
-    p: &Params,
+    dt: f64,
     w: &mut World,
 ) {
     let t0 = Instant::now();
-    let dt = p.dt;
     let b = &w.bodies;
     let (pos, vel, omega, rad) = (&b.position, &b.velocity, &b.angular_velocity, &b.radius);
     let ContactList {

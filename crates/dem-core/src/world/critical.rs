@@ -3,8 +3,8 @@
 use super::{Params, World};
 use crate::clump::motion as clump_motion;
 use crate::contact::ContactModel;
-use crate::contact::burgers_law::{self};
-use crate::wall::{Wall, WallMotion};
+use crate::contact::burgers_law;
+use crate::wall::{Wall, WallKind, WallMotion};
 
 impl World {
     /// The critical step of the listed contacts and what sets it (`None` before the
@@ -156,8 +156,14 @@ impl World {
             return None;
         }
         let mut stiffness = vec![0.0f64; self.walls.len()];
+        // Rotational stiffness of a free spin: `Σ_c k_t R²`, the tangential springs at
+        // the mantle's lever arm.
+        let mut turning = vec![0.0f64; self.walls.len()];
         for (c, &[_, k]) in self.wall_contacts.coeffs().zip(&self.wall_contacts.pairs) {
             stiffness[k as usize] += c.kn;
+            if let WallKind::Cylinder(drum) = &self.walls.walls[k as usize] {
+                turning[k as usize] += c.kt * drum.radius() * drum.radius();
+            }
         }
         for p in self.mesh_contacts.iter() {
             stiffness[p.wall()] += p.coefficients().kn * p.entries().len().max(1) as f64;
@@ -172,6 +178,18 @@ impl World {
                     best = Some((
                         dt,
                         format!("the contacts of driven wall {k} (mass {} kg)", d.mass()),
+                    ));
+                }
+            }
+            if let WallMotion::Driven(d) = m
+                && let Some(inertia) = d.spin_inertia()
+                && turning[k] > 0.0
+            {
+                let dt = 2.0 / (turning[k] / inertia).sqrt();
+                if best.as_ref().is_none_or(|b| dt < b.0) {
+                    best = Some((
+                        dt,
+                        format!("the free spin of driven wall {k} (inertia {inertia} kg m²)"),
                     ));
                 }
             }

@@ -100,14 +100,21 @@ impl World {
         e.dissipated_contacts += d + self.retired_dissipated;
         e.wall_work += w + self.retired_wall_work;
         e.elastic += el;
-        for (k, m) in self.walls.motions.iter().enumerate() {
-            if let WallMotion::Driven(d) = m {
-                e.wall_kinetic += d.kinetic();
-                e.wall_gravitational +=
-                    d.potential(&params.gravity, &self.walls.walls[k].position());
-                e.wall_applied_work += d.applied_work();
-                e.wall_work -= d.contact_work();
-            }
+        let driven = self
+            .walls
+            .motions
+            .iter()
+            .enumerate()
+            .filter_map(|(k, m)| match m {
+                WallMotion::Driven(d) => Some((d, self.walls.walls[k].position())),
+                WallMotion::Kinematic => None,
+            });
+        let retired = self.retired_driven.iter().map(|(d, x)| (d, *x));
+        for (d, x) in driven.chain(retired) {
+            e.wall_kinetic += d.kinetic();
+            e.wall_gravitational += d.potential(&params.gravity, &x);
+            e.wall_applied_work += d.applied_work();
+            e.wall_work -= d.contact_work();
         }
         e
     }

@@ -33,7 +33,8 @@ use crate::error::{DemError, Result, positive};
 use crate::material::MaterialTable;
 use crate::periodic::{self, Open, PeriodicDomain};
 use crate::search;
-use crate::wall::{MeshContactSet, Wall, WallKind, WallMotion, WallSet};
+use crate::wall::{DrivenMotion, MeshContactSet, Wall, WallKind, WallMotion, WallSet};
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 mod bonds;
@@ -46,11 +47,25 @@ mod params;
 mod pipeline;
 mod rebuild;
 mod sort;
+mod walls;
 
 pub use energy::Energy;
 pub use params::{Params, Timings, Warning};
-pub use pipeline::step;
+pub use pipeline::{evaluate, step};
 use rebuild::{Csr, Verlet};
+pub use walls::ContactHistories;
+
+/// The time and step count at which the current time step `dt` took over. Simulated
+/// time is `t = time + (steps − step)·dt`: for a constant step the same bits as
+/// `steps·dt`, and continuous when the step changes (after mass scaling, say). A
+/// checkpoint without it (older versions) loads as `dt = 0`, which the first step
+/// replaces by the current time and step.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+struct Epoch {
+    time: f64,
+    step: u64,
+    dt: f64,
+}
 
 /// The whole state of a run: bodies, walls, contacts with their history, time,
 /// counters, energy account. Serialisable (see [`crate::io::checkpoint`]).
@@ -64,9 +79,17 @@ pub struct World {
     verlet: Verlet,
     time: f64,
     steps: u64,
+    /// Where the current time step began: simulated time is accumulated across
+    /// changes of the step, not recomputed as steps × the current step.
+    #[serde(default)]
+    epoch: Epoch,
     mass_scale: f64,
     retired_dissipated: f64,
     retired_wall_work: f64,
+    /// Force-driven motions whose wall was removed or given another motion, with the
+    /// wall's last reference point: their energy stays in the account.
+    #[serde(default)]
+    retired_driven: Vec<(DrivenMotion, Vector3<f64>)>,
     warnings: Vec<Warning>,
     primed: bool,
     #[serde(default)]
@@ -99,9 +122,11 @@ impl World {
             },
             time: 0.0,
             steps: 0,
+            epoch: Epoch::default(),
             mass_scale: 1.0,
             retired_dissipated: 0.0,
             retired_wall_work: 0.0,
+            retired_driven: Vec::new(),
             warnings: Vec::new(),
             primed: false,
             bonds: BondSet::default(),
@@ -130,6 +155,7 @@ impl World {
     /// [`crate::wall::motion`]); returns its index.
     pub fn add_wall_with(&mut self, w: WallKind, motion: WallMotion) -> Result<usize> {
         self.materials.get(w.material())?;
+        crate::wall::check_motion(&w, &motion)?;
         self.walls.push(w, motion);
         self.verlet.stale = true;
         self.primed = false;

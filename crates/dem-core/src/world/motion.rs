@@ -5,6 +5,7 @@ use crate::body::FREE;
 use crate::clump::motion as clump_motion;
 use crate::error::{DemError, Result};
 use crate::integrate::sign;
+use crate::wall::{Wall, WallKind, WallMotion};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -149,7 +150,11 @@ pub(super) fn sum_forces_bodies<const MESH: bool, const CLUMPS: bool>(
                     fd -= *v * (damp.global * s * mass[i]);
                     td -= *om * (damp.global * s * inertia[i]);
                 }
-                *diss -= (fd.dot(v) + td.dot(om)) * dt;
+                // Booked over the step the damping acts for; the prime evaluation
+                // (no kick) spans no time.
+                if kick {
+                    *diss -= (fd.dot(v) + td.dot(om)) * dt;
+                }
                 f += fd;
                 t += td;
             }
@@ -207,11 +212,39 @@ pub(super) fn drive_walls(p: &Params, w: &mut World, kick: bool) -> Result<()> {
         reaction[k as usize] -= o.force;
     }
     w.mesh_contacts.reactions_into(&mut reaction);
-    match w.walls.drive(&reaction, &p.gravity, p.dt, kick) {
+    let torque = free_spin_torques(w);
+    match w.walls.drive(&reaction, &torque, &p.gravity, p.dt, kick) {
         Some(wall) => Err(DemError::WallNonFinite {
             wall,
             step: w.steps,
         }),
         None => Ok(()),
     }
+}
+
+/// The axial torque of the contacts on each freely spinning drum,
+/// `τ = â·Σ_c [(y_c − p) × (−F_c) − M_{r,c}]`, in contact-list order
+/// ([`crate::wall::motion`], "Free spin"); zeros for every other wall.
+fn free_spin_torques(w: &World) -> Vec<f64> {
+    let mut torque = vec![0.0; w.walls.len()];
+    if !w.walls.any_free_spin() {
+        return torque;
+    }
+    let list = &w.wall_contacts;
+    for ((&[i, k], o), s) in list.pairs.iter().zip(&list.out).zip(&list.state) {
+        let (i, k) = (i as usize, k as usize);
+        let WallKind::Cylinder(c) = &w.walls.walls[k] else {
+            continue;
+        };
+        if !matches!(w.walls.motion(k), WallMotion::Driven(d) if d.free_spin()) || s.overlap <= 0.0
+        {
+            continue;
+        }
+        let x = w.bodies.position[i];
+        let probe = c.probe(&x);
+        let y = x + probe.normal * probe.distance;
+        let tau = (y - c.centre().coords).cross(&(-o.force)) - s.rolling;
+        torque[k] += tau.dot(&c.axis());
+    }
+    torque
 }

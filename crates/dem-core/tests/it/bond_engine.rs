@@ -314,11 +314,9 @@ fn a_cantilever_of_bonded_spheres_deflects_as_euler_bernoulli() {
     );
 }
 
-/// A jittered box whose touching pairs are bonded with weak, damped bonds.
-pub fn bonded_box(n: usize, seed: u64) -> (World, Params) {
-    let (mut w, p) = jittered_box(n, seed, false);
-    // Weak, small bonds so that some break during the run and some form.
-    let weak = BondProperties {
+/// Weak, small bonds so that some break during a run and some form.
+pub fn weak_bond() -> BondProperties {
+    BondProperties {
         normal_stiffness: 2.0e9,
         shear_stiffness: 1.0e9,
         radius: 0.5e-3,
@@ -327,9 +325,14 @@ pub fn bonded_box(n: usize, seed: u64) -> (World, Params) {
         friction_angle: 0.3,
         moment_factor: 1.0,
         normal_viscosity: 10.0,
-    };
+    }
+}
+
+/// A jittered box whose touching pairs are bonded with weak, damped bonds.
+pub fn bonded_box(n: usize, seed: u64) -> (World, Params) {
+    let (mut w, p) = jittered_box(n, seed, false);
     let p = p.with_bonds(
-        Arc::new(ConstantBondModel::new(weak).unwrap()),
+        Arc::new(ConstantBondModel::new(weak_bond()).unwrap()),
         Arc::new(GapRule::new(1.0e-4).unwrap()),
     );
     w.bond_touching(&p).unwrap();

@@ -3,6 +3,7 @@
 mod bond;
 mod bond_engine;
 mod burgers;
+mod clock;
 mod clump;
 mod clump_engine;
 mod combined;
@@ -12,5 +13,7 @@ mod extremes;
 mod mesh;
 mod mesh_engine;
 mod periodic;
+mod prime;
 mod scenes;
+mod wall_script;
 mod walls_io;
