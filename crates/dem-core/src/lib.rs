@@ -11,6 +11,7 @@ pub mod io;
 pub mod material;
 pub mod periodic;
 pub mod search;
+pub mod split;
 pub mod wall;
 mod world;
 

@@ -268,7 +268,7 @@ impl Branch for PeriodicDomain {
 pub(crate) fn wrap_all(domain: &PeriodicDomain, positions: &mut [Vector3<f64>]) {
     positions
         .par_iter_mut()
-        .with_min_len(4096)
+        .with_min_len(crate::split::len(crate::split::BODIES))
         .for_each(|x| domain.wrap(x));
 }
 
@@ -283,7 +283,7 @@ pub(crate) fn moved_beyond(
 ) -> bool {
     positions
         .par_iter()
-        .with_min_len(4096)
+        .with_min_len(crate::split::len(crate::split::BODIES))
         .zip(reference.par_iter())
         .any(|(x, r)| domain.min_image(x - r).norm_squared() > limit2)
 }

@@ -38,7 +38,7 @@ use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 
 /// Bonds per parallel work item (fixed, so the split never changes results).
-const CHUNK: usize = 1024;
+const CHUNK: usize = crate::split::BONDS;
 
 /// Where in the run the cycle happens.
 #[derive(Debug, Clone, Copy)]
@@ -203,18 +203,19 @@ pub(crate) fn run<B: Branch>(
     let (vel, omega) = (&bodies.velocity, &bodies.angular_velocity);
     let ids = &set.ids;
     let index = &set.cache.index;
+    let per_item = crate::split::len(CHUNK);
     let results: Vec<(BondCounters, Option<(usize, DemError)>)> = set
         .bonds
-        .par_chunks_mut(CHUNK)
-        .zip(set.props.par_chunks_mut(CHUNK))
-        .zip(set.dissipated.par_chunks_mut(CHUNK))
-        .zip(set.armed.par_chunks_mut(CHUNK))
-        .zip(set.cache.out.par_chunks_mut(CHUNK))
+        .par_chunks_mut(per_item)
+        .zip(set.props.par_chunks_mut(per_item))
+        .zip(set.dissipated.par_chunks_mut(per_item))
+        .zip(set.armed.par_chunks_mut(per_item))
+        .zip(set.cache.out.par_chunks_mut(per_item))
         .enumerate()
         .map(|(ci, ((((bonds, props), diss), armed), outs))| {
             let mut counters = BondCounters::default();
             for (o, bond) in bonds.iter_mut().enumerate() {
-                let k = ci * CHUNK + o;
+                let k = ci * per_item + o;
                 outs[o] = BondForce::default();
                 if !bond.is_intact() {
                     continue;

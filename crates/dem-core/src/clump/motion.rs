@@ -41,7 +41,7 @@ use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 
 /// Clumps per parallel work item.
-const MIN_LEN: usize = 256;
+const MIN_LEN: usize = crate::split::CLUMPS;
 
 fn finite(v: &Vector3<f64>) -> bool {
     v.iter().all(|c| c.is_finite())
@@ -66,7 +66,7 @@ pub(crate) fn kick_drift(
     let ok = clumps
         .position
         .par_iter_mut()
-        .with_min_len(MIN_LEN)
+        .with_min_len(crate::split::len(MIN_LEN))
         .zip(clumps.velocity.par_iter_mut())
         .zip(clumps.rotor.par_iter_mut())
         .zip(clumps.frame.par_iter_mut())
@@ -121,7 +121,7 @@ pub(crate) fn place_pebbles(
     bodies
         .position
         .par_iter_mut()
-        .with_min_len(4096)
+        .with_min_len(crate::split::len(crate::split::BODIES))
         .zip(bodies.velocity.par_iter_mut())
         .zip(bodies.angular_velocity.par_iter_mut())
         .enumerate()
@@ -182,7 +182,7 @@ pub(crate) fn sum_and_kick(
     let n_slots = member.len();
     let ok = force
         .par_iter_mut()
-        .with_min_len(MIN_LEN)
+        .with_min_len(crate::split::len(MIN_LEN))
         .zip(torque.par_iter_mut())
         .zip(velocity.par_iter_mut())
         .zip(rotor.par_iter_mut())

@@ -72,7 +72,7 @@ use std::fmt;
 use std::sync::Arc;
 
 /// Contacts per parallel work item (fixed, so the split never changes results).
-const CHUNK: usize = 2048;
+const CHUNK: usize = crate::split::CONTACTS;
 
 /// The Burgers contact model: default constants of the normal and shear elements and the
 /// tension switch. Friction comes from the material pair.
@@ -346,6 +346,7 @@ pub(crate) fn pair_forces<B: Branch>(
     list: &mut ContactList,
     branch: &B,
 ) -> Result<()> {
+    let per_item = crate::split::len(CHUNK);
     sized(list);
     let defaults = Elements::new(&law.contact, cy.dt)?;
     let (pos, vel, omega, rad, id) = (
@@ -366,12 +367,12 @@ pub(crate) fn pair_forces<B: Branch>(
     let (pairs, ids, table) = (&*pairs, &*ids, &*table);
     let dt = cy.dt;
     let errors: Vec<Option<DemError>> = state
-        .par_chunks_mut(CHUNK)
-        .zip(out.par_chunks_mut(CHUNK))
-        .zip(burgers.par_chunks_mut(CHUNK))
+        .par_chunks_mut(per_item)
+        .zip(out.par_chunks_mut(per_item))
+        .zip(burgers.par_chunks_mut(per_item))
         .enumerate()
         .map(|(ci, ((chunk, outs), hist))| {
-            let base = ci * CHUNK;
+            let base = ci * per_item;
             for (o, ((s, f), h)) in chunk.iter_mut().zip(outs.iter_mut()).zip(hist).enumerate() {
                 let kx = base + o;
                 let [i, j] = pairs[kx];
@@ -432,6 +433,7 @@ pub(crate) fn wall_forces(
     walls: &[WallKind],
     list: &mut ContactList,
 ) -> Result<()> {
+    let per_item = crate::split::len(CHUNK);
     sized(list);
     let defaults = Elements::new(&law.contact, cy.dt)?;
     let (pos, vel, omega, rad, id) = (
@@ -452,12 +454,12 @@ pub(crate) fn wall_forces(
     let (pairs, ids, table) = (&*pairs, &*ids, &*table);
     let dt = cy.dt;
     let errors: Vec<Option<DemError>> = state
-        .par_chunks_mut(CHUNK)
-        .zip(out.par_chunks_mut(CHUNK))
-        .zip(burgers.par_chunks_mut(CHUNK))
+        .par_chunks_mut(per_item)
+        .zip(out.par_chunks_mut(per_item))
+        .zip(burgers.par_chunks_mut(per_item))
         .enumerate()
         .map(|(ci, ((chunk, outs), hist))| {
-            let base = ci * CHUNK;
+            let base = ci * per_item;
             for (o, ((s, f), h)) in chunk.iter_mut().zip(outs.iter_mut()).zip(hist).enumerate() {
                 let kx = base + o;
                 let [i, wk] = pairs[kx];

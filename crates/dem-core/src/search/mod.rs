@@ -148,7 +148,7 @@ pub fn body_pairs(
         .collect();
     let mut pairs: Vec<[u32; 2]> = (0..n)
         .into_par_iter()
-        .with_min_len(512)
+        .with_min_len(crate::split::len(crate::split::SEARCH))
         .flat_map_iter(|i| {
             let mut out = Vec::new();
             let a = class[i] as usize;
@@ -272,7 +272,7 @@ pub fn periodic_body_pairs(
         .collect();
     let mut pairs: Vec<[u32; 2]> = (0..n)
         .into_par_iter()
-        .with_min_len(512)
+        .with_min_len(crate::split::len(crate::split::SEARCH))
         .flat_map_iter(|i| {
             let mut out = Vec::new();
             let a = class[i] as usize;
@@ -349,7 +349,7 @@ pub fn mesh_pairs(
     }
     (0..pos.len())
         .into_par_iter()
-        .with_min_len(512)
+        .with_min_len(crate::split::len(crate::split::SEARCH))
         .flat_map_iter(|i| {
             let mut out = Vec::new();
             let (x, reach) = (pos[i], radius[i] + skin);

@@ -41,7 +41,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Candidates per parallel work item (fixed: results never depend on the split).
-const CHUNK: usize = 256;
+const CHUNK: usize = crate::split::MESH;
 
 /// One touching feature of a (sphere, mesh) candidate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -297,9 +297,10 @@ impl MeshContactSet {
         rad: &[f64],
         dt: f64,
     ) {
+        let per_item = crate::split::len(CHUNK);
         self.pairs
-            .par_chunks_mut(CHUNK)
-            .zip(self.out.par_chunks_mut(CHUNK))
+            .par_chunks_mut(per_item)
+            .zip(self.out.par_chunks_mut(per_item))
             .for_each_init(Vec::new, |buf, (pairs, outs)| {
                 for (p, o) in pairs.iter_mut().zip(outs.iter_mut()) {
                     pair_forces(law, p, o, walls, pos, vel, omega, rad, dt, buf);

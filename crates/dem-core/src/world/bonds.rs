@@ -14,7 +14,7 @@ pub(super) fn coordination(w: &World) -> Vec<u32> {
     let ms = &w.mesh_contacts;
     (0..w.bodies.len())
         .into_par_iter()
-        .with_min_len(4096)
+        .with_min_len(crate::split::len(crate::split::BODIES))
         .map(|i| {
             let (a, e) = (csr.start[i] as usize, csr.start[i + 1] as usize);
             let body = csr.entries[a..e]

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 /// Contacts per parallel work item; fixed so the work split never changes results
 /// (each contact is computed alone; only its storage slot is shared).
-const CHUNK: usize = 2048;
+const CHUNK: usize = crate::split::CONTACTS;
 
 /// The sphere–mesh contacts of the step ([`crate::wall::mesh_contacts`]); nothing
 /// without mesh candidates. `dt` is the step the histories advance by (0 when priming).
@@ -112,6 +112,7 @@ pub(super) fn contact_forces<L: ContactLaw, B: Branch>(
     w: &mut World,
 ) {
     let t0 = Instant::now();
+    let per_item = crate::split::len(CHUNK);
     let b = &w.bodies;
     let (pos, vel, omega, rad) = (&b.position, &b.velocity, &b.angular_velocity, &b.radius);
     let ContactList {
@@ -124,11 +125,11 @@ pub(super) fn contact_forces<L: ContactLaw, B: Branch>(
     } = &mut w.contacts;
     let (pairs, ids, table) = (&*pairs, &*ids, &*table);
     state
-        .par_chunks_mut(CHUNK)
-        .zip(out.par_chunks_mut(CHUNK))
+        .par_chunks_mut(per_item)
+        .zip(out.par_chunks_mut(per_item))
         .enumerate()
         .for_each(|(ci, (chunk, outs))| {
-            let base = ci * CHUNK;
+            let base = ci * per_item;
             for (o, (s, f)) in chunk.iter_mut().zip(outs.iter_mut()).enumerate() {
                 let k = base + o;
                 let [i, j] = pairs[k];
@@ -173,11 +174,11 @@ pub(super) fn contact_forces<L: ContactLaw, B: Branch>(
     } = &mut w.wall_contacts;
     let (pairs, ids, table) = (&*pairs, &*ids, &*table);
     state
-        .par_chunks_mut(CHUNK)
-        .zip(out.par_chunks_mut(CHUNK))
+        .par_chunks_mut(per_item)
+        .zip(out.par_chunks_mut(per_item))
         .enumerate()
         .for_each(|(ci, (chunk, outs))| {
-            let base = ci * CHUNK;
+            let base = ci * per_item;
             for (o, (s, f)) in chunk.iter_mut().zip(outs.iter_mut()).enumerate() {
                 let k = base + o;
                 let [i, wk] = pairs[k];

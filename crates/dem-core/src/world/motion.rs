@@ -30,7 +30,7 @@ pub(super) fn kick_drift_bodies<const CLUMPS: bool>(p: &Params, w: &mut World) -
     let ok = b
         .position
         .par_iter_mut()
-        .with_min_len(4096)
+        .with_min_len(crate::split::len(crate::split::BODIES))
         .zip(b.velocity.par_iter_mut())
         .zip(b.angular_velocity.par_iter_mut())
         .enumerate()
@@ -102,7 +102,7 @@ pub(super) fn sum_forces_bodies<const MESH: bool, const CLUMPS: bool>(
     let ok = b
         .force
         .par_iter_mut()
-        .with_min_len(2048)
+        .with_min_len(crate::split::len(crate::split::FORCE_SUMS))
         .zip(b.torque.par_iter_mut())
         .zip(b.velocity.par_iter_mut())
         .zip(b.angular_velocity.par_iter_mut())

@@ -46,7 +46,7 @@ impl World {
             return periodic::moved_beyond(&self.periodic, pos, refp, lim);
         }
         pos.par_iter()
-            .with_min_len(4096)
+            .with_min_len(crate::split::len(crate::split::BODIES))
             .zip(refp.par_iter())
             .any(|(x, r)| (x - r).norm_squared() > lim)
     }

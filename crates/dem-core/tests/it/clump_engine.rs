@@ -56,7 +56,7 @@ fn momenta(w: &World) -> (Vector3<f64>, Vector3<f64>) {
     (p, l)
 }
 
-fn clump_bits(w: &World) -> Vec<u64> {
+pub fn clump_bits(w: &World) -> Vec<u64> {
     let c = w.clumps();
     let mut out = crate::scenes::bits(w);
     for k in 0..c.len() {

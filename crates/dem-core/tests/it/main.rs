@@ -15,5 +15,6 @@ mod mesh_engine;
 mod periodic;
 mod prime;
 mod scenes;
+mod split;
 mod wall_script;
 mod walls_io;

@@ -90,8 +90,16 @@ pub fn bits(world: &World) -> Vec<u64> {
     out
 }
 
-/// Runs `f` on a rayon pool of `threads` threads.
+/// The divisor of the split sizes for small determinism scenes: 4096 bodies per work
+/// item become 64, 2048 contacts 32, 1024 bonds 16, 256 clumps or mesh candidates 4.
+pub const SMALL_SCENE_SPLIT: usize = 64;
+
+/// Runs `f` on a rayon pool of `threads` threads, with the engine's split sizes
+/// divided by [`SMALL_SCENE_SPLIT`] so that the small scenes of the determinism tests
+/// really split over the threads ([`dem_core::split`]; results do not depend on it,
+/// which is what these tests check).
 pub fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    dem_core::split::set_divisor(SMALL_SCENE_SPLIT);
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
