@@ -32,9 +32,15 @@ use crate::periodic::PeriodicDomain;
 use crate::wall::{Wall, WallKind};
 use nalgebra::Vector3;
 use rayon::prelude::*;
+use std::collections::HashMap;
 
 const MAX_CLASSES: usize = 16;
 
+/// A cell grid over the members of one size class: dense (an array of every cell of
+/// the members' bounding box) when that box holds at most `4N + 64` cells, hashed
+/// (only the occupied cells, in a hash map) when it would hold more, so that one body
+/// far from the others (escaped through a gap, thrown out by an explosion) costs one
+/// occupied cell instead of coarsening every cell towards an `O(N²)` search.
 struct Grid {
     origin: Vector3<f64>,
     inv_cell: f64,
@@ -42,6 +48,17 @@ struct Grid {
     start: Vec<u32>,
     items: Vec<u32>,
     r_max: f64,
+    /// Occupied cells of a hashed grid: key → range of `items`; `None` when dense.
+    cells: Option<HashMap<u64, (u32, u32)>>,
+}
+
+/// Cell coordinates of a hashed grid are clamped to `[0, 2²¹)` per axis (packed in
+/// 63 bits): positions farther than two million cells from the lowest member share the
+/// last cell, which stays correct (every candidate is tested by distance).
+const HASH_AXIS: i64 = 1 << 21;
+
+fn hash_key(c: [i64; 3]) -> u64 {
+    ((c[2] as u64) << 42) | ((c[1] as u64) << 21) | c[0] as u64
 }
 
 impl Grid {
@@ -53,21 +70,15 @@ impl Grid {
             lo = lo.inf(&p);
             hi = hi.sup(&p);
         }
-        let mut cell = 2.0 * r_max + skin;
+        let cell = 2.0 * r_max + skin;
         let extent = hi - lo;
-        let count = |c: f64| -> [usize; 3] {
-            [0, 1, 2].map(|k| ((extent[k] / c).floor() as usize).saturating_add(1))
-        };
-        let mut dims = count(cell);
-        // Keep the grid no larger than a few cells per member (a stray body far away
-        // must not allocate a huge empty grid).
-        let limit = (4 * members.len() + 64) as f64;
-        let total = |d: [usize; 3]| d[0] as f64 * d[1] as f64 * d[2] as f64;
-        while total(dims) > limit {
-            cell *= (total(dims) / limit).cbrt().max(1.01);
-            dims = count(cell);
-        }
+        let dims = [0, 1, 2].map(|k| ((extent[k] / cell).floor() as usize).saturating_add(1));
         let inv_cell = 1.0 / cell;
+        // Keep the dense grid no larger than a few cells per member.
+        let limit = (4 * members.len() + 64) as f64;
+        if dims[0] as f64 * dims[1] as f64 * dims[2] as f64 > limit {
+            return Grid::hashed(members, pos, lo, inv_cell, r_max);
+        }
         let ncell = dims[0] * dims[1] * dims[2];
         let mut start = vec![0u32; ncell + 1];
         let cell_of = |p: &Vector3<f64>| -> usize {
@@ -95,6 +106,45 @@ impl Grid {
             start,
             items,
             r_max,
+            cells: None,
+        }
+    }
+
+    /// The hashed form: members sorted by cell key (ties in member order), one map
+    /// entry per occupied cell.
+    fn hashed(
+        members: &[u32],
+        pos: &[Vector3<f64>],
+        lo: Vector3<f64>,
+        inv_cell: f64,
+        r_max: f64,
+    ) -> Grid {
+        let coord = |p: &Vector3<f64>| -> [i64; 3] {
+            [0, 1, 2].map(|k| (((p[k] - lo[k]) * inv_cell).floor() as i64).clamp(0, HASH_AXIS - 1))
+        };
+        let mut keyed: Vec<(u64, u32)> = members
+            .iter()
+            .map(|&m| (hash_key(coord(&pos[m as usize])), m))
+            .collect();
+        keyed.sort_unstable();
+        let mut cells: HashMap<u64, (u32, u32)> = HashMap::with_capacity(keyed.len());
+        let mut a = 0;
+        while a < keyed.len() {
+            let mut e = a + 1;
+            while e < keyed.len() && keyed[e].0 == keyed[a].0 {
+                e += 1;
+            }
+            cells.insert(keyed[a].0, (a as u32, e as u32));
+            a = e;
+        }
+        Grid {
+            origin: lo,
+            inv_cell,
+            dims: [HASH_AXIS as usize; 3],
+            start: Vec::new(),
+            items: keyed.into_iter().map(|(_, m)| m).collect(),
+            r_max,
+            cells: Some(cells),
         }
     }
 
@@ -112,6 +162,21 @@ impl Grid {
             }
             lo[k] = a.max(0.0) as usize;
             hi[k] = (b as usize).min(self.dims[k] - 1);
+        }
+        if let Some(cells) = &self.cells {
+            for z in lo[2]..=hi[2] {
+                for y in lo[1]..=hi[1] {
+                    for x in lo[0]..=hi[0] {
+                        if let Some(&(s, e)) = cells.get(&hash_key([x as i64, y as i64, z as i64]))
+                        {
+                            for &j in &self.items[s as usize..e as usize] {
+                                f(j);
+                            }
+                        }
+                    }
+                }
+            }
+            return;
         }
         for z in lo[2]..=hi[2] {
             for y in lo[1]..=hi[1] {
@@ -486,6 +551,39 @@ mod tests {
             periodic_body_pairs(&d, &pos, &radius, &flags, 0.0),
             vec![[0, 1]]
         );
+    }
+
+    #[test]
+    fn one_body_far_away_keeps_the_grid_fine() {
+        // 2,000 bodies in a 20-unit box and one at 10⁶ units: the pairs are the brute
+        // force's, and a body of the bed still visits only the members of the cells
+        // around it. The old grid coarsened its cells to keep 4N + 64 of them over the
+        // whole span, putting the entire bed into one cell (2,000 visits per query).
+        let mut s: u64 = 4242;
+        let mut next = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut pos: Vec<Vector3<f64>> = (0..2000)
+            .map(|_| Vector3::new(next() * 20.0, next() * 20.0, next() * 20.0))
+            .collect();
+        pos.push(Vector3::new(1.0e6, -3.0e5, 2.0e5));
+        // A partner of the stray body, touching it: an escaped pair must still be found.
+        pos.push(Vector3::new(1.0e6 + 0.3, -3.0e5, 2.0e5));
+        let radius = vec![0.25; pos.len()];
+        let flags = vec![BodyFlags::default(); pos.len()];
+        let got = body_pairs(&pos, &radius, &flags, 0.1);
+        assert_eq!(got, brute(&pos, &radius, 0.1));
+        assert!(got.contains(&[2000, 2001]));
+        let members: Vec<u32> = (0..pos.len() as u32).collect();
+        let grid = Grid::build(&members, &pos, 0.25, 0.1);
+        assert!(grid.cells.is_some(), "a span of 10⁶ cells must be hashed");
+        let mut visits = 0;
+        grid.for_each_near(&pos[0], 0.6, |_| visits += 1);
+        // Density 2000/8000 per unit volume, 27 cells of 0.6³: about 1.5 expected.
+        assert!(visits < 30, "{visits} members visited");
     }
 
     #[test]
