@@ -47,6 +47,26 @@ pub enum DemError {
         /// The step at which it was found.
         step: u64,
     },
+    /// A wall reaches too far along a periodic axis for the walls to act on the
+    /// bodies' images ([`crate::periodic`]): from its centre it spans more than half
+    /// the period, and it is not the same all along the axis.
+    #[error(
+        "wall {wall} reaches {reach} m from its centre along the periodic axis {axis} \
+         (body reach included), more than half the period {period} m: walls act on \
+         the image of a body nearest them, which is then ambiguous; make the wall span \
+         the period (a plane parallel to the axis, a drum along it as wide as the \
+         period) or keep it within half a period"
+    )]
+    WallAcrossPeriod {
+        /// Index of the wall.
+        wall: usize,
+        /// The periodic axis, `"x"` or `"y"`.
+        axis: &'static str,
+        /// Half-extent of the wall along the axis plus the body reach, m.
+        reach: f64,
+        /// The period, m.
+        period: f64,
+    },
     /// A force, torque, position or orientation of a clump became NaN or infinite.
     #[error("non-finite {quantity} of clump {clump} (global clump id) at step {step}")]
     ClumpNonFinite {

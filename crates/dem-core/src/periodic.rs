@@ -26,6 +26,7 @@
 //! it with the same two functions.
 
 use crate::error::{DemError, Result};
+use crate::wall::WallKind;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -228,6 +229,95 @@ impl PeriodicDomain {
         }
         Ok(())
     }
+}
+
+impl PeriodicDomain {
+    /// The image of `x` nearest to the point `c` (m): `x_k − L_k·round((x_k − c_k)/L_k)`
+    /// along each periodic axis `k`; `x` itself, to the bit, where no shift is needed.
+    #[inline]
+    pub fn image_near(&self, x: &Vector3<f64>, c: &Vector3<f64>) -> Vector3<f64> {
+        let mut y = *x;
+        for (k, p) in [(0, self.x), (1, self.y)] {
+            if let Some(p) = p {
+                let m = ((x[k] - c[k]) * p.inv_length).round();
+                if m != 0.0 {
+                    y[k] = x[k] - m * p.length;
+                }
+            }
+        }
+        y
+    }
+}
+
+/// Where the walls see the bodies: in a periodic domain each body at its image nearest
+/// the wall's centre ([`WallKind::image_centre`]), so a wall near one periodic face acts
+/// on the bodies near the other; in an open domain each body where it is. Exact when
+/// [`check_walls`] accepts the walls.
+pub(crate) struct WallImages {
+    domain: PeriodicDomain,
+    periodic: bool,
+    centres: Vec<Vector3<f64>>,
+}
+
+impl WallImages {
+    /// The images for `walls` in `domain` (no work in an open domain).
+    pub(crate) fn new(domain: &PeriodicDomain, walls: &[WallKind]) -> WallImages {
+        let periodic = domain.is_periodic();
+        WallImages {
+            domain: *domain,
+            periodic,
+            centres: if periodic {
+                walls.iter().map(WallKind::image_centre).collect()
+            } else {
+                Vec::new()
+            },
+        }
+    }
+    /// Where wall `wall` sees the body at `x` (m).
+    #[inline(always)]
+    pub(crate) fn of(&self, x: &Vector3<f64>, wall: usize) -> Vector3<f64> {
+        if self.periodic {
+            self.domain.image_near(x, &self.centres[wall])
+        } else {
+            *x
+        }
+    }
+}
+
+/// Refuses a wall that the image rule of [`WallImages`] cannot serve: along each
+/// periodic axis `k` of period `L`, a wall must either be the same all along the axis
+/// (a plane whose normal has no `k` component; a drum whose axis is along `k` and
+/// whose width covers the period) or reach no farther than `L/2` from its centre,
+/// body reach `r` (largest radius plus skin) included: `h_k + r ≤ L/2`, `h_k` its
+/// half-extent along `k`. Then the image of a body nearest the wall is the only one
+/// the wall can touch.
+pub(crate) fn check_walls(domain: &PeriodicDomain, walls: &[WallKind], reach: f64) -> Result<()> {
+    for (w, wall) in walls.iter().enumerate() {
+        for (k, p) in [(0, domain.x), (1, domain.y)] {
+            let Some(p) = p else { continue };
+            let (invariant, half) = match wall {
+                WallKind::Plane(pl) => (pl.normal()[k] == 0.0, f64::INFINITY),
+                WallKind::Cylinder(c) => {
+                    let a = c.axis()[k].abs();
+                    let half = a * 0.5 * c.width() + c.radius() * (1.0 - a * a).max(0.0).sqrt();
+                    (a == 1.0 && c.width() >= p.length, half)
+                }
+                WallKind::Mesh(m) => {
+                    let (lo, hi) = m.world_box();
+                    (false, 0.5 * (hi[k] - lo[k]))
+                }
+            };
+            if !invariant && half + reach > 0.5 * p.length {
+                return Err(DemError::WallAcrossPeriod {
+                    wall: w,
+                    axis: if k == 0 { "x" } else { "y" },
+                    reach: half + reach,
+                    period: p.length,
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// How the pair loops measure `x_j − x_i`: a small capability trait, so that each loop

@@ -431,6 +431,7 @@ pub(crate) fn wall_forces(
     cy: &Cycle,
     bodies: &BodySet,
     walls: &[WallKind],
+    images: &crate::periodic::WallImages,
     list: &mut ContactList,
 ) -> Result<()> {
     let per_item = crate::split::len(CHUNK);
@@ -464,7 +465,7 @@ pub(crate) fn wall_forces(
                 let kx = base + o;
                 let [i, wk] = pairs[kx];
                 let i = i as usize;
-                let probe = walls[wk as usize].probe(&pos[i]);
+                let probe = walls[wk as usize].probe(&images.of(&pos[i], wk as usize));
                 let overlap = rad[i] - probe.distance;
                 let n = probe.normal;
                 if overlap <= 0.0 {

@@ -28,7 +28,7 @@
 //! by the world) a body has at most one image within reach of another.
 
 use crate::body::BodyFlags;
-use crate::periodic::PeriodicDomain;
+use crate::periodic::{PeriodicDomain, WallImages};
 use crate::wall::{Wall, WallKind};
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -374,13 +374,27 @@ pub fn wall_pairs(
     walls: &[WallKind],
     skin: f64,
 ) -> Vec<[u32; 2]> {
+    periodic_wall_pairs(&PeriodicDomain::open(), pos, radius, flags, walls, skin)
+}
+
+/// [`wall_pairs`] in a periodic `domain`: each wall sees each body at its image nearest
+/// the wall's centre ([`PeriodicDomain::image_near`], [`WallKind::image_centre`]).
+pub fn periodic_wall_pairs(
+    domain: &PeriodicDomain,
+    pos: &[Vector3<f64>],
+    radius: &[f64],
+    flags: &[BodyFlags],
+    walls: &[WallKind],
+    skin: f64,
+) -> Vec<[u32; 2]> {
+    let images = WallImages::new(domain, walls);
     let mut out = Vec::new();
     for (i, x) in pos.iter().enumerate() {
         if flags[i].ghost {
             continue;
         }
         for (k, w) in walls.iter().enumerate() {
-            if !w.is_mesh() && w.probe(x).distance - radius[i] < skin {
+            if !w.is_mesh() && w.probe(&images.of(x, k)).distance - radius[i] < skin {
                 out.push([i as u32, k as u32]);
             }
         }
@@ -398,6 +412,20 @@ pub fn mesh_pairs(
     walls: &[WallKind],
     skin: f64,
 ) -> Vec<[u32; 2]> {
+    periodic_mesh_pairs(&PeriodicDomain::open(), pos, radius, flags, walls, skin)
+}
+
+/// [`mesh_pairs`] in a periodic `domain`: each mesh sees each body at its image nearest
+/// the mesh's centre.
+pub fn periodic_mesh_pairs(
+    domain: &PeriodicDomain,
+    pos: &[Vector3<f64>],
+    radius: &[f64],
+    flags: &[BodyFlags],
+    walls: &[WallKind],
+    skin: f64,
+) -> Vec<[u32; 2]> {
+    let images = WallImages::new(domain, walls);
     let boxes: Vec<(usize, &crate::wall::MeshWall, Vector3<f64>, Vector3<f64>)> = walls
         .iter()
         .enumerate()
@@ -417,9 +445,10 @@ pub fn mesh_pairs(
         .with_min_len(crate::split::len(crate::split::SEARCH))
         .flat_map_iter(|i| {
             let mut out = Vec::new();
-            let (x, reach) = (pos[i], radius[i] + skin);
+            let reach = radius[i] + skin;
             if !flags[i].ghost {
                 for &(k, m, lo, hi) in &boxes {
+                    let x = images.of(&pos[i], k);
                     let outside = (0..3).any(|a| x[a] < lo[a] - reach || x[a] > hi[a] + reach);
                     if !outside && m.probe(&x).distance - radius[i] < skin {
                         out.push([i as u32, k as u32]);

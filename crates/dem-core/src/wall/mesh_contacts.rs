@@ -36,6 +36,7 @@ use super::mesh::MeshFeature;
 use crate::contact::{
     Coefficients, ContactForce, ContactLaw, ContactState, Kinematics, release, respond,
 };
+use crate::periodic::WallImages;
 use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -291,6 +292,7 @@ impl MeshContactSet {
         &mut self,
         law: &L,
         walls: &[WallKind],
+        images: &WallImages,
         pos: &[Vector3<f64>],
         vel: &[Vector3<f64>],
         omega: &[Vector3<f64>],
@@ -303,7 +305,7 @@ impl MeshContactSet {
             .zip(self.out.par_chunks_mut(per_item))
             .for_each_init(Vec::new, |buf, (pairs, outs)| {
                 for (p, o) in pairs.iter_mut().zip(outs.iter_mut()) {
-                    pair_forces(law, p, o, walls, pos, vel, omega, rad, dt, buf);
+                    pair_forces(law, p, o, walls, images, pos, vel, omega, rad, dt, buf);
                 }
             });
     }
@@ -318,6 +320,7 @@ fn pair_forces<L: ContactLaw>(
     p: &mut MeshPair,
     o: &mut ContactForce,
     walls: &[WallKind],
+    images: &WallImages,
     pos: &[Vector3<f64>],
     vel: &[Vector3<f64>],
     omega: &[Vector3<f64>],
@@ -330,7 +333,12 @@ fn pair_forces<L: ContactLaw>(
         return;
     };
     let i = p.body as usize;
-    let (x, v, w, r) = (pos[i], vel[i], omega[i], rad[i]);
+    let (x, v, w, r) = (
+        images.of(&pos[i], p.wall as usize),
+        vel[i],
+        omega[i],
+        rad[i],
+    );
     mesh.contacts_into(&Point3::from(x), r, buf);
     if buf.is_empty() && p.entries.is_empty() {
         return;

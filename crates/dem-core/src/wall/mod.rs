@@ -91,6 +91,18 @@ impl WallKind {
             WallKind::Mesh(m) => m.set_velocity(v),
         }
     }
+    /// The point periodic images are taken about ([`crate::periodic`]): the plane
+    /// point, the drum centre, the centre of the mesh's world box, m.
+    pub fn image_centre(&self) -> Vector3<f64> {
+        match self {
+            WallKind::Plane(p) => p.point().coords,
+            WallKind::Cylinder(c) => c.centre().coords,
+            WallKind::Mesh(m) => {
+                let (lo, hi) = m.world_box();
+                0.5 * (lo + hi)
+            }
+        }
+    }
     /// Moves the wall by `d` (m) at once: its reference point, and every point with it.
     pub(crate) fn translate(&mut self, d: &Vector3<f64>) {
         match self {

@@ -4,7 +4,7 @@ use super::{Params, World};
 use crate::contact::burgers_law::{self, BurgersLaw};
 use crate::contact::{ContactLaw, ContactList, Kinematics, release, respond};
 use crate::error::{DemError, Result};
-use crate::periodic::{Branch, Open};
+use crate::periodic::{Branch, Open, WallImages};
 use crate::wall::Wall;
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -22,9 +22,11 @@ pub(super) fn mesh_forces<L: ContactLaw>(law: &L, dt: f64, w: &mut World) {
     }
     let t0 = Instant::now();
     let b = &w.bodies;
+    let images = WallImages::new(&w.periodic, &w.walls.walls);
     w.mesh_contacts.forces(
         law,
         &w.walls.walls,
+        &images,
         &b.position,
         &b.velocity,
         &b.angular_velocity,
@@ -88,7 +90,15 @@ pub(super) fn burgers_forces(
     } else {
         burgers_law::pair_forces(law, &cycle, &w.bodies, &mut w.contacts, &Open)?;
     }
-    burgers_law::wall_forces(law, &cycle, &w.bodies, &w.walls.walls, &mut w.wall_contacts)?;
+    let images = WallImages::new(&w.periodic, &w.walls.walls);
+    burgers_law::wall_forces(
+        law,
+        &cycle,
+        &w.bodies,
+        &w.walls.walls,
+        &images,
+        &mut w.wall_contacts,
+    )?;
     w.timings.contacts += t0.elapsed();
     Ok(())
 }
@@ -164,6 +174,7 @@ pub(super) fn contact_forces<L: ContactLaw, B: Branch>(
             }
         });
     let walls = &w.walls.walls;
+    let images = WallImages::new(&w.periodic, walls);
     let ContactList {
         pairs,
         ids,
@@ -183,7 +194,7 @@ pub(super) fn contact_forces<L: ContactLaw, B: Branch>(
                 let k = base + o;
                 let [i, wk] = pairs[k];
                 let i = i as usize;
-                let probe = walls[wk as usize].probe(&pos[i]);
+                let probe = walls[wk as usize].probe(&images.of(&pos[i], wk as usize));
                 let overlap = rad[i] - probe.distance;
                 let n = probe.normal;
                 if overlap <= 0.0 {

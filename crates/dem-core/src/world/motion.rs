@@ -231,6 +231,7 @@ fn free_spin_torques(w: &World) -> Vec<f64> {
         return torque;
     }
     let list = &w.wall_contacts;
+    let images = crate::periodic::WallImages::new(&w.periodic, &w.walls.walls);
     for ((&[i, k], o), s) in list.pairs.iter().zip(&list.out).zip(&list.state) {
         let (i, k) = (i as usize, k as usize);
         let WallKind::Cylinder(c) = &w.walls.walls[k] else {
@@ -240,7 +241,7 @@ fn free_spin_torques(w: &World) -> Vec<f64> {
         {
             continue;
         }
-        let x = w.bodies.position[i];
+        let x = images.of(&w.bodies.position[i], k);
         let probe = c.probe(&x);
         let y = x + probe.normal * probe.distance;
         let tau = (y - c.centre().coords).cross(&(-o.force)) - s.rolling;

@@ -61,6 +61,8 @@ impl World {
                     .unwrap_or(0.0)
                     .max(0.0);
             periodic::check_scene(&self.periodic, &self.bodies.radius, reach, &p.gravity)?;
+            let r_max = self.bodies.radius.iter().copied().fold(0.0, f64::max);
+            periodic::check_walls(&self.periodic, &self.walls.walls, r_max + p.skin)?;
             // Lever arms `x_k − x_c` are taken as minimum images: every pebble must lie
             // within half a period of its centre of mass.
             let arm = self
@@ -87,8 +89,14 @@ impl World {
         if !self.clumps.is_empty() {
             pairs = drop_internal(pairs, &b.owner);
         }
-        let wall_pairs =
-            search::wall_pairs(&b.position, &b.radius, &b.flags, &self.walls.walls, p.skin);
+        let wall_pairs = search::periodic_wall_pairs(
+            &self.periodic,
+            &b.position,
+            &b.radius,
+            &b.flags,
+            &self.walls.walls,
+            p.skin,
+        );
         let recompute = self.verlet.recompute;
         let burgers = law.burgers().is_some();
         let mut old = std::mem::take(&mut self.contacts);
@@ -168,7 +176,14 @@ impl World {
             return;
         }
         let b = &self.bodies;
-        let pairs = search::mesh_pairs(&b.position, &b.radius, &b.flags, &self.walls.walls, p.skin);
+        let pairs = search::periodic_mesh_pairs(
+            &self.periodic,
+            &b.position,
+            &b.radius,
+            &b.flags,
+            &self.walls.walls,
+            p.skin,
+        );
         let old = std::mem::take(&mut self.mesh_contacts);
         let (mut set, d, w) = MeshContactSet::merge(old, pairs, recompute, |[i, k]| {
             let mut prop = self.pair_properties(i as usize, None);

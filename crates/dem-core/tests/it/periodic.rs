@@ -324,3 +324,121 @@ fn a_checkpoint_without_the_periodic_field_loads_as_an_open_domain() {
     assert!(!r.periodic().is_periodic());
     assert_eq!(r.bodies().len(), w.bodies().len());
 }
+
+/// Spheres resting near the face `x = 0` of a slab periodic in `x` over 0.1 m, pressed
+/// by a drum whose centre sits near the other face (`x = 0.099`): the drum reaches over
+/// the face and must act on the spheres through their images. `shift` moves the
+/// spheres by a period in an open twin of the scene, where the drum meets them as
+/// they are.
+fn drum_over_the_face(periodic: bool) -> World {
+    let mut w = World::new(material());
+    let shift = if periodic { 0.0 } else { 0.1 };
+    w.add_wall(WallKind::Plane(
+        PlaneWall::new(Point3::origin(), Vector3::z(), 0).unwrap(),
+    ))
+    .unwrap();
+    for x in [0.0005, 0.0028, 0.0051] {
+        w.add_body(BodyBuilder::sphere(R).position(Point3::new(x + shift, 0.0, R)))
+            .unwrap();
+    }
+    let drum = dem_core::wall::CylinderWall::new(
+        Point3::new(0.099, 0.0, 2.0 * R + 0.01 - 1.0e-4),
+        Vector3::y(),
+        0.01,
+        0.01,
+        0,
+    )
+    .unwrap()
+    .with_velocity(Vector3::new(0.05, 0.0, 0.0))
+    .unwrap()
+    .with_spin(-5.0)
+    .unwrap();
+    w.add_wall(WallKind::Cylinder(drum)).unwrap();
+    if periodic {
+        w.set_periodic(periodic_x(0.0, 0.1));
+    }
+    w
+}
+
+#[test]
+fn a_drum_near_one_periodic_face_presses_the_bodies_near_the_other() {
+    let p = Params::new(
+        1.0e-6,
+        ContactModel::Linear(LinearSpringDashpot::hooke(1.0).unwrap()),
+    )
+    .unwrap()
+    .with_gravity(Vector3::new(0.0, 0.0, -9.81))
+    .unwrap()
+    .with_skin(2.0e-4)
+    .unwrap();
+    let (mut a, mut b) = (drum_over_the_face(true), drum_over_the_face(false));
+    let mut touched = 0;
+    for _ in 0..3000 {
+        step(&p, &mut a).unwrap();
+        step(&p, &mut b).unwrap();
+        let drum = |w: &World| {
+            let l = w.wall_contacts();
+            (0..l.len())
+                .filter(|&c| l.pair(c).1 == 1 && l.state(c).overlap > 0.0)
+                .count()
+        };
+        assert_eq!(drum(&a), drum(&b));
+        touched = touched.max(drum(&a));
+    }
+    assert!(touched >= 1, "the drum must press the spheres ({touched})");
+    for i in 0..3 {
+        let (fa, fb) = (a.bodies().force(i), b.bodies().force(i));
+        // The two runs differ only by the rounding of positions stored a period apart
+        // (1e-17 m on 0.1 m), amplified by a stiff contact over 3000 steps: 1e-9 of
+        // the weight (the net force is a small residual of weight, floor and drum).
+        // Without the images the periodic drum never touches: the forces differ by
+        // the whole drum load.
+        let weight = a.bodies().mass(i) * 9.81;
+        assert!((fa - fb).norm() <= 1e-9 * weight, "{fa:?} vs {fb:?}");
+        let (xa, xb) = (a.bodies().position(i), b.bodies().position(i));
+        assert!((xa.x + 0.1 - xb.x).abs() < 1e-12 && (xa.z - xb.z).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn walls_that_cannot_act_on_images_are_refused_by_name() {
+    let p = hertz(1.0e-6, 1.0e-4);
+    // A plane facing the periodic axis.
+    let mut w = World::new(material());
+    w.add_body(BodyBuilder::sphere(R).position(Point3::new(0.05, 0.0, 0.0)))
+        .unwrap();
+    w.add_wall(WallKind::Plane(
+        PlaneWall::new(Point3::origin(), Vector3::x(), 0).unwrap(),
+    ))
+    .unwrap();
+    w.set_periodic(periodic_x(0.0, 0.1));
+    match step(&p, &mut w) {
+        Err(dem_core::DemError::WallAcrossPeriod {
+            wall: 0, axis: "x", ..
+        }) => {}
+        r => panic!("{r:?}"),
+    }
+    // A drum across the axis wider than half the period (radius 0.06 of 0.1).
+    let mut w = World::new(material());
+    w.add_body(BodyBuilder::sphere(R).position(Point3::new(0.05, 0.0, 0.0)))
+        .unwrap();
+    let big =
+        dem_core::wall::CylinderWall::new(Point3::new(0.05, 0.0, 0.2), Vector3::y(), 0.06, 0.01, 0)
+            .unwrap();
+    w.add_wall(WallKind::Cylinder(big)).unwrap();
+    w.set_periodic(periodic_x(0.0, 0.1));
+    assert!(matches!(
+        step(&p, &mut w),
+        Err(dem_core::DemError::WallAcrossPeriod { wall: 0, .. })
+    ));
+    // A drum along the axis spanning the whole period is the same everywhere: accepted.
+    let mut w = World::new(material());
+    w.add_body(BodyBuilder::sphere(R).position(Point3::new(0.05, 0.0, 0.0)))
+        .unwrap();
+    let across =
+        dem_core::wall::CylinderWall::new(Point3::new(0.05, 0.0, 0.2), Vector3::x(), 0.06, 0.1, 0)
+            .unwrap();
+    w.add_wall(WallKind::Cylinder(across)).unwrap();
+    w.set_periodic(periodic_x(0.0, 0.1));
+    step(&p, &mut w).unwrap();
+}
