@@ -110,6 +110,7 @@ fn refresh(set: &mut BondSet, bodies: &BodySet, clock: &Clock) -> Result<()> {
         order,
         start,
         entries,
+        seen: std::mem::take(&mut set.cache.seen),
     };
     Ok(())
 }
@@ -316,7 +317,26 @@ pub(crate) fn run<B: Branch>(
     Ok(())
 }
 
-/// Formation and re-gluing along the (sorted) contact list.
+/// What formation found for one listed pair without an intact bond.
+enum Offer {
+    /// The pair's bond `k` is broken; whether the rule would form one now, and the
+    /// frame normal (from the smaller global id to the larger).
+    Broken {
+        k: u32,
+        forms: bool,
+        normal: Vector3<f64>,
+    },
+    /// The pair has never been bonded and the rule forms a bond: its key and normal.
+    New { key: [u64; 2], normal: Vector3<f64> },
+}
+
+/// Listed pairs per parallel work item of formation.
+const PAIRS: usize = crate::split::CONTACTS;
+
+/// Formation and re-gluing along the (sorted) contact list: the rule is asked about
+/// every listed pair without an intact bond in parallel (each pair alone, its bond
+/// found by binary search in the storage-key order), then the offers are applied in
+/// list order, so the result does not depend on the thread count.
 fn form<B: Branch>(
     branch: &B,
     hooks: &BondHooks,
@@ -329,39 +349,54 @@ fn form<B: Branch>(
     let rule = hooks.rule();
     let rule_bounded = rule.max_gap().is_some();
     let key = |p: &[u32; 2]| (p[0].min(p[1]), p[0].max(p[1]));
+    let (order, index, bonds) = (&set.cache.order, &set.cache.index, &set.bonds);
+    let per_item = crate::split::len(PAIRS);
+    let offers: Vec<Offer> = contacts
+        .pairs
+        .par_chunks(per_item)
+        .flat_map_iter(|chunk| {
+            chunk.iter().filter_map(|pair| {
+                let (i, j) = (pair[0] as usize, pair[1] as usize);
+                let p = (pair[0], pair[1]);
+                let c = order.partition_point(|&o| key(&index[o as usize]) < p);
+                let bonded =
+                    (c < order.len() && key(&index[order[c] as usize]) == p).then(|| order[c]);
+                if bonded.is_some_and(|k| bonds[k as usize].is_intact()) {
+                    return None;
+                }
+                if bodies.flags[i].ghost || bodies.flags[j].ghost {
+                    return None;
+                }
+                // Coincident centres: no frame, nothing offered.
+                let g = geometry(branch, bodies, i, j)?;
+                let query = FormationQuery {
+                    gap: g.gap,
+                    contact_point: Point3::from(branch.place(bodies.position[i] + g.n * g.a_i)),
+                    was_bonded: bonded.is_some(),
+                    time: clock.time,
+                };
+                let forms = rule.forms(&query);
+                let (ida, idb) = (bodies.id[i], bodies.id[j]);
+                let normal = if ida < idb { g.n } else { -g.n };
+                match bonded {
+                    Some(k) => Some(Offer::Broken { k, forms, normal }),
+                    None if forms => Some(Offer::New {
+                        key: [ida.min(idb), ida.max(idb)],
+                        normal,
+                    }),
+                    None => None,
+                }
+            })
+        })
+        .collect();
+    let mut seen = std::mem::take(&mut set.cache.seen);
+    seen.clear();
+    seen.resize(set.len(), false);
     let mut fresh = Vec::new();
-    let mut seen = vec![false; set.len()];
-    let mut c = 0;
-    let order = std::mem::take(&mut set.cache.order);
-    for &pair in &contacts.pairs {
-        let (i, j) = (pair[0] as usize, pair[1] as usize);
-        let p = (pair[0], pair[1]);
-        while c < order.len() && key(&set.cache.index[order[c] as usize]) < p {
-            c += 1;
-        }
-        let bonded = (c < order.len() && key(&set.cache.index[order[c] as usize]) == p)
-            .then(|| order[c] as usize);
-        if bonded.is_some_and(|k| set.bonds[k].is_intact()) {
-            continue;
-        }
-        if bodies.flags[i].ghost || bodies.flags[j].ghost {
-            continue;
-        }
-        let Some(g) = geometry(branch, bodies, i, j) else {
-            continue;
-        };
-        let query = FormationQuery {
-            gap: g.gap,
-            contact_point: Point3::from(branch.place(bodies.position[i] + g.n * g.a_i)),
-            was_bonded: bonded.is_some(),
-            time: clock.time,
-        };
-        let forms = rule.forms(&query);
-        // Frame normal from the smaller global id to the larger.
-        let (ida, idb) = (bodies.id[i], bodies.id[j]);
-        let normal = if ida < idb { g.n } else { -g.n };
-        match bonded {
-            Some(k) => {
+    for offer in offers {
+        match offer {
+            Offer::Broken { k, forms, normal } => {
+                let k = k as usize;
                 seen[k] = true;
                 if !set.armed[k] {
                     set.armed[k] = !forms;
@@ -373,16 +408,13 @@ fn form<B: Branch>(
                     counters.record_reglue();
                 }
             }
-            None if forms => {
-                let key = [ida.min(idb), ida.max(idb)];
+            Offer::New { key, normal } => {
                 let bond = ParallelBond::new(&normal)
                     .map_err(|e| bond_error(key, clock.step, e.to_string()))?;
                 fresh.push((key, bond));
             }
-            None => {}
         }
     }
-    set.cache.order = order;
     if rule_bounded {
         // A broken bond whose pair is unlisted is beyond the list's reach (skin + g_s),
         // hence beyond `g_s`.
@@ -392,6 +424,7 @@ fn form<B: Branch>(
             }
         }
     }
+    set.cache.seen = seen;
     counters.formed += fresh.len() as u64;
     set.insert_sorted(fresh);
     if !set.cache.valid {

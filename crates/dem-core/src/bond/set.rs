@@ -109,6 +109,8 @@ pub(crate) struct Cache {
     pub entries: Vec<u32>,
     /// This cycle's loads, one per bond.
     pub out: Vec<BondForce>,
+    /// Which bonds' pairs were listed this cycle (formation), reused every cycle.
+    pub seen: Vec<bool>,
 }
 
 /// Every bond of a run, intact or broken, with the step counters.
