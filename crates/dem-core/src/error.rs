@@ -88,6 +88,59 @@ pub enum DemError {
         /// What is wrong with it.
         reason: String,
     },
+    /// A checkpoint that ends before its header, its state or its trailer does (a
+    /// copy cut short, a write that never finished).
+    #[error("checkpoint {path} is truncated: it ends at byte {len}, inside {part}")]
+    CheckpointTruncated {
+        /// The file.
+        path: String,
+        /// Its length, bytes.
+        len: u64,
+        /// The part that is cut: `the header`, `the state or the trailer`, …
+        part: &'static str,
+    },
+    /// A checkpoint whose bytes are not the ones written: its checksum or its declared
+    /// length disagrees with its contents.
+    #[error("checkpoint {path} is corrupt: {reason}")]
+    CheckpointCorrupt {
+        /// The file.
+        path: String,
+        /// What disagrees, with the stored and the computed value.
+        reason: String,
+    },
+    /// A file that does not start with either checkpoint signature.
+    #[error("{path} is not a dem-core checkpoint: it starts with {found}")]
+    CheckpointBadMagic {
+        /// The file.
+        path: String,
+        /// Its first bytes, escaped.
+        found: String,
+    },
+    /// A checkpoint in a format version this build does not read (a later one).
+    #[error("checkpoint {path} has format version {found}; this build reads {supported}")]
+    CheckpointVersion {
+        /// The file.
+        path: String,
+        /// The version in its header.
+        found: u32,
+        /// The versions this build reads.
+        supported: &'static str,
+    },
+    /// A binary checkpoint of a build whose state layout differs from this one's (its
+    /// fields were added, removed or moved): the bytes are intact but cannot be decoded
+    /// as this build's `World`. The JSON form carries a state across such a change.
+    #[error(
+        "checkpoint {path} was written with state layout {found:016x}, this build has \
+         {expected:016x}: load it with the build that wrote it and export it to JSON"
+    )]
+    CheckpointLayout {
+        /// The file.
+        path: String,
+        /// The layout fingerprint in its header.
+        found: u64,
+        /// The layout fingerprint of this build.
+        expected: u64,
+    },
     /// An I/O failure while writing or reading a file.
     #[error("i/o on {path}: {source}")]
     Io {

@@ -56,7 +56,7 @@ fn momenta(w: &World) -> (Vector3<f64>, Vector3<f64>) {
     (p, l)
 }
 
-fn clump_bits(w: &World) -> Vec<u64> {
+pub fn clump_bits(w: &World) -> Vec<u64> {
     let c = w.clumps();
     let mut out = crate::scenes::bits(w);
     for k in 0..c.len() {
@@ -313,7 +313,7 @@ fn elastic_frictionless_clumps_in_a_box_keep_total_energy() {
     assert!(worst < 1.25e-3 * scale, "{worst} of {scale}");
 }
 
-fn settling_clumps() -> (World, Params) {
+pub fn settling_clumps() -> (World, Params) {
     let mut w = World::new(materials(0.5, 0.5));
     add_box(&mut w, 0.1);
     random_clumps(&mut w, &tetrahedron(), 27, 0.03, 0.5, 9);
@@ -487,7 +487,7 @@ fn checkpoints_without_clump_fields_still_load_and_run() {
     for _ in 0..50 {
         step(&p, &mut w).unwrap();
     }
-    let bytes = checkpoint::to_bytes(&w).unwrap();
+    let bytes = checkpoint::to_json_bytes(&w).unwrap();
     let json_part = bytes.splitn(4, |&b| b == b'\n').nth(3).unwrap();
     let mut json: serde_json::Value = serde_json::from_slice(json_part).unwrap();
     let obj = json.as_object_mut().unwrap();

@@ -83,7 +83,7 @@ fn truncated_or_corrupt_checkpoints_are_refused() {
     let cut = &bytes[..bytes.len() - 7];
     let err = checkpoint::from_bytes(cut, "cut").unwrap_err();
     assert!(
-        matches!(&err, DemError::Checkpoint { reason, .. } if reason.contains("truncated")),
+        matches!(&err, DemError::CheckpointTruncated { path, .. } if path == "cut"),
         "{err}"
     );
     let mut bad = bytes.clone();
@@ -91,7 +91,7 @@ fn truncated_or_corrupt_checkpoints_are_refused() {
     bad[k] = if bad[k] == b'1' { b'2' } else { b'1' };
     let err = checkpoint::from_bytes(&bad, "bad").unwrap_err();
     assert!(
-        matches!(&err, DemError::Checkpoint { reason, .. } if reason.contains("corrupt")),
+        matches!(&err, DemError::CheckpointCorrupt { path, .. } if path == "bad"),
         "{err}"
     );
     let err = checkpoint::from_bytes(b"hello\n", "foreign").unwrap_err();

@@ -3,6 +3,7 @@
 mod bond;
 mod bond_engine;
 mod burgers;
+mod checkpoint;
 mod clump;
 mod clump_engine;
 mod combined;

@@ -13,7 +13,7 @@ use dem_core::{
 /// The jittered box with a faceted drum (R = 10 mm, 30 mm wide, 64 × 4 facets) above
 /// it, free vertically (M = 50 g) and thrown down at 3 m/s while it translates along x
 /// at 0.2 m/s and spins at −20 rad/s (rolling), so that it lands on the spheres.
-fn box_with_roller(seed: u64) -> (World, Params) {
+pub fn box_with_roller(seed: u64) -> (World, Params) {
     let (mut w, p) = jittered_box(64, seed, false);
     let drum = MeshWall::drum(Point3::origin(), Vector3::y(), 0.010, 0.030, 64, 4, 0)
         .unwrap()
@@ -246,7 +246,7 @@ fn a_checkpoint_written_before_mesh_contacts_and_wall_motions_still_loads() {
     for _ in 0..100 {
         step(&p, &mut w).unwrap();
     }
-    let bytes = checkpoint::to_bytes(&w).unwrap();
+    let bytes = checkpoint::to_json_bytes(&w).unwrap();
     let json_at = bytes
         .iter()
         .enumerate()

@@ -38,7 +38,7 @@ fn periodic_x(lo: f64, hi: f64) -> PeriodicDomain {
 
 /// A frictional granular gas (radius 0.8–1.1 mm) periodic in x and y over 15 mm,
 /// between a floor and a lid, vertical gravity; seeded.
-fn gas(seed: u64, sort: u32) -> (World, Params) {
+pub fn gas(seed: u64, sort: u32) -> (World, Params) {
     let mut w = World::new(material());
     let side = 0.015;
     for (p, n) in [
@@ -308,7 +308,7 @@ fn fnv1a64(bytes: &[u8]) -> u64 {
 #[test]
 fn a_checkpoint_without_the_periodic_field_loads_as_an_open_domain() {
     let (w, _) = gas(3, 0);
-    let bytes = checkpoint::to_bytes(&w).unwrap();
+    let bytes = checkpoint::to_json_bytes(&w).unwrap();
     let body = bytes.splitn(4, |&b| b == b'\n').nth(3).unwrap();
     let mut json: serde_json::Value = serde_json::from_slice(body).unwrap();
     assert!(json.as_object_mut().unwrap().remove("periodic").is_some());

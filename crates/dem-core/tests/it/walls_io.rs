@@ -7,7 +7,7 @@ use dem_core::{
     WallKind, World, step,
 };
 
-fn piston() -> (World, Params) {
+pub fn piston() -> (World, Params) {
     let mat = Material::new(1.0e8, 0.3, 2500.0).unwrap();
     let mut w = World::new(MaterialTable::new(vec![mat]).unwrap());
     let r = 0.005;
