@@ -553,6 +553,13 @@ pub fn cases() -> Vec<Case> {
             run: bench::settle_pa016,
         },
         Case {
+            name: "checkpoint-size-time",
+            krate: "dem-core",
+            kind: Kind::Bench,
+            summary: "Binary and JSON checkpoints of the settle-30k bed and of 62,500 bonded four-pebble clumps (250,000 pebbles): file size, durable write and read time, in-memory encode and decode time (medians of 3), both restoring the state bitwise.",
+            run: bench::checkpoint_size_time,
+        },
+        Case {
             name: "dem-speed-accuracy",
             krate: "dem-core",
             kind: Kind::Bench,

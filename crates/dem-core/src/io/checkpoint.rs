@@ -24,8 +24,8 @@
 //! derived serde form: `f64` as its eight IEEE-754 bytes (every bit restored), integers
 //! and lengths as varints. Its length is known only once it is written, so it sits in
 //! the trailer; the writer streams through a buffer and never holds the file in memory.
-//! A checkpoint of the 29,952-sphere `settle-30k` bed is about a third of its JSON form
-//! (see `checkpoint-size-time` in `docs/benchmarks.md`).
+//! Sizes and times against the JSON form are the `checkpoint-size-time` benchmark
+//! (`docs/benchmarks.md`).
 //!
 //! **JSON (format version 1, written by [`save_json`] and [`write_json`]; the format of
 //! earlier builds).** Three text lines, then the JSON of the world:
@@ -45,9 +45,10 @@
 //!
 //! # Reading
 //!
-//! [`load`] and [`from_bytes`] tell the two forms apart by their first bytes. Every
-//! check runs before a byte of the state is decoded, and each failure has its own
-//! [`DemError`] variant naming the file:
+//! [`load`] and [`from_bytes`] tell the two forms apart by their first bytes. The file
+//! is read whole (peak memory: the file and the world it holds) so that every check runs
+//! before a byte of the state is decoded, and each failure has its own [`DemError`]
+//! variant naming the file:
 //!
 //! - [`DemError::CheckpointBadMagic`]: neither signature;
 //! - [`DemError::CheckpointTruncated`]: the file ends inside the header, or the end

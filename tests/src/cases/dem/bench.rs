@@ -415,3 +415,219 @@ pub fn settle_pa016(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     rows.push(Row::measured("size_ratio", hi / lo, "1"));
     Ok(rows)
 }
+
+/// Median of `runs` timings of `f`, s, and its last result.
+fn median_time<T>(
+    runs: usize,
+    mut f: impl FnMut() -> Result<T, CaseError>,
+) -> Result<(f64, T), CaseError> {
+    let mut times = Vec::with_capacity(runs);
+    let mut last = None;
+    for _ in 0..runs.max(1) {
+        let start = Instant::now();
+        last = Some(f()?);
+        times.push(start.elapsed().as_secs_f64());
+    }
+    times.sort_by(f64::total_cmp);
+    let value = last.ok_or_else(|| CaseError("no timing run".into()))?;
+    Ok((times[times.len() / 2], value))
+}
+
+/// Bits of every body's position, velocity and angular velocity and every contact's
+/// tangential spring: what a restart must restore.
+fn restart_bits(world: &World) -> Vec<u64> {
+    let mut out = bits(world);
+    let b = world.bodies();
+    for i in 0..b.len() {
+        out.extend(b.angular_velocity(i).iter().map(|x| x.to_bits()));
+    }
+    for list in [world.contacts(), world.wall_contacts()] {
+        for k in 0..list.len() {
+            out.extend(list.state(k).shear.iter().map(|x| x.to_bits()));
+        }
+    }
+    out
+}
+
+/// Writes `world` to `dir` in the binary and the JSON form (`runs` times each, durably),
+/// reads each back, and checks that both restore the same bits; rows
+/// `{scene}_{binary,json}_{bytes,write_s,read_s}`, the size ratio and the composition.
+fn checkpoint_rows(
+    scene: &str,
+    world: &World,
+    dir: &std::path::Path,
+    runs: usize,
+) -> Result<Vec<Row>, CaseError> {
+    use dem_core::io::checkpoint;
+    let mut rows = vec![
+        Row::measured(&format!("{scene}_bodies"), world.bodies().len() as f64, "1"),
+        Row::measured(&format!("{scene}_clumps"), world.clumps().len() as f64, "1"),
+        Row::measured(
+            &format!("{scene}_contacts"),
+            (world.contacts().len() + world.wall_contacts().len()) as f64,
+            "1",
+        ),
+        Row::measured(
+            &format!("{scene}_touching"),
+            (world.contacts().touching() + world.wall_contacts().touching()) as f64,
+            "1",
+        ),
+        Row::measured(&format!("{scene}_bonds"), world.bonds().len() as f64, "1"),
+    ];
+    let expected = restart_bits(world);
+    let mut sizes = Vec::new();
+    for (form, name) in [(true, "binary"), (false, "json")] {
+        let path = dir.join(format!("{scene}.{name}"));
+        let (write_s, ()) = median_time(runs, || {
+            if form {
+                checkpoint::save(&path, world)
+            } else {
+                checkpoint::save_json(&path, world)
+            }
+            .map_err(err("writing the checkpoint"))
+        })?;
+        let bytes = std::fs::metadata(&path)
+            .map_err(|e| CaseError::from_err("checkpoint size", e))?
+            .len() as f64;
+        let (read_s, back) = median_time(runs, || {
+            checkpoint::load(&path).map_err(err("reading the checkpoint"))
+        })?;
+        if restart_bits(&back) != expected {
+            return Err(CaseError(format!(
+                "{scene}: the {name} checkpoint does not restore the state bitwise"
+            )));
+        }
+        drop(back);
+        // The codec alone, without the file system: into a sink, and from memory.
+        let (encode_s, _) = median_time(runs, || {
+            if form {
+                checkpoint::write(std::io::sink(), world, "sink")
+            } else {
+                checkpoint::write_json(std::io::sink(), world, "sink")
+            }
+            .map_err(err("encoding the checkpoint"))
+        })?;
+        let image = std::fs::read(&path).map_err(|e| CaseError::from_err("reading back", e))?;
+        let (decode_s, _) = median_time(runs, || {
+            checkpoint::from_bytes(&image, "memory").map_err(err("decoding the checkpoint"))
+        })?;
+        drop(image);
+        rows.push(Row::measured(&format!("{scene}_{name}_bytes"), bytes, "B"));
+        rows.push(Row::measured(
+            &format!("{scene}_{name}_bytes_per_body"),
+            bytes / world.bodies().len() as f64,
+            "B",
+        ));
+        rows.push(Row::measured(
+            &format!("{scene}_{name}_write_s"),
+            write_s,
+            "s",
+        ));
+        rows.push(Row::measured(
+            &format!("{scene}_{name}_read_s"),
+            read_s,
+            "s",
+        ));
+        rows.push(Row::measured(
+            &format!("{scene}_{name}_write_mb_per_s"),
+            bytes / write_s / 1.0e6,
+            "MB/s",
+        ));
+        rows.push(Row::measured(
+            &format!("{scene}_{name}_encode_s"),
+            encode_s,
+            "s",
+        ));
+        rows.push(Row::measured(
+            &format!("{scene}_{name}_decode_s"),
+            decode_s,
+            "s",
+        ));
+        let _ = std::fs::remove_file(&path);
+        sizes.push(bytes);
+    }
+    rows.push(Row::measured(
+        &format!("{scene}_json_to_binary_size"),
+        sizes[1] / sizes[0],
+        "1",
+    ));
+    Ok(rows)
+}
+
+/// `checkpoint-size-time`: file size, durable write and read time, and in-memory encode
+/// and decode time of the binary and the JSON checkpoint (medians of 3) of (a) the
+/// settle-30k bed after its 20,000 settling steps and (b) 62,500 four-pebble clumps
+/// (250,000 pebbles) on a 50 × 50 × 25 lattice of pitch 1.6 bounding radii + 0.2 mm,
+/// bonded at every pebble pair of two clumps within 0.4 mm (overlapping pairs
+/// included), after 500 steps under gravity, during which more pairs bond (quick:
+/// 8 × 8 × 10 spheres, 1,500 steps; 4 × 4 × 4 clumps, 100 steps). Both forms must
+/// restore every position, velocity, spin and tangential spring bitwise.
+pub fn checkpoint_size_time(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    use dem_core::bond::{BondProperties, ConstantBondModel, GapRule};
+    use dem_core::clump::ClumpTemplate;
+    use dem_core::{Damping, LinearSpringDashpot};
+    use std::sync::Arc;
+    let (nx, nz, settle, cx, cz, fall, runs) = if ctx.full() {
+        (24, 52, 20_000, 50, 25, 500, 3)
+    } else {
+        (8, 10, 1_500, 4, 4, 100, 1)
+    };
+    let dir = ctx.scratch.join("checkpoint-size-time");
+    std::fs::create_dir_all(&dir).map_err(|e| CaseError::from_err("scratch dir", e))?;
+    let threads = ctx.threads.iter().copied().max().unwrap_or(1);
+    // (a) The settle-30k bed.
+    let params = settle_params(0.0004)?;
+    let bed = on_threads(threads, || -> Result<World, CaseError> {
+        let mut w = settle_scene(nx, nz, 15_485_863)?;
+        for _ in 0..settle {
+            step(&params, &mut w).map_err(err("settling"))?;
+        }
+        Ok(w)
+    })??;
+    let mut rows = checkpoint_rows("settle30k", &bed, &dir, runs)?;
+    drop(bed);
+    // (b) The clump slab: the clumps-4k shape and material, bonded mortar-like.
+    let template = ClumpTemplate::ellipsoid(0.006, 0.003, 0.0021, 4).map_err(err("template"))?;
+    // Neighbours interpenetrate where their orientations point at each other, so that
+    // the state holds contacts and bonds throughout, as a compacted slab does.
+    let reach = 0.8 * template.bounding_radius();
+    let (slab, _) = crate::cases::clump::bench::clump_bed(&template, cx, cz, Some(reach), 0.0, 42)?;
+    let gap = 0.0004;
+    let mortar = BondProperties {
+        // k̄·Ā ≈ 790 N/m, of the order of the pebble contacts' stiffness.
+        normal_stiffness: 1.0e9,
+        shear_stiffness: 5.0e8,
+        radius: 0.5e-3,
+        tensile_strength: 1.0e6,
+        cohesion: 1.0e6,
+        friction_angle: 0.5,
+        moment_factor: 1.0,
+        normal_viscosity: 0.0,
+    };
+    let law = LinearSpringDashpot::hooke(1.0).map_err(err("law"))?;
+    let damping = Damping::new(0.3, 0.0).map_err(err("damping"))?;
+    let p = Params::new(1.0, ContactModel::Linear(law))
+        .and_then(|p| p.with_gravity(Vector3::new(0.0, 0.0, -9.81)))
+        .and_then(|p| p.with_skin(gap))
+        .map(|p| p.with_damping(damping).with_spatial_sort(8))
+        .map_err(err("params"))?;
+    let p = p.with_bonds(
+        Arc::new(ConstantBondModel::new(mortar).map_err(err("bond model"))?),
+        Arc::new(GapRule::new(gap).map_err(err("bond rule"))?),
+    );
+    let slab = on_threads(threads, || -> Result<World, CaseError> {
+        let mut w = slab;
+        // Bond the lattice first so that the step bound includes the bonds; more form
+        // as the bed falls together (the rule's gap).
+        w.bond_touching(&p).map_err(err("bonding"))?;
+        let dt = 0.15 * w.estimate_critical_timestep(&p);
+        let p = p.with_dt(dt).map_err(err("dt"))?;
+        for _ in 0..fall {
+            step(&p, &mut w).map_err(err("falling"))?;
+        }
+        Ok(w)
+    })??;
+    rows.extend(checkpoint_rows("clumps250k", &slab, &dir, runs)?);
+    rows.push(Row::measured("peak_rss", peak_rss_bytes(), "B"));
+    Ok(rows)
+}
