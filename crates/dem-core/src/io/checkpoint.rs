@@ -68,11 +68,16 @@
 //! version it does not know rather than guess. Postcard is not self-describing: a
 //! binary state decodes only into the field layout that wrote it. The header therefore
 //! carries a fingerprint of that layout, the FNV-1a 64 hash of the sequence of field
-//! names and nesting of an empty `World`'s serde form ([`layout_fingerprint`]); adding,
-//! removing, renaming or reordering a field of the world or of one of the sets it holds
-//! changes it, and a file of another layout is refused by name instead of being
-//! misread. Binary checkpoints are for restarting runs of one build; to carry a state to
-//! a build with another layout, export it to JSON with the build that wrote it.
+//! names and nesting of the serde form of a world of one sphere and one plane
+//! ([`layout_fingerprint`]); adding, removing, renaming or reordering a field of the
+//! world, of one of the sets it holds, of a body or of a wall changes it, and a file of
+//! another layout is refused by name instead of being misread. That world holds no
+//! contact, bond, clump or mesh pair, so a field changed in one of those element types
+//! does not move the fingerprint:
+//! such a change must raise [`BINARY_VERSION`] (a file that still slips through fails to
+//! decode, or leaves bytes over, and is refused as [`DemError::Checkpoint`]). Binary
+//! checkpoints are for restarting runs of one build; to carry a state to a build with
+//! another layout, export it to JSON with the build that wrote it.
 //!
 //! # Writing
 //!

@@ -3,7 +3,8 @@
 
 use super::{BINARY_VERSION, SUPPORTED};
 use crate::error::{DemError, Result};
-use crate::{Material, MaterialTable, World};
+use crate::na::{Point3, Vector3};
+use crate::{BodyBuilder, Material, MaterialTable, PlaneWall, WallKind, World};
 use std::io::{BufWriter, Write};
 use std::sync::OnceLock;
 
@@ -178,20 +179,26 @@ pub(super) fn decode(bytes: &[u8], label: &str) -> Result<World> {
 }
 
 /// The fingerprint of this build's state layout: FNV-1a 64 of the field names and
-/// nesting, in order, of an empty [`World`]'s serde form (the JSON of `World::new`
-/// with every value dropped). It changes when a field of the world, or of a set the
-/// world holds, is added, removed, renamed or moved; a binary checkpoint decodes only
-/// under the fingerprint that wrote it.
+/// nesting, in order, of the serde form of a world holding one sphere and one plane
+/// (its JSON with every value dropped). It changes when a field of the world, of a set
+/// the world holds, of a body or of a plane wall is added, removed, renamed or moved; a
+/// binary checkpoint decodes only under the fingerprint that wrote it. Element types
+/// of the vectors such a world leaves empty (contacts, bonds, clumps, mesh pairs) are
+/// not covered: changing one raises the format version instead.
 pub fn layout_fingerprint() -> Result<u64> {
     static LAYOUT: OnceLock<u64> = OnceLock::new();
     if let Some(&h) = LAYOUT.get() {
         return Ok(h);
     }
     let material = Material::new(1.0e9, 0.25, 1000.0)?;
-    let world = World::new(MaterialTable::new(vec![material])?);
+    let mut world = World::new(MaterialTable::new(vec![material])?);
+    // One sphere and one plane put an element in the per-body and per-wall vectors.
+    world.add_body(BodyBuilder::sphere(0.001))?;
+    let floor = PlaneWall::new(Point3::origin(), Vector3::z(), 0)?;
+    world.add_wall(WallKind::Plane(floor))?;
     let json = serde_json::to_vec(&world).map_err(|e| DemError::Checkpoint {
         path: String::new(),
-        reason: format!("cannot serialise the empty world: {e}"),
+        reason: format!("cannot serialise the sample world: {e}"),
     })?;
     let h = super::json::fnv1a64(&skeleton(&json));
     Ok(*LAYOUT.get_or_init(|| h))
