@@ -121,6 +121,60 @@ fn axes(lo: &[f64], hi: &[f64], n: &[usize], grading: &Option<Grading>) -> Resul
     Ok(out)
 }
 
+/// Grid lines through the breakpoints `points` (strictly increasing), each stretch
+/// `[points[k], points[k+1]]` divided into elements growing geometrically from size
+/// `sizes[k].0` at its start to at most `sizes[k].1` at its end (m; the last element
+/// may be smaller to land on the breakpoint). For tensor meshes graded toward several
+/// interfaces ([`rectangle_from_axes`]).
+pub fn axis_segments(points: &[f64], sizes: &[(f64, f64)], growth: f64) -> Result<Vec<f64>> {
+    if points.len() < 2 || sizes.len() != points.len() - 1 {
+        return Err(FemError::LengthMismatch {
+            what: "axis_segments sizes (one per stretch)",
+            expected: points.len().saturating_sub(1),
+            got: sizes.len(),
+        });
+    }
+    if !(growth.is_finite() && growth >= 1.0) {
+        return Err(FemError::InvalidParameter {
+            field: "growth",
+            value: growth,
+            reason: "must be finite and >= 1",
+        });
+    }
+    let mut out = vec![points[0]];
+    for (k, w) in points.windows(2).enumerate() {
+        let (a, b) = (w[0], w[1]);
+        if !(a.is_finite() && b > a) {
+            return Err(FemError::InvalidParameter {
+                field: "points",
+                value: b,
+                reason: "breakpoints must be finite and strictly increasing",
+            });
+        }
+        let (h0, hmax) = sizes[k];
+        positive("sizes.start", h0)?;
+        positive("sizes.max", hmax)?;
+        let mut x = a;
+        let mut h = h0.min(b - a);
+        let mut count = 0usize;
+        while x + h < b - 0.5 * h.min(hmax) {
+            x += h;
+            out.push(x);
+            h = (h * growth).min(hmax);
+            count += 1;
+            if count > 1 << 20 {
+                return Err(FemError::InvalidParameter {
+                    field: "sizes.start",
+                    value: h0,
+                    reason: "more than 2^20 elements in one stretch",
+                });
+            }
+        }
+        out.push(b);
+    }
+    Ok(out)
+}
+
 /// A rectangle `[x0, x1] × [y0, y1]` of `2·nx·ny` triangles.
 pub fn rectangle(
     min: [f64; 2],
@@ -133,12 +187,37 @@ pub fn rectangle(
     check_total(2, &n)?;
     check_grading(&grading, 2)?;
     let ax = axes(&min, &max, &n, &grading)?;
-    let (nx, ny) = (n[0], n[1]);
+    rectangle_from_axes(&ax[0], &ax[1])
+}
+
+/// A tensor-product rectangle of triangles on the grid lines `xs × ys` (each strictly
+/// increasing, at least 2 values): lets a caller put grid lines on material interfaces
+/// (a coil's edges, a conductor's surface) and grade each stretch separately (see
+/// [`axis_segments`]). Tags as in [`rectangle`].
+pub fn rectangle_from_axes(xs: &[f64], ys: &[f64]) -> Result<Mesh> {
+    for (name, a) in [("xs", xs), ("ys", ys)] {
+        if a.len() < 2 {
+            return Err(FemError::InvalidParameter {
+                field: name,
+                value: a.len() as f64,
+                reason: "needs at least 2 grid lines",
+            });
+        }
+        if let Some(w) = a.windows(2).find(|w| !(w[0].is_finite() && w[1] > w[0])) {
+            return Err(FemError::InvalidParameter {
+                field: name,
+                value: w[1],
+                reason: "grid lines must be finite and strictly increasing",
+            });
+        }
+    }
+    check_total(2, &[xs.len() - 1, ys.len() - 1])?;
+    let (nx, ny) = (xs.len() - 1, ys.len() - 1);
     let id = |i: usize, j: usize| j * (nx + 1) + i;
     let mut nodes = Vec::with_capacity((nx + 1) * (ny + 1));
-    for j in 0..=ny {
-        for i in 0..=nx {
-            nodes.push(Point3::new(ax[0][i], ax[1][j], 0.0));
+    for &y in ys {
+        for &x in xs {
+            nodes.push(Point3::new(x, y, 0.0));
         }
     }
     let mut cells = Vec::with_capacity(6 * nx * ny);
@@ -332,6 +411,20 @@ mod tests {
             let a: f64 = b.facets_with_tag(tag).map(|f| b.facet_measure(f)).sum();
             assert!((a - area).abs() < 1e-13, "tag {tag}: {a}");
         }
+    }
+
+    #[test]
+    fn tensor_axes_land_on_breakpoints_and_grow() {
+        let x = axis_segments(&[0.0, 1.0, 1.5], &[(0.1, 0.4), (0.05, 0.05)], 2.0).unwrap();
+        assert_eq!(x[0], 0.0);
+        assert!(x.contains(&1.0) && *x.last().unwrap() == 1.5);
+        assert!(x.windows(2).all(|w| w[1] > w[0]));
+        // the first stretch: 0.1, 0.2, 0.4, then 0.3 to land on 1
+        assert!((x[1] - 0.1).abs() < 1e-15 && (x[2] - 0.3).abs() < 1e-15);
+        let m = rectangle_from_axes(&x, &[0.0, 0.5, 2.0]).unwrap();
+        assert!((m.measure() - 3.0).abs() < 1e-13);
+        assert!(rectangle_from_axes(&[0.0, 0.0], &[0.0, 1.0]).is_err());
+        assert!(axis_segments(&[0.0, 1.0], &[(0.1, 0.2)], 0.5).is_err());
     }
 
     #[test]

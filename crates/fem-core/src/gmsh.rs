@@ -28,6 +28,61 @@ pub struct GmshMesh {
     pub mesh: Mesh,
     /// `(dimension, physical tag) → name` from `$PhysicalNames`.
     pub physical_names: BTreeMap<(u32, u32), String>,
+    /// The coordinate plane a 2D mesh was drawn in; its coordinates are mapped to the
+    /// mesh's `(x, y)` (an r–z drawing in the xz plane becomes `x = r`, `y = z`).
+    pub plane: Plane,
+}
+
+/// The coordinate plane of a 2D Gmsh mesh.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Plane {
+    /// `z` constant: `(x, y) ↦ (x, y)` (also the value for 3D meshes).
+    Xy,
+    /// `y` constant: `(x, z) ↦ (x, y)`; the usual r–z drawing of an axisymmetric problem.
+    Xz,
+    /// `x` constant: `(y, z) ↦ (x, y)`.
+    Yz,
+}
+
+impl Plane {
+    /// The plane in which all of `p` lie (`z` constant is preferred), or an error if the
+    /// points span three dimensions.
+    fn of(p: &[Point3<f64>]) -> Result<Plane> {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for q in p {
+            for k in 0..3 {
+                lo[k] = lo[k].min(q[k]);
+                hi[k] = hi[k].max(q[k]);
+            }
+        }
+        let span: Vec<f64> = (0..3).map(|k| (hi[k] - lo[k]).max(0.0)).collect();
+        let diam = span.iter().cloned().fold(0.0f64, f64::max);
+        let flat = |k: usize| span[k] <= 1e-12 * diam;
+        if flat(2) {
+            Ok(Plane::Xy)
+        } else if flat(1) {
+            Ok(Plane::Xz)
+        } else if flat(0) {
+            Ok(Plane::Yz)
+        } else {
+            Err(err(
+                0,
+                format!(
+                    "a 2D mesh must lie in a coordinate plane (x, y, or z constant); its extents are {:.3e}, {:.3e}, {:.3e}",
+                    span[0], span[1], span[2]
+                ),
+            ))
+        }
+    }
+    /// The mesh coordinates `(u, v, 0)` of a point in this plane.
+    pub fn to_xy(self, p: &Point3<f64>) -> Point3<f64> {
+        match self {
+            Plane::Xy => Point3::new(p.x, p.y, 0.0),
+            Plane::Xz => Point3::new(p.x, p.z, 0.0),
+            Plane::Yz => Point3::new(p.y, p.z, 0.0),
+        }
+    }
 }
 
 impl GmshMesh {
@@ -412,6 +467,15 @@ fn build(
             regions.push(region);
         }
     }
+    let plane = if dim == Dim::Two {
+        let plane = Plane::of(&coords)?;
+        for p in coords.iter_mut() {
+            *p = plane.to_xy(p);
+        }
+        plane
+    } else {
+        Plane::Xy
+    };
     let npc = dim.nodes_per_cell();
     let mut cells_ok = cells;
     for c in 0..regions.len() {
@@ -443,6 +507,7 @@ fn build(
     Ok(GmshMesh {
         mesh,
         physical_names,
+        plane,
     })
 }
 
@@ -506,6 +571,21 @@ $EndElements
         assert_eq!(m.facet_measure(0), 1.0);
         assert_eq!(g.tag(2, "asphalt"), Some(7));
         assert_eq!(g.tag(1, "bottom"), Some(3));
+    }
+
+    #[test]
+    fn an_rz_drawing_in_the_xz_plane_is_mapped_to_x_y() {
+        // the same square drawn with y = 0 (r along x, z up), as an axisymmetric model is
+        let xz = SQUARE.replace("1 0 0\n1 1 0\n0 1 0\n7 7 0", "1 0 0\n1 0 1\n0 0 1\n7 0 7");
+        let g = parse(xz.as_bytes()).unwrap();
+        assert_eq!(g.plane, Plane::Xz);
+        assert!((g.mesh.measure() - 1.0).abs() < 1e-15);
+        assert_eq!(g.mesh.nodes()[2], Point3::new(1.0, 1.0, 0.0));
+        assert_eq!(parse(SQUARE.as_bytes()).unwrap().plane, Plane::Xy);
+        // a surface mesh that is not planar is refused by name
+        let skew = SQUARE.replace("0 1 0\n7 7 0", "0 1 1\n7 7 0");
+        let e = parse(skew.as_bytes()).unwrap_err();
+        assert!(e.to_string().contains("coordinate plane"), "{e}");
     }
 
     #[test]

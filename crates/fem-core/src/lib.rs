@@ -5,6 +5,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod assembly;
+pub mod cell_field;
 pub mod complex;
 pub mod element;
 mod error;
@@ -19,11 +20,14 @@ pub mod space;
 pub mod sparse;
 pub mod vtk;
 
+pub use cell_field::{CellField, Embedding};
 pub use complex::{ComplexCscMatrix, ComplexLu, c64};
 pub use element::{Lagrange, Order, ReferenceElement};
 pub use error::{FemError, Result};
-pub use field::{Constant, FnField, Moving, ScalarField};
-pub use generate::{Grading, cuboid, cuboid_graded, rectangle};
+pub use field::{
+    Constant, ConstantVelocity, FnField, FnPath, Moving, ScalarField, Scaled, StartStop, Trajectory,
+};
+pub use generate::{Grading, axis_segments, cuboid, cuboid_graded, rectangle, rectangle_from_axes};
 pub use locate::{FeFunction, Location, Locator, PointCache};
 pub use mesh::{Dim, Mesh};
 pub use solver::{
