@@ -1,0 +1,463 @@
+//! The time-harmonic eddy-current problem in 2D: planar `A_z` and axisymmetric `A_φ`.
+//!
+//! Phasors with the `e^{jωt}` convention, peak amplitudes. With `B = ∇×A`, `E = −jωA`
+//! (no electric scalar potential: 2D conductors are connected at infinity, as in the
+//! harmonic 2D solvers of Elmer and GetDP), `ν = 1/(μ₀μ_r)`, and the stranded-coil source
+//! `J_s` (uniform over each coil section, see [`crate::coil`]), the potential solves
+//!
+//! ```text
+//! planar (A = A_z(x, y) ẑ):        −∇·(ν ∇A) + jωσ A = J_s
+//! axisymmetric (A = A_φ(r, z) φ̂):  −∂_r(ν (1/r) ∂_r(rA)) − ∂_z(ν ∂_z A) + jωσ A = J_s
+//! ```
+//!
+//! and the Galerkin weak forms on P1/P2 triangles are: find `A_h` (equal to the Dirichlet
+//! data on `Γ_D`) with, for every test function `v` vanishing on `Γ_D`,
+//!
+//! ```text
+//! planar:  ∫ ν ∇A·∇v dS + jω ∫ σ A v dS = ∫ J_s v dS
+//! axi:     ∫ ν [(∂_r A + A/r)(∂_r v + v/r) + ∂_z A ∂_z v] 2πr dr dz
+//!            + jω ∫ σ A v 2πr dr dz = ∫ J_s v 2πr dr dz
+//! ```
+//!
+//! (Jin, *The Finite Element Method in Electromagnetics*, 3rd ed. 2014, §6.3 for the
+//! planar form; the axisymmetric curl `B_z = ∂_r A + A/r` as in Elmer's
+//! `MagnetoDynamics2D` and GetDP's `VolAxiSqu` templates.) The natural boundary condition
+//! is zero tangential `H` (`ν ∂A/∂n = 0` planar; `B_z = 0` on `r = const`, `B_r = 0` on
+//! `z = const`, axisymmetric): a symmetry plane of the field. On the axis `r = 0` the
+//! potential vanishes and is fixed automatically; far boundaries take `A = 0` (or any
+//! value) by [`EddyProblemBuilder::dirichlet`]. The mesh coordinates are `x = r`,
+//! `y = z` in axisymmetric problems (an r–z drawing in the xz plane is mapped there by
+//! [`fem_core::gmsh`]).
+//!
+//! The complex system `(K + jωM_σ) a = f` is factorised once by sparse LU
+//! ([`fem_core::ComplexLu`]) and solved for each coil at unit current, then combined with
+//! the coil currents (linear superposition).
+
+use crate::coil::Coil;
+use crate::error::{EmError, EmWarning, Result, positive};
+use crate::material::Material;
+use crate::solution::EddySolution;
+use fem_core::{
+    ComplexCscMatrix, ComplexLu, CscMatrix, Dim, FunctionSpace, Mesh, Order, assembly, c64,
+};
+use std::collections::{BTreeMap, BTreeSet};
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+/// Which eddy-current formulation. A 3D A–V formulation on edge elements has room here
+/// and is not implemented yet.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Formulation {
+    /// Cross-section of long conductors: `A = A_z(x, y)`; powers per unit length (W/m),
+    /// impedances per unit length (Ω/m).
+    Planar,
+    /// Rotationally symmetric about the z axis: `A = A_φ(r, z)` on the r–z half-plane
+    /// (mesh `x = r ≥ 0`, `y = z`); powers in W, impedances in Ω (2πr weight).
+    Axisymmetric,
+}
+
+impl Formulation {
+    /// The name used in messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Formulation::Planar => "planar A_z",
+            Formulation::Axisymmetric => "axisymmetric A_phi",
+        }
+    }
+    /// The measure weight at mesh point `x`: 1 (planar) or 2πr (axisymmetric).
+    pub fn weight(self, x: &nalgebra::Point3<f64>) -> f64 {
+        match self {
+            Formulation::Planar => 1.0,
+            Formulation::Axisymmetric => 2.0 * PI * x.x,
+        }
+    }
+}
+
+/// Builds an [`EddyProblem`]: formulation, order, frequency, materials, coils, Dirichlet
+/// conditions; [`EddyProblemBuilder::build`] validates everything against the mesh.
+#[derive(Debug, Clone)]
+pub struct EddyProblemBuilder {
+    formulation: Formulation,
+    order: Order,
+    frequency: Option<f64>,
+    materials: BTreeMap<u32, Material>,
+    coils: Vec<Coil>,
+    dirichlet: Vec<(u32, c64)>,
+}
+
+impl EddyProblemBuilder {
+    /// A builder for `formulation`, P1 elements, no frequency set yet.
+    pub fn new(formulation: Formulation) -> EddyProblemBuilder {
+        EddyProblemBuilder {
+            formulation,
+            order: Order::P1,
+            frequency: None,
+            materials: BTreeMap::new(),
+            coils: Vec::new(),
+            dirichlet: Vec::new(),
+        }
+    }
+    /// Element order (P1 default, or P2).
+    pub fn order(mut self, order: Order) -> Self {
+        self.order = order;
+        self
+    }
+    /// Frequency `f` in Hz (required, > 0; ω = 2πf).
+    pub fn frequency(mut self, f: f64) -> Self {
+        self.frequency = Some(f);
+        self
+    }
+    /// The material of region `region` (every region of the mesh needs one, except coil
+    /// sections, which default to air; a coil section's σ is ignored: stranded).
+    pub fn material(mut self, region: u32, m: Material) -> Self {
+        self.materials.insert(region, m);
+        self
+    }
+    /// Adds a coil.
+    pub fn coil(mut self, c: Coil) -> Self {
+        self.coils.push(c);
+        self
+    }
+    /// `A = value` (Wb/m, peak phasor) on the facets tagged `tag`; `0` for a far boundary
+    /// (flux cannot cross it).
+    pub fn dirichlet(mut self, tag: u32, value: c64) -> Self {
+        self.dirichlet.push((tag, value));
+        self
+    }
+
+    /// Validates against `mesh` and assembles the system.
+    pub fn build(self, mesh: Arc<Mesh>) -> Result<EddyProblem> {
+        let form = self.formulation;
+        let f = self.frequency.ok_or(EmError::InvalidParameter {
+            field: "frequency",
+            value: f64::NAN,
+            reason: "a time-harmonic solve needs a frequency; set one > 0 Hz",
+        })?;
+        positive("frequency", f)?;
+        let omega = 2.0 * PI * f;
+        if mesh.dim() != Dim::Two {
+            return Err(EmError::Formulation {
+                formulation: form.name(),
+                reason: "a 2D formulation needs a triangle mesh (3D A–V is not implemented)",
+            });
+        }
+        let diam = {
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for p in mesh.nodes() {
+                for k in 0..2 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+            (hi[0] - lo[0]).max(hi[1] - lo[1])
+        };
+        let axis_tol = 1e-12 * diam;
+        if form == Formulation::Axisymmetric
+            && let Some((i, p)) = mesh
+                .nodes()
+                .iter()
+                .enumerate()
+                .find(|(_, p)| p.x < -axis_tol)
+        {
+            return Err(EmError::NegativeRadius { node: i, r: p.x });
+        }
+        let present: BTreeSet<u32> = mesh.regions().iter().copied().collect();
+        for (&r, m) in &self.materials {
+            if !present.contains(&r) {
+                return Err(EmError::UnknownRegion { region: r });
+            }
+            let _ = m;
+        }
+        // coil sections: region → (coil, direction·N/S per ampere)
+        let mut area: BTreeMap<u32, f64> = BTreeMap::new();
+        for c in 0..mesh.n_cells() {
+            *area.entry(mesh.regions()[c]).or_insert(0.0) += mesh.cell_measure(c);
+        }
+        let mut section_of: BTreeMap<u32, (usize, f64)> = BTreeMap::new();
+        for (k, coil) in self.coils.iter().enumerate() {
+            for &(r, dir) in &coil.sections {
+                let Some(&s) = area.get(&r) else {
+                    return Err(EmError::MissingCoilRegion {
+                        coil: coil.name.clone(),
+                        region: r,
+                    });
+                };
+                if let Some((other, _)) = section_of.insert(r, (k, dir * coil.turns / s)) {
+                    return Err(EmError::InvalidCoil {
+                        coil: coil.name.clone(),
+                        reason: format!(
+                            "region {r} is also a section of coil `{}`",
+                            self.coils[other].name
+                        ),
+                    });
+                }
+            }
+        }
+        for &r in &present {
+            if !self.materials.contains_key(&r) && !section_of.contains_key(&r) {
+                return Err(EmError::MissingMaterial { region: r });
+            }
+        }
+        let region_material = |r: u32| self.materials.get(&r).copied().unwrap_or(Material::air());
+        let nc = mesh.n_cells();
+        let mut cell_nu = vec![0.0; nc];
+        let mut cell_sigma = vec![0.0; nc];
+        let mut cell_coil: Vec<Option<(usize, f64)>> = vec![None; nc];
+        for c in 0..nc {
+            let r = mesh.regions()[c];
+            let m = region_material(r);
+            cell_nu[c] = m.nu();
+            cell_coil[c] = section_of.get(&r).copied();
+            // stranded coils carry no eddy currents
+            cell_sigma[c] = if cell_coil[c].is_some() {
+                0.0
+            } else {
+                m.sigma()
+            };
+        }
+        // skin-depth resolution of every conducting region
+        let mut warnings = Vec::new();
+        for &r in &present {
+            let m = region_material(r);
+            if section_of.contains_key(&r) || m.sigma() == 0.0 {
+                continue;
+            }
+            let h = (0..nc)
+                .filter(|&c| mesh.regions()[c] == r)
+                .map(|c| mesh.cell_size(c))
+                .fold(f64::INFINITY, f64::min);
+            let delta = m.skin_depth(f);
+            if h > delta {
+                warnings.push(EmWarning::SkinDepthUnresolved {
+                    region: r,
+                    skin_depth: delta,
+                    element_size: h,
+                });
+            }
+        }
+        let space = Arc::new(FunctionSpace::new(mesh.clone(), self.order));
+        // Dirichlet DOFs: the axis (axisymmetric) and the tagged boundaries
+        let nd = space.n_dofs();
+        let mut fixed = vec![false; nd];
+        let mut values = vec![c64::new(0.0, 0.0); nd];
+        if form == Formulation::Axisymmetric {
+            for (d, p) in space.dof_points().iter().enumerate() {
+                if p.x <= axis_tol {
+                    fixed[d] = true;
+                }
+            }
+        }
+        for &(tag, v) in &self.dirichlet {
+            if mesh.facets_with_tag(tag).next().is_none() {
+                return Err(EmError::UnknownBoundary { tag });
+            }
+            if !(v.re.is_finite() && v.im.is_finite()) {
+                return Err(EmError::InvalidParameter {
+                    field: "dirichlet value",
+                    value: f64::NAN,
+                    reason: "must be finite",
+                });
+            }
+            for d in space.boundary_dofs(tag) {
+                fixed[d] = true;
+                values[d] = v;
+            }
+        }
+        if !fixed.iter().any(|&b| b) {
+            return Err(EmError::NoDirichlet {
+                reason: match form {
+                    Formulation::Planar => {
+                        "a planar potential is defined up to a constant: give A on a boundary (dirichlet)"
+                    }
+                    _ => "the mesh does not touch the axis r = 0: give A on a boundary (dirichlet)",
+                },
+            });
+        }
+        let p = self.order.degree();
+        // exact for the polynomial planar integrands; the axisymmetric ones carry r and
+        // 1/r, integrated by a rule two degrees higher
+        let (deg_k, deg_m, deg_f) = match form {
+            Formulation::Planar => (2 * (p - 1), 2 * p, p),
+            Formulation::Axisymmetric => (2 * p + 2, 2 * p + 2, p + 2),
+        };
+        let k = assembly::assemble_matrix(&space, deg_k, |cv, a| {
+            let n = cv.n;
+            let nu = cell_nu[cv.cell];
+            for q in 0..cv.weights.len() {
+                let x = &cv.points[q];
+                let w = nu * cv.weights[q] * form.weight(x);
+                let ph = &cv.phi[q * n..(q + 1) * n];
+                let g = &cv.grad[q * n..(q + 1) * n];
+                for i in 0..n {
+                    let gi = curl_terms(form, ph[i], g[i], x.x);
+                    for j in 0..n {
+                        let gj = curl_terms(form, ph[j], g[j], x.x);
+                        a[i * n + j] += w * (gi[0] * gj[0] + gi[1] * gj[1]);
+                    }
+                }
+            }
+        })?;
+        let m = assembly::assemble_matrix(&space, deg_m, |cv, a| {
+            let s = cell_sigma[cv.cell];
+            if s == 0.0 {
+                return;
+            }
+            let n = cv.n;
+            for q in 0..cv.weights.len() {
+                let w = omega * s * cv.weights[q] * form.weight(&cv.points[q]);
+                let ph = &cv.phi[q * n..(q + 1) * n];
+                for i in 0..n {
+                    for j in 0..n {
+                        a[i * n + j] += w * ph[i] * ph[j];
+                    }
+                }
+            }
+        })?;
+        let mut rhs = Vec::with_capacity(self.coils.len());
+        for kc in 0..self.coils.len() {
+            let b = assembly::assemble_vector(&space, deg_f, |cv, b| {
+                if let Some((owner, j)) = cell_coil[cv.cell]
+                    && owner == kc
+                {
+                    let n = cv.n;
+                    for q in 0..cv.weights.len() {
+                        let w = j * cv.weights[q] * form.weight(&cv.points[q]);
+                        for i in 0..n {
+                            b[i] += w * cv.phi[q * n + i];
+                        }
+                    }
+                }
+            })?;
+            rhs.push(b);
+        }
+        Ok(EddyProblem {
+            formulation: form,
+            frequency: f,
+            space,
+            coils: self.coils,
+            cell_sigma,
+            cell_coil,
+            fixed,
+            values,
+            k,
+            m,
+            rhs,
+            warnings,
+        })
+    }
+}
+
+/// `(∂_x φ, ∂_y φ)` (planar) or `(∂_r φ + φ/r, ∂_z φ)` (axisymmetric): the components of
+/// `∇×(φ ẑ)` or `∇×(φ φ̂)` up to rotation, whose dot products form the stiffness.
+pub(crate) fn curl_terms(form: Formulation, phi: f64, g: [f64; 3], r: f64) -> [f64; 2] {
+    match form {
+        Formulation::Planar => [g[0], g[1]],
+        Formulation::Axisymmetric => [g[0] + phi / r, g[1]],
+    }
+}
+
+/// A validated, assembled eddy-current problem. [`EddyProblem::solve`] factorises and
+/// solves it.
+#[derive(Debug, Clone)]
+pub struct EddyProblem {
+    pub(crate) formulation: Formulation,
+    pub(crate) frequency: f64,
+    pub(crate) space: Arc<FunctionSpace>,
+    pub(crate) coils: Vec<Coil>,
+    pub(crate) cell_sigma: Vec<f64>,
+    pub(crate) cell_coil: Vec<Option<(usize, f64)>>,
+    pub(crate) fixed: Vec<bool>,
+    pub(crate) values: Vec<c64>,
+    k: CscMatrix,
+    /// ω·M_σ.
+    m: CscMatrix,
+    /// One load vector per coil at unit current, `∫ J_s v w`.
+    pub(crate) rhs: Vec<Vec<f64>>,
+    pub(crate) warnings: Vec<EmWarning>,
+}
+
+impl EddyProblem {
+    /// The formulation.
+    pub fn formulation(&self) -> Formulation {
+        self.formulation
+    }
+    /// Frequency, Hz.
+    pub fn frequency(&self) -> f64 {
+        self.frequency
+    }
+    /// Angular frequency ω = 2πf, rad/s.
+    pub fn omega(&self) -> f64 {
+        2.0 * PI * self.frequency
+    }
+    /// The function space of the potential.
+    pub fn space(&self) -> &Arc<FunctionSpace> {
+        &self.space
+    }
+    /// The coils, in the order given.
+    pub fn coils(&self) -> &[Coil] {
+        &self.coils
+    }
+    /// Warnings found while building (unresolved skin depth).
+    pub fn warnings(&self) -> &[EmWarning] {
+        &self.warnings
+    }
+    /// Number of unknowns (complex DOFs).
+    pub fn n_dofs(&self) -> usize {
+        self.space.n_dofs()
+    }
+
+    /// Factorises `K + jωM_σ` once and solves for the Dirichlet data at zero current
+    /// and for each coil at unit current (homogeneous Dirichlet data), then combines
+    /// them with the coil drives ([`crate::Drive`]).
+    pub fn solve(&self) -> Result<EddySolution> {
+        let mut s = ComplexCscMatrix::from_parts(&self.k, &self.m)?;
+        let coupling = s.eliminate(&self.fixed);
+        let lu = ComplexLu::new(&s)?;
+        let nd = self.n_dofs();
+        let zero = c64::new(0.0, 0.0);
+        let background = if self.values.iter().any(|v| *v != zero) {
+            let mut cg = vec![zero; nd];
+            coupling.mul_vec(&self.values, &mut cg);
+            let b: Vec<c64> = (0..nd)
+                .map(|i| {
+                    if self.fixed[i] {
+                        self.values[i]
+                    } else {
+                        -cg[i]
+                    }
+                })
+                .collect();
+            Some(checked(lu.solve(&b)?)?)
+        } else {
+            None
+        };
+        let mut unit = Vec::with_capacity(self.rhs.len());
+        for f in &self.rhs {
+            let b: Vec<c64> = (0..nd)
+                .map(|i| {
+                    if self.fixed[i] {
+                        zero
+                    } else {
+                        c64::new(f[i], 0.0)
+                    }
+                })
+                .collect();
+            unit.push(checked(lu.solve(&b)?)?);
+        }
+        EddySolution::new(self, background, unit)
+    }
+}
+
+fn checked(x: Vec<c64>) -> Result<Vec<c64>> {
+    if let Some(i) = x
+        .iter()
+        .position(|v| !(v.re.is_finite() && v.im.is_finite()))
+    {
+        return Err(EmError::NonFinite {
+            what: "potential (solution)",
+            index: i,
+        });
+    }
+    Ok(x)
+}

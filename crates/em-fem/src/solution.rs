@@ -1,0 +1,439 @@
+//! The solved eddy-current field and what is computed from it: Joule heat, power, coil
+//! impedance, flux density, current density, VTK.
+//!
+//! With the potential phasor `A` (peak, Wb/m), `E = −jωA` and the eddy current density
+//! `J_e = σE` (zero in stranded coils), the time-averaged Joule heat density is
+//!
+//! ```text
+//! q = ½ σ |E|² = ½ σ ω² |A|²                                  (W/m³)
+//! ```
+//!
+//! (the ½ of the time average of a peak phasor; Elmer's `HarmPowerCoeff` 0.5). The
+//! flux density is `B = (∂_y A, −∂_x A)` (planar) or `B = (−∂_z A, ∂_r A + A/r)`
+//! (axisymmetric, components `(B_r, B_z)`). The flux linkage of coil `k` is
+//! `λ_k = Σ_sections ±(N/S) ∫ A w dS` (w = 1 or 2πr), which is the load vector of the coil
+//! dotted with the DOF values, and its impedance matrix is `Z_kl = jω λ_k(A_l) + R_k δ_kl`
+//! for `A_l` the field of coil `l` at unit current. `½ Re Σ Z_kl I_l I_k*` equals the
+//! total Joule power (Poynting's theorem), which the tests check.
+
+use crate::coil::Drive;
+use crate::error::{EmError, EmWarning, Result};
+use crate::problem::{EddyProblem, Formulation};
+use fem_core::quadrature::cell_rule;
+use fem_core::vtk::{VtuData, write_vtu_data};
+use fem_core::{
+    CellField, Embedding, FunctionSpace, Locator, Moving, ReferenceElement, Trajectory, c64,
+};
+use nalgebra::Point3;
+use rayon::prelude::*;
+use std::path::Path;
+use std::sync::Arc;
+
+/// The impedance of one coil: `Z = R + jωL`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoilImpedance {
+    /// Complex impedance, Ω (Ω/m in 2D planar).
+    pub z: c64,
+    /// Resistance `Re Z`, Ω (Ω/m).
+    pub resistance: f64,
+    /// Inductance `Im Z / ω`, H (H/m).
+    pub inductance: f64,
+}
+
+/// A solved problem. See the module docs for the formulas.
+#[derive(Debug, Clone)]
+pub struct EddySolution {
+    formulation: Formulation,
+    omega: f64,
+    space: Arc<FunctionSpace>,
+    locator: Arc<Locator>,
+    cell_sigma: Vec<f64>,
+    cell_coil: Vec<Option<(usize, f64)>>,
+    a: Vec<c64>,
+    unit: Vec<Vec<c64>>,
+    currents: Vec<c64>,
+    impedance: Vec<c64>,
+    joule: Vec<f64>,
+    cell_volume: Vec<f64>,
+    warnings: Vec<EmWarning>,
+}
+
+/// The potential and its gradient at one reference point of a cell.
+fn eval_at(
+    space: &FunctionSpace,
+    a: &[c64],
+    c: usize,
+    xi: &[f64; 3],
+) -> (c64, [c64; 2], Point3<f64>) {
+    let el = space.element();
+    let n = el.n_basis();
+    let mut phi = vec![0.0; n];
+    let mut dphi = vec![[0.0; 3]; n];
+    el.values(xi, &mut phi);
+    el.gradients(xi, &mut dphi);
+    let geo = space.geometry(c);
+    let it = &geo.inv_transpose;
+    let dofs = space.cell_dofs(c);
+    let mut v = c64::new(0.0, 0.0);
+    let mut g = [c64::new(0.0, 0.0); 2];
+    for i in 0..n {
+        let ai = a[dofs[i]];
+        v += ai * phi[i];
+        for r in 0..2 {
+            let gr = it[(r, 0)] * dphi[i][0] + it[(r, 1)] * dphi[i][1];
+            g[r] += ai * gr;
+        }
+    }
+    (v, g, geo.map(xi))
+}
+
+impl EddySolution {
+    pub(crate) fn new(
+        p: &EddyProblem,
+        background: Option<Vec<c64>>,
+        unit: Vec<Vec<c64>>,
+    ) -> Result<EddySolution> {
+        let omega = p.omega();
+        let nk = unit.len();
+        // Z_kl = jω f_k·a_l (+ R_k on the diagonal)
+        let mut z = vec![c64::new(0.0, 0.0); nk * nk];
+        let mut z_bg = vec![c64::new(0.0, 0.0); nk];
+        for k in 0..nk {
+            let f = &p.rhs[k];
+            let lambda =
+                |a: &[c64]| -> c64 { f.iter().zip(a).map(|(fi, ai)| ai * *fi).sum::<c64>() };
+            for l in 0..nk {
+                z[k * nk + l] = c64::new(0.0, omega) * lambda(&unit[l]);
+            }
+            z[k * nk + k] += c64::new(p.coils[k].resistance, 0.0);
+            if let Some(bg) = &background {
+                z_bg[k] = c64::new(0.0, omega) * lambda(bg);
+            }
+        }
+        let currents = drive_currents(p, &z, &z_bg)?;
+        let nd = p.space.n_dofs();
+        let mut a = background.unwrap_or_else(|| vec![c64::new(0.0, 0.0); nd]);
+        for (l, ul) in unit.iter().enumerate() {
+            for (ai, ui) in a.iter_mut().zip(ul) {
+                *ai += currents[l] * ui;
+            }
+        }
+        if let Some(i) = a
+            .iter()
+            .position(|v| !(v.re.is_finite() && v.im.is_finite()))
+        {
+            return Err(EmError::NonFinite {
+                what: "potential (combined)",
+                index: i,
+            });
+        }
+        let space = p.space.clone();
+        let form = p.formulation;
+        // per-cell Joule heat: ½σω² ∫|A|² w / ∫ w, a rule two degrees above |A|²
+        let deg = 2 * space.order().degree() + 2;
+        let rule = cell_rule(space.mesh().dim(), deg);
+        let el = space.element();
+        let n = el.n_basis();
+        let mut phi = vec![0.0; rule.weights.len() * n];
+        for (q, xi) in rule.points.iter().enumerate() {
+            el.values(xi, &mut phi[q * n..(q + 1) * n]);
+        }
+        let nc = space.mesh().n_cells();
+        let per_cell: Vec<(f64, f64)> = (0..nc)
+            .into_par_iter()
+            .map(|c| {
+                let geo = space.geometry(c);
+                let dofs = space.cell_dofs(c);
+                let s = p.cell_sigma[c];
+                let (mut e2, mut vol) = (0.0, 0.0);
+                for (q, xi) in rule.points.iter().enumerate() {
+                    let w = rule.weights[q] * geo.det * form.weight(&geo.map(xi));
+                    vol += w;
+                    if s > 0.0 {
+                        let mut v = c64::new(0.0, 0.0);
+                        for i in 0..n {
+                            v += a[dofs[i]] * phi[q * n + i];
+                        }
+                        e2 += w * v.norm_sqr();
+                    }
+                }
+                let q = if s > 0.0 {
+                    0.5 * s * omega * omega * e2 / vol
+                } else {
+                    0.0
+                };
+                (q, vol)
+            })
+            .collect();
+        let joule: Vec<f64> = per_cell.iter().map(|x| x.0).collect();
+        let cell_volume: Vec<f64> = per_cell.iter().map(|x| x.1).collect();
+        if let Some(c) = joule.iter().position(|v| !v.is_finite()) {
+            return Err(EmError::NonFinite {
+                what: "joule heat of cell",
+                index: c,
+            });
+        }
+        Ok(EddySolution {
+            formulation: form,
+            omega,
+            locator: Arc::new(Locator::new(space.mesh().clone())),
+            space,
+            cell_sigma: p.cell_sigma.clone(),
+            cell_coil: p.cell_coil.clone(),
+            a,
+            unit,
+            currents,
+            impedance: z,
+            joule,
+            cell_volume,
+            warnings: p.warnings.clone(),
+        })
+    }
+
+    /// The formulation solved.
+    pub fn formulation(&self) -> Formulation {
+        self.formulation
+    }
+    /// Angular frequency ω, rad/s.
+    pub fn omega(&self) -> f64 {
+        self.omega
+    }
+    /// The function space of the potential.
+    pub fn space(&self) -> &Arc<FunctionSpace> {
+        &self.space
+    }
+    /// DOF values of the potential phasor `A` (peak), Wb/m.
+    pub fn potential(&self) -> &[c64] {
+        &self.a
+    }
+    /// The field of coil `k` at 1 A (homogeneous Dirichlet data), Wb/m per A.
+    pub fn unit_potential(&self, k: usize) -> &[c64] {
+        &self.unit[k]
+    }
+    /// Coil currents (peak phasors), A: as driven, or from the voltages.
+    pub fn currents(&self) -> &[c64] {
+        &self.currents
+    }
+    /// The impedance matrix entry `Z_kl`, Ω (Ω/m planar): the voltage of coil `k` per
+    /// ampere in coil `l`.
+    pub fn impedance_matrix(&self, k: usize, l: usize) -> c64 {
+        let n = self.currents.len();
+        self.impedance[k * n + l]
+    }
+    /// The self-impedance of coil `k`, with `R` and `L`.
+    pub fn impedance(&self, k: usize) -> CoilImpedance {
+        let z = self.impedance_matrix(k, k);
+        CoilImpedance {
+            z,
+            resistance: z.re,
+            inductance: z.im / self.omega,
+        }
+    }
+    /// Warnings of the problem (unresolved skin depth).
+    pub fn warnings(&self) -> &[EmWarning] {
+        &self.warnings
+    }
+    /// Time-averaged Joule heat density of every cell, W/m³ (the cell's power over its
+    /// volume; zero outside conductors and in stranded coils).
+    pub fn joule_density(&self) -> &[f64] {
+        &self.joule
+    }
+    /// Volume of every cell, m³ (per unit length, m², planar; `∫ 2πr` axisymmetric).
+    pub fn cell_volumes(&self) -> &[f64] {
+        &self.cell_volume
+    }
+    /// Total time-averaged Joule power, W (W/m planar). Summed in cell order.
+    pub fn total_power(&self) -> f64 {
+        self.joule
+            .iter()
+            .zip(&self.cell_volume)
+            .map(|(q, v)| q * v)
+            .sum()
+    }
+    /// Joule power of the cells of region `region`, W (W/m planar).
+    pub fn region_power(&self, region: u32) -> f64 {
+        let regions = self.space.mesh().regions();
+        (0..self.joule.len())
+            .filter(|&c| regions[c] == region)
+            .map(|c| self.joule[c] * self.cell_volume[c])
+            .sum()
+    }
+    /// The Joule heat density as a [`fem_core::ScalarField`] (W/m³, one value per cell),
+    /// in the coil frame, sampled through `embedding` (e.g. [`Embedding::RevolveZ`] for
+    /// an axisymmetric solution sampled by a 3D heat problem).
+    pub fn joule_heat(&self, embedding: Embedding) -> Result<CellField> {
+        Ok(CellField::new(self.locator.clone(), self.joule.clone())?.with_embedding(embedding)?)
+    }
+    /// The Joule heat carried rigidly along `path` (the coil's motion; valid since the
+    /// magnetic Reynolds number μ₀σvL ≈ 10⁻⁸ ≪ 1: motion induces no currents).
+    pub fn moving_joule_heat<P: Trajectory>(
+        &self,
+        embedding: Embedding,
+        path: P,
+    ) -> Result<Moving<CellField, P>> {
+        Ok(Moving::along(self.joule_heat(embedding)?, path))
+    }
+
+    /// `B` (T, peak phasor) from `A` and `∇A` at mesh point `x`.
+    fn b_from(&self, a: c64, g: [c64; 2], x: &Point3<f64>) -> [c64; 2] {
+        match self.formulation {
+            Formulation::Planar => [g[1], -g[0]],
+            Formulation::Axisymmetric => {
+                // on the axis A/r → ∂_r A (A vanishes there linearly)
+                let a_over_r = if x.x > 0.0 { a / x.x } else { g[0] };
+                [-g[1], g[0] + a_over_r]
+            }
+        }
+    }
+    /// The flux density at mesh point `x` (planar `(B_x, B_y)`, axisymmetric
+    /// `(B_r, B_z)`), T, or `None` outside the mesh.
+    pub fn b_at(&self, x: &Point3<f64>) -> Option<[c64; 2]> {
+        let loc = self.locator.locate(x)?;
+        let (a, g, _) = eval_at(&self.space, &self.a, loc.cell, &loc.xi);
+        Some(self.b_from(a, g, x))
+    }
+    /// The potential at mesh point `x`, Wb/m, or `None` outside the mesh.
+    pub fn a_at(&self, x: &Point3<f64>) -> Option<c64> {
+        let loc = self.locator.locate(x)?;
+        Some(eval_at(&self.space, &self.a, loc.cell, &loc.xi).0)
+    }
+    /// The flux density at every cell centroid, T.
+    pub fn b_cells(&self) -> Vec<[c64; 2]> {
+        let xi = [1.0 / 3.0, 1.0 / 3.0, 0.0];
+        (0..self.space.mesh().n_cells())
+            .into_par_iter()
+            .map(|c| {
+                let (a, g, x) = eval_at(&self.space, &self.a, c, &xi);
+                self.b_from(a, g, &x)
+            })
+            .collect()
+    }
+    /// The current density (out of plane / azimuthal) at every cell centroid, A/m²:
+    /// the eddy current `−jωσA` in conductors plus the coil's source `±N I/S`.
+    pub fn current_density_cells(&self) -> Vec<c64> {
+        let xi = [1.0 / 3.0, 1.0 / 3.0, 0.0];
+        (0..self.space.mesh().n_cells())
+            .into_par_iter()
+            .map(|c| {
+                let (a, _, _) = eval_at(&self.space, &self.a, c, &xi);
+                let eddy = c64::new(0.0, -self.omega * self.cell_sigma[c]) * a;
+                let src = self.cell_coil[c]
+                    .map(|(k, j)| self.currents[k] * j)
+                    .unwrap_or(c64::new(0.0, 0.0));
+                eddy + src
+            })
+            .collect()
+    }
+
+    /// Writes a `.vtu` with `|A|`, `Re A`, `Im A` on the nodes and `q`, `|B|`, `B_re`,
+    /// `B_im`, `J_re`, `J_im` on the cells (the in-plane components of B in the first
+    /// two slots; J out of plane in the third).
+    pub fn write_vtk(&self, path: &Path) -> Result<()> {
+        let mesh = self.space.mesh();
+        let nn = mesh.n_nodes();
+        let abs: Vec<f64> = self.a[..nn].iter().map(|v| v.norm()).collect();
+        let re: Vec<f64> = self.a[..nn].iter().map(|v| v.re).collect();
+        let im: Vec<f64> = self.a[..nn].iter().map(|v| v.im).collect();
+        let b = self.b_cells();
+        let babs: Vec<f64> = b
+            .iter()
+            .map(|v| (v[0].norm_sqr() + v[1].norm_sqr()).sqrt())
+            .collect();
+        let b_re: Vec<[f64; 3]> = b.iter().map(|v| [v[0].re, v[1].re, 0.0]).collect();
+        let b_im: Vec<[f64; 3]> = b.iter().map(|v| [v[0].im, v[1].im, 0.0]).collect();
+        let j = self.current_density_cells();
+        let j_re: Vec<[f64; 3]> = j.iter().map(|v| [0.0, 0.0, v.re]).collect();
+        let j_im: Vec<[f64; 3]> = j.iter().map(|v| [0.0, 0.0, v.im]).collect();
+        let point = [("A_abs", &abs[..]), ("A_re", &re[..]), ("A_im", &im[..])];
+        let cell = [("q", &self.joule[..]), ("B_abs", &babs[..])];
+        let cv = [
+            ("B_re", &b_re[..]),
+            ("B_im", &b_im[..]),
+            ("J_re", &j_re[..]),
+            ("J_im", &j_im[..]),
+        ];
+        write_vtu_data(
+            path,
+            mesh,
+            &VtuData {
+                point: &point,
+                cell: &cell,
+                point_vectors: &[],
+                cell_vectors: &cv,
+            },
+        )?;
+        Ok(())
+    }
+}
+
+/// The coil currents: given for current-driven coils, and from `Σ_l Z_kl I_l = V_k − Z_bg,k`
+/// for the voltage-driven ones (dense Gaussian elimination with partial pivoting).
+fn drive_currents(p: &EddyProblem, z: &[c64], z_bg: &[c64]) -> Result<Vec<c64>> {
+    let nk = p.coils.len();
+    let mut currents = vec![c64::new(0.0, 0.0); nk];
+    let mut vdriven = Vec::new();
+    for (k, c) in p.coils.iter().enumerate() {
+        match c.drive {
+            Drive::Current(i) => currents[k] = i,
+            Drive::Voltage(_) => vdriven.push(k),
+        }
+    }
+    let m = vdriven.len();
+    if m == 0 {
+        return Ok(currents);
+    }
+    // the m×m system of the voltage-driven coils, right-hand side moved
+    let mut a = vec![c64::new(0.0, 0.0); m * m];
+    let mut b = vec![c64::new(0.0, 0.0); m];
+    for (r, &k) in vdriven.iter().enumerate() {
+        let v = match p.coils[k].drive {
+            Drive::Voltage(v) => v,
+            Drive::Current(_) => c64::new(0.0, 0.0), // not in `vdriven`
+        };
+        b[r] = v - z_bg[k];
+        for l in 0..nk {
+            if let Some(s) = vdriven.iter().position(|&x| x == l) {
+                a[r * m + s] = z[k * nk + l];
+            } else {
+                b[r] -= z[k * nk + l] * currents[l];
+            }
+        }
+    }
+    let scale = a.iter().map(|v| v.norm()).fold(0.0f64, f64::max);
+    for col in 0..m {
+        let piv = (col..m)
+            .max_by(|&i, &j| a[i * m + col].norm().total_cmp(&a[j * m + col].norm()))
+            .unwrap_or(col);
+        if a[piv * m + col].norm() <= 1e-14 * scale || scale == 0.0 {
+            return Err(EmError::SingularImpedance {
+                pivot: a[piv * m + col].norm(),
+            });
+        }
+        if piv != col {
+            for j in 0..m {
+                a.swap(piv * m + j, col * m + j);
+            }
+            b.swap(piv, col);
+        }
+        for i in col + 1..m {
+            let f = a[i * m + col] / a[col * m + col];
+            for j in col..m {
+                let v = a[col * m + j];
+                a[i * m + j] -= f * v;
+            }
+            let bc = b[col];
+            b[i] -= f * bc;
+        }
+    }
+    for col in (0..m).rev() {
+        let mut s = b[col];
+        for j in col + 1..m {
+            s -= a[col * m + j] * b[j];
+        }
+        b[col] = s / a[col * m + col];
+    }
+    for (r, &k) in vdriven.iter().enumerate() {
+        currents[k] = b[r];
+    }
+    Ok(currents)
+}
