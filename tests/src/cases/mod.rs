@@ -4,6 +4,7 @@ pub mod bond;
 pub mod burgers;
 pub mod clump;
 pub mod dem;
+pub mod em;
 pub mod heat;
 pub mod mortar;
 pub mod periodic;
