@@ -14,6 +14,7 @@ pub mod generate;
 pub mod gmsh;
 pub mod locate;
 pub mod mesh;
+pub mod nedelec;
 pub mod quadrature;
 pub mod solver;
 pub mod space;
@@ -30,6 +31,7 @@ pub use field::{
 pub use generate::{Grading, axis_segments, cuboid, cuboid_graded, rectangle, rectangle_from_axes};
 pub use locate::{FeFunction, Location, Locator, PointCache};
 pub use mesh::{Dim, Mesh};
+pub use nedelec::{EdgeMap, Nedelec1};
 pub use solver::{
     LinearSolver, Preconditioner, SolveInfo, SolverKind, SolverOptions, cholesky_factor_nonzeros,
 };
