@@ -1,0 +1,13 @@
+#![doc = include_str!("../README.md")]
+
+pub mod error;
+pub mod gradation;
+pub mod mix;
+pub mod slab;
+pub mod stones;
+
+pub use error::{PavementError, Result};
+pub use gradation::{Gradation, SieveClass};
+pub use mix::{MixDesign, Volumetrics};
+pub use slab::{Slab, StoneBudget};
+pub use stones::{Stone, draw_stones};

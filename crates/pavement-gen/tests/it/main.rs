@@ -1,0 +1,3 @@
+//! Integration tests of pavement-gen, one module per stage.
+
+mod mix;
