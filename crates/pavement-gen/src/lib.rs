@@ -3,11 +3,15 @@
 pub mod error;
 pub mod gradation;
 pub mod mix;
+pub mod polyhedron;
+pub mod shape;
 pub mod slab;
 pub mod stones;
 
 pub use error::{PavementError, Result};
 pub use gradation::{Gradation, SieveClass};
 pub use mix::{MixDesign, Volumetrics};
+pub use polyhedron::Polyhedron;
+pub use shape::{AggregateShape, FittedClump, StoneModel, fit_clump};
 pub use slab::{Slab, StoneBudget};
 pub use stones::{Stone, draw_stones};

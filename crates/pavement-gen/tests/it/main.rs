@@ -1,3 +1,4 @@
 //! Integration tests of pavement-gen, one module per stage.
 
 mod mix;
+mod shape;
