@@ -2,16 +2,21 @@
 
 pub mod error;
 pub mod gradation;
+pub mod measure;
 pub mod mix;
+pub mod pack;
 pub mod polyhedron;
 pub mod shape;
 pub mod slab;
+pub mod specimen;
 pub mod stones;
 
 pub use error::{PavementError, Result};
 pub use gradation::{Gradation, SieveClass};
 pub use mix::{MixDesign, Volumetrics};
+pub use pack::{PackOptions, PackProgress, Packed, pack};
 pub use polyhedron::Polyhedron;
 pub use shape::{AggregateShape, FittedClump, StoneModel, fit_clump};
 pub use slab::{Slab, StoneBudget};
+pub use specimen::{DemSettings, Specimen, StoneGeometry, Walls};
 pub use stones::{Stone, draw_stones};

@@ -1,4 +1,5 @@
 //! Integration tests of pavement-gen, one module per stage.
 
 mod mix;
+mod pack;
 mod shape;

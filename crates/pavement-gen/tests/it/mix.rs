@@ -179,3 +179,23 @@ fn drawn_stones_fill_each_class_and_repeat_bit_for_bit() {
         );
     }
 }
+
+/// A slab large enough that the largest class (16–22.4 mm) holds ≥ 30 stones: the drawn
+/// stones give Table 1 within 1 percentage point per sieve, by mass.
+#[test]
+fn drawn_gradation_within_one_point_per_sieve() {
+    let mix = MixDesign::pa_0_16();
+    let slab = Slab::new(0.5, 0.5, 0.08, 0.2, 0.25).unwrap();
+    let b = StoneBudget::new(&mix, &slab).unwrap();
+    let geom =
+        pavement_gen::StoneGeometry::new(pavement_gen::StoneModel::Clumps { pebbles: 1 }).unwrap();
+    let s = draw_stones(&b, &geom.volume_factors(), 5).unwrap();
+    let counts = pavement_gen::stones::class_counts(&s, b.classes.len());
+    assert!(counts[0] >= 30, "{counts:?}");
+    let g = pavement_gen::measure::gradation_of(&mix, &s).unwrap();
+    let target = &mix.gradation.cumulative_retained()[..g.len()];
+    println!("stones {} per class {counts:?}\n{g:?}", s.len());
+    for (a, t) in g.iter().zip(target) {
+        assert!((a - t).abs() < 1.0, "{g:?} vs {target:?}");
+    }
+}

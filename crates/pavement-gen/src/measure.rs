@@ -1,0 +1,375 @@
+//! Measurements of a specimen: air voids in a box region, coordination numbers, the
+//! gradation by mass, and the air-void profile by thirds of the depth.
+//!
+//! # Air voids
+//!
+//! The mortar travels with the stones ([`crate::mix`]), so a region of volume `V`
+//! holding the stone volume `V_s` has the air voids `n = 1 − V_s/(φ_s V)`; `V_s` is the
+//! stones' true volume (polyhedra, not pebbles) inside the region.
+//!
+//! - **Exact** (spheres, regions spanning the box's plan `[0, L] × [0, W]`): a sphere of
+//!   radius `R` at height `z_c` holds between `z₀` and `z₁` the volume
+//!   `π [R² t − t³/3]` over `t = z − z_c` clipped to `[−R, R]` (the slice areas
+//!   `π(R² − t²)` integrated). Overlapping spheres would count their lens twice; the
+//!   lens `π (R₁ + R₂ − d)² (d² + 2d(R₁ + R₂) − 3(R₁ − R₂)²)/(12 d)` of each touching pair
+//!   whose contact point lies in the region is subtracted, and the sum of all lenses is
+//!   reported as [`AirVoids::overlap_volume`].
+//! - **Voxel** (any stones, any box region): the region is cut into cubic cells of side
+//!   `h` (adjusted to fit), and a cell is solid when its centre lies in a stone (the
+//!   polyhedron by its face planes, or the sphere); each cell counts once, so overlaps
+//!   are not double counted. The error is estimated as the change from the same count at
+//!   `2h`, `|n(h) − n(2h)|` (first-order convergence of the boundary cells), reported as
+//!   [`AirVoids::error`].
+
+use crate::error::{PavementError, Result, positive};
+use crate::polyhedron::Polyhedron;
+use crate::shape::StoneModel;
+use crate::specimen::{Specimen, StoneGeometry};
+use dem_core::World;
+use dem_core::na::{Point3, Vector3};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// An axis-aligned box region, m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Region {
+    /// Lower corner, m.
+    pub lo: Point3<f64>,
+    /// Upper corner, m.
+    pub hi: Point3<f64>,
+}
+
+impl Region {
+    /// The slab of the specimen's box plan between heights `z0 < z1` (m).
+    pub fn layer(specimen: &Specimen, z0: f64, z1: f64) -> Region {
+        let [l, w, _] = specimen.box_size;
+        Region {
+            lo: Point3::new(0.0, 0.0, z0),
+            hi: Point3::new(l, w, z1),
+        }
+    }
+    /// The whole box.
+    pub fn whole(specimen: &Specimen) -> Region {
+        Region::layer(specimen, 0.0, specimen.box_size[2])
+    }
+    /// Volume, m³.
+    pub fn volume(&self) -> f64 {
+        let e = self.hi - self.lo;
+        e.x * e.y * e.z
+    }
+    fn validate(&self) -> Result<()> {
+        let e = self.hi - self.lo;
+        for k in 0..3 {
+            if !(self.lo[k].is_finite() && self.hi[k].is_finite() && e[k] > 0.0) {
+                return Err(PavementError::InvalidParameter {
+                    field: "region",
+                    value: e[k],
+                    reason: "corners must be finite with hi > lo on every axis",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// How air voids were measured.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum AirVoidMethod {
+    /// Closed form (spheres).
+    Exact,
+    /// Voxel count with cells of this side, m.
+    Voxel {
+        /// Cell side, m.
+        cell: f64,
+    },
+}
+
+/// Air voids of a region.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AirVoids {
+    /// Air voids (fraction).
+    pub air_voids: f64,
+    /// True stone volume inside the region, m³.
+    pub stone_volume: f64,
+    /// Volume of the region, m³.
+    pub region_volume: f64,
+    /// The method.
+    pub method: AirVoidMethod,
+    /// Estimated error of `air_voids` (0 for the closed form, which is exact up to the
+    /// overlaps reported apart).
+    pub error: f64,
+    /// Sum of the overlap lenses of touching spheres, m³ (exact method; 0 otherwise).
+    pub overlap_volume: f64,
+}
+
+/// Exact air voids of a sphere specimen in `region`, which must span the box plan
+/// (module docs). Overlaps are taken from the touching contacts of `world`, the world
+/// of the specimen (body `i` is stone `i`).
+pub fn air_voids_exact(specimen: &Specimen, world: &World, region: &Region) -> Result<AirVoids> {
+    region.validate()?;
+    if specimen.model != StoneModel::Spheres {
+        return Err(PavementError::InvalidParameter {
+            field: "model",
+            value: 0.0,
+            reason: "the closed form is for spheres; use air_voids_voxel for clumps",
+        });
+    }
+    let [l, w, _] = specimen.box_size;
+    if region.lo.x > 0.0 || region.lo.y > 0.0 || region.hi.x < l || region.hi.y < w {
+        return Err(PavementError::InvalidParameter {
+            field: "region",
+            value: region.volume(),
+            reason: "the closed form needs a region spanning the box plan [0, L] x [0, W]",
+        });
+    }
+    let (z0, z1) = (region.lo.z, region.hi.z);
+    let mut v = 0.0;
+    for (i, s) in specimen.stones.iter().enumerate() {
+        let r = 0.5 * s.size;
+        let zc = specimen.origin[i].z;
+        let a = (z0 - zc).clamp(-r, r);
+        let b = (z1 - zc).clamp(-r, r);
+        let f = |t: f64| r * r * t - t * t * t / 3.0;
+        v += PI * (f(b) - f(a));
+    }
+    let c = world.contacts();
+    let bodies = world.bodies();
+    let mut lens_all = 0.0;
+    for k in 0..c.len() {
+        if c.state(k).overlap <= 0.0 {
+            continue;
+        }
+        let (i, j) = c.pair(k);
+        let (r1, r2) = (bodies.radius(i), bodies.radius(j));
+        let (p1, p2) = (bodies.position(i), bodies.position(j));
+        let d = (p2 - p1).norm();
+        if d <= 0.0 || d >= r1 + r2 {
+            continue;
+        }
+        let lens =
+            PI * (r1 + r2 - d).powi(2) * (d * d + 2.0 * d * (r1 + r2) - 3.0 * (r1 - r2).powi(2))
+                / (12.0 * d);
+        lens_all += lens;
+        // The contact point: on the line of centres, where the two caps meet.
+        let t = (d * d + r1 * r1 - r2 * r2) / (2.0 * d * d);
+        let zc = p1.z + t * (p2.z - p1.z);
+        if zc >= z0 && zc < z1 {
+            v -= lens;
+        }
+    }
+    let vol = specimen.mix.volumetrics()?;
+    Ok(AirVoids {
+        air_voids: vol.air_voids(v, region.volume()),
+        stone_volume: v,
+        region_volume: region.volume(),
+        method: AirVoidMethod::Exact,
+        error: 0.0,
+        overlap_volume: lens_all,
+    })
+}
+
+/// Voxel air voids of any specimen in any `region` with cells of side about `cell` (m),
+/// with the error estimate of the module docs.
+pub fn air_voids_voxel(
+    specimen: &Specimen,
+    geometry: &StoneGeometry,
+    region: &Region,
+    cell: f64,
+) -> Result<AirVoids> {
+    region.validate()?;
+    positive("cell", cell)?;
+    let fine = voxel_volume(specimen, geometry, region, cell)?;
+    let coarse = voxel_volume(specimen, geometry, region, 2.0 * cell)?;
+    let vol = specimen.mix.volumetrics()?;
+    let n = vol.air_voids(fine.0, region.volume());
+    let n2 = vol.air_voids(coarse.0, region.volume());
+    Ok(AirVoids {
+        air_voids: n,
+        stone_volume: fine.0,
+        region_volume: region.volume(),
+        method: AirVoidMethod::Voxel { cell: fine.1 },
+        error: (n - n2).abs(),
+        overlap_volume: 0.0,
+    })
+}
+
+/// Largest number of voxels one count may use.
+pub const MAX_VOXELS: f64 = 4.0e9;
+
+/// Solid volume counted on the grid, and the cell side used.
+fn voxel_volume(
+    specimen: &Specimen,
+    geometry: &StoneGeometry,
+    region: &Region,
+    cell: f64,
+) -> Result<(f64, f64)> {
+    let e = region.hi - region.lo;
+    let n = [0, 1, 2].map(|k| (e[k] / cell).round().max(1.0) as usize);
+    let total = n[0] as f64 * n[1] as f64 * n[2] as f64;
+    if total > MAX_VOXELS {
+        return Err(PavementError::InvalidParameter {
+            field: "cell",
+            value: cell,
+            reason: "too fine for this region (more than MAX_VOXELS cells)",
+        });
+    }
+    let h = Vector3::new(e.x / n[0] as f64, e.y / n[1] as f64, e.z / n[2] as f64);
+    let mut bits = vec![0u64; (total as usize).div_ceil(64)];
+    let planes: Vec<Vec<(Vector3<f64>, f64)>> = geometry
+        .shapes
+        .iter()
+        .map(|s| s.polyhedron.planes())
+        .collect();
+    let reach: Vec<f64> = geometry
+        .shapes
+        .iter()
+        .map(|s| {
+            s.polyhedron
+                .vertices()
+                .iter()
+                .map(|v| v.coords.norm())
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    for (i, s) in specimen.stones.iter().enumerate() {
+        let o = specimen.origin[i];
+        let (rad, inv_q) = match specimen.model {
+            StoneModel::Spheres => (0.5 * s.size, None),
+            StoneModel::Clumps { .. } => (
+                reach[s.shape as usize] * s.size,
+                Some(specimen.orientation[i].inverse()),
+            ),
+        };
+        let mut lo = [0usize; 3];
+        let mut hi = [0usize; 3];
+        for k in 0..3 {
+            let a = ((o[k] - rad - region.lo[k]) / h[k]).floor();
+            let b = ((o[k] + rad - region.lo[k]) / h[k]).ceil();
+            lo[k] = a.clamp(0.0, n[k] as f64) as usize;
+            hi[k] = b.clamp(0.0, n[k] as f64) as usize;
+        }
+        for iz in lo[2]..hi[2] {
+            for iy in lo[1]..hi[1] {
+                for ix in lo[0]..hi[0] {
+                    let x = Point3::new(
+                        region.lo.x + (ix as f64 + 0.5) * h.x,
+                        region.lo.y + (iy as f64 + 0.5) * h.y,
+                        region.lo.z + (iz as f64 + 0.5) * h.z,
+                    );
+                    let inside = match inv_q {
+                        None => (x - o).norm_squared() <= rad * rad,
+                        Some(q) => {
+                            let y = Point3::from(q * (x - o) / s.size);
+                            Polyhedron::contains(&planes[s.shape as usize], &y)
+                        }
+                    };
+                    if inside {
+                        let idx = (iz * n[1] + iy) * n[0] + ix;
+                        bits[idx / 64] |= 1u64 << (idx % 64);
+                    }
+                }
+            }
+        }
+    }
+    let count: u64 = bits.iter().map(|b| b.count_ones() as u64).sum();
+    Ok((count as f64 * h.x * h.y * h.z, h.x.max(h.y).max(h.z)))
+}
+
+/// Coordination numbers of the stones: for each stone the number of other stones it
+/// touches (a clump counts stones, not pebbles; wall contacts are not counted).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Coordination {
+    /// Per stone, in stone order.
+    pub per_stone: Vec<u32>,
+    /// Mean over the stones `n̄_c`.
+    pub mean: f64,
+}
+
+/// The coordination numbers of the stones of `world` (a world of
+/// [`Specimen::world`]: body or clump `i` is stone `i`).
+pub fn coordination(world: &World, stones: usize) -> Coordination {
+    let c = world.contacts();
+    let b = world.bodies();
+    let stone_of = |i: usize| b.clump_of(i).unwrap_or(i);
+    let mut pairs: Vec<(usize, usize)> = (0..c.len())
+        .filter(|&k| c.state(k).overlap > 0.0)
+        .map(|k| {
+            let (i, j) = c.pair(k);
+            let (a, bb) = (stone_of(i), stone_of(j));
+            (a.min(bb), a.max(bb))
+        })
+        .filter(|(a, bb)| a != bb)
+        .collect();
+    pairs.sort_unstable();
+    pairs.dedup();
+    let mut per_stone = vec![0u32; stones];
+    for (a, bb) in &pairs {
+        per_stone[*a] += 1;
+        per_stone[*bb] += 1;
+    }
+    let mean = if stones > 0 {
+        2.0 * pairs.len() as f64 / stones as f64
+    } else {
+        0.0
+    };
+    Coordination { per_stone, mean }
+}
+
+/// The gradation of a specimen by mass: each stone sieved by its size (it is retained on
+/// the largest sieve not above its sieve size), the material below the cut in the mix
+/// design's share. Returns the cumulative % retained on each sieve of the mix's
+/// gradation down to the cut size.
+pub fn specimen_gradation(specimen: &Specimen) -> Result<Vec<f64>> {
+    gradation_of(&specimen.mix, &specimen.stones)
+}
+
+/// The gradation by mass of `stones` made of `mix` (see [`specimen_gradation`]).
+pub fn gradation_of(
+    mix: &crate::mix::MixDesign,
+    stones: &[crate::stones::Stone],
+) -> Result<Vec<f64>> {
+    let g = &mix.gradation;
+    let vol = mix.volumetrics()?;
+    let sieves = g.sieves_mm();
+    let cut = sieves
+        .iter()
+        .position(|&s| s == mix.cut_size_mm)
+        .unwrap_or(sieves.len() - 1);
+    let mut retained = vec![0.0; cut + 1];
+    for s in stones {
+        let d_mm = s.size * 1e3;
+        // Largest sieve not above the size (ties: retained on that sieve).
+        let k = sieves
+            .iter()
+            .position(|&a| a <= d_mm)
+            .unwrap_or(cut)
+            .min(cut);
+        retained[k] += s.volume;
+    }
+    let total: f64 = retained.iter().sum();
+    let mut acc = 0.0;
+    Ok(retained
+        .iter()
+        .map(|v| {
+            acc += v;
+            100.0 * vol.stone_mass_fraction * acc / total
+        })
+        .collect())
+}
+
+/// Air voids of the bottom, middle and top thirds of the box height (the paper's
+/// Fig. 11c,d), exact for spheres, voxel (cells `cell`) otherwise.
+pub fn air_void_profile(
+    specimen: &Specimen,
+    world: &World,
+    geometry: &StoneGeometry,
+    cell: f64,
+) -> Result<[AirVoids; 3]> {
+    let h = specimen.box_size[2];
+    let third = |k: usize| Region::layer(specimen, h * k as f64 / 3.0, h * (k + 1) as f64 / 3.0);
+    let one = |r: Region| match specimen.model {
+        StoneModel::Spheres => air_voids_exact(specimen, world, &r),
+        StoneModel::Clumps { .. } => air_voids_voxel(specimen, geometry, &r, cell),
+    };
+    Ok([one(third(0))?, one(third(1))?, one(third(2))?])
+}

@@ -1,0 +1,352 @@
+//! Shrink-and-grow packing, the procedure of Zhou et al. (2018), §3.3 and Fig. 8.
+//!
+//! 1. The stone budget of the slab ([`crate::slab`]) and the stones per class
+//!    ([`crate::stones`]) are drawn; the box is `L × W × H_i`, `H_i` the loose
+//!    thickness at the initial air voids `n_i` of the stones drawn,
+//!    `H_i = V_drawn/(φ_s L W (1 − n_i))` (the slab's `H (1 − n_t)/(1 − n_i)` up to the
+//!    rounding of the counts to whole stones), closed by a lid (the mould).
+//! 2. Every stone is placed at a uniformly random point of the box with a uniformly
+//!    random orientation (Shoemake 1992), overlaps allowed, shrunk by the factor
+//!    `S` (50 in the paper).
+//! 3. `N` times (10 in the paper) all stones grow by `S^(1/N)` about their centres and
+//!    the DEM relaxes the overlaps: elastic contacts without friction or bonds,
+//!    local damping, no gravity, for at most `relax_steps` steps, stopping once the
+//!    mean overlap of the touching contacts is below `overlap_tolerance` of the
+//!    smaller radius and the kinetic energy has fallen below `10⁻³` of its peak in the
+//!    stage (or at once when nothing touches). A world cannot change a body's size,
+//!    so each growth rebuilds the world from the poses at the new size, at rest.
+//! 4. At full size, with friction and gravity on, the specimen settles in the closed
+//!    box for `settle_steps` steps.
+//!
+//! The box holds exactly the solids of the initial air voids `n_i`, so a packing
+//! whose overlaps are relaxed stands at `n_i` in the box. If the last growth cannot
+//! relax its overlaps (the target is denser than the stones can pack), packing stops
+//! with [`PavementError::TargetTooDense`] naming the densest air voids reached: those
+//! of the last stage that relaxed, `1 − (1 − n_i)·s³`, `s` its scale.
+
+use crate::error::{PavementError, Result, positive};
+use crate::mix::MixDesign;
+use crate::shape::StoneModel;
+use crate::slab::{Slab, StoneBudget};
+use crate::specimen::{DemSettings, Specimen, StoneGeometry, Walls};
+use crate::stones::draw_stones;
+use dem_core::na::{Point3, Quaternion, UnitQuaternion, Vector3};
+use dem_core::{ContactModel, Damping, LinearSpringDashpot, Params, World, step};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// Options of the packing procedure (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PackOptions {
+    /// Shrink factor `S` of the placement (> 1; 50 in the paper).
+    pub shrink: f64,
+    /// Growth stages `N` (≥ 1; 10 in the paper).
+    pub stages: usize,
+    /// Most DEM steps per growth stage.
+    pub relax_steps: usize,
+    /// Steps of the settling under gravity.
+    pub settle_steps: usize,
+    /// Mean overlap of touching contacts, as a fraction of the smaller radius, below
+    /// which a stage counts as relaxed.
+    pub overlap_tolerance: f64,
+    /// Friction coefficient while settling (growth is frictionless).
+    pub friction: f64,
+    /// Gravity while settling, m/s² (downwards).
+    pub gravity: f64,
+    /// Contact settings.
+    pub dem: DemSettings,
+}
+
+impl Default for PackOptions {
+    /// The paper's `S = 50` in 10 stages, at most 1500 relaxation steps per stage, 4000
+    /// settling steps, tolerance 1 %, friction 0.5, g = 9.81 m/s².
+    fn default() -> Self {
+        PackOptions {
+            shrink: 50.0,
+            stages: 10,
+            relax_steps: 1500,
+            settle_steps: 4000,
+            overlap_tolerance: 0.01,
+            friction: 0.5,
+            gravity: 9.81,
+            dem: DemSettings::default(),
+        }
+    }
+}
+
+impl PackOptions {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<()> {
+        if self.shrink.is_nan() || self.shrink <= 1.0 || self.shrink > 1e3 {
+            return Err(PavementError::InvalidParameter {
+                field: "pack.shrink",
+                value: self.shrink,
+                reason: "must be in (1, 1000]",
+            });
+        }
+        if self.stages == 0 || self.stages > 100 {
+            return Err(PavementError::InvalidParameter {
+                field: "pack.stages",
+                value: self.stages as f64,
+                reason: "must be 1 to 100",
+            });
+        }
+        crate::error::fraction("pack.overlap_tolerance", self.overlap_tolerance, 1e-6, 0.5)?;
+        crate::error::fraction("pack.friction", self.friction, 0.0, 10.0)?;
+        if !(self.gravity.is_finite() && self.gravity >= 0.0) {
+            return Err(PavementError::InvalidParameter {
+                field: "pack.gravity",
+                value: self.gravity,
+                reason: "must be finite and ≥ 0",
+            });
+        }
+        self.dem.validate()
+    }
+}
+
+/// A line of progress: one report per check of the relaxation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PackProgress {
+    /// Growth stage (1..=N), or `N + 1` while settling.
+    pub stage: usize,
+    /// Steps taken in this stage.
+    pub step: usize,
+    /// Scale of the stones (1 = full size).
+    pub scale: f64,
+    /// Touching body–body contacts.
+    pub overlaps: usize,
+    /// Mean overlap of the touching contacts over the smaller radius.
+    pub mean_overlap: f64,
+    /// Kinetic energy, J.
+    pub kinetic_energy: f64,
+}
+
+/// What the packing made.
+#[derive(Debug, Clone)]
+pub struct Packed {
+    /// The specimen (poses at full size, after settling).
+    pub specimen: Specimen,
+    /// The settled world (lid in place, friction and gravity on).
+    pub world: World,
+    /// Its parameters.
+    pub params: Params,
+    /// The geometry of the stones.
+    pub geometry: StoneGeometry,
+    /// Mean relative overlap at the end of each growth stage.
+    pub stage_overlap: Vec<f64>,
+    /// DEM steps taken in all.
+    pub steps: u64,
+}
+
+/// Parameters of a run on `world`: linear `hooke` contacts, local damping, time step the
+/// fraction `dem.dt_fraction` of the critical one.
+pub fn run_params(world: &World, dem: &DemSettings, gravity: f64) -> Result<Params> {
+    let law = LinearSpringDashpot::hooke(dem.characteristic_velocity)?;
+    let p = Params::new(1.0, ContactModel::Linear(law))?
+        .with_gravity(Vector3::new(0.0, 0.0, -gravity))?
+        .with_damping(Damping::new(dem.local_damping, 0.0)?);
+    let radii = world.bodies().radii();
+    let r_min = radii.iter().cloned().fold(f64::INFINITY, f64::min);
+    let p = p.with_skin(if r_min.is_finite() { 0.2 * r_min } else { 0.0 })?;
+    let dt = dem.dt_fraction * world.estimate_critical_timestep(&p);
+    Ok(p.with_dt(positive("pack.dt", dt)?)?)
+}
+
+/// Touching contacts and their mean overlap over the smaller radius.
+pub fn overlap_state(world: &World) -> (usize, f64) {
+    let c = world.contacts();
+    let b = world.bodies();
+    let (mut n, mut sum) = (0usize, 0.0);
+    for k in 0..c.len() {
+        let s = c.state(k);
+        if s.overlap > 0.0 {
+            let (i, j) = c.pair(k);
+            n += 1;
+            sum += s.overlap / b.radius(i).min(b.radius(j));
+        }
+    }
+    (n, if n > 0 { sum / n as f64 } else { 0.0 })
+}
+
+fn kinetic(world: &World, params: &Params) -> f64 {
+    let e = world.energy(params);
+    e.kinetic_translational + e.kinetic_rotational
+}
+
+/// Packs a specimen of `slab` from `mix` with stones of `model` (module docs), reporting
+/// progress to `progress`.
+pub fn pack(
+    mix: &MixDesign,
+    slab: &Slab,
+    model: StoneModel,
+    seed: u64,
+    options: &PackOptions,
+    progress: &mut dyn FnMut(&PackProgress),
+) -> Result<Packed> {
+    options.validate()?;
+    let budget = StoneBudget::new(mix, slab)?;
+    let geometry = StoneGeometry::new(model)?;
+    let stones = draw_stones(&budget, &geometry.volume_factors(), seed)?;
+    // The box height holds the drawn stones (within half a stone per class of the budget)
+    // at exactly the initial air voids: H_i = V_drawn/(φ_s L W (1 − n_i)).
+    let drawn: f64 = stones.iter().map(|s| s.volume).sum();
+    let height =
+        drawn / (budget.volumetrics.stone_share * slab.area() * (1.0 - slab.initial_air_voids));
+    let box_size = [
+        slab.length,
+        slab.width,
+        positive("pack.box_height", height)?,
+    ];
+    // Placement: its own stream (stream index past the classes).
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(1 << 32);
+    let s0 = 1.0 / options.shrink;
+    let mut origin = Vec::with_capacity(stones.len());
+    let mut orientation = Vec::with_capacity(stones.len());
+    for st in &stones {
+        // Keep the shrunken stone inside: a margin of its bounding radius at scale s0.
+        let reach = s0 * st.size * bounding_factor(&geometry, st.shape as usize);
+        let mut p = [0.0; 3];
+        for k in 0..3 {
+            let span = (box_size[k] - 2.0 * reach).max(0.0);
+            p[k] = reach + rng.random::<f64>() * span;
+        }
+        origin.push(Point3::new(p[0], p[1], p[2]));
+        orientation.push(random_rotation(&mut rng));
+    }
+    let mut specimen = Specimen {
+        mix: mix.clone(),
+        slab: *slab,
+        model,
+        seed,
+        box_size,
+        stones,
+        origin,
+        orientation,
+    };
+    let lid = Walls {
+        lid: Some(box_size[2]),
+        lid_speed: 0.0,
+    };
+    let n = options.stages;
+    let mut stage_overlap = Vec::with_capacity(n);
+    let mut steps = 0u64;
+    let mut last_relaxed: Option<f64> = None;
+    for stage in 1..=n {
+        let scale = options.shrink.powf(-((n - stage) as f64) / n as f64);
+        let mut world = specimen.world(&geometry, &options.dem, 0.0, scale, lid)?;
+        let params = run_params(&world, &options.dem, 0.0)?;
+        let mut mean = 0.0;
+        let mut k = 0;
+        let check = 100;
+        let mut ke_peak = 0.0f64;
+        while k < options.relax_steps {
+            for _ in 0..check {
+                step(&params, &mut world)?;
+            }
+            k += check;
+            let (touching, m) = overlap_state(&world);
+            mean = m;
+            let ke = kinetic(&world, &params);
+            ke_peak = ke_peak.max(ke);
+            progress(&PackProgress {
+                stage,
+                step: k,
+                scale,
+                overlaps: touching,
+                mean_overlap: m,
+                kinetic_energy: ke,
+            });
+            // Relaxed: nothing touches, or the overlaps are small and the motion died
+            // down (free stones keep their velocity: no force, no local damping).
+            if touching == 0 || (m < options.overlap_tolerance && ke <= 1e-3 * ke_peak) {
+                break;
+            }
+        }
+        steps += k as u64;
+        stage_overlap.push(mean);
+        if mean >= options.overlap_tolerance {
+            if stage == n {
+                let densest = last_relaxed
+                    .map(|s| 1.0 - (1.0 - slab.initial_air_voids) * s * s * s)
+                    .unwrap_or(1.0);
+                return Err(PavementError::TargetTooDense {
+                    target: slab.initial_air_voids,
+                    densest,
+                    stage,
+                });
+            }
+        } else {
+            last_relaxed = Some(scale);
+        }
+        specimen.read_poses(&world, scale);
+    }
+    // Settle at full size under gravity, with friction, in the closed box.
+    let mut world = specimen.world(&geometry, &options.dem, options.friction, 1.0, lid)?;
+    let params = run_params(&world, &options.dem, options.gravity)?;
+    let mut k = 0;
+    while k < options.settle_steps {
+        let m = 100.min(options.settle_steps - k);
+        for _ in 0..m {
+            step(&params, &mut world)?;
+        }
+        k += m;
+        let (touching, mo) = overlap_state(&world);
+        progress(&PackProgress {
+            stage: n + 1,
+            step: k,
+            scale: 1.0,
+            overlaps: touching,
+            mean_overlap: mo,
+            kinetic_energy: kinetic(&world, &params),
+        });
+    }
+    steps += k as u64;
+    specimen.read_poses(&world, 1.0);
+    Ok(Packed {
+        specimen,
+        world,
+        params,
+        geometry,
+        stage_overlap,
+        steps,
+    })
+}
+
+/// Largest distance from the pose origin to the stone's surface per unit sieve size.
+fn bounding_factor(geometry: &StoneGeometry, shape: usize) -> f64 {
+    match geometry.model {
+        StoneModel::Spheres => 0.5,
+        StoneModel::Clumps { .. } => {
+            let poly = geometry.shapes[shape]
+                .polyhedron
+                .vertices()
+                .iter()
+                .map(|v| v.coords.norm())
+                .fold(0.0, f64::max);
+            let pebbles = geometry.clumps[shape]
+                .template
+                .pebbles()
+                .iter()
+                .map(|p| p.centre.coords.norm() + p.radius)
+                .fold(0.0, f64::max);
+            poly.max(pebbles)
+        }
+    }
+}
+
+/// A uniformly random rotation (Shoemake, *Uniform random rotations*, Graphics Gems III,
+/// 1992).
+fn random_rotation(rng: &mut ChaCha8Rng) -> UnitQuaternion<f64> {
+    let (u1, u2, u3): (f64, f64, f64) = (rng.random(), rng.random(), rng.random());
+    let tau = std::f64::consts::TAU;
+    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+    UnitQuaternion::from_quaternion(Quaternion::new(
+        b * (tau * u3).cos(),
+        a * (tau * u2).sin(),
+        a * (tau * u2).cos(),
+        b * (tau * u3).sin(),
+    ))
+}
