@@ -1,7 +1,9 @@
 #![doc = include_str!("../README.md")]
 
+pub mod calibrate;
 pub mod error;
 pub mod gradation;
+pub mod io;
 pub mod measure;
 pub mod mix;
 pub mod pack;

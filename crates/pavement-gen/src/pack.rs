@@ -10,7 +10,8 @@
 //!    `S` (50 in the paper).
 //! 3. `N` times (10 in the paper) all stones grow by `S^(1/N)` about their centres and
 //!    the DEM relaxes the overlaps: elastic contacts without friction or bonds,
-//!    local damping, no gravity, for at most `relax_steps` steps, stopping once the
+//!    local damping, no gravity, for at most `relax_steps` steps (the last stage up to
+//!    ten times longer while its overlaps still fall by 5 % per 500 steps), stopping once the
 //!    mean overlap of the touching contacts is below `overlap_tolerance` of the
 //!    smaller radius and the kinetic energy has fallen below `10⁻³` of its peak in the
 //!    stage (or at once when nothing touches). A world cannot change a body's size,
@@ -242,7 +243,15 @@ pub fn pack(
         let mut k = 0;
         let check = 100;
         let mut ke_peak = 0.0f64;
-        while k < options.relax_steps {
+        // The last stage may run on past `relax_steps` (to 10×) while its overlaps keep
+        // falling (by ≥ 5 % per 500 steps): only a packing that stops relaxing is jammed.
+        let limit = if stage == n {
+            10 * options.relax_steps
+        } else {
+            options.relax_steps
+        };
+        let mut mark = f64::INFINITY;
+        while k < limit {
             for _ in 0..check {
                 step(&params, &mut world)?;
             }
@@ -263,6 +272,12 @@ pub fn pack(
             // down (free stones keep their velocity: no force, no local damping).
             if touching == 0 || (m < options.overlap_tolerance && ke <= 1e-3 * ke_peak) {
                 break;
+            }
+            if k >= options.relax_steps && k % 500 == 0 {
+                if m < options.overlap_tolerance || m > 0.95 * mark {
+                    break;
+                }
+                mark = m;
             }
         }
         steps += k as u64;

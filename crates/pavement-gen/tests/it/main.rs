@@ -1,5 +1,6 @@
 //! Integration tests of pavement-gen, one module per stage.
 
 mod mix;
+mod output;
 mod pack;
 mod shape;
