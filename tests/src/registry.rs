@@ -15,5 +15,6 @@ pub fn cases() -> Vec<Case> {
     all.extend(cases::clump::cases());
     all.extend(cases::wall::cases());
     all.extend(cases::periodic::cases());
+    all.extend(cases::pack::cases());
     all
 }

@@ -16,10 +16,14 @@
 //!   reported as [`AirVoids::overlap_volume`].
 //! - **Voxel** (any stones, any box region): the region is cut into cubic cells of side
 //!   `h` (adjusted to fit), and a cell is solid when its centre lies in a stone (the
-//!   polyhedron by its face planes, or the sphere); each cell counts once, so overlaps
-//!   are not double counted. The error is estimated as the change from the same count at
-//!   `2h`, `|n(h) − n(2h)|` (first-order convergence of the boundary cells), reported as
-//!   [`AirVoids::error`].
+//!   polyhedron by its face planes, or the sphere). Each stone counts its own cells: its
+//!   true volume clipped to the region. Where the polyhedra of two clumps interpenetrate
+//!   (the pebbles, not the polyhedra, make the contacts, and they leave the corners
+//!   free) both count, as both stones are whole in the mix; the interpenetrated volume
+//!   (the per-stone sum less the union of the cells) is reported as
+//!   [`AirVoids::overlap_volume`], a measure of the clump's shape fidelity. The error is
+//!   estimated as the change from the same count at `2h`, `|n(h) − n(2h)|`
+//!   (first-order convergence of the boundary cells), reported as [`AirVoids::error`].
 
 use crate::error::{PavementError, Result, positive};
 use crate::polyhedron::Polyhedron;
@@ -98,7 +102,8 @@ pub struct AirVoids {
     /// Estimated error of `air_voids` (0 for the closed form, which is exact up to the
     /// overlaps reported apart).
     pub error: f64,
-    /// Sum of the overlap lenses of touching spheres, m³ (exact method; 0 otherwise).
+    /// Volume counted twice: the lenses of touching spheres (exact method), or the
+    /// interpenetration of the stones' polyhedra (voxel method), m³.
     pub overlap_volume: f64,
 }
 
@@ -189,20 +194,21 @@ pub fn air_voids_voxel(
         region_volume: region.volume(),
         method: AirVoidMethod::Voxel { cell: fine.1 },
         error: (n - n2).abs(),
-        overlap_volume: 0.0,
+        overlap_volume: fine.2,
     })
 }
 
 /// Largest number of voxels one count may use.
 pub const MAX_VOXELS: f64 = 4.0e9;
 
-/// Solid volume counted on the grid, and the cell side used.
+/// Solid volume counted on the grid (per stone, summed), the cell side used, and the
+/// volume counted by more than one stone.
 fn voxel_volume(
     specimen: &Specimen,
     geometry: &StoneGeometry,
     region: &Region,
     cell: f64,
-) -> Result<(f64, f64)> {
+) -> Result<(f64, f64, f64)> {
     let e = region.hi - region.lo;
     let n = [0, 1, 2].map(|k| (e[k] / cell).round().max(1.0) as usize);
     let total = n[0] as f64 * n[1] as f64 * n[2] as f64;
@@ -215,6 +221,7 @@ fn voxel_volume(
     }
     let h = Vector3::new(e.x / n[0] as f64, e.y / n[1] as f64, e.z / n[2] as f64);
     let mut bits = vec![0u64; (total as usize).div_ceil(64)];
+    let mut own = 0u64;
     let planes: Vec<Vec<(Vector3<f64>, f64)>> = geometry
         .shapes
         .iter()
@@ -264,6 +271,7 @@ fn voxel_volume(
                         }
                     };
                     if inside {
+                        own += 1;
                         let idx = (iz * n[1] + iy) * n[0] + ix;
                         bits[idx / 64] |= 1u64 << (idx % 64);
                     }
@@ -271,8 +279,13 @@ fn voxel_volume(
             }
         }
     }
-    let count: u64 = bits.iter().map(|b| b.count_ones() as u64).sum();
-    Ok((count as f64 * h.x * h.y * h.z, h.x.max(h.y).max(h.z)))
+    let union: u64 = bits.iter().map(|b| b.count_ones() as u64).sum();
+    let cell_volume = h.x * h.y * h.z;
+    Ok((
+        own as f64 * cell_volume,
+        h.x.max(h.y).max(h.z),
+        (own - union) as f64 * cell_volume,
+    ))
 }
 
 /// Coordination numbers of the stones: for each stone the number of other stones it

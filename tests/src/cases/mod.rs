@@ -6,5 +6,6 @@ pub mod clump;
 pub mod dem;
 pub mod heat;
 pub mod mortar;
+pub mod pack;
 pub mod periodic;
 pub mod wall;
