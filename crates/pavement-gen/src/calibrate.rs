@@ -11,7 +11,11 @@
 //!
 //! Table 3 as printed has `A > 0` (voids rise with contacts); `mortar-model` defaults to
 //! the exchanged reading with `A < 0` ([`mortar_model::AirVoidLaw::PAPER_CORRECTED`]).
-//! [`Calibration::supports_exchanged_reading`] says which sign the simulation gives.
+//! [`Calibration::supports_exchanged_reading`] says which sign the simulation gives. With
+//! the default options on sphere specimens the answer depends on the specimen: a
+//! 5 × 5 × 4 cm slab gives `A` = −0.043 (R² 0.89), a 10 × 10 × 6 cm slab `A` = +0.022
+//! (R² 0.46) (`pack-eq1-calibration`): 4 % of lid travel in a closed mould does not
+//! decide the sign; longer and slower compression is the next thing to try.
 
 use crate::error::{Result, positive};
 use crate::measure::coordination;
