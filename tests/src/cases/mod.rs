@@ -7,5 +7,6 @@ pub mod dem;
 pub mod em;
 pub mod heat;
 pub mod mortar;
+pub mod pack;
 pub mod periodic;
 pub mod wall;
