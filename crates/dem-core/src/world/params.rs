@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use std::time::Duration;
 
-/// Parameters of a run: everything [`step`] needs that is not state.
+/// Parameters of a run: everything [`step`](crate::step) needs that is not state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Params {
     pub(crate) dt: f64,
@@ -66,7 +66,7 @@ impl Params {
     }
     /// Reorders the bodies in space (cell order) at every `every`-th contact-list build,
     /// so that neighbours sit close in memory (0, the default, never reorders). Storage
-    /// indices then change: address bodies by global id ([`BodySet::index_of`]).
+    /// indices then change: address bodies by global id ([`BodySet::index_of`](crate::BodySet::index_of)).
     pub fn with_spatial_sort(mut self, every: u32) -> Params {
         self.sort_every = every;
         self
