@@ -90,7 +90,7 @@ fn gradation(_ctx: &Context) -> Result<Vec<Row>, CaseError> {
         .iter()
         .enumerate()
         .map(|(k, v)| {
-            // The acceptance: 1 percentage point per sieve.
+            // Acceptance: 1 percentage point per sieve.
             Row::absolute(
                 &format!("cum_retained_{}mm", sieves[k]),
                 *v,
@@ -128,7 +128,7 @@ fn air_voids(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let s = packed(slab, StoneModel::Spheres, 1, &o)?;
     let a = air_voids_exact(&s.specimen, &s.world, &Region::whole(&s.specimen))
         .map_err(err("air voids"))?;
-    // The acceptance: 0.5 percentage points.
+    // Acceptance: 0.5 percentage points.
     rows.push(Row::absolute(
         "air_voids_spheres_exact",
         a.air_voids,

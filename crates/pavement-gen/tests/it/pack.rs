@@ -31,7 +31,7 @@ fn spheres_pack_to_the_initial_air_voids_inside_the_box() {
         "air voids {:.5}, lenses {:.3e} of {:.3e} m³",
         whole.air_voids, whole.overlap_volume, whole.stone_volume
     );
-    // The tolerance: 0.5 percentage points of the target.
+    // Acceptance: 0.5 percentage points of the target.
     assert!(
         (whole.air_voids - 0.25).abs() < 0.005,
         "{}",
