@@ -62,8 +62,49 @@ fn bond_error(ids: [u64; 2], step: u64, reason: String) -> DemError {
     }
 }
 
-/// Rebuilds storage indices, the storage-key order and the per-body entries.
-fn refresh(set: &mut BondSet, bodies: &BodySet, clock: &Clock) -> Result<()> {
+/// The stones of a world with clumps, for the stone-level [`BondQuery`] (its docs): a
+/// stone is a clump, or a free sphere on its own.
+pub(crate) struct Stones {
+    /// Stone of each body (storage order).
+    pub of: Vec<u32>,
+    /// Centre of mass of each stone, m.
+    pub centre: Vec<Vector3<f64>>,
+    /// Equivalent-sphere radius of each stone, m.
+    pub radius: Vec<f64>,
+}
+
+/// Bond sites per bond: how many bonds join the same two stones.
+fn shared_sites(index: &[[u32; 2]], stones: &Stones) -> Vec<u32> {
+    let key = |k: usize| {
+        let [i, j] = index[k];
+        let (a, b) = (stones.of[i as usize], stones.of[j as usize]);
+        (u64::from(a.min(b)) << 32) | u64::from(a.max(b))
+    };
+    let mut keys: Vec<(u64, u32)> = (0..index.len()).map(|k| (key(k), k as u32)).collect();
+    keys.sort_unstable();
+    let mut shared = vec![1u32; index.len()];
+    let mut a = 0;
+    while a < keys.len() {
+        let mut e = a + 1;
+        while e < keys.len() && keys[e].0 == keys[a].0 {
+            e += 1;
+        }
+        for &(_, k) in &keys[a..e] {
+            shared[k as usize] = (e - a) as u32;
+        }
+        a = e;
+    }
+    shared
+}
+
+/// Rebuilds storage indices, the storage-key order and the per-body entries (and the
+/// bond sites per stone pair, with clumps).
+fn refresh(
+    set: &mut BondSet,
+    bodies: &BodySet,
+    stones: Option<&Stones>,
+    clock: &Clock,
+) -> Result<()> {
     if set.cache.valid && set.cache.built_at == clock.builds {
         return Ok(());
     }
@@ -102,6 +143,7 @@ fn refresh(set: &mut BondSet, bodies: &BodySet, clock: &Clock) -> Result<()> {
     }
     let mut out = std::mem::take(&mut set.cache.out);
     out.resize(index.len(), BondForce::default());
+    let shared = stones.map_or_else(Vec::new, |s| shared_sites(&index, s));
     set.cache = Cache {
         valid: true,
         built_at: clock.builds,
@@ -111,6 +153,7 @@ fn refresh(set: &mut BondSet, bodies: &BodySet, clock: &Clock) -> Result<()> {
         start,
         entries,
         seen: std::mem::take(&mut set.cache.seen),
+        shared,
     };
     Ok(())
 }
@@ -170,6 +213,7 @@ pub(crate) fn run<B: Branch>(
     contacts: &ContactList,
     set: &mut BondSet,
     coord: &[u32],
+    stones: Option<&Stones>,
     clock: &Clock,
     advance: bool,
 ) -> Result<()> {
@@ -189,7 +233,7 @@ pub(crate) fn run<B: Branch>(
             .for_each(|o| *o = BondForce::default());
         return Ok(());
     };
-    refresh(set, bodies, clock)?;
+    refresh(set, bodies, stones, clock)?;
     let fixed = hooks.fixed_properties().copied();
     if fixed.is_none() && coord.len() != bodies.len() {
         return Err(DemError::InvalidParameter {
@@ -204,6 +248,7 @@ pub(crate) fn run<B: Branch>(
     let (vel, omega) = (&bodies.velocity, &bodies.angular_velocity);
     let ids = &set.ids;
     let index = &set.cache.index;
+    let shared = &set.cache.shared;
     let per_item = crate::split::len(CHUNK);
     let results: Vec<(BondCounters, Option<(usize, DemError)>)> = set
         .bonds
@@ -235,14 +280,19 @@ pub(crate) fn run<B: Branch>(
                 let p = match fixed {
                     Some(p) => p,
                     None => {
-                        let query = BondQuery {
-                            contact_point: Point3::from(
-                                branch.place(bodies.position[i] + n * g.a_i),
-                            ),
-                            bond_length: g.dist,
-                            coordination: [coord[i], coord[j]],
-                            time: clock.time,
-                        };
+                        let contact_point =
+                            Point3::from(branch.place(bodies.position[i] + n * g.a_i));
+                        let query = stone_query(
+                            branch,
+                            bodies,
+                            stones,
+                            (i, j),
+                            &g,
+                            contact_point,
+                            coord,
+                            shared.get(k).copied().unwrap_or(1),
+                            clock.time,
+                        );
                         match model.properties(&query) {
                             Ok(p) => p,
                             Err(e) => {
@@ -305,7 +355,16 @@ pub(crate) fn run<B: Branch>(
     if let Some((_, e)) = first {
         return Err(e);
     }
-    form(branch, hooks, bodies, contacts, set, clock, &mut counters)?;
+    form(
+        branch,
+        hooks,
+        bodies,
+        contacts,
+        set,
+        stones,
+        clock,
+        &mut counters,
+    )?;
     counters.intact = set.intact() as u64;
     set.last = counters;
     let intact = counters.intact;
@@ -337,12 +396,14 @@ const PAIRS: usize = crate::split::CONTACTS;
 /// every listed pair without an intact bond in parallel (each pair alone, its bond
 /// found by binary search in the storage-key order), then the offers are applied in
 /// list order, so the result does not depend on the thread count.
+#[allow(clippy::too_many_arguments)]
 fn form<B: Branch>(
     branch: &B,
     hooks: &BondHooks,
     bodies: &BodySet,
     contacts: &ContactList,
     set: &mut BondSet,
+    stones: Option<&Stones>,
     clock: &Clock,
     counters: &mut BondCounters,
 ) -> Result<()> {
@@ -428,9 +489,43 @@ fn form<B: Branch>(
     counters.formed += fresh.len() as u64;
     set.insert_sorted(fresh);
     if !set.cache.valid {
-        refresh(set, bodies, clock)?;
+        refresh(set, bodies, stones, clock)?;
     }
     Ok(())
+}
+
+/// The [`BondQuery`] of the bond between bodies `i` and `j`: at the stone level when
+/// the world has clumps (the query's docs), else the two spheres'.
+#[allow(clippy::too_many_arguments)]
+fn stone_query<B: Branch>(
+    branch: &B,
+    bodies: &BodySet,
+    stones: Option<&Stones>,
+    (i, j): (usize, usize),
+    g: &Geometry,
+    contact_point: Point3<f64>,
+    coord: &[u32],
+    shared: u32,
+    time: f64,
+) -> BondQuery {
+    let (bond_length, equivalent_radius) = match stones {
+        Some(s) => {
+            let (a, b) = (s.of[i] as usize, s.of[j] as usize);
+            (
+                branch.branch(s.centre[b] - s.centre[a]).norm(),
+                [s.radius[a], s.radius[b]],
+            )
+        }
+        None => (g.dist, [bodies.radius[i], bodies.radius[j]]),
+    };
+    BondQuery {
+        contact_point,
+        bond_length,
+        coordination: [coord[i], coord[j]],
+        equivalent_radius,
+        shared: shared.max(1),
+        time,
+    }
 }
 
 /// Bonds every listed pair the rule accepts (specimen set-up), with zero force, and
@@ -442,6 +537,7 @@ pub(crate) fn bond_all<B: Branch>(
     bodies: &BodySet,
     pairs: &[[u32; 2]],
     coord: &[u32],
+    stones: Option<&Stones>,
     set: &mut BondSet,
     clock: &Clock,
 ) -> Result<usize> {
@@ -468,14 +564,20 @@ pub(crate) fn bond_all<B: Branch>(
         if !rule.forms(&q) {
             continue;
         }
+        // Bond sites are not known before the set is made: counted after insertion.
         let p = hooks
             .model()
-            .properties(&BondQuery {
+            .properties(&stone_query(
+                branch,
+                bodies,
+                stones,
+                (i, j),
+                &g,
                 contact_point,
-                bond_length: g.dist,
-                coordination: [coord[i], coord[j]],
-                time: clock.time,
-            })
+                coord,
+                1,
+                clock.time,
+            ))
             .and_then(|p| p.check().map(|()| p))
             .map_err(|e| bond_error(key, clock.step, format!("the bond model refused: {e}")))?;
         let normal = if ida < idb { g.n } else { -g.n };

@@ -129,14 +129,32 @@ pub enum BondBreak {
 }
 
 /// What the engine tells a [`BondModel`] about one bond, every cycle.
+///
+/// **Stones.** The mortar law of the paper is written for stones: `n_c` counts the
+/// other stones a stone touches, `L` is the distance between stone centroids and `R̄`
+/// the stone's equivalent-sphere radius (eqs. 3, 8–12). A free sphere is its own
+/// stone. In a world with clumps ([`crate::clump`]) a stone is a clump, and the engine
+/// answers at the stone level: `coordination` counts the distinct other stones in
+/// touching contact (and each wall once), `bond_length` is the distance between the
+/// two clumps' centres of mass, `equivalent_radius` is `(3V/4π)^{1/3}` of each clump's
+/// volume. Two stones touching through several pebble pairs carry one bond per pebble
+/// pair (each at its own contact point, so the pair resists bending by their spread),
+/// and `shared` tells the model how many bond sites the two stones have, so that it
+/// can split one stone-level bond's mortar area among them (`R̄_each = R̄/√shared`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BondQuery {
     /// Contact point of the bond (where a field is sampled), m.
     pub contact_point: Point3<f64>,
-    /// Bond length `L`: distance between the two centroids, m.
+    /// Bond length `L`: distance between the two stones' centroids, m.
     pub bond_length: f64,
-    /// Coordination numbers (contacts per body) of bodies `i` and `j`, dimensionless.
+    /// Coordination numbers of the stones of bodies `i` and `j`: touching contacts with
+    /// distinct other stones and with walls, dimensionless.
     pub coordination: [u32; 2],
+    /// Equivalent-sphere radii of the two stones (a sphere's own radius), m.
+    pub equivalent_radius: [f64; 2],
+    /// Bond sites (bonds, intact or broken) between the same two stones, ≥ 1: 1 between
+    /// two spheres; counted at each neighbour-list rebuild.
+    pub shared: u32,
     /// Simulated time, s.
     pub time: f64,
 }

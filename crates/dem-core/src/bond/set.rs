@@ -111,6 +111,8 @@ pub(crate) struct Cache {
     pub out: Vec<BondForce>,
     /// Which bonds' pairs were listed this cycle (formation), reused every cycle.
     pub seen: Vec<bool>,
+    /// Bond sites between the same two stones, per bond (empty without clumps).
+    pub shared: Vec<u32>,
 }
 
 /// Every bond of a run, intact or broken, with the step counters.

@@ -247,14 +247,22 @@ impl World {
         if !self.clumps.is_empty() {
             pairs = drop_internal(pairs, &b.owner);
         }
-        let mut coord = cycle::coordination(b.len(), &self.contacts, &self.wall_contacts);
-        self.mesh_contacts.count_into(&mut coord);
+        let stones = bonds::stones(self);
+        let coord = match &stones {
+            Some(s) => bonds::stone_coordination(self, s),
+            None => {
+                let mut c = cycle::coordination(b.len(), &self.contacts, &self.wall_contacts);
+                self.mesh_contacts.count_into(&mut c);
+                c
+            }
+        };
         let clock = self.bond_clock(params);
         let (bodies, bonds) = (&self.bodies, &mut self.bonds);
+        let st = stones.as_ref();
         if dom.is_periodic() {
-            cycle::bond_all(&dom, hooks, bodies, &pairs, &coord, bonds, &clock)
+            cycle::bond_all(&dom, hooks, bodies, &pairs, &coord, st, bonds, &clock)
         } else {
-            cycle::bond_all(&Open, hooks, bodies, &pairs, &coord, bonds, &clock)
+            cycle::bond_all(&Open, hooks, bodies, &pairs, &coord, st, bonds, &clock)
         }
     }
 

@@ -411,6 +411,8 @@ fn constant_model_and_invalid_input() {
         contact_point: Point3::origin(),
         bond_length: 0.01,
         coordination: [4, 6],
+        equivalent_radius: [0.005, 0.005],
+        shared: 1,
         time: 1.0,
     };
     let model: &dyn BondModel = &m;

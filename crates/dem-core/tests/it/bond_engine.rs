@@ -563,3 +563,80 @@ fn bonds_follow_their_bodies_through_spatial_sorting() {
     }
     assert!(compared > 20, "{compared} loaded intact bonds compared");
 }
+
+/// A bond model that records the queries of the last cycle.
+struct Recorder(std::sync::Mutex<Vec<BondQuery>>);
+
+impl BondModel for Recorder {
+    fn properties(&self, q: &BondQuery) -> dem_core::Result<BondProperties> {
+        self.0.lock().unwrap().push(*q);
+        Ok(mortar())
+    }
+}
+
+#[test]
+fn clumps_are_asked_about_at_the_stone_level() {
+    use dem_core::clump::{ClumpBuilder, ClumpTemplate};
+    // Two 2-pebble clumps side by side along x, each pebble of one touching its
+    // neighbour in the other (two pebble contacts), and a free sphere touching the
+    // second clump's upper pebble from above.
+    let r = 1.0e-3;
+    let t = ClumpTemplate::from_spheres(
+        &[Point3::new(0.0, 0.0, -r), Point3::new(0.0, 0.0, r)],
+        &[r, r],
+    )
+    .unwrap();
+    let mut w = World::new(MaterialTable::new(vec![material(2500.0)]).unwrap());
+    let shape = w.add_clump_template(&t).unwrap();
+    let c0 = Point3::new(0.0, 0.0, 0.0);
+    // Overlap 1e-7 m at each pebble pair so the contacts touch.
+    let c1 = Point3::new(2.0 * r - 1.0e-7, 0.0, 0.0);
+    w.add_clump(ClumpBuilder::new(shape).position(c0)).unwrap();
+    w.add_clump(ClumpBuilder::new(shape).position(c1)).unwrap();
+    let top = Point3::new(c1.x, 0.0, 3.0 * r - 1.0e-7);
+    w.add_body(BodyBuilder::sphere(r).position(top)).unwrap();
+    w.set_mass_scale(1.0e12).unwrap();
+    let rec = Arc::new(Recorder(std::sync::Mutex::new(Vec::new())));
+    let model = ContactModel::Linear(LinearSpringDashpot::fixed(1.0e4, 1.0e4).unwrap());
+    let p = Params::new(DT, model)
+        .unwrap()
+        .with_skin(1.0e-6)
+        .unwrap()
+        .with_bonds(rec.clone(), Arc::new(GapRule::new(1.0e-6).unwrap()));
+    // The first cycle forms the three bonds (the gap rule); the second asks about them.
+    step(&p, &mut w).unwrap();
+    assert_eq!(w.bonds().len(), 3);
+    rec.0.lock().unwrap().clear();
+    step(&p, &mut w).unwrap();
+    let qs = rec.0.lock().unwrap().clone();
+    assert_eq!(qs.len(), 3, "{qs:?}");
+    // The union of two spheres overlapping by r: the clump's volume as dem-core
+    // integrates it, equivalent radius (3V/4π)^(1/3).
+    let v = w.clumps().volume(0);
+    let r_eq = (3.0 * v / (4.0 * PI)).cbrt();
+    for q in &qs {
+        let clump_pair = q.equivalent_radius == [r_eq, r_eq];
+        if clump_pair {
+            // Two pebble bonds share the pair of stones; centroid distance of the clumps;
+            // each clump touches one other stone, the second clump two (the sphere too).
+            assert_eq!(q.shared, 2);
+            assert!((q.bond_length - (c1.x - c0.x)).abs() < 1e-12, "{q:?}");
+            let mut c = q.coordination;
+            c.sort();
+            assert_eq!(c, [1, 2]);
+        } else {
+            // Clump–sphere: the sphere's own radius, one site, centroid distance from
+            // the clump's centre to the sphere's.
+            let mut radii = q.equivalent_radius;
+            radii.sort_by(f64::total_cmp);
+            assert_eq!(radii, [r, r_eq]);
+            assert_eq!(q.shared, 1);
+            let d = (top - c1).norm();
+            assert!((q.bond_length - d).abs() < 1e-12, "{q:?}");
+            let mut c = q.coordination;
+            c.sort();
+            assert_eq!(c, [1, 2]);
+        }
+    }
+    assert_eq!(qs.iter().filter(|q| q.shared == 2).count(), 2);
+}
