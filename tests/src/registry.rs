@@ -17,5 +17,6 @@ pub fn cases() -> Vec<Case> {
     all.extend(cases::wall::cases());
     all.extend(cases::periodic::cases());
     all.extend(cases::pack::cases());
+    all.extend(cases::coupling::cases());
     all
 }

@@ -15,6 +15,11 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Run the compaction cases of a scene (default: the embedded reduced scene with the
+    /// paper's four cases) and write CSV, PNG, VTK, JSON and the findings report.
+    Run(RunArgs),
+    /// Print or check a scene.
+    Scene(SceneArgs),
     /// Tabulate and plot the mortar laws (Zhou et al. 2018, eqs. 2-8 and 12) over temperature.
     Mortar(MortarArgs),
 }
@@ -46,4 +51,40 @@ pub struct MortarArgs {
     /// Directory for `mortar.csv` and `mortar.png`.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+}
+
+/// Arguments of `ihc run`.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// A scene file (TOML; see `ihc scene --print-default`). Without it, the embedded
+    /// default scene.
+    pub scene: Option<PathBuf>,
+    /// Output directory.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Run one case only: its name (`case2`) or 1-based index (`2`).
+    #[arg(long)]
+    pub case: Option<String>,
+    /// Continue the stopped run in this directory (its scene.toml, specimen and
+    /// checkpoints), bit for bit.
+    #[arg(long, conflicts_with = "scene")]
+    pub resume: Option<PathBuf>,
+    /// Stop after this many DEM cycles (a checkpoint is written; continue with
+    /// `--resume`).
+    #[arg(long)]
+    pub max_cycles: Option<u64>,
+    /// No progress bars or report on the terminal.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Arguments of `ihc scene`.
+#[derive(Debug, clap::Args)]
+pub struct SceneArgs {
+    /// Print the embedded default scene as TOML.
+    #[arg(long)]
+    pub print_default: bool,
+    /// Check a scene file: parse and validate it, naming any bad key and its line.
+    #[arg(long)]
+    pub check: Option<PathBuf>,
 }

@@ -1,10 +1,18 @@
 //! `ihc`: the command line of the induction-heating-assisted compaction workspace.
 //!
+//! `ihc run [SCENE.toml] [--out DIR] [--case N] [--resume DIR]` runs the compaction
+//! cases (default: the embedded reduced scene with the four cases of §4) and writes
+//! everything to `DIR` ([`compaction`]); `ihc scene --print-default` prints the default
+//! scene; `ihc scene --check FILE` validates a scene.
+//!
 //! `ihc mortar [--from -10 --to 160 --step 10] [--out DIR]` tabulates the mortar laws of
 //! Zhou et al. (2018) over temperature and writes `mortar.csv` and `mortar.png`. A bad
 //! argument gets a one-line error and exit code 2; an I/O failure exit code 1.
 
 mod cli;
+mod compaction;
+mod compaction_plot;
+mod findings;
 mod mortar_report;
 mod plot;
 
@@ -29,7 +37,55 @@ fn main() -> ExitCode {
     };
     match cli.command {
         cli::Command::Mortar(args) => mortar(&args),
+        cli::Command::Run(args) => run(&args),
+        cli::Command::Scene(args) => scene(&args),
     }
+}
+
+fn run(args: &cli::RunArgs) -> ExitCode {
+    let opts = compaction::RunOptions {
+        scene: args.scene.clone(),
+        out: args.out.clone(),
+        case: args.case.clone(),
+        resume: args.resume.clone(),
+        max_cycles: args.max_cycles,
+        quiet: args.quiet,
+    };
+    match compaction::run(&opts) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn scene(args: &cli::SceneArgs) -> ExitCode {
+    if args.print_default {
+        print!("{}", coupling::Scene::default().to_toml());
+        return ExitCode::SUCCESS;
+    }
+    if let Some(p) = &args.check {
+        let text = match std::fs::read_to_string(p) {
+            Ok(t) => t,
+            Err(e) => {
+                eprintln!("error: {}: {e}", p.display());
+                return ExitCode::from(2);
+            }
+        };
+        return match coupling::Scene::from_toml(&text) {
+            Ok(s) => {
+                println!("{}: valid, {} cases", p.display(), s.cases.len());
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {}: {e}", p.display());
+                ExitCode::from(2)
+            }
+        };
+    }
+    eprintln!("error: say --print-default or --check FILE (see `ihc scene --help`)");
+    ExitCode::from(2)
 }
 
 fn mortar(args: &cli::MortarArgs) -> ExitCode {

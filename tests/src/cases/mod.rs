@@ -3,6 +3,7 @@
 pub mod bond;
 pub mod burgers;
 pub mod clump;
+pub mod coupling;
 pub mod dem;
 pub mod em;
 pub mod heat;

@@ -531,6 +531,7 @@ fn stone_query<B: Branch>(
 /// Bonds every listed pair the rule accepts (specimen set-up), with zero force, and
 /// evaluates the model once for each new bond so that the critical step sees it.
 /// Returns how many bonds were made.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn bond_all<B: Branch>(
     branch: &B,
     hooks: &BondHooks,

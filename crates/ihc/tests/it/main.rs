@@ -53,3 +53,91 @@ fn bad_arguments_exit_2_with_one_line() {
         assert!(!out.exists(), "{args:?} must not write outputs");
     }
 }
+
+/// A scene small enough for a test: a 5 × 4 × 4 cm slab (about 200 stones), short
+/// packing, one pass at 20× speed, four records.
+const TINY: &str = r#"
+title = "tiny"
+[specimen]
+length = 0.05
+width = 0.04
+thickness = 0.04
+[specimen.pack]
+relax_steps = 200
+settle_steps = 400
+[roller]
+passes = 2
+settle_time = 0.002
+[dem]
+speed_up = 20.0
+[measure]
+records_per_pass = 4
+midpoint_half_width = 0.01
+voxel = 0.001
+"#;
+
+#[test]
+fn the_default_scene_prints_and_checks() {
+    let o = ihc().args(["scene", "--print-default"]).output().unwrap();
+    assert!(o.status.success());
+    let dir = scratch("scene");
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("default.toml");
+    std::fs::write(&p, &o.stdout).unwrap();
+    let c = ihc().args(["scene", "--check"]).arg(&p).output().unwrap();
+    assert!(c.status.success(), "{}", String::from_utf8_lossy(&c.stderr));
+    // An unknown key: refused with exit code 2, naming the key and its line.
+    std::fs::write(&p, "[roller]\nspeed = 1.0\nsped = 2.0\n").unwrap();
+    let c = ihc().args(["scene", "--check"]).arg(&p).output().unwrap();
+    assert_eq!(c.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&c.stderr);
+    assert!(err.contains("sped") && err.contains("line 3"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_run_stopped_and_resumed_writes_the_records_of_an_uninterrupted_run() {
+    let dir = scratch("resume");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("tiny.toml");
+    std::fs::write(&scene, TINY).unwrap();
+    let (whole, cut) = (dir.join("whole"), dir.join("cut"));
+    let run = |extra: &[&str], out: &std::path::Path| {
+        let o = ihc()
+            .arg("run")
+            .args(extra)
+            .args(["--case", "2", "--quiet", "--out"])
+            .arg(out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    run(&[scene.to_str().unwrap()], &whole);
+    // Stop part-way through the first pass, then resume.
+    run(&[scene.to_str().unwrap(), "--max-cycles", "300"], &cut);
+    assert!(!cut.join("summary.json").exists());
+    let o = ihc()
+        .args(["run", "--quiet", "--case", "2", "--resume"])
+        .arg(&cut)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["case2/records.csv", "case2/passes.csv"] {
+        let a = std::fs::read_to_string(whole.join(f)).unwrap();
+        let b = std::fs::read_to_string(cut.join(f)).unwrap();
+        assert!(a.lines().count() >= 8, "{f}: {a}");
+        assert_eq!(a, b, "{f}");
+    }
+    let world = |d: &std::path::Path| std::fs::read(d.join("case2/state/world.bin")).unwrap();
+    assert_eq!(world(&whole), world(&cut));
+    for f in [
+        "fig11a.png",
+        "fig11b.png",
+        "fig11c.png",
+        "findings.json",
+        "findings.md",
+    ] {
+        assert!(cut.join(f).exists(), "{f}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

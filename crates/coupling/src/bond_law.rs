@@ -1,0 +1,193 @@
+//! The per-cycle bond update: the temperature at each bond's contact point, then the
+//! mortar law at `(T, n_c)`, written into the dem-core bond (the design card: "the
+//! coupling crate samples the moving heat field at each bond contact and the DEM
+//! updates bond stiffness, strength, friction and radius every cycle").
+//!
+//! For a bond between stones `i` and `j` at time `t` ([`dem_core::bond::BondQuery`],
+//! stone-level quantities):
+//!
+//! - `T = T(x_c, t)`, the case's [`crate::TemperatureField`] at the contact point;
+//! - `n_c = ½(n_i + n_j)`, the mean coordination of the two stones (the law takes a
+//!   real `n_c`; eq. (8)'s `γ_nc` and eq. (12)'s `ε` are the stones');
+//! - `E* = max(E*(T), E_floor)` (eq. 2 and [`crate::scene::MortarScene::modulus_floor`]);
+//! - normal and shear stiffness per area `k̄_n = k̄_s = E*/L` (eq. 3), `L` the
+//!   centroid distance;
+//! - tensile strength `σ̄_c = min(σ_c(T), ε̄_r(T)·E*)` (eqs. 4–6);
+//! - Mohr–Coulomb cohesion `c` and friction angle `φ = γ_nc·φ_t(T)` (eqs. 7–8);
+//! - bond radius `r_c = ε(n_c)·ζ0·R̄ / √m` (eqs. 9–12), `R̄` the smaller of the two
+//!   stones' equivalent-sphere radii (the paper: "the minimal radius R̄ of equivalent
+//!   sphere with the same volume as the bonded particles"), and `m` the number of bond
+//!   sites the two stones share: between two clumps touching through `m` pebble pairs
+//!   each pebble bond takes `1/m` of the one stone-level bond's area `π(ζR̄)²`, so the
+//!   mortar volume of eq. (9) and the pair's total stiffness `k̄Ā` and strength `σ̄_cĀ`
+//!   are those of one stone-level bond, while the spread of the sites resists bending.
+//!   Between spheres `m = 1`.
+
+use crate::error::Result;
+use crate::temperature::TemperatureField;
+use dem_core::bond::{BondModel, BondProperties, BondQuery};
+use dem_core::{DemError, Result as DemResult};
+use mortar_model::MortarLaw;
+use std::sync::Arc;
+
+/// The mortar bonds of a case: a [`BondModel`] over a temperature field and a mortar law
+/// (module docs).
+#[derive(Clone)]
+pub struct MortarBonds {
+    law: Arc<dyn MortarLaw>,
+    field: Arc<TemperatureField>,
+    modulus_floor: f64,
+    moment_factor: f64,
+}
+
+impl std::fmt::Debug for MortarBonds {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MortarBonds")
+            .field("modulus_floor", &self.modulus_floor)
+            .field("moment_factor", &self.moment_factor)
+            .finish_non_exhaustive()
+    }
+}
+
+impl MortarBonds {
+    /// Bonds following `law` at the temperatures of `field`, with the modulus floored at
+    /// `modulus_floor` (Pa, ≥ 0) and moment factor `moment_factor` (in [0, 1]).
+    pub fn new(
+        law: Arc<dyn MortarLaw>,
+        field: Arc<TemperatureField>,
+        modulus_floor: f64,
+        moment_factor: f64,
+    ) -> Result<MortarBonds> {
+        crate::error::non_negative("mortar.modulus_floor", modulus_floor)?;
+        crate::error::in_range(
+            "mortar.moment_factor",
+            moment_factor,
+            0.0,
+            1.0,
+            "must be in [0, 1]",
+        )?;
+        Ok(MortarBonds {
+            law,
+            field,
+            modulus_floor,
+            moment_factor,
+        })
+    }
+
+    /// The temperature field.
+    pub fn field(&self) -> &TemperatureField {
+        &self.field
+    }
+
+    /// The bond properties at temperature `t_c` (°C) for `query` (module docs).
+    pub fn properties_at(&self, t_c: f64, query: &BondQuery) -> DemResult<BondProperties> {
+        let n_c = 0.5 * f64::from(query.coordination[0] + query.coordination[1]);
+        let s = self
+            .law
+            .state(t_c, n_c)
+            .map_err(|e| DemError::InvalidParameter {
+                field: "bond.temperature",
+                value: t_c,
+                reason: leak_reason(e),
+            })?;
+        let e = s.modulus.max(self.modulus_floor);
+        let k = e / query.bond_length;
+        let strength = s.tensile_strength.min(s.critical_strain * e);
+        let r_bar = query.equivalent_radius[0].min(query.equivalent_radius[1]);
+        let radius = s.radius_ratio * r_bar / f64::from(query.shared.max(1)).sqrt();
+        Ok(BondProperties {
+            normal_stiffness: k,
+            shear_stiffness: k,
+            radius,
+            tensile_strength: strength,
+            cohesion: s.cohesion,
+            friction_angle: s.friction_angle,
+            moment_factor: self.moment_factor,
+            normal_viscosity: 0.0,
+        })
+    }
+}
+
+/// The mortar law's refusal as a static reason (the law refuses only temperatures out of
+/// its range or a negative coordination, checked before the run starts; this is the
+/// guard for a field that leaves the range anyway).
+fn leak_reason(_e: mortar_model::MortarError) -> &'static str {
+    "the mortar law refused the temperature or coordination at this bond"
+}
+
+impl BondModel for MortarBonds {
+    fn properties(&self, query: &BondQuery) -> DemResult<BondProperties> {
+        let t = self.field.at(&query.contact_point, query.time);
+        self.properties_at(t, query)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mortar_model::PaperLaw;
+    use nalgebra::Point3;
+
+    #[test]
+    fn a_bond_at_a_known_temperature_gets_the_mortar_law_directly() {
+        let law = Arc::new(PaperLaw::paper());
+        let field = Arc::new(TemperatureField::Uniform { t0: 60.0 });
+        let m = MortarBonds::new(law.clone(), field, 0.0, 1.0).unwrap();
+        let q = BondQuery {
+            contact_point: Point3::new(0.0, 0.0, 0.0),
+            bond_length: 0.012,
+            coordination: [4, 6],
+            equivalent_radius: [0.004, 0.006],
+            shared: 1,
+            time: 0.0,
+        };
+        let p = m.properties(&q).unwrap();
+        let s = law.state(60.0, 5.0).unwrap();
+        // Eq. (2) at 60 °C by hand: 13664 MPa · e^(−0.135·60).
+        let e = 13664.0e6 * (-0.135f64 * 60.0).exp();
+        assert!((s.modulus - e).abs() < 1e-9 * e);
+        assert_eq!(p.normal_stiffness, s.modulus / 0.012);
+        assert_eq!(p.shear_stiffness, p.normal_stiffness);
+        assert_eq!(p.tensile_strength, s.effective_strength);
+        assert_eq!(p.friction_angle, s.friction_angle);
+        assert_eq!(p.cohesion, s.cohesion);
+        // r_c = ε(n_c)·ζ0·min(R̄): ε = √(1 + 0.06·5), ζ0 = 0.06.
+        let r = (1.0f64 + 0.06 * 5.0).sqrt() * 0.06 * 0.004;
+        assert!((p.radius - r).abs() < 1e-15, "{} vs {r}", p.radius);
+        // Two bond sites between the same stones share the area: r/√2 each.
+        let two = m.properties(&BondQuery { shared: 2, ..q }).unwrap();
+        assert!((two.radius - r / 2f64.sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_floor_lifts_the_modulus_and_the_strain_limited_strength() {
+        let law = Arc::new(PaperLaw::paper());
+        let field = Arc::new(TemperatureField::Uniform { t0: 142.0 });
+        let q = BondQuery {
+            contact_point: Point3::origin(),
+            bond_length: 0.01,
+            coordination: [6, 6],
+            equivalent_radius: [0.005, 0.005],
+            shared: 1,
+            time: 0.0,
+        };
+        let bare = MortarBonds::new(law.clone(), field.clone(), 0.0, 1.0)
+            .unwrap()
+            .properties(&q)
+            .unwrap();
+        // E*(142 °C) ≈ 65 Pa (Table 3's law).
+        let e = 13664.0e6 * (-0.135f64 * 142.0).exp();
+        assert!((bare.normal_stiffness * 0.01 - e).abs() < 1e-9 * e);
+        assert!((60.0..70.0).contains(&e));
+        let floored = MortarBonds::new(law.clone(), field, 1.0e4, 1.0)
+            .unwrap()
+            .properties(&q)
+            .unwrap();
+        assert_eq!(floored.normal_stiffness, 1.0e4 / 0.01);
+        let s = law.state(142.0, 6.0).unwrap();
+        assert_eq!(
+            floored.tensile_strength,
+            s.tensile_strength.min(s.critical_strain * 1.0e4)
+        );
+    }
+}

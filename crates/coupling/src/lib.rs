@@ -1,0 +1,19 @@
+#![doc = include_str!("../README.md")]
+
+pub mod bond_law;
+pub mod error;
+pub mod induction;
+pub mod lattice;
+pub mod measure;
+pub mod run;
+pub mod scene;
+pub mod temperature;
+pub mod vtk;
+
+pub use bond_law::MortarBonds;
+pub use error::{CouplingError, Result};
+pub use induction::{InductionReport, RiseTable};
+pub use measure::Record;
+pub use run::{CaseRun, PassSummary, RunState};
+pub use scene::{CaseScene, HeatModel, Scene};
+pub use temperature::{PassSchedule, TemperatureField};

@@ -1,0 +1,514 @@
+//! A case run: the specimen bonded at its touching contacts, the drum on top, the
+//! passes (rest, roll, return), the per-cycle bond update and the records.
+//!
+//! State is explicit ([`CaseRun`]) and advanced by [`CaseRun::advance`], in the manner
+//! of a physics pipeline's `step`; the run does no I/O (the command line writes
+//! outputs and checkpoints from [`CaseRun::state`]).
+//!
+//! **The drum** ([`dem_core::wall::CylinderWall`], axis `y`, radius `R`, as wide as the
+//! slab) is force-driven along `z` with the mass `M = m_wheel·W/W_wheel` under gravity
+//! (it carries its weight on the slab), and kinematic along `x`: at rest during the first
+//! `settle_time` of each pass, then rolling at `v` with spin `v/R` about `+y` (no slip:
+//! the lowest point of the drum is at rest), or turning freely under the contact
+//! torques ([`crate::scene::RollerScene::free_spin`]). At the end of a pass it is moved
+//! back to the start ([`dem_core::World::move_wall`], contact histories cleared) and
+//! lowered to just above the slab there, and the next pass begins.
+//!
+//! **Invariants.** Pass `k` (0-based) occupies steps `[k·N_p, (k+1)·N_p)` of the
+//! world's step counter, `N_p` = [`PassSchedule::steps_per_pass`]; the drum's motion at
+//! step `n` is a function of `n` alone, so the temperature field (which follows the
+//! coil, [`crate::TemperatureField`]) is a pure function of time and a run resumed from
+//! a checkpoint repeats the same bits.
+
+use crate::bond_law::MortarBonds;
+use crate::error::{CouplingError, Result};
+use crate::induction::{InductionReport, calibrated_rise};
+use crate::measure::{Record, air_voids, mean_coordination, surface_height};
+use crate::scene::{CaseScene, Scene};
+use crate::temperature::{PassSchedule, TemperatureField};
+use dem_core::bond::GapRule;
+use dem_core::na::{Point3, Vector3};
+use dem_core::wall::{CylinderWall, DrivenMotion, WallMotion};
+use dem_core::{
+    ContactHistories, ContactModel, Damping, LinearSpringDashpot, Params, WallKind, World,
+    evaluate, step,
+};
+use mortar_model::{MortarLaw, PaperLaw};
+use pavement_gen::{
+    DemSettings, MixDesign, PackProgress, Packed, Specimen, StoneGeometry, StoneModel, Walls,
+};
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// Clearance between the drum and the highest stone under it when the drum is placed
+/// at the start of a pass, m (it then settles under its weight during the rest).
+const CLEARANCE: f64 = 2.0e-4;
+
+/// Per-pass summary.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PassSummary {
+    /// Pass, 1-based.
+    pub pass: u32,
+    /// The record at the end of the pass.
+    pub end: Record,
+    /// Bonds broken during the pass.
+    pub broken: u64,
+    /// Bonds re-glued during the pass.
+    pub reglued: u64,
+}
+
+/// Everything a resumed run needs besides the world (serde; `run.json` of a
+/// checkpoint).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunState {
+    /// The case.
+    pub case: CaseScene,
+    /// The time step, s.
+    pub dt: f64,
+    /// The pass timing.
+    pub schedule: PassSchedule,
+    /// The temperature field.
+    pub field: TemperatureField,
+    /// The calibration of the coil, for cases with induction.
+    pub induction: Option<InductionReport>,
+    /// Index of the drum among the walls.
+    pub drum: usize,
+    /// Drum mass, kg.
+    pub drum_mass: f64,
+    /// The drum's first resting height (centre), m, once known.
+    pub rest_z: Option<f64>,
+    /// Records so far.
+    pub records: Vec<Record>,
+    /// Pass summaries so far.
+    pub passes: Vec<PassSummary>,
+    /// Bonds made at set-up.
+    pub initial_bonds: u64,
+    /// Air voids of the specimen before rolling (whole slab).
+    pub initial_air_voids: f64,
+}
+
+/// A case in progress (module docs).
+pub struct CaseRun {
+    scene: Scene,
+    params: Params,
+    world: World,
+    specimen: Specimen,
+    geometry: StoneGeometry,
+    state: RunState,
+}
+
+impl std::fmt::Debug for CaseRun {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CaseRun")
+            .field("case", &self.state.case.name)
+            .field("step", &self.world.steps())
+            .finish_non_exhaustive()
+    }
+}
+
+/// The DEM contact settings of the compaction (scene `dem`, with the stiffness knob).
+fn dem_settings(scene: &Scene) -> DemSettings {
+    let d = &scene.dem;
+    DemSettings {
+        young_modulus: d.young_modulus * d.stiffness_scale,
+        poisson_ratio: d.poisson_ratio,
+        restitution: d.restitution,
+        characteristic_velocity: 1.0,
+        local_damping: d.local_damping,
+        dt_fraction: d.dt_fraction,
+    }
+}
+
+/// The mortar law of the scene.
+pub fn mortar_law(scene: &Scene) -> Result<Arc<dyn MortarLaw>> {
+    Ok(Arc::new(PaperLaw::new(scene.mortar.law)?))
+}
+
+/// The temperature field of `case` (uniform, or with the calibrated coil), with the
+/// coil's calibration.
+pub fn temperature_field(
+    scene: &Scene,
+    case: &CaseScene,
+    schedule: &PassSchedule,
+    surface: f64,
+) -> Result<(TemperatureField, Option<InductionReport>)> {
+    let Some(target) = case.induction_rise else {
+        return Ok((TemperatureField::Uniform { t0: case.t0 }, None));
+    };
+    let (rise, report) = calibrated_rise(
+        &scene.induction,
+        scene.specimen.thickness,
+        scene.roller.speed,
+        target,
+    )?;
+    Ok((
+        TemperatureField::Induction {
+            t0: case.t0,
+            rise,
+            schedule: *schedule,
+            lead: scene.induction.lead,
+            heated_passes: scene.induction.heated_passes,
+            surface,
+        },
+        Some(report),
+    ))
+}
+
+/// The lowest height of the drum centre over the bodies near `x` (the drum touching the
+/// highest point of the slab under its arc), m.
+fn drum_height_at(world: &World, x: f64, radius: f64) -> f64 {
+    let b = world.bodies();
+    let mut z = 0.0f64;
+    for i in 0..b.len() {
+        let p = b.position(i);
+        let r = b.radii()[i] + radius;
+        let dx = p.x - x;
+        if dx.abs() < r {
+            z = z.max(p.z + (r * r - dx * dx).sqrt());
+        }
+    }
+    z
+}
+
+fn params_for(
+    scene: &Scene,
+    field: Arc<TemperatureField>,
+    dt: f64,
+    world: &World,
+) -> Result<Params> {
+    let law = mortar_law(scene)?;
+    let bonds = MortarBonds::new(
+        law,
+        field,
+        scene.mortar.modulus_floor,
+        scene.mortar.moment_factor,
+    )?;
+    let radii = world.bodies().radii();
+    let r_min = radii.iter().cloned().fold(f64::INFINITY, f64::min);
+    let skin = if r_min.is_finite() { 0.2 * r_min } else { 1e-4 };
+    let p = Params::new(dt, ContactModel::Linear(LinearSpringDashpot::hooke(1.0)?))?
+        .with_gravity(Vector3::new(0.0, 0.0, -scene.specimen.pack.gravity))?
+        .with_damping(Damping::new(scene.dem.local_damping, 0.0)?)
+        .with_skin(skin)?
+        .with_bonds(
+            Arc::new(bonds),
+            Arc::new(GapRule::new(scene.mortar.reglue_gap)?),
+        );
+    Ok(p)
+}
+
+impl CaseRun {
+    /// Sets up `case` of `scene` on the packed `specimen` (of stones `geometry`): the stones at their
+    /// settled poses with the compaction's contact settings, bonded at every touching
+    /// contact, the drum resting just above the slab at the start, the temperature
+    /// field (the coil calibrated when the case has induction) and its validity
+    /// checked against the mortar law for every temperature the case can reach.
+    pub fn new(
+        scene: &Scene,
+        case: &CaseScene,
+        specimen: &Specimen,
+        geometry: &StoneGeometry,
+    ) -> Result<CaseRun> {
+        scene.validate()?;
+        let dem = dem_settings(scene);
+        let specimen = specimen.clone();
+        let geometry = geometry.clone();
+        let mut world = specimen.world(
+            &geometry,
+            &dem,
+            scene.mortar.contact_friction,
+            1.0,
+            Walls {
+                lid: None,
+                lid_speed: 0.0,
+            },
+        )?;
+        world.set_mass_scale(scene.dem.mass_scale)?;
+        let [l, w, _] = specimen.box_size;
+        let r = 0.5 * scene.roller.diameter;
+        let x_start = scene.roller.margin * l;
+        let x_end = (1.0 - scene.roller.margin) * l;
+        let z0 = drum_height_at(&world, x_start, r) + CLEARANCE;
+        let drum_mass = scene.roller.drum_mass(w);
+        let drum = CylinderWall::new(Point3::new(x_start, 0.5 * w, z0), Vector3::y(), r, w, 0)?;
+        let mut motion = DrivenMotion::vertical(drum_mass)?;
+        if scene.roller.free_spin {
+            // A solid drum: I = M R²/2 (the paper's shell is thin; the inertia only
+            // matters while the spin adapts at the start of a pass).
+            motion = motion.with_free_spin(0.5 * drum_mass * r * r)?;
+        }
+        let drum_index =
+            world.add_wall_with(WallKind::Cylinder(drum), WallMotion::Driven(motion))?;
+        // Time step from the critical one, with a placeholder field (the bonds'
+        // stiffness enters; their temperature is the case's T0 at set-up).
+        let probe = Arc::new(TemperatureField::Uniform { t0: case.t0 });
+        let p0 = params_for(scene, probe.clone(), 1.0, &world)?;
+        let dt_c = world.estimate_critical_timestep(&p0);
+        let dt = crate::error::positive("dem.dt", scene.dem.dt_fraction * dt_c)?;
+        let speed = scene.roller.speed * scene.dem.speed_up;
+        let schedule = PassSchedule::new(x_start, x_end, speed, scene.roller.settle_time, dt);
+        let surface = surface_height(&specimen, &world, 0.0, l);
+        let (field, induction) = temperature_field(scene, case, &schedule, surface)?;
+        let law = mortar_law(scene)?;
+        let (lo, hi) = field.range();
+        let valid = law.valid_temperatures();
+        if !(valid.contains(lo) && valid.contains(hi)) {
+            return Err(CouplingError::TemperatureOutOfRange {
+                case: case.name.clone(),
+                min_c: lo,
+                max_c: hi,
+                law_min_c: valid.min_c,
+                law_max_c: valid.max_c,
+            });
+        }
+        let field = Arc::new(field);
+        let params = params_for(scene, field.clone(), dt, &world)?;
+        // The first evaluation already bonds every pair the gap rule accepts (formation
+        // runs in every force evaluation); bond_touching catches any it did not list.
+        evaluate(&params, &mut world)?;
+        world.bond_touching(&params)?;
+        let initial_bonds = world.bonds().len() as u64;
+        let mut run = CaseRun {
+            scene: scene.clone(),
+            params,
+            world,
+            specimen,
+            geometry,
+            state: RunState {
+                case: case.clone(),
+                dt,
+                schedule,
+                field: (*field).clone(),
+                induction,
+                drum: drum_index,
+                drum_mass,
+                rest_z: None,
+                records: Vec::new(),
+                passes: Vec::new(),
+                initial_bonds,
+                initial_air_voids: 0.0,
+            },
+        };
+        let first = run.measure()?;
+        run.state.initial_air_voids = first.air_voids;
+        Ok(run)
+    }
+
+    /// Continues a run from a saved `state` and `world` (a checkpoint of
+    /// [`CaseRun::state`] and [`CaseRun::world`]) with the same `scene`, `specimen` and
+    /// `geometry`: the continuation repeats the bits of an uninterrupted run.
+    pub fn resume(
+        scene: &Scene,
+        specimen: &Specimen,
+        geometry: &StoneGeometry,
+        state: RunState,
+        world: World,
+    ) -> Result<CaseRun> {
+        scene.validate()?;
+        let field = Arc::new(state.field.clone());
+        let params = params_for(scene, field, state.dt, &world)?;
+        let mut specimen = specimen.clone();
+        specimen.read_poses(&world, 1.0);
+        Ok(CaseRun {
+            scene: scene.clone(),
+            params,
+            world,
+            specimen,
+            geometry: geometry.clone(),
+            state,
+        })
+    }
+
+    /// The world.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+    /// The run's parameters.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+    /// The run's state (records, passes, schedule, field).
+    pub fn state(&self) -> &RunState {
+        &self.state
+    }
+    /// The specimen with the poses of the last record.
+    pub fn specimen(&self) -> &Specimen {
+        &self.specimen
+    }
+    /// The stone geometry.
+    pub fn geometry(&self) -> &StoneGeometry {
+        &self.geometry
+    }
+    /// Total cycles of the run (all passes).
+    pub fn total_cycles(&self) -> u64 {
+        self.state.schedule.steps_per_pass * u64::from(self.scene.roller.passes)
+    }
+    /// Whether every pass is done.
+    pub fn finished(&self) -> bool {
+        self.world.steps() >= self.total_cycles()
+    }
+    /// Cycles between records.
+    fn record_every(&self) -> u64 {
+        (self.state.schedule.steps_per_pass / self.scene.measure.records_per_pass as u64).max(1)
+    }
+
+    /// Measures the world now (a [`Record`]).
+    pub fn measure(&mut self) -> Result<Record> {
+        self.specimen.read_poses(&self.world, 1.0);
+        let me = &self.scene.measure;
+        let (mid, whole, top, bottom, h) = air_voids(
+            &self.specimen,
+            &self.geometry,
+            &self.world,
+            me.midpoint_half_width,
+            me.voxel,
+        )?;
+        let drum = self.world.walls().get(self.state.drum);
+        let c = drum.position();
+        let reaction = match self.world.walls().motion(self.state.drum) {
+            WallMotion::Driven(m) => m.reaction().z,
+            WallMotion::Kinematic => 0.0,
+        };
+        let totals = self.world.bonds().totals();
+        let t = self.world.time();
+        let (mut tsum, mut tn) = (0.0, 0u64);
+        let b = self.world.bodies();
+        for (ids, bond) in self.world.bonds().iter() {
+            if !bond.is_intact() {
+                continue;
+            }
+            let (Some(i), Some(j)) = (b.index_of(ids[0]), b.index_of(ids[1])) else {
+                continue;
+            };
+            let x = Point3::from(0.5 * (b.position(i).coords + b.position(j).coords));
+            tsum += self.state.field.at(&x, t);
+            tn += 1;
+        }
+        let (pass, _) = self.state.schedule.pass_at(t);
+        let rest = self.state.rest_z.unwrap_or(c.z);
+        let e = self.world.energy(&self.params);
+        Ok(Record {
+            time: t,
+            cycle: self.world.steps(),
+            pass: (pass as u32 + 1).min(self.scene.roller.passes),
+            drum_x: c.x,
+            drum_z: c.z,
+            sinkage: rest - c.z,
+            reaction,
+            air_voids_mid: mid,
+            air_voids: whole,
+            air_voids_top: top,
+            air_voids_bottom: bottom,
+            height: h,
+            coordination: mean_coordination(&self.world, self.specimen.stones.len()),
+            bonds_intact: self.world.bonds().intact() as u64,
+            bonds_broken: totals.broken_tension + totals.broken_shear,
+            bonds_reglued: totals.reglued,
+            bond_temperature: if tn > 0 { tsum / tn as f64 } else { f64::NAN },
+            kinetic_energy: e.kinetic_translational + e.kinetic_rotational,
+        })
+    }
+
+    /// Advances at most `cycles` DEM cycles (stopping at the end of the last pass),
+    /// driving the drum and taking the records; returns the cycles run.
+    pub fn advance(&mut self, cycles: u64) -> Result<u64> {
+        let s = self.state.schedule;
+        let r = 0.5 * self.scene.roller.diameter;
+        let every = self.record_every();
+        let mut done = 0;
+        while done < cycles && !self.finished() {
+            let n = self.world.steps();
+            let k = n / s.steps_per_pass;
+            let in_pass = n % s.steps_per_pass;
+            if in_pass == 0 && k > 0 {
+                self.start_pass()?;
+            }
+            if in_pass == s.settle_steps {
+                self.world
+                    .set_wall_velocity(self.state.drum, Vector3::new(s.speed, 0.0, 0.0))?;
+                if !self.scene.roller.free_spin {
+                    self.world
+                        .set_wall_spin(self.state.drum, Vector3::new(0.0, s.speed / r, 0.0))?;
+                }
+                if self.state.rest_z.is_none() {
+                    self.state.rest_z = Some(self.world.walls().get(self.state.drum).position().z);
+                }
+            }
+            step(&self.params, &mut self.world)?;
+            done += 1;
+            let n = n + 1;
+            let end_of_pass = n.is_multiple_of(s.steps_per_pass);
+            if n.is_multiple_of(every) || end_of_pass {
+                let rec = self.measure()?;
+                self.state.records.push(rec);
+                if end_of_pass {
+                    self.close_pass(rec);
+                }
+            }
+        }
+        Ok(done)
+    }
+
+    /// Books the summary of the pass that ended with `end`.
+    fn close_pass(&mut self, end: Record) {
+        let (b0, g0) = self
+            .state
+            .passes
+            .last()
+            .map_or((0, 0), |p| (p.end.bonds_broken, p.end.bonds_reglued));
+        let pass = self.state.passes.len() as u32 + 1;
+        self.state.passes.push(PassSummary {
+            pass,
+            end: Record { pass, ..end },
+            broken: end.bonds_broken - b0,
+            reglued: end.bonds_reglued - g0,
+        });
+    }
+
+    /// Moves the drum back to the start, at rest, just above the slab.
+    fn start_pass(&mut self) -> Result<()> {
+        let s = self.state.schedule;
+        let r = 0.5 * self.scene.roller.diameter;
+        let k = self.state.drum;
+        let c = self.world.walls().get(k).position();
+        let z = drum_height_at(&self.world, s.x_start, r) + CLEARANCE;
+        let to = Point3::new(s.x_start, c.y, z);
+        self.world.set_wall_velocity(k, Vector3::zeros())?;
+        if !self.scene.roller.free_spin {
+            self.world.set_wall_spin(k, Vector3::zeros())?;
+        }
+        let mut motion = DrivenMotion::vertical(self.state.drum_mass)?;
+        if self.scene.roller.free_spin {
+            motion = motion.with_free_spin(0.5 * self.state.drum_mass * r * r)?;
+        }
+        self.world.set_wall_motion(k, WallMotion::Driven(motion))?;
+        self.world.move_wall(k, to, ContactHistories::Clear)?;
+        Ok(())
+    }
+}
+
+/// Packs the scene's specimen (PA 0/16, [`pavement_gen::pack`]), reporting progress to
+/// `progress`.
+pub fn pack_specimen(scene: &Scene, progress: &mut dyn FnMut(&PackProgress)) -> Result<Packed> {
+    let s = &scene.specimen;
+    let slab = pavement_gen::Slab::new(
+        s.length,
+        s.width,
+        s.thickness,
+        s.target_air_voids,
+        s.initial_air_voids,
+    )?;
+    let model = if s.pebbles == 0 {
+        StoneModel::Spheres
+    } else {
+        StoneModel::Clumps { pebbles: s.pebbles }
+    };
+    Ok(pavement_gen::pack(
+        &MixDesign::pa_0_16(),
+        &slab,
+        model,
+        s.seed,
+        &s.pack,
+        progress,
+    )?)
+}

@@ -1,0 +1,207 @@
+//! The temperature a case's bonds see: `T(x, t) = T0 + ΔT(x − x_coil(t), depth)`
+//! (°C), a [`fem_core::ScalarField`] chosen by the case.
+//!
+//! - **Uniform** `T0`: no coil, no eddy-current or heat model is built.
+//! - **Induction**: the calibrated rise of [`crate::induction`] moving with the coil,
+//!   which runs `lead` ahead of the drum's centre during the first `heated_passes`
+//!   passes (the paper adds the field to `T0`, §4: "it was assumed that the generated
+//!   heat … was also valid for higher initial temperatures"). A point keeps the heat
+//!   of the passes that have gone by (adiabatic: no cooling), so during pass `k`
+//!   (0-based) `ΔT = min(k, N)·ΔT_∞(d) + [k < N]·ΔT(ξ, d)`.
+//!
+//! The coil's position is a function of time only ([`PassSchedule`]): the drum's
+//! forward motion is prescribed, so the field is pure (same point and time, same
+//! bits), which keeps the bond hook deterministic and a resumed run identical.
+
+use crate::induction::RiseTable;
+use fem_core::ScalarField;
+use nalgebra::Point3;
+use serde::{Deserialize, Serialize};
+
+/// The timing of the passes (module docs): pass `k` starts at `k·T_p`; the drum rests
+/// at `x_a` for `settle` s, then rolls at `speed` to `x_b`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PassSchedule {
+    /// Drum centre at the start of a pass, m.
+    pub x_start: f64,
+    /// Drum centre at the end of a pass, m.
+    pub x_end: f64,
+    /// Forward speed of the drum (with the speed-up knob), m/s.
+    pub speed: f64,
+    /// Rest at the start of each pass, s.
+    pub settle: f64,
+    /// Steps per pass.
+    pub steps_per_pass: u64,
+    /// Steps of the rest.
+    pub settle_steps: u64,
+    /// Time step, s.
+    pub dt: f64,
+}
+
+impl PassSchedule {
+    /// A schedule of passes from `x_start` to `x_end` (m) at `speed` (m/s) after a rest
+    /// of `settle` (s), in steps of `dt` (s).
+    pub fn new(x_start: f64, x_end: f64, speed: f64, settle: f64, dt: f64) -> PassSchedule {
+        let settle_steps = (settle / dt).ceil() as u64;
+        let roll_steps = ((x_end - x_start) / (speed * dt)).ceil() as u64;
+        PassSchedule {
+            x_start,
+            x_end,
+            speed,
+            settle,
+            steps_per_pass: settle_steps + roll_steps.max(1),
+            settle_steps,
+            dt,
+        }
+    }
+
+    /// Duration of a pass, s.
+    pub fn pass_duration(&self) -> f64 {
+        self.steps_per_pass as f64 * self.dt
+    }
+
+    /// The pass (0-based) and the time into it at time `t` (s).
+    pub fn pass_at(&self, t: f64) -> (u64, f64) {
+        let tp = self.pass_duration();
+        let k = (t / tp).floor().max(0.0);
+        (k as u64, t - k * tp)
+    }
+
+    /// Whether step `n` of a pass (0-based, counted from the pass's start) is rolling.
+    pub fn rolling(&self, step_in_pass: u64) -> bool {
+        step_in_pass >= self.settle_steps
+    }
+
+    /// The drum centre's `x` at time `t`, m.
+    pub fn drum_x(&self, t: f64) -> f64 {
+        let (_, tau) = self.pass_at(t);
+        let roll = (tau - self.settle_steps as f64 * self.dt).max(0.0);
+        (self.x_start + self.speed * roll).min(self.x_end)
+    }
+}
+
+/// The temperature field of a case (module docs), °C.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum TemperatureField {
+    /// `T0` everywhere, °C.
+    Uniform {
+        /// Mix temperature, °C.
+        t0: f64,
+    },
+    /// `T0` plus the coil's rise.
+    Induction {
+        /// Mix temperature, °C.
+        t0: f64,
+        /// The calibrated rise in the coil frame.
+        rise: RiseTable,
+        /// The passes.
+        schedule: PassSchedule,
+        /// Coil centre ahead of the drum centre, m.
+        lead: f64,
+        /// Passes with the coil running.
+        heated_passes: u32,
+        /// Height of the lift's surface (depth 0), m.
+        surface: f64,
+    },
+}
+
+impl TemperatureField {
+    /// The temperature at `x` and time `t`, °C.
+    pub fn at(&self, x: &Point3<f64>, t: f64) -> f64 {
+        match self {
+            TemperatureField::Uniform { t0 } => *t0,
+            TemperatureField::Induction {
+                t0,
+                rise,
+                schedule,
+                lead,
+                heated_passes,
+                surface,
+            } => {
+                let depth = surface - x.z;
+                let (k, _) = schedule.pass_at(t);
+                let n = u64::from(*heated_passes);
+                let full = k.min(n) as f64 * rise.behind(depth);
+                let current = if k < n {
+                    rise.rise(x.x - (schedule.drum_x(t) + lead), depth)
+                } else {
+                    0.0
+                };
+                t0 + full + current
+            }
+        }
+    }
+
+    /// The lowest and highest temperatures the field can reach, °C.
+    pub fn range(&self) -> (f64, f64) {
+        match self {
+            TemperatureField::Uniform { t0 } => (*t0, *t0),
+            TemperatureField::Induction {
+                t0,
+                rise,
+                heated_passes,
+                ..
+            } => {
+                let max = rise.values.iter().cloned().fold(0.0, f64::max);
+                (*t0, t0 + f64::from(*heated_passes) * max)
+            }
+        }
+    }
+}
+
+impl ScalarField for TemperatureField {
+    fn value(&self, x: &Point3<f64>, t: f64) -> f64 {
+        self.at(x, t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_schedule_rests_then_rolls_at_the_set_speed_and_repeats() {
+        let s = PassSchedule::new(0.1, 0.5, 2.0, 0.01, 1e-3);
+        assert_eq!(s.settle_steps, 10);
+        assert_eq!(s.steps_per_pass, 10 + 200);
+        assert!((s.drum_x(0.005) - 0.1).abs() < 1e-15);
+        assert!((s.drum_x(0.01 + 0.05) - 0.2).abs() < 1e-12);
+        let tp = s.pass_duration();
+        assert!((s.drum_x(tp + 0.01 + 0.1) - 0.3).abs() < 1e-9);
+        assert_eq!(s.pass_at(2.5 * tp).0, 2);
+    }
+
+    #[test]
+    fn induction_adds_the_rise_of_the_passes_gone_by_and_of_the_running_coil() {
+        // A step rise: 10 K behind ξ < 0 (linear ramp over one cell), 0 ahead.
+        let rise = RiseTable {
+            xi0: -0.1,
+            dxi: 0.1,
+            nxi: 3,
+            dd: 0.05,
+            nd: 2,
+            values: vec![10.0, 10.0, 0.0, 10.0, 10.0, 0.0],
+        };
+        let schedule = PassSchedule::new(0.0, 1.0, 1.0, 0.0, 1e-3);
+        let f = TemperatureField::Induction {
+            t0: 60.0,
+            rise,
+            schedule,
+            lead: 0.2,
+            heated_passes: 2,
+            surface: 0.05,
+        };
+        // Pass 0 at t = 0.3 s: drum at 0.3, coil at 0.5; behind the coil: +10.
+        let behind = Point3::new(0.35, 0.0, 0.04);
+        let ahead = Point3::new(0.7, 0.0, 0.04);
+        assert!((f.at(&behind, 0.3) - 70.0).abs() < 1e-12);
+        assert!((f.at(&ahead, 0.3) - 60.0).abs() < 1e-12);
+        // Pass 1: the first pass's 10 K everywhere, plus the running coil's.
+        let tp = schedule.pass_duration();
+        assert!((f.at(&ahead, tp + 0.3) - 70.0).abs() < 1e-12);
+        assert!((f.at(&behind, tp + 0.3) - 80.0).abs() < 1e-12);
+        // Pass 2 and later: two heated passes held, no coil.
+        assert!((f.at(&ahead, 2.0 * tp + 0.3) - 80.0).abs() < 1e-12);
+        assert_eq!(f.range(), (60.0, 80.0));
+    }
+}

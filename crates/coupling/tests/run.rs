@@ -1,0 +1,195 @@
+//! Whole-run checks of the coupling on small hand-built specimens: a resumed run repeats
+//! the bits of an uninterrupted one, the induction field with zero current gives the
+//! uniform field's bits, 1 and 2 threads give the same bits, and the drum carries its
+//! weight and rolls at the set speed.
+
+use coupling::run::CaseRun;
+use coupling::{CaseScene, Scene, TemperatureField};
+use pavement_gen::{Specimen, StoneGeometry, StoneModel};
+
+fn lattice(nx: usize, ny: usize, layers: usize, d: f64) -> Specimen {
+    coupling::lattice::lattice(nx, ny, layers, d).unwrap()
+}
+
+/// A small scene over the lattice: 1 pass, few records, a soft contact for a long
+/// step.
+fn scene(l: f64, w: f64, h: f64) -> Scene {
+    let mut s = Scene::default();
+    s.specimen.length = l;
+    s.specimen.width = w;
+    s.specimen.thickness = h;
+    s.roller.passes = 2;
+    s.roller.settle_time = 0.002;
+    s.roller.margin = 0.2;
+    s.dem.young_modulus = 2.0e7;
+    // The lattice's contacts multiply as it is rolled (6 face neighbours at set-up):
+    // a step at 0.1 of the set-up's critical one stays below the critical step.
+    s.dem.dt_fraction = 0.1;
+    s.dem.speed_up = 20.0;
+    s.measure.records_per_pass = 4;
+    s.measure.midpoint_half_width = 0.25 * l;
+    s.measure.voxel = 1.0e-3;
+    s
+}
+
+fn case(t0: f64) -> CaseScene {
+    CaseScene {
+        name: "test".into(),
+        t0,
+        induction_rise: None,
+    }
+}
+
+fn world_bits(run: &CaseRun) -> Vec<u8> {
+    dem_core::io::checkpoint::to_bytes(run.world()).unwrap()
+}
+
+fn setup() -> (Scene, Specimen, StoneGeometry) {
+    let d = 0.01;
+    let sp = lattice(8, 3, 3, d);
+    let [l, w, h] = sp.box_size;
+    (
+        scene(l, w, h),
+        sp,
+        StoneGeometry::new(StoneModel::Spheres).unwrap(),
+    )
+}
+
+#[test]
+fn a_resumed_run_repeats_the_bits_of_an_uninterrupted_one() {
+    let (sc, sp, g) = setup();
+    let mut whole = CaseRun::new(&sc, &case(60.0), &sp, &g).unwrap();
+    let total = whole.total_cycles();
+    // Stop in the middle of the second pass: the drum has been moved back once.
+    let cut = total / 2 + total / 5;
+    whole.advance(total).unwrap();
+    assert!(whole.finished());
+    let mut first = CaseRun::new(&sc, &case(60.0), &sp, &g).unwrap();
+    first.advance(cut).unwrap();
+    // Through the same bytes a checkpoint holds.
+    let bytes = world_bits(&first);
+    let state = serde_json::to_string(first.state()).unwrap();
+    drop(first);
+    let world = dem_core::io::checkpoint::from_bytes(&bytes, "test").unwrap();
+    let state = serde_json::from_str(&state).unwrap();
+    let mut resumed = CaseRun::resume(&sc, &sp, &g, state, world).unwrap();
+    resumed.advance(total).unwrap();
+    assert!(resumed.finished());
+    assert_eq!(world_bits(&resumed), world_bits(&whole));
+    assert_eq!(resumed.state().records, whole.state().records);
+    assert_eq!(resumed.state().passes.len(), 2);
+}
+
+#[test]
+fn the_induction_field_at_zero_current_gives_the_uniform_fields_bits() {
+    let (sc, sp, g) = setup();
+    let mut uniform = CaseRun::new(&sc, &case(60.0), &sp, &g).unwrap();
+    let start = CaseRun::new(&sc, &case(60.0), &sp, &g).unwrap();
+    let mut state = start.state().clone();
+    // A coil heating nothing: every rise 0 (zero current, q ∝ I²).
+    let rise = coupling::RiseTable {
+        xi0: -0.5,
+        dxi: 0.01,
+        nxi: 101,
+        dd: 0.01,
+        nd: 4,
+        values: vec![0.0; 404],
+    };
+    state.field = TemperatureField::Induction {
+        t0: 60.0,
+        rise,
+        schedule: state.schedule,
+        lead: 0.5,
+        heated_passes: 1,
+        surface: sp.box_size[2],
+    };
+    let world = dem_core::io::checkpoint::from_bytes(&world_bits(&start), "t").unwrap();
+    let mut zero = CaseRun::resume(&sc, &sp, &g, state, world).unwrap();
+    let n = uniform.total_cycles() / 3;
+    uniform.advance(n).unwrap();
+    zero.advance(n).unwrap();
+    assert_eq!(world_bits(&zero), world_bits(&uniform));
+}
+
+#[test]
+fn one_and_two_threads_give_the_same_bits() {
+    let (sc, sp, g) = setup();
+    // Every parallel loop of more than one item splits.
+    dem_core::split::set_divisor(1 << 20);
+    let go = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut r = CaseRun::new(&sc, &case(120.0), &sp, &g).unwrap();
+            r.advance(r.total_cycles() / 2).unwrap();
+            (world_bits(&r), r.state().records.clone())
+        })
+    };
+    let one = go(1);
+    let two = go(2);
+    dem_core::split::set_divisor(1);
+    assert_eq!(one.0, two.0);
+    assert_eq!(one.1, two.1);
+}
+
+#[test]
+fn the_drum_carries_its_weight_and_rolls_at_the_set_speed() {
+    use dem_core::wall::WallMotion;
+    let (mut sc, sp, g) = setup();
+    // A long rest: the drum's vertical mode is damped only by the contact dashpots of
+    // light stones, so it rings for a while; the mean over 0.5 s averages it out.
+    sc.roller.settle_time = 1.0;
+    sc.roller.passes = 1;
+    let mut run = CaseRun::new(&sc, &case(60.0), &sp, &g).unwrap();
+    let s = run.state().schedule;
+    let (m, k) = (run.state().drum_mass, run.state().drum);
+    let weight = m * sc.specimen.pack.gravity;
+    let drum = |run: &CaseRun| match run.world().walls().motion(k) {
+        WallMotion::Driven(d) => (d.reaction().z, d.velocity().z),
+        WallMotion::Kinematic => panic!("the drum is driven"),
+    };
+    // The first half of the rest: the drum falls its clearance and rings.
+    run.advance(s.settle_steps / 2).unwrap();
+    // The second half: trapezoid mean of the reaction and the drum's velocity change.
+    let (mut r_prev, v0) = drum(&run);
+    let (mut sum, mut vmax) = (0.0, v0.abs());
+    let n = s.settle_steps - s.settle_steps / 2;
+    for _ in 0..n {
+        run.advance(1).unwrap();
+        let (r, v) = drum(&run);
+        sum += 0.5 * (r_prev + r);
+        r_prev = r;
+        vmax = vmax.max(v.abs());
+    }
+    let (_, v1) = drum(&run);
+    let t = n as f64 * s.dt;
+    let mean = sum / n as f64;
+    // Momentum of the drum over the window (velocity Verlet is exact in it):
+    // mean R = M g + M (v1 − v0)/T, to round-off.
+    let balance = weight + m * (v1 - v0) / t;
+    assert!(
+        (mean - balance).abs() < 1e-9 * weight,
+        "mean reaction {mean} N vs M g + M dv/T = {balance} N"
+    );
+    // The ringing bound: |mean R − M g| ≤ 2 M max|v| / T, and the window is long enough
+    // for it to be tight (under 10 % of the weight).
+    let ring = 2.0 * m * vmax / t;
+    assert!(ring < 0.1 * weight, "ringing bound {ring} N of {weight} N");
+    assert!(
+        (mean - weight).abs() <= ring,
+        "mean reaction {mean} N vs weight {weight} N, ringing bound {ring} N"
+    );
+    // Rolling: the centre advances by v·Δt per cycle, exactly as prescribed.
+    let x0 = run.world().walls().get(k).position().x;
+    let steps = (s.steps_per_pass - s.settle_steps) / 2;
+    run.advance(steps).unwrap();
+    let x1 = run.world().walls().get(k).position().x;
+    let want = steps as f64 * s.speed * s.dt;
+    assert!(
+        ((x1 - x0) - want).abs() < 1e-12 * (1.0 + want),
+        "{} vs {want}",
+        x1 - x0
+    );
+}

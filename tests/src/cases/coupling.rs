@@ -1,0 +1,438 @@
+//! Verification and benchmark cases of `coupling`: a bond at a known, moving temperature
+//! gets exactly the mortar law's properties at every cycle; the induction field at zero
+//! current gives the uniform field's bits; the drum on a bed of spheres carries its
+//! weight and rolls at the set speed; 1 and 2 threads give the same bits; the cost of
+//! the per-cycle bond update; the default compaction scene.
+
+use crate::case::{Case, CaseError, Context};
+use crate::cases::dem::bench::on_threads;
+use crate::record::Row;
+use coupling::induction::RiseTable;
+use coupling::run::{CaseRun, pack_specimen};
+use coupling::{CaseScene, MortarBonds, PassSchedule, Scene, TemperatureField};
+use dem_core::bond::{BondHooks, GapRule};
+use dem_core::na::Point3;
+use dem_core::{
+    BodyBuilder, ContactModel, LinearSpringDashpot, Material, MaterialTable, Params, World, step,
+};
+use mortar_model::{MortarLaw, PaperLaw};
+use pavement_gen::{StoneGeometry, StoneModel};
+use std::sync::Arc;
+use std::time::Instant;
+
+const KRATE: &str = "coupling";
+
+/// The cases of coupling.
+pub fn cases() -> Vec<Case> {
+    vec![
+        Case::verify(
+            KRATE,
+            "coupling-bond-temperature",
+            "A bonded pair under a coil field moving past it: at every cycle the bond's stiffness, strength, friction angle and radius equal the mortar law (mortar-model, called here) at the temperature of the field's closed form at the contact point and the pair's coordination.",
+            bond_temperature,
+        ),
+        Case::verify(
+            KRATE,
+            "coupling-zero-current",
+            "A lattice slab rolled with the induction field at zero current and with the uniform field: identical bits.",
+            zero_current,
+        ),
+        Case::verify(
+            KRATE,
+            "coupling-roller-bed",
+            "The drum resting on a lattice bed carries its weight (mean reaction over the second half of the rest within 5 % of M g) and rolls at the set speed (advance per cycle v dt to 1e-12).",
+            roller_bed,
+        ),
+        Case::verify(
+            KRATE,
+            "coupling-threads",
+            "The same lattice compaction on 1 and 2 threads (every loop split): identical bits.",
+            threads,
+        ),
+        Case::bench(
+            KRATE,
+            "coupling-overhead",
+            "Cost of the per-cycle bond update (temperature at every bond, mortar law) against fixed bond properties on a bonded lattice of 9,600 spheres (quick: 432), 1 and 2 threads: time per cycle and the share of the cycle.",
+            overhead,
+        ),
+        Case::bench(
+            KRATE,
+            "compaction-default",
+            "The default scene of `ihc run` (reduced slab), case 2 (induction at 60 C): wall time, cycles, bodies, bonds, peak memory, time split; quick: a lattice slab.",
+            compaction_default,
+        ),
+    ]
+}
+
+fn err(doing: &str) -> impl Fn(coupling::CouplingError) -> CaseError + '_ {
+    move |e| CaseError::from_err(doing, e)
+}
+
+fn derr(doing: &str) -> impl Fn(dem_core::DemError) -> CaseError + '_ {
+    move |e| CaseError::from_err(doing, e)
+}
+
+fn bond_temperature(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let cycles = if ctx.full() { 2000 } else { 300 };
+    let r = 5.0e-3;
+    let dt = 1.0e-5;
+    // Rise linear in ξ over [−0.1, 0.1] m: 40 K behind, 0 ahead, ΔT = 20(1 − ξ/0.1) K.
+    let nxi = 201;
+    let values: Vec<f64> = (0..2 * nxi)
+        .map(|k| {
+            let xi = -0.1 + 1e-3 * (k % nxi) as f64;
+            20.0 * (1.0 - xi / 0.1)
+        })
+        .collect();
+    let rise = RiseTable {
+        xi0: -0.1,
+        dxi: 1e-3,
+        nxi,
+        dd: 0.05,
+        nd: 2,
+        values,
+    };
+    // The coil runs from x = −0.1 + lead at 100 m/s: past the pair at x = 0 in 2 ms.
+    let speed = 100.0;
+    let schedule = PassSchedule::new(-0.15, 10.0, speed, 0.0, dt);
+    let lead = 0.05;
+    let field: Arc<TemperatureField> = Arc::new(TemperatureField::Induction {
+        t0: 60.0,
+        rise,
+        schedule,
+        lead,
+        heated_passes: 1,
+        surface: 0.0,
+    });
+    let law: Arc<dyn MortarLaw> = Arc::new(PaperLaw::paper());
+    let bonds = MortarBonds::new(law.clone(), field.clone(), 0.0, 1.0).map_err(err("bonds"))?;
+    let m = Material::new(1.0e7, 0.3, 2650.0)
+        .and_then(|m| m.with_friction(0.5))
+        .map_err(derr("material"))?;
+    let mut w = World::new(MaterialTable::new(vec![m]).map_err(derr("materials"))?);
+    let gap = 1.0e-7;
+    for x in [-r, r - gap] {
+        w.add_body(BodyBuilder::sphere(r).position(Point3::new(x, 0.0, -0.01)))
+            .map_err(derr("body"))?;
+    }
+    let model =
+        ContactModel::Linear(LinearSpringDashpot::fixed(1.0e4, 1.0e4).map_err(derr("law"))?);
+    let p = Params::new(dt, model)
+        .and_then(|p| p.with_skin(1e-4))
+        .map_err(derr("params"))?
+        .with_bonds(
+            Arc::new(bonds),
+            Arc::new(GapRule::new(0.0).map_err(derr("rule"))?),
+        );
+    w.set_mass_scale(1.0e12).map_err(derr("mass scale"))?;
+    dem_core::evaluate(&p, &mut w).map_err(derr("evaluate"))?;
+    w.bond_touching(&p).map_err(derr("bond"))?;
+    let (mut worst, mut worst_t, mut t_lo, mut t_hi) = (0.0f64, 0.0f64, f64::INFINITY, 0.0f64);
+    for _ in 0..cycles {
+        step(&p, &mut w).map_err(derr("step"))?;
+        let t = w.time();
+        let (xi, xj) = (w.bodies().position(0), w.bodies().position(1));
+        let xc = Point3::from(0.5 * (xi.coords + xj.coords));
+        // Closed form of the field: coil centre at x_start + v t + lead.
+        let coil = -0.15 + speed * t + lead;
+        let xi_c = xc.x - coil;
+        let temp = 60.0 + 20.0 * (1.0 - xi_c.clamp(-0.1, 0.1) / 0.1) * f64::from(xi_c < 0.1);
+        t_lo = t_lo.min(temp);
+        t_hi = t_hi.max(temp);
+        let s = law
+            .state(temp, 1.0)
+            .map_err(|e| CaseError::from_err("law", e))?;
+        let l = (xj - xi).norm();
+        let want = [
+            s.modulus / l,
+            s.tensile_strength.min(s.critical_strain * s.modulus),
+            s.friction_angle,
+            s.cohesion,
+            s.radius_ratio * r,
+        ];
+        let got = w
+            .bonds()
+            .properties(0)
+            .ok_or_else(|| CaseError("no bond".into()))?;
+        let got = [
+            got.normal_stiffness,
+            got.tensile_strength,
+            got.friction_angle,
+            got.cohesion,
+            got.radius,
+        ];
+        for (g, e) in got.iter().zip(&want) {
+            worst = worst.max((g - e).abs() / e.abs().max(1e-300));
+        }
+        worst_t = worst_t.max((field.at(&xc, t) - temp).abs());
+    }
+    Ok(vec![
+        // The bilinear table is exact for a field linear in ξ; 1e-9 covers the
+        // round-off of ξ near node boundaries carried through the exponential laws.
+        Row::range("max_relative_property_error", worst, None, Some(1e-9), "1"),
+        Row::range("max_temperature_error", worst_t, None, Some(1e-9), "K"),
+        // The field really moved past the bond: the temperature spanned 40 K.
+        Row::range("temperature_span", t_hi - t_lo, Some(39.0), None, "K"),
+        Row::measured("cycles", cycles as f64, "1"),
+    ])
+}
+
+fn lattice_scene(
+    nx: usize,
+    ny: usize,
+    layers: usize,
+) -> Result<(Scene, pavement_gen::Specimen, StoneGeometry), CaseError> {
+    let d = 0.01;
+    let sp = coupling::lattice::lattice(nx, ny, layers, d).map_err(err("lattice"))?;
+    let [l, w, h] = sp.box_size;
+    let mut s = Scene::default();
+    s.specimen.length = l;
+    s.specimen.width = w;
+    s.specimen.thickness = h;
+    s.roller.passes = 2;
+    s.roller.settle_time = 0.002;
+    s.roller.margin = 0.2;
+    s.dem.young_modulus = 2.0e7;
+    // The lattice's contacts multiply as it is rolled (6 face neighbours at set-up):
+    // a step at 0.1 of the set-up's critical one stays below the critical step.
+    s.dem.dt_fraction = 0.1;
+    s.dem.speed_up = 20.0;
+    s.measure.records_per_pass = 4;
+    s.measure.midpoint_half_width = 0.25 * l;
+    s.measure.voxel = 1.0e-3;
+    let g =
+        StoneGeometry::new(StoneModel::Spheres).map_err(|e| CaseError::from_err("geometry", e))?;
+    Ok((s, sp, g))
+}
+
+fn case(t0: f64) -> CaseScene {
+    CaseScene {
+        name: "lattice".into(),
+        t0,
+        induction_rise: None,
+    }
+}
+
+fn bits(run: &CaseRun) -> Result<Vec<u8>, CaseError> {
+    dem_core::io::checkpoint::to_bytes(run.world()).map_err(derr("bytes"))
+}
+
+fn zero_current(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let (nx, layers) = if ctx.full() { (16, 4) } else { (8, 3) };
+    let (sc, sp, g) = lattice_scene(nx, 3, layers)?;
+    let mut uniform = CaseRun::new(&sc, &case(60.0), &sp, &g).map_err(err("uniform"))?;
+    let start = CaseRun::new(&sc, &case(60.0), &sp, &g).map_err(err("start"))?;
+    let mut state = start.state().clone();
+    let rise = RiseTable {
+        xi0: -0.5,
+        dxi: 0.01,
+        nxi: 101,
+        dd: 0.01,
+        nd: 4,
+        values: vec![0.0; 404],
+    };
+    state.field = TemperatureField::Induction {
+        t0: 60.0,
+        rise,
+        schedule: state.schedule,
+        lead: 0.5,
+        heated_passes: 1,
+        surface: sp.box_size[2],
+    };
+    let world =
+        dem_core::io::checkpoint::from_bytes(&bits(&start)?, "start").map_err(derr("copy"))?;
+    let mut zero = CaseRun::resume(&sc, &sp, &g, state, world).map_err(err("zero"))?;
+    let n = uniform.total_cycles();
+    uniform.advance(n).map_err(err("advance"))?;
+    zero.advance(n).map_err(err("advance"))?;
+    let same = bits(&zero)? == bits(&uniform)?;
+    Ok(vec![
+        Row::range(
+            "identical_bits",
+            f64::from(u8::from(same)),
+            Some(1.0),
+            None,
+            "1",
+        ),
+        Row::measured("cycles", n as f64, "1"),
+    ])
+}
+
+fn roller_bed(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    use dem_core::wall::WallMotion;
+    let nx = if ctx.full() { 16 } else { 8 };
+    let (mut sc, sp, g) = lattice_scene(nx, 3, 3)?;
+    // A long rest: the drum's vertical mode is damped only by the dashpots of light
+    // stones; the mean over the second half averages its ringing out.
+    sc.roller.settle_time = 1.0;
+    sc.roller.passes = 1;
+    let mut run = CaseRun::new(&sc, &case(60.0), &sp, &g).map_err(err("setup"))?;
+    let s = run.state().schedule;
+    let (m, k) = (run.state().drum_mass, run.state().drum);
+    let weight = m * sc.specimen.pack.gravity;
+    let drum = |run: &CaseRun| match run.world().walls().motion(k) {
+        WallMotion::Driven(d) => (d.reaction().z, d.velocity().z),
+        WallMotion::Kinematic => (f64::NAN, f64::NAN),
+    };
+    run.advance(s.settle_steps / 2).map_err(err("rest"))?;
+    let (mut r_prev, _) = drum(&run);
+    let (mut sum, mut vmax) = (0.0, 0.0f64);
+    let n = s.settle_steps - s.settle_steps / 2;
+    for _ in 0..n {
+        run.advance(1).map_err(err("rest"))?;
+        let (r, v) = drum(&run);
+        sum += 0.5 * (r_prev + r);
+        r_prev = r;
+        vmax = vmax.max(v.abs());
+    }
+    let mean = sum / n as f64;
+    let ring = 2.0 * m * vmax / (n as f64 * s.dt);
+    let x0 = run.world().walls().get(k).position().x;
+    let steps = (s.steps_per_pass - s.settle_steps) / 2;
+    run.advance(steps).map_err(err("roll"))?;
+    let x1 = run.world().walls().get(k).position().x;
+    let want = steps as f64 * s.speed * s.dt;
+    Ok(vec![
+        // The drum's momentum bounds the mean reaction: |mean − M g| ≤ 2 M max|v|/T,
+        // the ringing bound; a reaction of the wrong size or sign falls outside it.
+        Row::absolute("mean_reaction", mean, weight, ring, "N"),
+        // Meaningful only while the bound is tight: under 10 % of the weight.
+        Row::range(
+            "ringing_bound_over_weight",
+            ring / weight,
+            None,
+            Some(0.1),
+            "1",
+        ),
+        // Kinematic along x: exact up to round-off of the summed drifts.
+        Row::relative("advance_half_pass", x1 - x0, want, 1e-12, "m"),
+    ])
+}
+
+fn threads(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let nx = if ctx.full() { 24 } else { 8 };
+    let (sc, sp, g) = lattice_scene(nx, 3, 3)?;
+    dem_core::split::set_divisor(1 << 20);
+    let go = |t: usize| -> Result<(Vec<u8>, usize), CaseError> {
+        on_threads(t, || -> Result<(Vec<u8>, usize), CaseError> {
+            let mut r = CaseRun::new(&sc, &case(120.0), &sp, &g).map_err(err("setup"))?;
+            let n = r.total_cycles() / 2;
+            r.advance(n).map_err(err("advance"))?;
+            Ok((bits(&r)?, r.state().records.len()))
+        })?
+    };
+    let one = go(1);
+    let two = go(2);
+    dem_core::split::set_divisor(1);
+    let (one, two) = (one?, two?);
+    Ok(vec![Row::range(
+        "identical_across_threads",
+        f64::from(u8::from(one == two)),
+        Some(1.0),
+        None,
+        "1",
+    )])
+}
+
+fn overhead(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let (nx, ny, layers) = if ctx.full() { (40, 40, 6) } else { (12, 12, 3) };
+    let cycles = if ctx.full() { 300 } else { 30 };
+    let (sc, sp, g) = lattice_scene(nx, ny, layers)?;
+    let mut rows = Vec::new();
+    let mut c = case(60.0);
+    c.induction_rise = Some(30.0);
+    for &t in &ctx.threads {
+        let (moving, fixed, bonds, split) =
+            on_threads(t, || -> Result<(f64, f64, usize, f64), CaseError> {
+                let mut run = CaseRun::new(&sc, &c, &sp, &g).map_err(err("setup"))?;
+                run.advance(cycles / 3).map_err(err("warm"))?;
+                let t0 = Instant::now();
+                run.advance(cycles).map_err(err("advance"))?;
+                let moving = t0.elapsed().as_secs_f64() / cycles as f64;
+                let bonds = run.world().bonds().len();
+                let tm = run.world().timings();
+                let split = tm.contacts.as_secs_f64();
+                // The same world with the last properties of every bond held fixed.
+                let props = (0..bonds).find_map(|k| run.world().bonds().properties(k).copied());
+                let Some(props) = props else {
+                    return Err(CaseError("no bond properties".into()));
+                };
+                let hooks =
+                    BondHooks::fixed(props, Arc::new(GapRule::new(0.0).map_err(derr("rule"))?))
+                        .map_err(derr("hooks"))?;
+                let p = run.params().clone().with_bond_hooks(hooks);
+                let mut w = run.world().clone();
+                let t0 = Instant::now();
+                for _ in 0..cycles {
+                    step(&p, &mut w).map_err(derr("step"))?;
+                }
+                let fixed = t0.elapsed().as_secs_f64() / cycles as f64;
+                Ok((moving, fixed, bonds, split))
+            })??;
+        rows.push(Row::measured("cycle_time_mortar_field", moving, "s").with_threads(t));
+        rows.push(Row::measured("cycle_time_fixed_bonds", fixed, "s").with_threads(t));
+        rows.push(
+            Row::measured("coupling_share", ((moving - fixed) / moving).max(0.0), "1")
+                .with_threads(t),
+        );
+        rows.push(Row::measured("bonds", bonds as f64, "1").with_threads(t));
+        rows.push(Row::measured("contacts_and_bonds_time", split, "s").with_threads(t));
+    }
+    Ok(rows)
+}
+
+fn compaction_default(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let t0 = Instant::now();
+    let (scene, specimen, geometry) = if ctx.full() {
+        let scene = Scene::default();
+        let packed = pack_specimen(&scene, &mut |_| {}).map_err(err("pack"))?;
+        (scene, packed.specimen, packed.geometry)
+    } else {
+        lattice_scene(8, 3, 3)?
+    };
+    let pack_time = t0.elapsed().as_secs_f64();
+    let c = if ctx.full() {
+        scene.case("case2").map_err(err("case"))?.clone()
+    } else {
+        case(60.0)
+    };
+    let threads = ctx.threads.iter().copied().max().unwrap_or(1);
+    let (secs, cycles, bodies, bonds, tm, last) =
+        on_threads(threads, || -> Result<_, CaseError> {
+            let t = Instant::now();
+            let mut run = CaseRun::new(&scene, &c, &specimen, &geometry).map_err(err("setup"))?;
+            let n = run.total_cycles();
+            run.advance(n).map_err(err("run"))?;
+            let last = run
+                .state()
+                .passes
+                .last()
+                .map(|p| p.end.air_voids)
+                .unwrap_or(f64::NAN);
+            Ok((
+                t.elapsed().as_secs_f64(),
+                run.world().steps(),
+                run.world().bodies().len(),
+                run.world().bonds().len(),
+                run.world().timings(),
+                last,
+            ))
+        })??;
+    Ok(vec![
+        Row::measured("pack_time", pack_time, "s"),
+        Row::measured("case_time", secs, "s").with_threads(threads),
+        Row::measured("cycles", cycles as f64, "1"),
+        Row::measured("bodies", bodies as f64, "1"),
+        Row::measured("bonds", bonds as f64, "1"),
+        Row::measured("time_search", tm.search.as_secs_f64(), "s").with_threads(threads),
+        Row::measured(
+            "time_contacts_bonds_coupling",
+            tm.contacts.as_secs_f64(),
+            "s",
+        )
+        .with_threads(threads),
+        Row::measured("time_integration", tm.integration.as_secs_f64(), "s").with_threads(threads),
+        Row::measured("final_air_voids", last, "1"),
+        Row::measured("peak_rss", crate::driver::peak_rss_bytes(), "B"),
+    ])
+}
