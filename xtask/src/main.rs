@@ -8,11 +8,20 @@
 //!   `docs/verification.md` refreshed.
 //! - `cargo xtask bench [CASE|PREFIX…] [--threads 1,2] [--no-peers]`: the same for the
 //!   benchmarks, `target/bench/` and `docs/benchmarks.md`.
+//! - `cargo xtask doc [CARGO DOC ARGS…]`: `cargo doc` with the given arguments, then
+//!   the KaTeX bundle (`assets/katex`) copied to `<target>/doc/katex/`, where the pages'
+//!   loader finds it with no network whatever the target directory; `--open` opens the
+//!   docs after the copy.
+//! - `cargo xtask api [--bless]`: the docs built, then the public items of every library
+//!   crate compared with the snapshot `docs/api/<crate>.txt` (`--bless` rewrites it);
+//!   see `api.rs`.
 //! - `--render-only` with either: run nothing, re-render the table from the records
 //!   already present.
 //!
 //! The cases themselves live in the `tests` crate (`tests/src/registry.rs`); this
 //! binary only orders cargo about, so it builds with no dependencies.
+
+mod api;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -43,9 +52,12 @@ const CI_STEPS: &[Step] = &[
     (
         "docs",
         &["doc", "--workspace", "--no-deps"],
-        &[("RUSTDOCFLAGS", "-D warnings")],
+        &[("RUSTDOCFLAGS", DOC_FLAGS)],
     ),
 ];
+
+/// The rustdoc flags of the `docs` step (and of `cargo xtask api`, which reuses its pages).
+const DOC_FLAGS: &str = "-D warnings";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -58,6 +70,8 @@ fn main() -> ExitCode {
         "ci" => ci(&root),
         "verify" => cases(&root, "verify", rest),
         "bench" => cases(&root, "bench", rest),
+        "doc" => doc(&root, rest),
+        "api" => api(&root, rest),
         "-h" | "--help" | "help" => {
             println!("{USAGE}");
             Ok(())
@@ -73,7 +87,7 @@ fn main() -> ExitCode {
     }
 }
 
-const USAGE: &str = "usage: cargo xtask <ci | verify [CASE…] [--quick] [--render-only] | bench [CASE…] [--threads 1,2] [--no-peers] [--render-only]>";
+const USAGE: &str = "usage: cargo xtask <ci | api [--bless] | doc [CARGO DOC ARGS…] | verify [CASE…] [--quick] [--render-only] | bench [CASE…] [--threads 1,2] [--no-peers] [--render-only]>";
 
 fn workspace_root() -> PathBuf {
     // xtask/ sits directly under the workspace root.
@@ -97,7 +111,111 @@ fn ci(root: &Path) -> Result<(), u8> {
         }
         run(cmd, label)?;
     }
+    eprintln!("==> api: public items against docs/api/ ({})", api::BLESS);
+    api(root, &[])?;
     eprintln!("==> all checks passed");
+    Ok(())
+}
+
+/// `cargo doc ARGS`, then the KaTeX bundle copied next to the pages (see
+/// `assets/katex/README.md`), then `--open` if asked.
+fn doc(root: &Path, rest: &[String]) -> Result<(), u8> {
+    let open = rest.iter().any(|a| a == "--open");
+    let args: Vec<&String> = rest.iter().filter(|a| *a != "--open").collect();
+    let mut cmd = cargo();
+    cmd.current_dir(root).arg("doc").args(&args);
+    run(cmd, "doc")?;
+    let dest = target_dir(root).join("doc").join("katex");
+    if let Err(e) = copy_dir(&root.join("assets").join("katex"), &dest) {
+        eprintln!("error: cannot copy KaTeX to {}: {e}", dest.display());
+        return Err(1);
+    }
+    eprintln!("==> KaTeX copied to {}", dest.display());
+    if open {
+        let mut cmd = cargo();
+        cmd.current_dir(root).arg("doc").args(&args).arg("--open");
+        run(cmd, "doc --open")?;
+    }
+    Ok(())
+}
+
+/// The target directory cargo uses: `CARGO_TARGET_DIR` or `<root>/target`.
+fn target_dir(root: &Path) -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .map(|t| if t.is_absolute() { t } else { root.join(t) })
+        .unwrap_or_else(|| root.join("target"))
+}
+
+/// Builds the docs as the `docs` step of CI does (a no-op right after it), then checks
+/// or, with `--bless`, rewrites every library crate's API snapshot.
+fn api(root: &Path, rest: &[String]) -> Result<(), u8> {
+    let bless = rest.iter().any(|a| a == "--bless");
+    let mut cmd = cargo();
+    cmd.current_dir(root)
+        .args(["doc", "--workspace", "--no-deps"])
+        .env("RUSTDOCFLAGS", DOC_FLAGS);
+    run(cmd, "api docs")?;
+    let doc_root = target_dir(root).join("doc");
+    let crates = api::library_crates(root).map_err(|e| {
+        eprintln!("error: {e}");
+        1u8
+    })?;
+    let dir = root.join("docs").join("api");
+    let mut failed = Vec::new();
+    for krate in &crates {
+        let now = api::snapshot(&doc_root, krate).map_err(|e| {
+            eprintln!("error: {e}");
+            1u8
+        })?;
+        let file = dir.join(format!("{krate}.txt"));
+        if bless {
+            if let Err(e) = std::fs::create_dir_all(&dir).and_then(|()| std::fs::write(&file, &now)) {
+                eprintln!("error: cannot write {}: {e}", file.display());
+                return Err(1);
+            }
+            eprintln!("==> wrote {}", file.display());
+            continue;
+        }
+        match std::fs::read_to_string(&file) {
+            Ok(old) if old == now => eprintln!("==> public API of {krate}: unchanged"),
+            Ok(old) => {
+                eprintln!(
+                    "error: the public API of {krate} differs from docs/api/{krate}.txt at {}",
+                    api::first_difference(&old, &now)
+                );
+                failed.push(krate.clone());
+            }
+            Err(_) => {
+                eprintln!("error: no API snapshot docs/api/{krate}.txt for {krate}");
+                failed.push(krate.clone());
+            }
+        }
+    }
+    if failed.is_empty() {
+        return Ok(());
+    }
+    eprintln!(
+        "error: public API changed in {}. If the change is intended, run `{}` and commit \
+         docs/api/ (the diff is the API change to review).",
+        failed.join(", "),
+        api::BLESS
+    );
+    Err(1)
+}
+
+/// Copies the files under `from` to `to`, creating directories as needed.
+fn copy_dir(from: &Path, to: &Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(to)?;
+    for entry in std::fs::read_dir(from)? {
+        let entry = entry?;
+        let dest = to.join(entry.file_name());
+        if entry.file_type()?.is_dir() {
+            copy_dir(&entry.path(), &dest)?;
+        } else {
+            std::fs::copy(entry.path(), dest)?;
+        }
+    }
     Ok(())
 }
 

@@ -1,4 +1,6 @@
 #![doc = include_str!("../README.md")]
+// The KaTeX loader that typesets the guide's maths (assets/katex/README.md).
+#![doc = include_str!("../katex-header.html")]
 #![cfg_attr(docsrs, feature(doc_cfg))]
 // Element kernels index several parallel arrays by local basis number.
 #![allow(clippy::needless_range_loop)]
