@@ -39,7 +39,10 @@ pub fn snapshot(doc_root: &Path, krate: &str) -> Result<String, String> {
                     lines.push(format!("  {}", header));
                 }
             }
-            for id in ["trait-implementations-list", "synthetic-implementations-list"] {
+            for id in [
+                "trait-implementations-list",
+                "synthetic-implementations-list",
+            ] {
                 if let Some(list) = section(&page, id) {
                     for header in impl_headers(list) {
                         lines.push(format!("  {}", header));
@@ -52,9 +55,8 @@ pub fn snapshot(doc_root: &Path, krate: &str) -> Result<String, String> {
     for (module, reexports) in reexports(&dir, krate)? {
         items.insert(format!("re-exports of {module}"), reexports);
     }
-    let mut out = format!(
-        "# Public API of {krate}, from its rustdoc pages. Refresh with `{BLESS}`.\n"
-    );
+    let mut out =
+        format!("# Public API of {krate}, from its rustdoc pages. Refresh with `{BLESS}`.\n");
     for (item, lines) in items {
         out.push('\n');
         out.push_str(&item);
@@ -297,7 +299,10 @@ mod tests {
         assert_eq!(impl_headers(list), vec!["impl Clone for X".to_owned()]);
         assert_eq!(
             headers(list),
-            vec!["impl Clone for X".to_owned(), "  fn clone(&self) -> X".to_owned()]
+            vec![
+                "impl Clone for X".to_owned(),
+                "  fn clone(&self) -> X".to_owned()
+            ]
         );
     }
 
@@ -305,6 +310,9 @@ mod tests {
     fn first_difference_names_the_line() {
         let d = first_difference("a\nb\nc\n", "a\nx\nc\n");
         assert!(d.starts_with("line 2:"), "{d}");
-        assert!(d.contains("snapshot: b") && d.contains("now:      x"), "{d}");
+        assert!(
+            d.contains("snapshot: b") && d.contains("now:      x"),
+            "{d}"
+        );
     }
 }

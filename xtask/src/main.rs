@@ -1,8 +1,9 @@
 //! Workspace automation, run as `cargo xtask <task>` (alias in `.cargo/config.toml`).
 //!
 //! - `cargo xtask ci`: the exact list of checks `.ci/run` runs: rustfmt, clippy with
-//!   `-D warnings`, the README's test command (`cargo test --workspace`), and the docs
-//!   with `-D warnings`. One list, so local and CI checks cannot drift.
+//!   `-D warnings`, the README's test command (`cargo test --workspace`), the docs
+//!   with `-D warnings`, the public-API snapshot, `cargo package` and `cargo publish
+//!   --dry-run` of every publishable crate. One list, so local and CI checks cannot drift.
 //! - `cargo xtask verify [CASE|PREFIX…] [--quick]`: every verification case (or the named
 //!   ones) in release mode; one JSON record per case in `target/verify/`, and
 //!   `docs/verification.md` refreshed.
@@ -53,6 +54,37 @@ const CI_STEPS: &[Step] = &[
         "docs",
         &["doc", "--workspace", "--no-deps"],
         &[("RUSTDOCFLAGS", DOC_FLAGS)],
+    ),
+    // Every publishable crate packaged and built from its .crate alone, siblings resolved
+    // from the packages made in the same run (cargo's local overlay of the workspace),
+    // then the publish itself rehearsed in dependency order. `--allow-dirty`: the checks
+    // run on work in progress too; the published state is what is committed.
+    (
+        "package",
+        &[
+            "package",
+            "--workspace",
+            "--exclude",
+            "tests",
+            "--exclude",
+            "xtask",
+            "--allow-dirty",
+        ],
+        &[],
+    ),
+    (
+        "publish dry run",
+        &[
+            "publish",
+            "--dry-run",
+            "--workspace",
+            "--exclude",
+            "tests",
+            "--exclude",
+            "xtask",
+            "--allow-dirty",
+        ],
+        &[],
     ),
 ];
 
@@ -110,9 +142,15 @@ fn ci(root: &Path) -> Result<(), u8> {
             cmd.env(k, v);
         }
         run(cmd, label)?;
+        if *label == "docs" {
+            // reads the pages the docs step has just built
+            eprintln!(
+                "==> api: public items against docs/api/ (refresh: {})",
+                api::BLESS
+            );
+            api(root, &[])?;
+        }
     }
-    eprintln!("==> api: public items against docs/api/ ({})", api::BLESS);
-    api(root, &[])?;
     eprintln!("==> all checks passed");
     Ok(())
 }
@@ -170,7 +208,8 @@ fn api(root: &Path, rest: &[String]) -> Result<(), u8> {
         })?;
         let file = dir.join(format!("{krate}.txt"));
         if bless {
-            if let Err(e) = std::fs::create_dir_all(&dir).and_then(|()| std::fs::write(&file, &now)) {
+            if let Err(e) = std::fs::create_dir_all(&dir).and_then(|()| std::fs::write(&file, &now))
+            {
                 eprintln!("error: cannot write {}: {e}", file.display());
                 return Err(1);
             }

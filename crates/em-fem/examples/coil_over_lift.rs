@@ -8,10 +8,12 @@
 //!    thin circular loop, `L = μ0·R·(ln(8R/g) − 2)`, `g = 0.44705·b` the geometric mean
 //!    distance of a square section from itself (Rosa & Grover 1916, eqs. 7 and 152;
 //!    valid to O((b/R)²), here about 1 %);
-//! 2. solves it over the lift at 10–80 kHz and prints the Joule power in the lift and
-//!    `P/f²`: with a skin depth of metres the lift is thin, `q = ½σω²|A|²` with `A` set
-//!    by the coil, so `P/f²` stays constant (a change in the coil's resistance `ΔR`
-//!    gives the same power, `P = ½·ΔR·I²`, by Poynting's theorem).
+//! 2. solves it over the lift at 10–80 kHz and prints the Joule power in the lift, `P/f²`
+//!    and `½·ΔR·I²`, the change of the coil's resistance made by the lift, which equals
+//!    `P` by Poynting's theorem. While the skin depth (0.50 m at 10 kHz, 0.18 m at
+//!    80 kHz) is large against the 80 mm lift, the lift is thin: `q = ½σω²|A|²` with `A`
+//!    set by the coil, and `P/f²` stays constant; it falls by some per cent at 80 kHz,
+//!    where the eddy currents begin to screen the lift from the coil.
 //!
 //! `cargo run --release -p em-fem --example coil_over_lift` (a few seconds).
 
@@ -24,7 +26,10 @@ const B: f64 = 0.010; // m, side of its square section
 const GAP: f64 = 0.015; // m, lift surface to the coil's lower face
 const DEPTH: f64 = 0.080; // m, lift thickness
 const FAR: f64 = 1.0; // m, A = 0 on r = FAR and z = ±FAR (10 R: the dipole field is ~1e-3)
-const (AIR, LIFT, COIL): (u32, u32, u32) = (1, 2, 3);
+// region tags
+const AIR: u32 = 1;
+const LIFT: u32 = 2;
+const COIL: u32 = 3;
 
 fn solve(f: f64, lift: Material) -> Result<EddySolution, Box<dyn std::error::Error>> {
     let h = 1.0e-3; // m, elements in and next to the coil and at the surface
@@ -56,7 +61,12 @@ fn solve(f: f64, lift: Material) -> Result<EddySolution, Box<dyn std::error::Err
         .frequency(f)
         .material(AIR, Material::air())
         .material(LIFT, lift)
-        .coil(Coil::new("turn", &[(COIL, 1.0)], 1.0, Drive::Current(c64::new(1.0, 0.0)))?);
+        .coil(Coil::new(
+            "turn",
+            &[(COIL, 1.0)],
+            1.0,
+            Drive::Current(c64::new(1.0, 0.0)),
+        )?);
     for tag in [generate::XMAX, generate::YMIN, generate::YMAX] {
         builder = builder.dirichlet(tag, c64::new(0.0, 0.0));
     }
@@ -85,7 +95,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let sol = solve(f, mix)?;
         let p = sol.region_power(LIFT);
         let dr = sol.impedance(0).resistance - in_air.impedance(0).resistance;
-        println!("   {:7.0} {p:12.4e} {:14.4e} {:13.4e}", f / 1e3, p / (f * f), 0.5 * dr);
+        println!(
+            "   {:7.0} {p:12.4e} {:14.4e} {:13.4e}",
+            f / 1e3,
+            p / (f * f),
+            0.5 * dr
+        );
     }
     Ok(())
 }

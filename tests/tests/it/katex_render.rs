@@ -45,7 +45,10 @@ fn copy_dir(from: &Path, to: &Path) {
 
 /// The first line of the README's ```` ```math ```` fence.
 fn first_math_line(readme: &str) -> String {
-    let start = readme.find("```math\n").expect("the guide has a ```math fence") + 8;
+    let start = readme
+        .find("```math\n")
+        .expect("the guide has a ```math fence")
+        + 8;
     readme[start..]
         .lines()
         .find(|l| !l.trim().is_empty() && !l.starts_with("\\begin"))
@@ -106,7 +109,10 @@ fn mortar_model_guide_equations_render_in_chromium() {
         "the KaTeX loader did not finish on {url}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(!dom.contains("katex-error"), "an expression failed to parse");
+    assert!(
+        !dom.contains("katex-error"),
+        "an expression failed to parse"
+    );
     assert!(
         dom.matches("class=\"katex-display\"").count() >= 1,
         "the ```math block of eqs. (1)-(12) was not typeset"
@@ -117,7 +123,10 @@ fn mortar_model_guide_equations_render_in_chromium() {
     let readme = std::fs::read_to_string(root.join("crates/mortar-model/README.md")).unwrap();
     let line = first_math_line(&readme);
     let tex = line.split("&&").next().unwrap().trim();
-    let escaped = tex.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
+    let escaped = tex
+        .replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;");
     assert!(
         dom.contains(&escaped),
         "the typeset block does not carry the README's TeX `{tex}`"

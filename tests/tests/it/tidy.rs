@@ -118,33 +118,56 @@ fn every_library_is_ready_to_publish_with_its_docs_rs_page() {
             manifest.contains(&format!("documentation = \"https://docs.rs/{name}\"")),
             "{name}: documentation = \"https://docs.rs/{name}\""
         );
-        assert!(!manifest.contains("publish = false"), "{name}: a library is published");
+        assert!(
+            !manifest.contains("publish = false"),
+            "{name}: a library is published"
+        );
         // crates.io: at most five keywords
         let keywords = manifest
             .lines()
             .find(|l| l.starts_with("keywords = ["))
             .unwrap();
-        assert!(keywords.matches('"').count() <= 10, "{name}: more than 5 keywords");
+        assert!(
+            keywords.matches('"').count() <= 10,
+            "{name}: more than 5 keywords"
+        );
         // docs.rs reads the header from the package, the local build from the same file
         let header = std::fs::read_to_string(dir.join("katex-header.html"))
             .unwrap_or_else(|_| panic!("{name}: needs katex-header.html (a link to assets/katex)"));
-        let bundled = std::fs::read_to_string(root().join("assets/katex/katex-header.html")).unwrap();
-        assert_eq!(header, bundled, "{name}: katex-header.html differs from the bundled one");
+        let bundled =
+            std::fs::read_to_string(root().join("assets/katex/katex-header.html")).unwrap();
+        assert_eq!(
+            header, bundled,
+            "{name}: katex-header.html differs from the bundled one"
+        );
         let lib = std::fs::read_to_string(dir.join("src/lib.rs")).unwrap();
         assert!(
             lib.contains("#![doc = include_str!(\"../katex-header.html\")]"),
             "{name}: lib.rs must include the KaTeX loader after its README"
         );
         for licence in ["LICENSE-MIT", "LICENSE-APACHE"] {
-            assert!(dir.join(licence).is_file(), "{name}: packages need {licence}");
+            assert!(
+                dir.join(licence).is_file(),
+                "{name}: packages need {licence}"
+            );
         }
         let examples = std::fs::read_dir(dir.join("examples"))
-            .map(|d| d.flatten().filter(|e| e.path().extension().is_some_and(|x| x == "rs")).count())
+            .map(|d| {
+                d.flatten()
+                    .filter(|e| e.path().extension().is_some_and(|x| x == "rs"))
+                    .count()
+            })
             .unwrap_or(0);
-        assert!(examples > 0, "{name}: needs an example program under examples/");
+        assert!(
+            examples > 0,
+            "{name}: needs an example program under examples/"
+        );
     }
     for tool in ["tests", "xtask"] {
         let manifest = std::fs::read_to_string(root().join(tool).join("Cargo.toml")).unwrap();
-        assert!(manifest.contains("publish = false"), "{tool} must not be published");
+        assert!(
+            manifest.contains("publish = false"),
+            "{tool} must not be published"
+        );
     }
 }
