@@ -70,7 +70,7 @@ const CI_STEPS: &[Step] = &[
             "xtask",
             "--allow-dirty",
         ],
-        &[],
+        PACKAGE_ENV,
     ),
     (
         "publish dry run",
@@ -84,9 +84,14 @@ const CI_STEPS: &[Step] = &[
             "xtask",
             "--allow-dirty",
         ],
-        &[],
+        PACKAGE_ENV,
     ),
 ];
+
+/// The verification builds of `cargo package` use the default dev profile (a package
+/// carries no workspace profiles), so they rebuild every dependency once; without debug
+/// info that costs less time and disk, and checks the same thing.
+const PACKAGE_ENV: &[(&str, &str)] = &[("CARGO_PROFILE_DEV_DEBUG", "0")];
 
 /// The rustdoc flags of the `docs` step (and of `cargo xtask api`, which reuses its pages).
 const DOC_FLAGS: &str = "-D warnings";
