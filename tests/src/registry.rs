@@ -9,6 +9,7 @@ pub fn cases() -> Vec<Case> {
     let mut all = Vec::new();
     all.extend(cases::mortar::cases());
     all.extend(cases::heat::cases());
+    all.extend(cases::sampling::cases());
     all.extend(cases::em::cases());
     all.extend(cases::dem::cases());
     all.extend(cases::bond::cases());

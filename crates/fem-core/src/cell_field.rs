@@ -13,9 +13,10 @@
 
 use crate::error::{FemError, Result};
 use crate::field::ScalarField;
-use crate::locate::Locator;
+use crate::locate::{Location, Locator};
 use crate::mesh::{Dim, Mesh};
-use nalgebra::Point3;
+use crate::moving_points::{LocatedField, MovingPoints};
+use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -116,6 +117,22 @@ impl CellField {
     }
 }
 
+impl LocatedField for CellField {
+    fn locator(&self) -> &Arc<Locator> {
+        &self.locator
+    }
+    /// The value of cell `loc.cell` (the outside value for a cell out of range).
+    fn value_at_location(&self, loc: &Location, _t: f64) -> f64 {
+        self.values.get(loc.cell).copied().unwrap_or(self.outside)
+    }
+    fn outside_value(&self) -> f64 {
+        self.outside
+    }
+    fn mesh_point(&self, x: &Point3<f64>) -> Point3<f64> {
+        self.embedding.map(x)
+    }
+}
+
 impl ScalarField for CellField {
     fn value(&self, x: &Point3<f64>, _t: f64) -> f64 {
         self.at_mesh_point(&self.embedding.map(x))
@@ -125,6 +142,16 @@ impl ScalarField for CellField {
             .par_iter_mut()
             .zip(xs.par_iter())
             .for_each(|(o, x)| *o = self.at_mesh_point(&self.embedding.map(x)));
+    }
+    fn values_tracked(
+        &self,
+        cache: &mut MovingPoints,
+        xs: &[Point3<f64>],
+        shift: &Vector3<f64>,
+        t: f64,
+        out: &mut [f64],
+    ) {
+        cache.sample(self, xs, shift, t, out);
     }
 }
 
@@ -136,7 +163,6 @@ mod tests {
     use crate::field::Moving;
     use crate::generate::rectangle;
     use crate::space::FunctionSpace;
-    use nalgebra::Vector3;
 
     #[test]
     fn cell_values_are_returned_inside_and_integrate_exactly() {

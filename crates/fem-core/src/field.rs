@@ -6,9 +6,12 @@
 //! [`Trajectory`]), by [`Scaled`], by [`crate::cell_field::CellField`] (one value per cell) and by finite-element functions
 //! ([`crate::locate::FeFunction`]). The batched form [`ScalarField::values`] evaluates
 //! many points at once; implementations with a cheaper batched path (cached point
-//! locations) override it.
+//! locations) override it. [`ScalarField::values_tracked`] evaluates points that move a
+//! little between calls, keeping their cells in a [`MovingPoints`] (walk from the
+//! previous cell, tree search as fallback: [`crate::moving_points`]).
 
 use crate::error::{FemError, Result};
+use crate::moving_points::MovingPoints;
 use nalgebra::{Point3, Vector3};
 use std::sync::Arc;
 
@@ -22,6 +25,34 @@ pub trait ScalarField: Send + Sync {
     fn values(&self, xs: &[Point3<f64>], t: f64, out: &mut [f64]) {
         for (o, x) in out.iter_mut().zip(xs) {
             *o = self.value(x, t);
+        }
+    }
+
+    /// The values at the points `x − shift` (`x` in `xs`, `shift` in m) and time `t` into
+    /// `out` (entry `i` for point `i`; entries beyond the shorter of the two untouched),
+    /// for points that move a little between calls (DEM contact points sampled every
+    /// cycle).
+    ///
+    /// Contract: the result is that of [`ScalarField::value`] at `x − shift` for every
+    /// point (bitwise for a field with a locator, whose cell passes the same inside test:
+    /// see [`crate::moving_points`]; a point on a shared face may take either cell).
+    /// `cache` is only a speed-up: a field with a locator (a [`crate::LocatedField`])
+    /// relocates the points in it by walking from their previous cells; any other field
+    /// ignores it and evaluates point by point (this default). Wrappers ([`Moving`],
+    /// [`Scaled`], references, `Box`, `Arc`) pass the cache on, [`Moving`] adding its
+    /// frame's position to `shift`. One cache serves one field's points: a field with
+    /// another locator discards the cached cells.
+    fn values_tracked(
+        &self,
+        cache: &mut MovingPoints,
+        xs: &[Point3<f64>],
+        shift: &Vector3<f64>,
+        t: f64,
+        out: &mut [f64],
+    ) {
+        let _ = cache;
+        for (o, x) in out.iter_mut().zip(xs) {
+            *o = self.value(&Point3::from(x.coords - shift), t);
         }
     }
 }
@@ -52,6 +83,16 @@ impl<S: ScalarField + ?Sized> ScalarField for &S {
     fn values(&self, xs: &[Point3<f64>], t: f64, out: &mut [f64]) {
         (**self).values(xs, t, out)
     }
+    fn values_tracked(
+        &self,
+        cache: &mut MovingPoints,
+        xs: &[Point3<f64>],
+        shift: &Vector3<f64>,
+        t: f64,
+        out: &mut [f64],
+    ) {
+        (**self).values_tracked(cache, xs, shift, t, out)
+    }
 }
 
 impl<S: ScalarField + ?Sized> ScalarField for Box<S> {
@@ -61,6 +102,16 @@ impl<S: ScalarField + ?Sized> ScalarField for Box<S> {
     fn values(&self, xs: &[Point3<f64>], t: f64, out: &mut [f64]) {
         (**self).values(xs, t, out)
     }
+    fn values_tracked(
+        &self,
+        cache: &mut MovingPoints,
+        xs: &[Point3<f64>],
+        shift: &Vector3<f64>,
+        t: f64,
+        out: &mut [f64],
+    ) {
+        (**self).values_tracked(cache, xs, shift, t, out)
+    }
 }
 
 impl<S: ScalarField + ?Sized> ScalarField for Arc<S> {
@@ -69,6 +120,16 @@ impl<S: ScalarField + ?Sized> ScalarField for Arc<S> {
     }
     fn values(&self, xs: &[Point3<f64>], t: f64, out: &mut [f64]) {
         (**self).values(xs, t, out)
+    }
+    fn values_tracked(
+        &self,
+        cache: &mut MovingPoints,
+        xs: &[Point3<f64>],
+        shift: &Vector3<f64>,
+        t: f64,
+        out: &mut [f64],
+    ) {
+        (**self).values_tracked(cache, xs, shift, t, out)
     }
 }
 
@@ -228,6 +289,18 @@ impl<F: ScalarField, P: Trajectory> ScalarField for Moving<F, P> {
         let shifted: Vec<Point3<f64>> = xs.iter().map(|x| Point3::from(x.coords - o)).collect();
         self.inner.values(&shifted, t, out);
     }
+    fn values_tracked(
+        &self,
+        cache: &mut MovingPoints,
+        xs: &[Point3<f64>],
+        shift: &Vector3<f64>,
+        t: f64,
+        out: &mut [f64],
+    ) {
+        // f(x, t) = inner(x − path(t), t): the frame's position adds to the shift
+        let s = shift + self.path.position(t).coords;
+        self.inner.values_tracked(cache, xs, &s, t, out);
+    }
 }
 
 /// A field scaled by a constant factor: `f(x, t) = factor · inner(x, t)`. Joule heat
@@ -247,6 +320,19 @@ impl<F: ScalarField> ScalarField for Scaled<F> {
     }
     fn values(&self, xs: &[Point3<f64>], t: f64, out: &mut [f64]) {
         self.inner.values(xs, t, out);
+        for o in out.iter_mut().take(xs.len()) {
+            *o *= self.factor;
+        }
+    }
+    fn values_tracked(
+        &self,
+        cache: &mut MovingPoints,
+        xs: &[Point3<f64>],
+        shift: &Vector3<f64>,
+        t: f64,
+        out: &mut [f64],
+    ) {
+        self.inner.values_tracked(cache, xs, shift, t, out);
         for o in out.iter_mut().take(xs.len()) {
             *o *= self.factor;
         }

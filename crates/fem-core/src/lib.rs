@@ -14,6 +14,7 @@ pub mod generate;
 pub mod gmsh;
 pub mod locate;
 pub mod mesh;
+pub mod moving_points;
 pub mod nedelec;
 pub mod quadrature;
 pub mod solver;
@@ -29,8 +30,9 @@ pub use field::{
     Constant, ConstantVelocity, FnField, FnPath, Moving, ScalarField, Scaled, StartStop, Trajectory,
 };
 pub use generate::{Grading, axis_segments, cuboid, cuboid_graded, rectangle, rectangle_from_axes};
-pub use locate::{FeFunction, Location, Locator, PointCache};
+pub use locate::{FeFunction, Location, Locator, PointCache, Walk};
 pub use mesh::{Dim, Mesh};
+pub use moving_points::{LocatedField, MovingPoints, WalkStats};
 pub use nedelec::{EdgeMap, Nedelec1};
 pub use solver::{
     LinearSolver, Preconditioner, SolveInfo, SolverKind, SolverOptions, cholesky_factor_nonzeros,

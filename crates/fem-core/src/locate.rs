@@ -4,6 +4,13 @@
 //! the median centroid along the longest axis down to leaves of at most 8 cells: a query
 //! visits `O(log n)` nodes for a quasi-uniform mesh. A point is inside cell `K` when its
 //! barycentric coordinates `λ = (1 − Σξ, ξ)`, `ξ = J^{−1}(x − x0)`, are all ≥ −1e-10.
+//! The search keeps its node stack in a fixed array (the median split bounds the depth
+//! by `log₂ n`), so a query allocates nothing.
+//!
+//! The locator also holds the cell-neighbour table: the cell across face `i` of cell
+//! `c` (face `i` is the one opposite local vertex `i`, where `λ_i = 0`), used by the
+//! walk of [`crate::moving_points::MovingPoints`] for points that move a little between
+//! queries.
 //!
 //! [`PointCache`] stores, for a fixed set of points, the cell and reference coordinates
 //! of each point, so that evaluating a field at the same points again (every DEM cycle)
@@ -13,13 +20,20 @@ use crate::element::ReferenceElement;
 use crate::error::Result;
 use crate::field::ScalarField;
 use crate::mesh::Mesh;
-use crate::space::{CellGeometry, FunctionSpace, cell_geometry, check_len};
-use nalgebra::{Point3, Vector3};
+use crate::moving_points::{LocatedField, MovingPoints};
+use crate::space::{FunctionSpace, cell_geometry, check_len};
+use nalgebra::{Matrix3, Point3, Vector3};
 use rayon::prelude::*;
 use std::sync::Arc;
 
 const LEAF: usize = 8;
 const INSIDE_TOL: f64 = 1e-10;
+/// Node-stack capacity of the tree search: the median split halves the cell count at
+/// each level, so the depth is at most `⌈log₂ n⌉ ≤ 64` and the stack (depth + 1 entries)
+/// fits for any mesh that fits in memory.
+const STACK: usize = 66;
+/// No neighbour across this face (a boundary face).
+pub const NO_NEIGHBOUR: usize = usize::MAX;
 
 #[derive(Debug, Clone, Copy)]
 struct Aabb {
@@ -51,14 +65,24 @@ enum Node {
     Inner { left: usize, right: usize, bb: Aabb },
 }
 
-/// A spatial index of the cells of a mesh.
+/// The inverse affine map of one cell, `ξ = J^{−1}(x − x0)`, stored compactly (96 bytes)
+/// because every query reads it.
+#[derive(Debug, Clone, Copy)]
+struct InverseMap {
+    inv: Matrix3<f64>,
+    origin: Point3<f64>,
+}
+
+/// A spatial index of the cells of a mesh, with its cell-neighbour table.
 #[derive(Debug, Clone)]
 pub struct Locator {
     mesh: Arc<Mesh>,
     order: Vec<usize>,
     nodes: Vec<Node>,
-    geo: Vec<CellGeometry>,
-    inv: Vec<nalgebra::Matrix3<f64>>,
+    maps: Vec<InverseMap>,
+    /// `neighbours[c·(d+1) + i]`: the cell across face `i` of cell `c`, or
+    /// [`NO_NEIGHBOUR`].
+    neighbours: Vec<usize>,
     tol: f64,
 }
 
@@ -71,17 +95,74 @@ pub struct Location {
     pub xi: [f64; 3],
 }
 
+/// How a walk through the cells ended (see [`Locator::walk`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Walk {
+    /// The point is in this cell, reached after `steps` moves to a neighbour.
+    Found {
+        /// The cell and reference coordinates, bitwise those [`Locator::locate`]
+        /// computes for that cell.
+        location: Location,
+        /// Moves made (0 when the start cell contains the point).
+        steps: usize,
+    },
+    /// The exit face of the current cell is a boundary face: the point is outside the
+    /// mesh if the mesh is convex, and may be anywhere otherwise.
+    Boundary,
+    /// The step bound was reached before the point was found.
+    Exhausted,
+}
+
+/// The cell-neighbour table: for each face of each cell (face `i` opposite vertex `i`),
+/// the other cell sharing it. Faces are matched by their sorted node triples after one
+/// parallel sort (deterministic: every entry is distinct).
+fn neighbour_table(mesh: &Mesh) -> Vec<usize> {
+    let npc = mesh.dim().nodes_per_cell();
+    let nc = mesh.n_cells();
+    let mut faces: Vec<([usize; 3], usize)> = Vec::with_capacity(nc * npc);
+    for c in 0..nc {
+        let cell = mesh.cell(c);
+        for i in 0..npc {
+            let mut key = [usize::MAX; 3];
+            let mut m = 0;
+            for (j, &v) in cell.iter().enumerate() {
+                if j != i {
+                    key[m] = v;
+                    m += 1;
+                }
+            }
+            key[..m].sort_unstable();
+            faces.push((key, c * npc + i));
+        }
+    }
+    faces.par_sort_unstable();
+    let mut table = vec![NO_NEIGHBOUR; nc * npc];
+    let mut k = 0;
+    while k + 1 < faces.len() {
+        if faces[k].0 == faces[k + 1].0 {
+            let (a, b) = (faces[k].1, faces[k + 1].1);
+            table[a] = b / npc;
+            table[b] = a / npc;
+            k += 2;
+        } else {
+            k += 1;
+        }
+    }
+    table
+}
+
 impl Locator {
-    /// Builds the index of `mesh`.
+    /// Builds the index of `mesh` and its cell-neighbour table.
     pub fn new(mesh: Arc<Mesh>) -> Locator {
         let nc = mesh.n_cells();
-        let geo: Vec<CellGeometry> = (0..nc).map(|c| cell_geometry(&mesh, c)).collect();
-        let inv = geo
-            .iter()
-            .map(|g| {
-                g.jacobian
-                    .try_inverse()
-                    .unwrap_or_else(nalgebra::Matrix3::zeros)
+        let maps: Vec<InverseMap> = (0..nc)
+            .map(|c| {
+                let g = cell_geometry(&mesh, c);
+                InverseMap {
+                    // the mesh invariant (positive measure) makes J invertible
+                    inv: g.jacobian.try_inverse().unwrap_or_else(Matrix3::zeros),
+                    origin: g.origin,
+                }
             })
             .collect();
         let boxes: Vec<Aabb> = (0..nc)
@@ -103,12 +184,13 @@ impl Locator {
         let mut order: Vec<usize> = (0..nc).collect();
         let mut nodes = Vec::new();
         build(&boxes, &mut order, 0, nc, &mut nodes);
+        let neighbours = neighbour_table(&mesh);
         Locator {
             mesh,
             order,
             nodes,
-            geo,
-            inv,
+            maps,
+            neighbours,
             tol: 1e-12 * diam.max(f64::MIN_POSITIVE),
         }
     }
@@ -118,28 +200,63 @@ impl Locator {
         &self.mesh
     }
 
-    fn in_cell(&self, c: usize, x: &Point3<f64>) -> Option<[f64; 3]> {
-        let d = x - self.geo[c].origin;
-        let xi = self.inv[c] * d;
+    /// The cell across face `face` of cell `cell` (face `i` is opposite local vertex
+    /// `i`), `None` on the boundary or for indices out of range.
+    pub fn neighbour(&self, cell: usize, face: usize) -> Option<usize> {
+        let npc = self.mesh.dim().nodes_per_cell();
+        if face >= npc {
+            return None;
+        }
+        self.neighbours
+            .get(cell.checked_mul(npc)?.checked_add(face)?)
+            .copied()
+            .filter(|&n| n != NO_NEIGHBOUR)
+    }
+
+    /// Reference coordinates `ξ = J^{−1}(x − x0)` of `x` in cell `c` (`ξ₃ = 0` in 2D).
+    #[inline]
+    fn reference_coords(&self, c: usize, x: &Point3<f64>) -> [f64; 3] {
+        let m = &self.maps[c];
+        let xi = m.inv * (x - m.origin);
+        let three = self.mesh.dim().n() == 3;
+        [xi.x, xi.y, if three { xi.z } else { 0.0 }]
+    }
+
+    /// The inside test of every query: all `ξ_k ≥ −tol` and `Σξ ≤ 1 + tol`.
+    #[inline]
+    fn inside(&self, xi: &[f64; 3]) -> bool {
         let dim = self.mesh.dim().n();
-        let xi = [xi.x, xi.y, if dim == 3 { xi.z } else { 0.0 }];
         let s: f64 = xi[..dim].iter().sum();
-        if xi[..dim].iter().all(|&v| v >= -INSIDE_TOL) && s <= 1.0 + INSIDE_TOL {
-            Some(xi)
-        } else {
-            None
+        xi[..dim].iter().all(|&v| v >= -INSIDE_TOL) && s <= 1.0 + INSIDE_TOL
+    }
+
+    fn in_cell(&self, c: usize, x: &Point3<f64>) -> Option<[f64; 3]> {
+        let xi = self.reference_coords(c, x);
+        self.inside(&xi).then_some(xi)
+    }
+
+    /// Whether `x` is inside the bounding box of the whole mesh (to the search's
+    /// tolerance). A point outside it is outside the mesh.
+    #[inline]
+    pub fn in_bounds(&self, x: &Point3<f64>) -> bool {
+        match self.nodes.first() {
+            Some(Node::Leaf { bb, .. } | Node::Inner { bb, .. }) => bb.contains(x, self.tol),
+            None => false,
         }
     }
 
     /// The cell containing `x` and its reference coordinates, or `None` outside the mesh.
-    /// Of several cells sharing `x` (on a face) the first found is returned.
+    /// Of several cells sharing `x` (on a face) the first found is returned. Allocates
+    /// nothing.
     pub fn locate(&self, x: &Point3<f64>) -> Option<Location> {
         if self.nodes.is_empty() {
             return None;
         }
-        let mut stack = vec![0usize];
-        while let Some(i) = stack.pop() {
-            match &self.nodes[i] {
+        let mut stack = [0usize; STACK];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            match &self.nodes[stack[top]] {
                 Node::Leaf { start, end, bb } => {
                     if bb.contains(x, self.tol) {
                         for &c in &self.order[*start..*end] {
@@ -151,13 +268,55 @@ impl Locator {
                 }
                 Node::Inner { left, right, bb } => {
                     if bb.contains(x, self.tol) {
-                        stack.push(*right);
-                        stack.push(*left);
+                        stack[top] = *right;
+                        stack[top + 1] = *left;
+                        top += 2;
                     }
                 }
             }
         }
         None
+    }
+
+    /// Walks from cell `start` toward `x`: in the current cell compute the barycentric
+    /// coordinates `λ = (1 − Σξ, ξ)`; if the inside test holds the point is found, else
+    /// move to the neighbour across the face of the most negative `λ_i` (the face whose
+    /// plane separates the cell from `x` the most; ties go to the lowest `i`), at most
+    /// `max_steps` times. Allocates nothing. `start` out of range gives
+    /// [`Walk::Exhausted`].
+    pub fn walk(&self, start: usize, x: &Point3<f64>, max_steps: usize) -> Walk {
+        let npc = self.mesh.dim().nodes_per_cell();
+        if start >= self.maps.len() {
+            return Walk::Exhausted;
+        }
+        let mut c = start;
+        let mut steps = 0;
+        loop {
+            let xi = self.reference_coords(c, x);
+            if self.inside(&xi) {
+                return Walk::Found {
+                    location: Location { cell: c, xi },
+                    steps,
+                };
+            }
+            if steps == max_steps {
+                return Walk::Exhausted;
+            }
+            let lambda0 = 1.0 - xi[..npc - 1].iter().sum::<f64>();
+            let (mut face, mut least) = (0, lambda0);
+            for (k, &l) in xi[..npc - 1].iter().enumerate() {
+                if l < least {
+                    face = k + 1;
+                    least = l;
+                }
+            }
+            let next = self.neighbours[c * npc + face];
+            if next == NO_NEIGHBOUR {
+                return Walk::Boundary;
+            }
+            c = next;
+            steps += 1;
+        }
     }
 
     /// Locates every point of `points` once (in parallel), for repeated evaluation.
@@ -295,11 +454,38 @@ pub fn eval_at(space: &FunctionSpace, u: &[f64], loc: &Location) -> f64 {
     dofs.iter().zip(&phi).map(|(&d, p)| u[d] * p).sum()
 }
 
+impl LocatedField for FeFunction {
+    fn locator(&self) -> &Arc<Locator> {
+        &self.locator
+    }
+    /// The value at `loc` (the outside value for a cell out of range).
+    fn value_at_location(&self, loc: &Location, _t: f64) -> f64 {
+        if loc.cell < self.space.mesh().n_cells() {
+            self.value_at(loc)
+        } else {
+            self.outside
+        }
+    }
+    fn outside_value(&self) -> f64 {
+        self.outside
+    }
+}
+
 impl ScalarField for FeFunction {
     fn value(&self, x: &Point3<f64>, _t: f64) -> f64 {
         self.locator
             .locate(x)
             .map_or(self.outside, |l| self.value_at(&l))
+    }
+    fn values_tracked(
+        &self,
+        cache: &mut MovingPoints,
+        xs: &[Point3<f64>],
+        shift: &Vector3<f64>,
+        t: f64,
+        out: &mut [f64],
+    ) {
+        cache.sample(self, xs, shift, t, out);
     }
 }
 

@@ -2,11 +2,15 @@
 //!
 //! `T(x, t)` is the finite-element interpolant in space and linear in time between the
 //! two stored states that bracket `t` (constant before the first and after the last).
+//! Points that move a little between samples (DEM contact points) are evaluated in batch
+//! by [`ScalarField::values_tracked`] with a [`MovingPoints`] cache: each point's cell is
+//! found by walking from its previous one (`fem_core::moving_points`), then interpolated
+//! in space and time exactly as [`ScalarField::value`] does.
 
 use crate::error::{HeatError, Result};
 use fem_core::locate::{Location, PointCache, eval_at};
-use fem_core::{FunctionSpace, Locator, ScalarField};
-use nalgebra::Point3;
+use fem_core::{FunctionSpace, LocatedField, Locator, MovingPoints, ScalarField};
+use nalgebra::{Point3, Vector3};
 use std::sync::Arc;
 
 /// Stored temperature states (°C at the DOFs) at increasing times (s).
@@ -77,7 +81,7 @@ impl TemperatureHistory {
 
     fn at(&self, loc: &Location, t: f64) -> f64 {
         let n = self.times.len();
-        if n == 0 {
+        if n == 0 || loc.cell >= self.space.mesh().n_cells() {
             return f64::NAN;
         }
         let k = self.times.partition_point(|&s| s <= t);
@@ -126,11 +130,36 @@ impl TemperatureHistory {
     }
 }
 
+impl LocatedField for TemperatureHistory {
+    fn locator(&self) -> &Arc<Locator> {
+        &self.locator
+    }
+    /// Temperature at a location and time `t`, °C (NaN for an empty history or a cell out
+    /// of range).
+    fn value_at_location(&self, loc: &Location, t: f64) -> f64 {
+        self.at(loc, t)
+    }
+    fn outside_value(&self) -> f64 {
+        self.outside
+    }
+}
+
 impl ScalarField for TemperatureHistory {
     /// Temperature at `x` and `t`, °C.
     fn value(&self, x: &Point3<f64>, t: f64) -> f64 {
         self.locator
             .locate(x)
             .map_or(self.outside, |l| self.at(&l, t))
+    }
+    /// Temperatures at `x − shift` and `t`, °C, relocating the points in `cache`.
+    fn values_tracked(
+        &self,
+        cache: &mut MovingPoints,
+        xs: &[Point3<f64>],
+        shift: &Vector3<f64>,
+        t: f64,
+        out: &mut [f64],
+    ) {
+        cache.sample(self, xs, shift, t, out);
     }
 }

@@ -303,6 +303,58 @@ fn history_interpolates_linearly_in_time_and_writes_a_series() {
 }
 
 #[test]
+fn history_sampled_at_moving_points_matches_pointwise_and_moves_with_a_coil_path() {
+    use fem_core::{Moving, MovingPoints, ScalarField};
+    use nalgebra::Vector3;
+    let mesh = Arc::new(generate::cuboid([0.0; 3], [0.5, 0.5, 0.08], [5, 5, 2], None).unwrap());
+    let space = Arc::new(FunctionSpace::new(mesh, Order::P2));
+    let mut h = TemperatureHistory::new(space.clone()).with_outside(15.0);
+    h.push(0.0, space.interpolate(|p| 20.0 + 10.0 * p.x))
+        .unwrap();
+    h.push(
+        4.0,
+        space.interpolate(|p| 20.0 + 30.0 * p.x * p.y - 50.0 * p.z * p.z),
+    )
+    .unwrap();
+    // points on a line through the slab, moving 1 mm per sample along y
+    let mut pts: Vec<Point3<f64>> = (0..200)
+        .map(|i| {
+            let s = i as f64 / 199.0;
+            Point3::new(0.02 + 0.46 * s, 0.1 + 0.3 * s * s, 0.079 * (1.0 - s))
+        })
+        .collect();
+    let mut cache = MovingPoints::new();
+    let mut out = vec![0.0; pts.len()];
+    for k in 0..6 {
+        let t = 0.9 * k as f64;
+        h.values_tracked(&mut cache, &pts, &Vector3::zeros(), t, &mut out);
+        for (x, o) in pts.iter().zip(&out) {
+            // same cell, same coordinates, same time weights: the same bits
+            assert_eq!(o.to_bits(), h.value(x, t).to_bits(), "{x:?} at {t}");
+        }
+        // between the states the value is the linear blend of the two interpolants (P2
+        // holds both exactly, so to rounding)
+        let w = (t / 4.0).min(1.0);
+        let p = pts[50];
+        let want =
+            (1.0 - w) * (20.0 + 10.0 * p.x) + w * (20.0 + 30.0 * p.x * p.y - 50.0 * p.z * p.z);
+        assert!((out[50] - want).abs() < 1e-11, "{} vs {want}", out[50]);
+        for p in &mut pts {
+            p.y += 1e-3;
+        }
+    }
+    // carried by a coil path at 0.1 m/s along x: sampled in the frame x − 0.1 t
+    let m = Moving::new(h, Vector3::new(0.1, 0.0, 0.0), Point3::origin());
+    let mut mc = MovingPoints::new();
+    m.values_tracked(&mut mc, &pts, &Vector3::zeros(), 3.0, &mut out);
+    for (x, o) in pts.iter().zip(&out) {
+        assert_eq!(o.to_bits(), m.value(x, 3.0).to_bits(), "{x:?}");
+    }
+    // the first points (x < 0.3) are outside the moved slab
+    assert_eq!(out[0], 15.0);
+}
+
+#[test]
 fn radiation_from_250_c_to_a_minus_30_c_sky_converges_and_cools_monotonically() {
     // the extremes of the project's temperature range: a lift at 250 °C, air and sky at
     // −30 °C, wind 10 m/s, k rising tenfold over the range

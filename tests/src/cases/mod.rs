@@ -9,4 +9,5 @@ pub mod heat;
 pub mod mortar;
 pub mod pack;
 pub mod periodic;
+pub mod sampling;
 pub mod wall;
