@@ -108,7 +108,7 @@ pub struct WalkStats {
 }
 
 impl WalkStats {
-    fn add(mut self, o: WalkStats) -> WalkStats {
+    fn plus(mut self, o: WalkStats) -> WalkStats {
         self.points += o.points;
         self.walked += o.walked;
         self.steps += o.steps;
@@ -223,15 +223,7 @@ impl MovingPoints {
     where
         M: Fn(&Point3<f64>) -> Point3<f64> + Sync,
     {
-        let same = self
-            .locator
-            .as_ref()
-            .is_some_and(|l| Arc::ptr_eq(l, locator));
-        if !same {
-            self.slots.clear();
-            self.locator = Some(locator.clone());
-        }
-        self.slots.resize(points.len(), NONE);
+        self.rebind(locator, points.len());
         let max_steps = self.max_steps;
         let per_item: Vec<WalkStats> = self
             .slots
@@ -247,7 +239,7 @@ impl MovingPoints {
             .collect();
         self.last = per_item
             .into_iter()
-            .fold(WalkStats::default(), WalkStats::add);
+            .fold(WalkStats::default(), WalkStats::plus);
         self.last
     }
 
@@ -277,17 +269,7 @@ impl MovingPoints {
             .zip(self.slots.par_chunks(self.chunk))
             .for_each(|(o, s)| {
                 for (o, s) in o.iter_mut().zip(s) {
-                    *o = if s.inside {
-                        field.value_at_location(
-                            &Location {
-                                cell: s.cell,
-                                xi: s.xi,
-                            },
-                            t,
-                        )
-                    } else {
-                        outside
-                    };
+                    *o = evaluate(field, s, outside, t);
                 }
             });
         Ok(())
@@ -304,12 +286,68 @@ impl MovingPoints {
         t: f64,
         out: &mut [f64],
     ) -> WalkStats {
-        let stats = self.update_mapped(field.locator(), points, |x| {
-            field.mesh_point(&Point3::from(x.coords - shift))
-        });
-        // the update just used the field's own locator, so the check cannot fail
-        let _ = self.values(field, t, out);
-        stats
+        let locator = field.locator();
+        if out.len() < points.len() {
+            // every point is relocated even when fewer values are asked for
+            let stats = self.update_mapped(locator, points, |x| {
+                field.mesh_point(&Point3::from(x.coords - shift))
+            });
+            // the update just used the field's own locator, so the check cannot fail
+            let _ = self.values(field, t, out);
+            return stats;
+        }
+        // one pass: each point is relocated and evaluated while its slot and cell are in
+        // cache (the same result as `update_mapped` then `values`)
+        self.rebind(locator, points.len());
+        let (max_steps, outside) = (self.max_steps, field.outside_value());
+        let per_item: Vec<WalkStats> = self
+            .slots
+            .par_chunks_mut(self.chunk)
+            .zip(points.par_chunks(self.chunk))
+            .zip(out.par_chunks_mut(self.chunk))
+            .map(|((slots, xs), o)| {
+                let mut st = WalkStats::default();
+                for ((slot, x), o) in slots.iter_mut().zip(xs).zip(o.iter_mut()) {
+                    let y = field.mesh_point(&Point3::from(x.coords - shift));
+                    relocate(locator, slot, &y, max_steps, &mut st);
+                    *o = evaluate(field, slot, outside, t);
+                }
+                st
+            })
+            .collect();
+        self.last = per_item
+            .into_iter()
+            .fold(WalkStats::default(), WalkStats::plus);
+        self.last
+    }
+
+    /// Adopts `locator` (discarding the cells if it is another one) and sizes the slots.
+    fn rebind(&mut self, locator: &Arc<Locator>, n: usize) {
+        let same = self
+            .locator
+            .as_ref()
+            .is_some_and(|l| Arc::ptr_eq(l, locator));
+        if !same {
+            self.slots.clear();
+            self.locator = Some(locator.clone());
+        }
+        self.slots.resize(n, NONE);
+    }
+}
+
+/// The value of `field` for one slot: the one evaluation of every batched path.
+#[inline]
+fn evaluate<F: LocatedField + ?Sized>(field: &F, s: &Slot, outside: f64, t: f64) -> f64 {
+    if s.inside {
+        field.value_at_location(
+            &Location {
+                cell: s.cell,
+                xi: s.xi,
+            },
+            t,
+        )
+    } else {
+        outside
     }
 }
 

@@ -45,7 +45,7 @@ fn median(mut v: Vec<f64>) -> f64 {
     if n == 0 {
         return f64::NAN;
     }
-    if n % 2 == 1 {
+    if !n.is_multiple_of(2) {
         v[n / 2]
     } else {
         0.5 * (v[n / 2 - 1] + v[n / 2])
@@ -57,6 +57,106 @@ struct Scene {
     tag: &'static str,
     mesh: Arc<Mesh>,
     hi: [f64; 3],
+}
+
+/// What one timed run measured.
+struct Measured {
+    moving_ns: f64,
+    tree_ns: f64,
+    initial_ns: f64,
+    stats: fem_core::WalkStats,
+    mismatched: usize,
+    out: Vec<f64>,
+}
+
+/// Morton (Z-order) key of a point on a grid of 1 cm cells: sorting by it gives the
+/// spatially coherent order a coupling can give its contact list once.
+fn morton(p: &Point3<f64>) -> u64 {
+    let spread = |v: f64| {
+        let mut x = (v / 0.01).clamp(0.0, 1023.0) as u64;
+        let mut out = 0u64;
+        for b in 0..10 {
+            out |= (x & 1) << (3 * b);
+            x >>= 1;
+        }
+        out
+    };
+    spread(p.x) | (spread(p.y) << 1) | (spread(p.z) << 2)
+}
+
+/// Moves `n_points` random points (seeded; Morton-sorted if `sorted`) for `cycles`
+/// cycles, timing the tracked sampling each cycle and the per-point tree search in the
+/// first `tree_cycles`.
+fn measure(
+    field: &FeFunction,
+    scene: &Scene,
+    n_points: usize,
+    cycles: usize,
+    tree_cycles: usize,
+    sorted: bool,
+) -> Measured {
+    let is3 = scene.hi[2] > 0.0;
+    let zero = Vector3::zeros();
+    let mut rng = ChaCha8Rng::seed_from_u64(2018);
+    let mut pts: Vec<Point3<f64>> = (0..n_points)
+        .map(|_| {
+            let mut c = || rng.random_range(0.0..1.0);
+            Point3::new(scene.hi[0] * c(), scene.hi[1] * c(), scene.hi[2] * c())
+        })
+        .collect();
+    if sorted {
+        pts.sort_by_key(morton);
+    }
+    let mut cache = MovingPoints::new();
+    let mut out = vec![0.0; n_points];
+    let t0 = Instant::now();
+    field.values_tracked(&mut cache, &pts, &zero, 0.0, &mut out);
+    let initial_ns = t0.elapsed().as_secs_f64() * 1e9 / n_points as f64;
+    let mut moving = Vec::with_capacity(cycles);
+    let mut tree = Vec::with_capacity(tree_cycles);
+    let mut stats = fem_core::WalkStats::default();
+    let mut ref_out = vec![0.0; n_points];
+    let mut mismatched = 0usize;
+    for k in 0..cycles {
+        // a few micrometres per cycle (not timed: the DEM moves the points)
+        for x in &mut pts {
+            let mut d = || rng.random_range(-5e-6..5e-6);
+            x.coords += Vector3::new(d(), d(), if is3 { d() } else { 0.0 });
+        }
+        let t = Instant::now();
+        field.values_tracked(&mut cache, &pts, &zero, 0.0, &mut out);
+        moving.push(t.elapsed().as_secs_f64() * 1e9 / n_points as f64);
+        let s = cache.last_stats();
+        stats.points += s.points;
+        stats.fallbacks += s.fallbacks;
+        stats.steps += s.steps;
+        stats.outside += s.outside;
+        if k < tree_cycles {
+            let t = Instant::now();
+            ref_out
+                .par_chunks_mut(4096)
+                .zip(pts.par_chunks(4096))
+                .for_each(|(o, x)| {
+                    for (o, x) in o.iter_mut().zip(x) {
+                        *o = field.value(x, 0.0);
+                    }
+                });
+            tree.push(t.elapsed().as_secs_f64() * 1e9 / n_points as f64);
+            mismatched += out
+                .iter()
+                .zip(&ref_out)
+                .filter(|(a, b)| a.to_bits() != b.to_bits())
+                .count();
+        }
+    }
+    Measured {
+        moving_ns: median(moving),
+        tree_ns: median(tree),
+        initial_ns,
+        stats,
+        mismatched,
+        out,
+    }
 }
 
 /// Times one scene on every thread count of `ctx`; rows tagged with the scene.
@@ -77,68 +177,32 @@ fn run_scene(
     let field = FeFunction::new(space.clone(), loc, values)
         .map_err(ferr("field"))?
         .with_outside(20.0);
-    let is3 = scene.hi[2] > 0.0;
     let mut rows = vec![
         Row::measured(&format!("{tag}_points"), n_points as f64, "1"),
         Row::measured(&format!("{tag}_cells"), scene.mesh.n_cells() as f64, "1"),
         Row::measured(&format!("{tag}_cycles"), cycles as f64, "1"),
     ];
-    let zero = Vector3::zeros();
     let mut finals: Vec<Vec<u64>> = Vec::new();
     for &th in &ctx.threads {
         let p = pool(th)?;
-        let (moving_ns, tree_ns, initial_ns, stats_sum, mismatched, out) = p.install(|| {
-            let mut rng = ChaCha8Rng::seed_from_u64(2018);
-            let mut pts: Vec<Point3<f64>> = (0..n_points)
-                .map(|_| {
-                    let mut c = || rng.random_range(0.0..1.0);
-                    Point3::new(scene.hi[0] * c(), scene.hi[1] * c(), scene.hi[2] * c())
-                })
-                .collect();
-            let mut cache = MovingPoints::new();
-            let mut out = vec![0.0; n_points];
-            let t0 = Instant::now();
-            field.values_tracked(&mut cache, &pts, &zero, 0.0, &mut out);
-            let initial = t0.elapsed().as_secs_f64() * 1e9 / n_points as f64;
-            let mut moving = Vec::with_capacity(cycles);
-            let mut tree = Vec::with_capacity(tree_cycles);
-            let mut sum = fem_core::WalkStats::default();
-            let mut ref_out = vec![0.0; n_points];
-            let mut mismatched = 0usize;
-            for k in 0..cycles {
-                // a few micrometres per cycle (not timed: the DEM moves the points)
-                for x in &mut pts {
-                    let mut d = || rng.random_range(-5e-6..5e-6);
-                    x.coords += Vector3::new(d(), d(), if is3 { d() } else { 0.0 });
-                }
-                let t = Instant::now();
-                field.values_tracked(&mut cache, &pts, &zero, 0.0, &mut out);
-                moving.push(t.elapsed().as_secs_f64() * 1e9 / n_points as f64);
-                let s = cache.last_stats();
-                sum.points += s.points;
-                sum.fallbacks += s.fallbacks;
-                sum.steps += s.steps;
-                sum.outside += s.outside;
-                if k < tree_cycles {
-                    let t = Instant::now();
-                    ref_out
-                        .par_chunks_mut(4096)
-                        .zip(pts.par_chunks(4096))
-                        .for_each(|(o, x)| {
-                            for (o, x) in o.iter_mut().zip(x) {
-                                *o = field.value(x, 0.0);
-                            }
-                        });
-                    tree.push(t.elapsed().as_secs_f64() * 1e9 / n_points as f64);
-                    mismatched += out
-                        .iter()
-                        .zip(&ref_out)
-                        .filter(|(a, b)| a.to_bits() != b.to_bits())
-                        .count();
-                }
-            }
-            (median(moving), median(tree), initial, sum, mismatched, out)
-        });
+        let m = p.install(|| measure(&field, scene, n_points, cycles, tree_cycles, false));
+        let sorted = p.install(|| measure(&field, scene, n_points, cycles, 0, true));
+        let (moving_ns, tree_ns, initial_ns, stats_sum, mismatched, out) = (
+            m.moving_ns,
+            m.tree_ns,
+            m.initial_ns,
+            m.stats,
+            m.mismatched,
+            m.out,
+        );
+        rows.push(
+            Row::measured(
+                &format!("{tag}_moving_cache_sorted_points_ns_per_point_cycle"),
+                sorted.moving_ns,
+                "ns",
+            )
+            .with_threads(th),
+        );
         rows.push(
             Row::measured(
                 &format!("{tag}_moving_cache_ns_per_point_cycle"),
