@@ -86,6 +86,33 @@ impl BodyBuilder {
     }
 }
 
+/// A copy of one body's state ([`BodySet::get`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyState {
+    /// Global id.
+    pub id: u64,
+    /// Centre, m.
+    pub position: Point3<f64>,
+    /// Velocity, m/s.
+    pub velocity: Vector3<f64>,
+    /// Angular velocity, rad/s.
+    pub angular_velocity: Vector3<f64>,
+    /// Total force at the last evaluation, N.
+    pub force: Vector3<f64>,
+    /// Total torque at the last evaluation, N·m.
+    pub torque: Vector3<f64>,
+    /// Radius, m.
+    pub radius: f64,
+    /// Physical mass, kg (see [`BodySet::mass`]).
+    pub mass: f64,
+    /// Physical moment of inertia, kg·m².
+    pub inertia: f64,
+    /// Material id.
+    pub material: usize,
+    /// Flags.
+    pub flags: BodyFlags,
+}
+
 /// All bodies, one array per field.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct BodySet {
@@ -129,6 +156,9 @@ impl BodySet {
         finite_vec("body.angular_velocity", &b.angular_velocity)?;
         let mat = materials.get(b.material)?;
         let id = b.id.unwrap_or(self.next_id);
+        if id == u64::MAX {
+            return Err(DemError::ReservedId { what: "body", id });
+        }
         if self.index.contains_key(&id) {
             return Err(DemError::DuplicateId { id });
         }
@@ -177,6 +207,34 @@ impl BodySet {
     /// Storage index of global id `id`.
     pub fn index_of(&self, id: u64) -> Option<usize> {
         self.index.get(&id).copied()
+    }
+    /// Everything about body `i`, `None` if there is no body `i`: the checked form of
+    /// the accessors below (which index directly and panic past the end).
+    pub fn get(&self, i: usize) -> Option<BodyState> {
+        (i < self.len()).then(|| BodyState {
+            id: self.id[i],
+            position: Point3::from(self.position[i]),
+            velocity: self.velocity[i],
+            angular_velocity: self.angular_velocity[i],
+            force: self.force[i],
+            torque: self.torque[i],
+            radius: self.radius[i],
+            mass: self.mass[i],
+            inertia: self.inertia[i],
+            material: self.material[i] as usize,
+            flags: self.flags[i],
+        })
+    }
+    fn check_index(&self, i: usize) -> Result<()> {
+        if i < self.len() {
+            Ok(())
+        } else {
+            Err(DemError::IndexOutOfRange {
+                what: "body",
+                index: i,
+                len: self.len(),
+            })
+        }
     }
     /// Global id of body `i`.
     pub fn id(&self, i: usize) -> u64 {
@@ -247,13 +305,15 @@ impl BodySet {
         &self.radius
     }
 
-    /// Sets the velocity of body `i` (m/s, finite).
+    /// Sets the velocity of body `i` (m/s, finite; `i` in range).
     pub fn set_velocity(&mut self, i: usize, v: Vector3<f64>) -> Result<()> {
+        self.check_index(i)?;
         self.velocity[i] = finite_vec("body.velocity", &v)?;
         Ok(())
     }
-    /// Sets the angular velocity of body `i` (rad/s, finite).
+    /// Sets the angular velocity of body `i` (rad/s, finite; `i` in range).
     pub fn set_angular_velocity(&mut self, i: usize, w: Vector3<f64>) -> Result<()> {
+        self.check_index(i)?;
         self.angular_velocity[i] = finite_vec("body.angular_velocity", &w)?;
         Ok(())
     }

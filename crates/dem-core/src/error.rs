@@ -29,6 +29,25 @@ pub enum DemError {
         /// The repeated id.
         id: u64,
     },
+    /// A global id that cannot be stored: `u64::MAX` is reserved (the next free id is
+    /// one more than the largest in use, which must exist).
+    #[error("{what} id {id} is reserved: global ids must be below {max}", max = u64::MAX)]
+    ReservedId {
+        /// `body` or `clump`.
+        what: &'static str,
+        /// The rejected id.
+        id: u64,
+    },
+    /// A storage index past the end of a set.
+    #[error("{what} index {index} out of range: the set holds {len}")]
+    IndexOutOfRange {
+        /// `body`, `wall` or `clump`.
+        what: &'static str,
+        /// The rejected index.
+        index: usize,
+        /// Number of items in the set.
+        len: usize,
+    },
     /// A force, torque, velocity or position became NaN or infinite.
     #[error("non-finite {quantity} of body {body} (global id) at step {step}")]
     NonFinite {

@@ -15,7 +15,7 @@ pub mod split;
 pub mod wall;
 mod world;
 
-pub use body::{BodyBuilder, BodyFlags, BodySet};
+pub use body::{BodyBuilder, BodyFlags, BodySet, BodyState};
 pub use contact::{
     BurgersLaw, ContactLaw, ContactList, ContactModel, HertzMindlin, LinearSpringDashpot,
 };

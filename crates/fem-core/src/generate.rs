@@ -39,8 +39,35 @@ pub struct Grading {
     pub ratio: f64,
 }
 
-/// Node coordinates along one axis from `lo` to `hi` in `n` elements.
-pub fn axis_nodes(lo: f64, hi: f64, n: usize, grading: Option<(bool, f64)>) -> Vec<f64> {
+/// Node coordinates along one axis from `lo` to `hi` (m) in `n` elements: `n + 1`
+/// increasing values from `lo` to `hi`, uniform or, with `grading = Some((toward_max,
+/// ratio))`, geometric with largest over smallest element `ratio`. Errors: `n` outside
+/// `1..=2^20`, `lo`/`hi` not finite or `hi ≤ lo`, `ratio` not finite or below 1.
+pub fn axis_nodes(lo: f64, hi: f64, n: usize, grading: Option<(bool, f64)>) -> Result<Vec<f64>> {
+    check_count("axis_nodes.n", n)?;
+    if !lo.is_finite() {
+        return Err(FemError::InvalidParameter {
+            field: "axis_nodes.lo",
+            value: lo,
+            reason: "must be finite",
+        });
+    }
+    if !(hi.is_finite() && hi > lo) {
+        return Err(FemError::InvalidParameter {
+            field: "axis_nodes.hi",
+            value: hi,
+            reason: "must be finite and > lo",
+        });
+    }
+    if let Some((_, ratio)) = grading
+        && !(ratio.is_finite() && ratio >= 1.0)
+    {
+        return Err(FemError::InvalidParameter {
+            field: "axis_nodes.ratio",
+            value: ratio,
+            reason: "must be finite and >= 1",
+        });
+    }
     let w: Vec<f64> = match grading {
         Some((toward_max, ratio)) if n > 1 && ratio != 1.0 => {
             let r = ratio.powf(1.0 / (n as f64 - 1.0));
@@ -61,7 +88,7 @@ pub fn axis_nodes(lo: f64, hi: f64, n: usize, grading: Option<(bool, f64)>) -> V
         x.push(lo + (hi - lo) * acc / total);
     }
     x.push(hi);
-    x
+    Ok(x)
 }
 
 fn check_grading(g: &Option<Grading>, dims: usize) -> Result<()> {
@@ -116,7 +143,7 @@ fn axes(lo: &[f64], hi: &[f64], n: &[usize], grading: &Option<Grading>) -> Resul
         let g = grading
             .filter(|g| g.axis == a)
             .map(|g| (g.toward_max, g.ratio));
-        out.push(axis_nodes(lo[a], hi[a], n[a], g));
+        out.push(axis_nodes(lo[a], hi[a], n[a], g)?);
     }
     Ok(out)
 }
@@ -398,6 +425,25 @@ mod tests {
     use super::*;
 
     #[test]
+    fn axis_nodes_refuses_zero_elements_and_bad_ranges_by_name() {
+        let e = axis_nodes(0.0, 1.0, 0, None).unwrap_err();
+        assert!(e.to_string().contains("axis_nodes.n` = 0"), "{e}");
+        let e = axis_nodes(1.0, 1.0, 3, None).unwrap_err();
+        assert!(e.to_string().contains("axis_nodes.hi"), "{e}");
+        let e = axis_nodes(f64::NAN, 1.0, 3, None).unwrap_err();
+        assert!(e.to_string().contains("axis_nodes.lo"), "{e}");
+        let e = axis_nodes(0.0, 1.0, 3, Some((true, 0.5))).unwrap_err();
+        assert!(e.to_string().contains("axis_nodes.ratio"), "{e}");
+        // one element: the two ends; three graded by 4 toward max: sizes 4:2:1 of 7
+        assert_eq!(axis_nodes(0.0, 2.0, 1, None).unwrap(), vec![0.0, 2.0]);
+        let x = axis_nodes(0.0, 7.0, 3, Some((true, 4.0))).unwrap();
+        assert!(
+            (x[1] - 4.0).abs() < 1e-14 && (x[2] - 6.0).abs() < 1e-14,
+            "{x:?}"
+        );
+    }
+
+    #[test]
     fn rectangle_and_box_measures_and_tags() {
         let m = rectangle([0.0, 0.0], [2.0, 1.0], [4, 3], None).unwrap();
         assert_eq!(m.n_cells(), 24);
@@ -429,7 +475,7 @@ mod tests {
 
     #[test]
     fn grading_puts_the_smallest_element_at_the_chosen_face() {
-        let x = axis_nodes(0.0, 1.0, 4, Some((true, 8.0)));
+        let x = axis_nodes(0.0, 1.0, 4, Some((true, 8.0))).unwrap();
         // sizes ∝ 8, 4, 2, 1 (ratio 2 per element), sum 15
         let expect = [0.0, 8.0 / 15.0, 12.0 / 15.0, 14.0 / 15.0, 1.0];
         for (a, b) in x.iter().zip(expect) {

@@ -383,6 +383,22 @@ pub fn parse(bytes: &[u8]) -> Result<GmshMesh> {
                             conn.push(c.size()?);
                         }
                     }
+                    // the block's declared dimension must be its element type's: a
+                    // triangle block declared 3D would be read as (short) tetrahedra
+                    let type_dim = match etype {
+                        15 => 0,
+                        1 | 8 => 1,
+                        2 | 9 | 3 => 2,
+                        _ => 3,
+                    };
+                    if dim != type_dim {
+                        return Err(err(
+                            c.line_no(),
+                            format!(
+                                "element block of entity {entity} declares dimension {dim} but holds element type {etype} of dimension {type_dim}"
+                            ),
+                        ));
+                    }
                     if matches!(etype, 3 | 5 | 6 | 7) {
                         return Err(err(
                             c.line_no(),
@@ -682,6 +698,16 @@ $EndElements
         assert!(e.to_string().contains("not simplicial"), "{e}");
         let e = parse(b"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n").unwrap_err();
         assert!(e.to_string().contains("4.1"), "{e}");
+        // a triangle block declared 3D next to a tetrahedron: refused by name (it used
+        // to be read as a short tetrahedron and misalign the cell array)
+        let mixed = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 4 1 4\n3 1 0 4\n1\n2\n3\n4\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n$EndNodes\n$Elements\n2 2 1 2\n3 1 4 1\n1 1 2 3 4\n3 1 2 1\n2 1 2 3\n$EndElements\n";
+        let e = parse(mixed.as_bytes()).unwrap_err();
+        assert!(
+            e.to_string().contains("declares dimension 3")
+                && e.to_string().contains("element type 2 of dimension 2"),
+            "{e}"
+        );
+        assert!(matches!(e, FemError::Gmsh { .. }), "{e:?}");
         let e = parse(b"hello").unwrap_err();
         assert!(e.to_string().contains("MeshFormat"), "{e}");
     }

@@ -23,14 +23,18 @@ pub enum Conductivity {
 }
 
 impl Conductivity {
-    /// k at temperature `t_c` (°C).
+    /// k at temperature `t_c` (°C). An empty table (refused by [`Material::validate`],
+    /// which every solver runs) gives NaN rather than a panic, as [`Capacity::at`] does.
     pub fn at(&self, t_c: f64) -> f64 {
         match self {
             Conductivity::Constant(k) => *k,
             Conductivity::Table(tab) => {
                 let n = tab.len();
-                if t_c <= tab[0].0 {
-                    return tab[0].1;
+                let Some(&(t0, k0)) = tab.first() else {
+                    return f64::NAN;
+                };
+                if t_c <= t0 {
+                    return k0;
                 }
                 if t_c >= tab[n - 1].0 {
                     return tab[n - 1].1;
@@ -263,6 +267,16 @@ mod tests {
         assert_eq!(k.at(-5.0), 1.0);
         assert_eq!(k.at(50.0), 5.5);
         assert_eq!(k.at(150.0), 10.0);
+        // an empty table (a field literal that was never validated) is NaN, not a panic,
+        // and validation names it
+        let empty = Conductivity::Table(vec![]);
+        assert!(empty.at(20.0).is_nan());
+        let m = Material {
+            conductivity: empty,
+            ..Material::pavecool_dense_graded()
+        };
+        let e = m.validate().unwrap_err();
+        assert!(e.to_string().contains("table length"), "{e}");
         let bad = Material {
             conductivity: Conductivity::Table(vec![(0.0, 1.0), (0.0, 2.0)]),
             ..Material::pavecool_dense_graded()

@@ -244,6 +244,9 @@ impl ClumpSet {
         }
         let density = materials.get(b.material)?.density;
         let id = b.id.unwrap_or(self.next_id);
+        if id == u64::MAX {
+            return Err(DemError::ReservedId { what: "clump", id });
+        }
         if self.index.contains_key(&id) {
             return Err(DemError::InvalidParameter {
                 field: "clump.id",

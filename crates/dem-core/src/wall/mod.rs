@@ -209,8 +209,19 @@ impl WallSet {
         self.walls.is_empty()
     }
     /// Wall `k`.
+    ///
+    /// # Panics
+    /// If there is no wall `k`; [`WallSet::try_get`] is the checked form.
     pub fn get(&self, k: usize) -> &WallKind {
         &self.walls[k]
+    }
+    /// Wall `k`, or an error naming the index and the number of walls.
+    pub fn try_get(&self, k: usize) -> crate::Result<&WallKind> {
+        self.walls.get(k).ok_or(crate::DemError::IndexOutOfRange {
+            what: "wall",
+            index: k,
+            len: self.walls.len(),
+        })
     }
     /// All walls.
     pub fn iter(&self) -> impl Iterator<Item = &WallKind> {

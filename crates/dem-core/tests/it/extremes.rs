@@ -347,3 +347,75 @@ fn invalid_inputs_are_refused_by_name() {
     assert!(dem_core::Damping::new(1.0, 0.0).is_err());
     let _ = add_box;
 }
+
+#[test]
+fn reserved_ids_and_indices_past_the_end_are_named_errors() {
+    use dem_core::clump::ClumpBuilder;
+    let (mut w, _) = pressed_pair();
+    // id u64::MAX used to overflow computing the next free id (`id + 1`)
+    let e = w
+        .add_body(BodyBuilder::sphere(0.01).id(u64::MAX))
+        .unwrap_err();
+    assert!(
+        matches!(e, DemError::ReservedId { what: "body", id } if id == u64::MAX),
+        "{e}"
+    );
+    assert!(e.to_string().contains("18446744073709551615"), "{e}");
+    // the largest storable id is accepted; the automatic id after it would be the
+    // reserved one and is refused by name, not wrapped to 0
+    w.add_body(
+        BodyBuilder::sphere(0.01)
+            .id(u64::MAX - 1)
+            .position(Point3::new(1.0, 0.0, 0.0)),
+    )
+    .unwrap();
+    let e = w
+        .add_body(BodyBuilder::sphere(0.01).position(Point3::new(2.0, 0.0, 0.0)))
+        .unwrap_err();
+    assert!(matches!(e, DemError::ReservedId { .. }), "{e}");
+    let shape = w.add_clump_template(&crate::scenes::square()).unwrap();
+    let e = w
+        .add_clump(
+            ClumpBuilder::new(shape)
+                .id(u64::MAX)
+                .position(Point3::new(5.0, 0.0, 0.0)),
+        )
+        .unwrap_err();
+    assert!(
+        matches!(e, DemError::ReservedId { what: "clump", .. }),
+        "{e}"
+    );
+    // checked accessors: the body set and the wall set
+    let b = w.bodies();
+    assert_eq!(b.get(3), None);
+    let s = b.get(1).unwrap();
+    assert_eq!(
+        (s.id, s.position, s.radius),
+        (b.id(1), b.position(1), b.radius(1))
+    );
+    let e = w
+        .bodies_mut()
+        .set_velocity(7, Vector3::zeros())
+        .unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("body index 7 out of range: the set holds 3"),
+        "{e}"
+    );
+    assert!(
+        w.bodies_mut()
+            .set_angular_velocity(3, Vector3::zeros())
+            .is_err()
+    );
+    w.add_wall(WallKind::Plane(
+        PlaneWall::new(Point3::origin(), Vector3::z(), 0).unwrap(),
+    ))
+    .unwrap();
+    assert!(w.walls().try_get(0).is_ok());
+    let e = w.walls().try_get(1).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("wall index 1 out of range: the set holds 1"),
+        "{e}"
+    );
+}
