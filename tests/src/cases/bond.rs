@@ -606,11 +606,29 @@ mod engine {
         }
     }
 
+    /// The relative error of the bonded cantilever against Euler–Bernoulli that the model
+    /// predicts: the discrete (midpoint) error `1/(4n²)` plus the shear compliance
+    /// `3k̄_nR̄²/(4k̄_s n²L²)` (segment length `l`).
+    pub(crate) fn cantilever_predicted_error(n: usize, props: &BondProperties, l: f64) -> f64 {
+        let n2 = (n * n) as f64;
+        let r2 = props.radius * props.radius;
+        1.0 / (4.0 * n2)
+            + 3.0 * props.normal_stiffness * r2 / (4.0 * props.shear_stiffness * n2 * l * l)
+    }
+
+    /// The tip-deflection row: the tolerance is the predicted model error (both terms
+    /// taken at full size, whatever their signs), not a flat 5 % that would pass a beam
+    /// 4 % too soft.
+    pub(crate) fn cantilever_row(deflection: f64, expected: f64, predicted: f64) -> Row {
+        Row::relative("tip_deflection", deflection, expected, predicted, "m")
+    }
+
     /// Cantilever of `n` bonded segments under gravity with a 10× dense tip sphere;
     /// Euler–Bernoulli with `EI = k̄_nĪL` (each bond a beam segment of length `L`: the
     /// relative rotation `M/(k̄_nĪ)` over `L` is the curvature `M/EI`), the point loads
     /// superposed: `δ = Σ P_k x_k²(3L_b − x_k)/(6EI)`. The discrete (midpoint) error
-    /// `1/(4n²)` and the shear compliance `3k̄_nR̄²/(4k̄_s n²L²)` are ≤ 0.5 % together.
+    /// `1/(4n²)` and the shear compliance `3k̄_nR̄²/(4k̄_s n²L²)` are ≤ 0.5 % together
+    /// ([`cantilever_predicted_error`]: 0.30 % at n = 12, 0.11 % at n = 20).
     pub fn cantilever(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         let n = if ctx.full() { 20 } else { 12 };
         let g0 = 1.0e-7;
@@ -670,13 +688,10 @@ mod engine {
         let calls = counting.1.load(Ordering::Relaxed) as f64;
         Ok(vec![
             Row::absolute("bonds_made", made as f64, n as f64, 0.0, "1"),
-            // 5 %: the required tolerance.
-            Row::relative(
-                "tip_deflection",
+            cantilever_row(
                 -w.bodies().position(n).z,
                 expected,
-                0.05,
-                "m",
+                cantilever_predicted_error(n, &props, l),
             ),
             Row::range(
                 "last_relative_change_per_5000_steps",
@@ -846,7 +861,7 @@ pub fn cases() -> Vec<Case> {
         ),
         verify(
             "bond-cantilever",
-            "A row of bonded spheres (12 quick, 20 full), one end fixed, under gravity and a dense tip sphere, damped to static: tip deflection against Euler-Bernoulli with EI = kn * I * L (5 %); the hook is called once per bond per cycle.",
+            "A row of bonded spheres (12 quick, 20 full), one end fixed, under gravity and a dense tip sphere, damped to static: tip deflection against Euler-Bernoulli with EI = kn * I * L (tolerance: the predicted discretisation and shear error, 0.30 % quick, 0.11 % full); the hook is called once per bond per cycle.",
             engine::cantilever,
         ),
         Case {
@@ -857,4 +872,36 @@ pub fn cases() -> Vec<Case> {
             run: engine::update_overhead,
         },
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::engine::{cantilever_predicted_error, cantilever_row};
+    use dem_core::bond::BondProperties;
+
+    fn props() -> BondProperties {
+        BondProperties {
+            normal_stiffness: 1.0e11,
+            shear_stiffness: 1.0e11,
+            radius: 1.0e-3,
+            tensile_strength: 1.0e12,
+            cohesion: 1.0e12,
+            friction_angle: 0.5,
+            moment_factor: 1.0,
+            normal_viscosity: 0.0,
+        }
+    }
+
+    #[test]
+    fn a_mis_scaled_beam_fails_the_cantilever_row() {
+        // n = 12 segments of l = 2R: 1/(4·144) + 3/(16·144) = 7/2304 = 0.304 %
+        let pred = cantilever_predicted_error(12, &props(), 2.0e-3);
+        assert!((pred - 7.0 / 2304.0).abs() < 1e-15, "{pred}");
+        let expected = 1.0e-4;
+        // a beam 2 % too soft (EI mis-scaled) passed the old 5 % row and fails now
+        assert!(!cantilever_row(1.02 * expected, expected, pred).ok());
+        assert!(!cantilever_row(0.98 * expected, expected, pred).ok());
+        // within the predicted model error it passes
+        assert!(cantilever_row((1.0 + 0.9 * pred) * expected, expected, pred).ok());
+    }
 }

@@ -187,9 +187,25 @@ fn mms_steady(three_d: bool, order: Order, ns: &[usize]) -> Result<Vec<f64>, Cas
     Ok(errs)
 }
 
+/// Observed order of convergence over every mesh (or step) of a refinement by `ratio`:
+/// the least-squares slope of `ln e` against `ln h`, `h_k = h_0/ratio^k`. Fitting all
+/// points, not only the last two, keeps a sequence that is right only at its finest
+/// pair (or wrong in its asymptotic constant) from passing.
 fn order_of(errs: &[f64], ratio: f64) -> f64 {
-    let n = errs.len();
-    (errs[n - 2] / errs[n - 1]).ln() / ratio.ln()
+    let ln_h: Vec<f64> = (0..errs.len()).map(|k| -(k as f64) * ratio.ln()).collect();
+    let ln_e: Vec<f64> = errs.iter().map(|e| e.ln()).collect();
+    slope(&ln_h, &ln_e)
+}
+
+/// The row of an observed order: `order_of(errs, 2)` within `expected ± tol`.
+fn order_row(quantity: &str, errs: &[f64], expected: f64, tol: f64) -> Row {
+    Row::range(
+        quantity,
+        order_of(errs, 2.0),
+        Some(expected - tol),
+        Some(expected + tol),
+        "1",
+    )
 }
 
 fn mms_space(ctx: &Context, order: Order) -> Result<Vec<Row>, CaseError> {
@@ -202,27 +218,13 @@ fn mms_space(ctx: &Context, order: Order) -> Result<Vec<Row>, CaseError> {
     };
     let e2 = mms_steady(false, order, &n2)?;
     let e3 = mms_steady(true, order, &n3)?;
-    let o2 = order_of(&e2, 2.0);
-    let o3 = order_of(&e3, 2.0);
     // The L2 error of Lagrange P_p is O(h^{p+1}) (Ciarlet 1978, Thm 3.2.7 + Aubin–Nitsche);
     // on the coarse 3D meshes of the quick run the asymptotic regime is only approached,
     // hence ±0.2 around p + 1 (the full run's finer meshes tighten the figure, not the bound).
     let tol = 0.2;
     Ok(vec![
-        Row::range(
-            "l2_order_2d",
-            o2,
-            Some(p + 1.0 - tol),
-            Some(p + 1.0 + tol),
-            "1",
-        ),
-        Row::range(
-            "l2_order_3d",
-            o3,
-            Some(p + 1.0 - tol),
-            Some(p + 1.0 + tol),
-            "1",
-        ),
+        order_row("l2_order_2d", &e2, p + 1.0, tol),
+        order_row("l2_order_3d", &e3, p + 1.0, tol),
         Row::measured("l2_error_2d_finest", e2[e2.len() - 1], "1"),
         Row::measured("l2_error_3d_finest", e3[e3.len() - 1], "1"),
     ])
@@ -284,17 +286,10 @@ fn mms_time(ctx: &Context, scheme: Scheme, expected: f64) -> Result<Vec<Row>, Ca
             .fold(0.0f64, |m, (p, u)| m.max((u - g(1.0) * phi(p)).abs()));
         errs.push(e);
     }
-    let o = order_of(&errs, 2.0);
     // the nodal error at t = 1 is C·Δt^p + O(Δt^{p+1}); at these steps the higher term
     // shifts the observed order by a few hundredths: ±0.1 around p
     Ok(vec![
-        Row::range(
-            "time_order",
-            o,
-            Some(expected - 0.1),
-            Some(expected + 0.1),
-            "1",
-        ),
+        order_row("time_order", &errs, expected, 0.1),
         Row::measured("max_error_finest", errs[errs.len() - 1], "1"),
     ])
 }
@@ -420,6 +415,20 @@ pub fn slab_series(bi: f64, fo: f64, x_over_l: f64) -> f64 {
         .sum()
 }
 
+/// The row of the convective slab at `x/L` and `Fo`: the drop `1 − θ/θ0` from the
+/// initial value against the series' drop, within the required 1 %. Comparing the drop,
+/// not `θ/θ0` itself, matters where little has changed: at Bi = 0.1, Fo = 0.2 the centre
+/// is still at θ/θ0 = 0.994, which a solution that never moved would match to 0.6 %.
+fn slab_row(bi: f64, fo: f64, name: &str, x_over_l: f64, theta: f64) -> Row {
+    Row::relative(
+        &format!("theta_drop_bi{bi}_fo{fo}_{name}"),
+        1.0 - theta,
+        1.0 - slab_series(bi, fo, x_over_l),
+        0.01,
+        "1",
+    )
+}
+
 fn slab_convection(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     // L = 1, k = 1, ρc = 1: Fo = t, Bi = h; insulated at x = 0, convection at x = 1
     let (n, steps_per_unit) = if ctx.full() { (80, 4000) } else { (20, 400) };
@@ -452,14 +461,7 @@ fn slab_convection(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                 .map_err(ferr("field"))?;
             for (name, x) in [("centre", 0.0), ("surface", 1.0)] {
                 let v = u.value(&Point3::new(x, 0.025, 0.0), s.time());
-                // the required 1 % bound on θ/θ0
-                rows.push(Row::relative(
-                    &format!("theta_bi{bi}_fo{fo}_{name}"),
-                    v,
-                    slab_series(bi, fo, x),
-                    0.01,
-                    "1",
-                ));
+                rows.push(slab_row(bi, fo, name, x, v));
             }
         }
     }
@@ -1466,5 +1468,45 @@ mod tests {
         assert!((slab_roots(10.0, 1)[0] - 1.4289).abs() < 1e-4);
         // at Fo = 0 the series is the uniform initial state (away from the surface)
         assert!((slab_series(1.0, 0.0, 0.5) - 1.0).abs() < 1e-2);
+    }
+
+    #[test]
+    fn a_frozen_slab_solution_fails_the_slab_rows() {
+        // a solver that returns its initial state θ/θ0 = 1 everywhere
+        for (bi, fo, name, x) in [(0.1, 0.2, "centre", 0.0), (10.0, 0.5, "surface", 1.0)] {
+            assert!(
+                !slab_row(bi, fo, name, x, 1.0).ok(),
+                "bi {bi} fo {fo} {name}"
+            );
+            // the series itself passes, and so does a drop 0.5 % off
+            let exact = slab_series(bi, fo, x);
+            assert!(slab_row(bi, fo, name, x, exact).ok());
+            assert!(slab_row(bi, fo, name, x, 1.0 - 1.005 * (1.0 - exact)).ok());
+        }
+        // the weak point of comparing θ itself: frozen is within 1 % at Bi 0.1, Fo 0.2
+        let centre = slab_series(0.1, 0.2, 0.0);
+        assert!((1.0 - centre) / centre < 0.01, "{centre}");
+    }
+
+    #[test]
+    fn orders_are_fitted_over_every_mesh() {
+        // exact second-order errors e = h²: order 2 whatever the number of meshes
+        let second: Vec<f64> = (0..4).map(|k| 0.25f64.powi(k)).collect();
+        assert!((order_of(&second, 2.0) - 2.0).abs() < 1e-12);
+        assert!(order_row("p1", &second, 2.0, 0.2).ok());
+        // a first-order solver fails the second-order row
+        let first: Vec<f64> = (0..4).map(|k| 0.5f64.powi(k)).collect();
+        assert!(!order_row("p1", &first, 2.0, 0.2).ok());
+        // right only at the finest pair (ratio 4 = order 2) after stalling: the last two
+        // alone would pass; the fit over all three gives 1.08 and fails
+        let stalled = [1.0f64, 0.9, 0.225];
+        let last_pair = (stalled[1] / stalled[2]).ln() / 2f64.ln();
+        assert!((last_pair - 2.0).abs() < 1e-12);
+        let o = order_of(&stalled, 2.0);
+        assert!(
+            (o - 1.0 / 2f64.ln() * (1.0f64 / 0.225).ln() / 2.0).abs() < 1e-12,
+            "{o}"
+        );
+        assert!(!order_row("p1", &stalled, 2.0, 0.2).ok());
     }
 }
