@@ -38,7 +38,14 @@
 //! a cached evaluation) plus the field's evaluation; each cell crossed adds one more.
 //! Points moving micrometres per cycle in centimetre cells cross a face on a small
 //! fraction of cycles, so the update is `O(1)` per point against the tree search's
-//! `O(log n)` with its scattered memory reads.
+//! `O(log n)` with its scattered memory reads. What remains is memory traffic: each
+//! point reads its cell's inverse map and DOFs. Points stored in random order miss the
+//! cache on every read; points stored in spatial order (sorted once by cell or Morton
+//! key, as a coupling can order its contact list) hit it. The `field-sampling-moving`
+//! benchmark (10⁶ points moving ±5 µm per cycle in 1.2·10⁵ tetrahedra, one thread, on a
+//! shared machine with other builds running) measured 0.6 µs per point per cycle in
+//! random order against 3.0 µs for the tree search, and 0.11 µs in Morton order; no
+//! point needed the fallback.
 //!
 //! Evaluation goes through one place, [`MovingPoints::values`], for every field that
 //! implements [`LocatedField`] (a field with a [`Locator`] and a value at a
