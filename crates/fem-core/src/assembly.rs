@@ -5,11 +5,16 @@
 //! matrix sequentially in cell order. Every global entry is therefore the same sum in the
 //! same order for any number of threads: results are bitwise identical.
 //!
+//! The pattern and the scatter see a space only through [`DofMap`]: global DOFs per
+//! cell and their orientation signs, so the same machinery assembles Lagrange and
+//! Nédélec (edge) spaces ([`crate::edge_space`]).
+//!
 //! For a bilinear form `a(u, v) = Σ_K ∫_K …` the kernel receives the quadrature points
 //! of cell `K` mapped to physical space, the weights `w_q |det J|`, the basis values
 //! `φ_i(x_q)` and the physical gradients `∇φ_i(x_q) = J^{−T} ∇_ξ φ_i`, and fills the
 //! local matrix `A_K[i·n + j] = a(φ_j, φ_i)|_K` (row = test function `i`).
 
+use crate::dofmap::DofMap;
 use crate::element::ReferenceElement;
 use crate::error::{FemError, Result};
 use crate::field::ScalarField;
@@ -148,9 +153,9 @@ fn fill_cell<'a>(
 }
 
 /// The sparsity pattern of `space`: `(i, j)` stored when DOFs `i` and `j` share a cell.
-pub fn pattern(space: &FunctionSpace) -> CscMatrix {
+pub fn pattern<D: DofMap + ?Sized>(space: &D) -> CscMatrix {
     let nd = space.n_dofs();
-    let nc = space.mesh().n_cells();
+    let nc = space.n_cells();
     // DOF → cells adjacency (CSR)
     let mut count = vec![0usize; nd + 1];
     for c in 0..nc {
@@ -226,8 +231,25 @@ where
     F: Fn(&CellValues, &mut [f64]) + Sync,
 {
     let t = tables(space.element(), cell_rule(space.mesh().dim(), degree));
+    add_blocks(space, a, |s: &mut Scratch, c, local| {
+        let geo = space.geometry(c);
+        let cv = fill_cell(space, &t, c, &geo, s);
+        kernel(&cv, local);
+    })
+}
+
+/// The block engine of every matrix assembly: for each block of [`BLOCK`] cells,
+/// `fill(scratch, cell, local)` computes the local matrices in parallel (zeroed
+/// `n×n` buffers, row = test function), each is checked finite, and the block is
+/// scattered in cell order with the orientation signs of `space`.
+pub(crate) fn add_blocks<D, S, F>(space: &D, a: &mut CscMatrix, fill: F) -> Result<()>
+where
+    D: DofMap + ?Sized,
+    S: Default + Send,
+    F: Fn(&mut S, usize, &mut [f64]) + Sync,
+{
     let n = space.dofs_per_cell();
-    let nc = space.mesh().n_cells();
+    let nc = space.n_cells();
     let mut buf = vec![0.0; BLOCK.min(nc) * n * n];
     for start in (0..nc).step_by(BLOCK) {
         let end = (start + BLOCK).min(nc);
@@ -235,12 +257,9 @@ where
         buf[..len * n * n]
             .par_chunks_mut(n * n)
             .enumerate()
-            .for_each_init(Scratch::default, |s, (k, local)| {
-                let c = start + k;
-                let geo = space.geometry(c);
+            .for_each_init(S::default, |s, (k, local)| {
                 local.iter_mut().for_each(|v| *v = 0.0);
-                let cv = fill_cell(space, &t, c, &geo, s);
-                kernel(&cv, local);
+                fill(s, start + k, local);
             });
         for k in 0..len {
             check_finite(
@@ -254,12 +273,47 @@ where
     Ok(())
 }
 
+/// The block engine of every vector assembly (see [`add_blocks`]): local vectors in
+/// parallel, added in cell order with the orientation signs.
+pub(crate) fn vector_blocks<D, S, F>(space: &D, fill: F) -> Result<Vec<f64>>
+where
+    D: DofMap + ?Sized,
+    S: Default + Send,
+    F: Fn(&mut S, usize, &mut [f64]) + Sync,
+{
+    let n = space.dofs_per_cell();
+    let nc = space.n_cells();
+    let mut b = vec![0.0; space.n_dofs()];
+    let mut buf = vec![0.0; BLOCK.min(nc) * n];
+    for start in (0..nc).step_by(BLOCK) {
+        let end = (start + BLOCK).min(nc);
+        let len = end - start;
+        buf[..len * n]
+            .par_chunks_mut(n)
+            .enumerate()
+            .for_each_init(S::default, |s, (k, local)| {
+                local.iter_mut().for_each(|v| *v = 0.0);
+                fill(s, start + k, local);
+            });
+        for k in 0..len {
+            let c = start + k;
+            let local = &buf[k * n..(k + 1) * n];
+            check_finite("element vector of cell", c, local)?;
+            let signs = space.cell_signs(c);
+            for (i, &d) in space.cell_dofs(c).iter().enumerate() {
+                b[d] += signs.map_or(1.0, |s| s[i]) * local[i];
+            }
+        }
+    }
+    Ok(b)
+}
+
 /// Adds the element matrices of cells `start..start + len` (in `buf`) into `a`. The
 /// columns are split into one contiguous range per rayon thread; each thread walks all
 /// cells of the block in order and adds the entries of its own columns, so every entry
 /// receives the same additions in the same (cell) order for any number of threads.
-fn scatter_block(
-    space: &FunctionSpace,
+fn scatter_block<D: DofMap + ?Sized>(
+    space: &D,
     a: &mut CscMatrix,
     start: usize,
     len: usize,
@@ -294,14 +348,16 @@ fn scatter_block(
             let base = col_ptr[*j0];
             for k in 0..len {
                 let dofs = space.cell_dofs(start + k);
+                let signs = space.cell_signs(start + k);
                 let local = &buf[k * n * n..(k + 1) * n * n];
                 for (jl, &j) in dofs.iter().enumerate() {
                     if j < *j0 || j >= *j1 {
                         continue;
                     }
+                    let sj = signs.map_or(1.0, |s| s[jl]);
                     let (c0, c1) = (col_ptr[j], col_ptr[j + 1]);
                     for (il, &i) in dofs.iter().enumerate() {
-                        let v = local[il * n + jl];
+                        let v = local[il * n + jl] * sj * signs.map_or(1.0, |s| s[il]);
                         if v != 0.0 {
                             let pos = row_idx[c0..c1].binary_search(&i).map_err(|_| {
                                 FemError::LengthMismatch {
@@ -346,33 +402,11 @@ where
     F: Fn(&CellValues, &mut [f64]) + Sync,
 {
     let t = tables(space.element(), cell_rule(space.mesh().dim(), degree));
-    let n = space.dofs_per_cell();
-    let nc = space.mesh().n_cells();
-    let mut b = vec![0.0; space.n_dofs()];
-    let mut buf = vec![0.0; BLOCK.min(nc) * n];
-    for start in (0..nc).step_by(BLOCK) {
-        let end = (start + BLOCK).min(nc);
-        let len = end - start;
-        buf[..len * n].par_chunks_mut(n).enumerate().for_each_init(
-            Scratch::default,
-            |s, (k, local)| {
-                let c = start + k;
-                let geo = space.geometry(c);
-                local.iter_mut().for_each(|v| *v = 0.0);
-                let cv = fill_cell(space, &t, c, &geo, s);
-                kernel(&cv, local);
-            },
-        );
-        for k in 0..len {
-            let c = start + k;
-            let local = &buf[k * n..(k + 1) * n];
-            check_finite("element vector of cell", c, local)?;
-            for (i, &d) in space.cell_dofs(c).iter().enumerate() {
-                b[d] += local[i];
-            }
-        }
-    }
-    Ok(b)
+    vector_blocks(space, |s: &mut Scratch, c, local| {
+        let geo = space.geometry(c);
+        let cv = fill_cell(space, &t, c, &geo, s);
+        kernel(&cv, local);
+    })
 }
 
 /// Evaluates `g(values)` at every cell quadrature point and sums `Σ w_q g`: an integral

@@ -11,10 +11,10 @@
 //! ```
 //!
 //! Local order: vertices, then edges `(0,1), (1,2), (0,2), (0,3), (1,3), (2,3)` (the first
-//! one, three or six for the interval, triangle, tetrahedron). An element that is not
-//! nodal (the lowest-order Nédélec element of the eddy-current solver) implements the same
-//! trait with vector values through its own extension; the assembly loops here only need
-//! `n_basis`, values and reference gradients.
+//! one, three or six for the interval, triangle, tetrahedron). A vector-valued element
+//! (the lowest-order Nédélec element of the eddy-current solver, [`crate::nedelec`])
+//! implements [`VectorElement`]: reference values and reference curls, mapped to the
+//! cell by the covariant Piola map in [`crate::edge_space`].
 
 use serde::{Deserialize, Serialize};
 
@@ -61,6 +61,25 @@ pub trait ReferenceElement: Send + Sync {
     fn values(&self, xi: &[f64; 3], out: &mut [f64]);
     /// Reference gradients `∂φ/∂ξ` at `xi` into `out[..n_basis]` (unused components 0).
     fn gradients(&self, xi: &[f64; 3], out: &mut [[f64; 3]]);
+}
+
+/// A vector-valued reference element for `H(curl)`: basis values `ŵ_i(ξ)` and curls
+/// `∇̂×ŵ_i(ξ)` on the reference simplex (in 2D the scalar curl is the z component).
+/// Physical values follow by the covariant Piola map `w = J^{−T} ŵ`, `∇×w = J ∇̂×ŵ / det J`
+/// (Monk 2003, *Finite Element Methods for Maxwell's Equations*, §3.9).
+pub trait VectorElement: Send + Sync {
+    /// Dimension of the reference simplex (2 or 3).
+    fn ref_dim(&self) -> usize;
+    /// Number of basis functions.
+    fn n_basis(&self) -> usize;
+    /// Polynomial degree of the basis values (for choosing quadrature).
+    fn degree(&self) -> usize;
+    /// Polynomial degree of the curls.
+    fn curl_degree(&self) -> usize;
+    /// Reference basis values at `xi` into `out[..n_basis]`.
+    fn values(&self, xi: &[f64; 3], out: &mut [nalgebra::Vector3<f64>]);
+    /// Reference curls at `xi` into `out[..n_basis]`.
+    fn curls(&self, xi: &[f64; 3], out: &mut [nalgebra::Vector3<f64>]);
 }
 
 /// Lagrange element of order `order` on the simplex of dimension `ref_dim`.

@@ -7,6 +7,8 @@
 pub mod assembly;
 pub mod cell_field;
 pub mod complex;
+pub mod dofmap;
+pub mod edge_space;
 pub mod element;
 mod error;
 pub mod field;
@@ -19,11 +21,14 @@ pub mod quadrature;
 pub mod solver;
 pub mod space;
 pub mod sparse;
+pub mod topology;
 pub mod vtk;
 
 pub use cell_field::{CellField, Embedding};
 pub use complex::{ComplexCscMatrix, ComplexLu, c64};
-pub use element::{Lagrange, Order, ReferenceElement};
+pub use dofmap::DofMap;
+pub use edge_space::{EdgeCellValues, EdgeSpace};
+pub use element::{Lagrange, Order, ReferenceElement, VectorElement};
 pub use error::{FemError, Result};
 pub use field::{
     Constant, ConstantVelocity, FnField, FnPath, Moving, ScalarField, Scaled, StartStop, Trajectory,
@@ -31,9 +36,10 @@ pub use field::{
 pub use generate::{Grading, axis_segments, cuboid, cuboid_graded, rectangle, rectangle_from_axes};
 pub use locate::{FeFunction, Location, Locator, PointCache};
 pub use mesh::{Dim, Mesh};
-pub use nedelec::{EdgeMap, Nedelec1};
+pub use nedelec::Nedelec1;
 pub use solver::{
     LinearSolver, Preconditioner, SolveInfo, SolverKind, SolverOptions, cholesky_factor_nonzeros,
 };
 pub use space::FunctionSpace;
 pub use sparse::CscMatrix;
+pub use topology::EdgeMap;

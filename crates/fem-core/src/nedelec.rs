@@ -17,11 +17,9 @@
 //! index; a local edge whose nodes run the other way takes the sign −1, which makes the
 //! tangential component continuous across cells.
 
-use crate::element::{EDGES, n_edges};
-use crate::mesh::Mesh;
+use crate::element::{EDGES, VectorElement, n_edges};
 use crate::space::CellGeometry;
 use nalgebra::{Matrix3, Vector3};
-use std::collections::HashMap;
 
 /// The lowest-order Nédélec (first kind) reference element on the simplex of dimension
 /// `ref_dim` (2: triangle, 3 edges; 3: tetrahedron, 6 edges). Local edges in the order of
@@ -33,10 +31,6 @@ pub struct Nedelec1 {
 }
 
 impl Nedelec1 {
-    /// Number of basis functions (edges).
-    pub fn n_basis(&self) -> usize {
-        n_edges(self.ref_dim)
-    }
     fn bary(&self, xi: &[f64; 3]) -> [f64; 4] {
         let mut l = [0.0; 4];
         let mut s = 0.0;
@@ -58,16 +52,31 @@ impl Nedelec1 {
         }
         g
     }
-    /// Reference basis values `ŵ_e(ξ)` into `out[..n_basis]`.
-    pub fn values(&self, xi: &[f64; 3], out: &mut [Vector3<f64>]) {
+}
+
+impl VectorElement for Nedelec1 {
+    fn ref_dim(&self) -> usize {
+        self.ref_dim
+    }
+    /// Number of basis functions (edges: 3 or 6).
+    fn n_basis(&self) -> usize {
+        n_edges(self.ref_dim)
+    }
+    fn degree(&self) -> usize {
+        1
+    }
+    fn curl_degree(&self) -> usize {
+        0
+    }
+    /// `ŵ_e = λ_a ∇̂λ_b − λ_b ∇̂λ_a`.
+    fn values(&self, xi: &[f64; 3], out: &mut [Vector3<f64>]) {
         let l = self.bary(xi);
         for (e, &(a, b)) in EDGES[..self.n_basis()].iter().enumerate() {
             out[e] = self.dbary(b) * l[a] - self.dbary(a) * l[b];
         }
     }
-    /// Reference curls `∇̂×ŵ_e` (constant) into `out[..n_basis]`; in 2D the scalar curl
-    /// is the z component.
-    pub fn curls(&self, out: &mut [Vector3<f64>]) {
+    /// `∇̂×ŵ_e = 2 ∇̂λ_a × ∇̂λ_b` (constant).
+    fn curls(&self, _xi: &[f64; 3], out: &mut [Vector3<f64>]) {
         for (e, &(a, b)) in EDGES[..self.n_basis()].iter().enumerate() {
             out[e] = self.dbary(a).cross(&self.dbary(b)) * 2.0;
         }
@@ -87,70 +96,14 @@ pub fn piola_curl(geo: &CellGeometry, c_ref: &Vector3<f64>) -> Vector3<f64> {
     j * c_ref / geo.det
 }
 
-/// The oriented global edges of a mesh: edge `i` runs from node `nodes(i).0` to
-/// `nodes(i).1` (lower index first), numbered in the order first met walking the cells.
-#[derive(Debug, Clone)]
-pub struct EdgeMap {
-    edges: Vec<(usize, usize)>,
-    cell_edges: Vec<usize>,
-    cell_signs: Vec<f64>,
-    per_cell: usize,
-}
-
-impl EdgeMap {
-    /// The edges of `mesh`.
-    pub fn new(mesh: &Mesh) -> EdgeMap {
-        let d = mesh.dim().n();
-        let per_cell = n_edges(d);
-        let mut index: HashMap<(usize, usize), usize> = HashMap::new();
-        let mut edges = Vec::new();
-        let mut cell_edges = Vec::with_capacity(mesh.n_cells() * per_cell);
-        let mut cell_signs = Vec::with_capacity(mesh.n_cells() * per_cell);
-        for c in 0..mesh.n_cells() {
-            let v = mesh.cell(c);
-            for &(a, b) in &EDGES[..per_cell] {
-                let (va, vb) = (v[a], v[b]);
-                let key = (va.min(vb), va.max(vb));
-                let next = edges.len();
-                let id = *index.entry(key).or_insert_with(|| {
-                    edges.push(key);
-                    next
-                });
-                cell_edges.push(id);
-                cell_signs.push(if va < vb { 1.0 } else { -1.0 });
-            }
-        }
-        EdgeMap {
-            edges,
-            cell_edges,
-            cell_signs,
-            per_cell,
-        }
-    }
-    /// Number of edges.
-    pub fn n_edges(&self) -> usize {
-        self.edges.len()
-    }
-    /// The end nodes of edge `i`, lower index first.
-    pub fn nodes(&self, i: usize) -> (usize, usize) {
-        self.edges[i]
-    }
-    /// Global edges of cell `c`, in local edge order.
-    pub fn cell_edges(&self, c: usize) -> &[usize] {
-        &self.cell_edges[c * self.per_cell..(c + 1) * self.per_cell]
-    }
-    /// Orientation signs (±1) of the local edges of cell `c` against the global ones.
-    pub fn cell_signs(&self, c: usize) -> &[f64] {
-        &self.cell_signs[c * self.per_cell..(c + 1) * self.per_cell]
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::generate::cuboid;
+    use crate::mesh::Mesh;
     use crate::quadrature::gauss_legendre;
     use crate::space::cell_geometry;
+    use crate::topology::EdgeMap;
     use nalgebra::Point3;
 
     /// `∫_edge u·t ds` of the global edge `(p, q)` for a field `u`, by 4-point Gauss.
@@ -196,7 +149,7 @@ mod tests {
             // the curl against central differences of the values
             let xi = [0.2, 0.3, if d == 3 { 0.1 } else { 0.0 }];
             let mut c = vec![Vector3::zeros(); n];
-            el.curls(&mut c);
+            el.curls(&xi, &mut c);
             let h = 1e-6;
             let mut jac = vec![Matrix3::zeros(); n];
             for k in 0..d {
@@ -262,7 +215,7 @@ mod tests {
         let el = Nedelec1 { ref_dim: 3 };
         let mut w = vec![Vector3::zeros(); 6];
         let mut c = vec![Vector3::zeros(); 6];
-        el.curls(&mut c);
+        el.curls(&[0.0; 3], &mut c);
         let eval = |cell: usize, xi: &[f64; 3], w: &mut Vec<Vector3<f64>>| {
             let geo = cell_geometry(&mesh, cell);
             el.values(xi, w);

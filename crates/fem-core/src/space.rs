@@ -2,15 +2,18 @@
 //! geometry of each cell.
 //!
 //! DOFs: one per node (P1), plus one per edge (P2), numbered nodes first, then edges in
-//! the order they are first met walking the cells in storage order: deterministic. The
+//! the one edge numbering of the mesh ([`crate::topology::EdgeMap`]: the order first met
+//! walking the cells in storage order): deterministic, and the same edge numbers as the
+//! Nédélec space. The
 //! affine map of cell `c` is `x = x0 + J ξ`, `J = [x1 − x0, x2 − x0(, x3 − x0)]`;
 //! physical gradients are `∇φ = J^{−T} ∇_ξ φ`.
 
+use crate::dofmap::DofMap;
 use crate::element::{EDGES, Lagrange, Order, ReferenceElement, n_edges};
 use crate::error::{FemError, Result};
 use crate::mesh::{Dim, Mesh};
+use crate::topology::EdgeMap;
 use nalgebra::{Matrix2, Matrix3, Point3};
-use std::collections::HashMap;
 use std::sync::Arc;
 
 /// A P1 or P2 Lagrange space on a mesh.
@@ -24,6 +27,24 @@ pub struct FunctionSpace {
     facet_dofs: Vec<usize>,
     n_dofs: usize,
     dof_points: Vec<Point3<f64>>,
+}
+
+impl DofMap for FunctionSpace {
+    fn n_dofs(&self) -> usize {
+        self.n_dofs
+    }
+    fn n_cells(&self) -> usize {
+        self.mesh.n_cells()
+    }
+    fn dofs_per_cell(&self) -> usize {
+        self.element.n_basis()
+    }
+    fn cell_dofs(&self, c: usize) -> &[usize] {
+        FunctionSpace::cell_dofs(self, c)
+    }
+    fn cell_signs(&self, _c: usize) -> Option<&[f64]> {
+        None
+    }
 }
 
 /// Affine geometry of one cell.
@@ -62,23 +83,17 @@ impl FunctionSpace {
                 (cd, fd, nn)
             }
             Order::P2 => {
-                let mut edges: HashMap<(usize, usize), usize> = HashMap::new();
+                let edges = EdgeMap::new(&mesh);
                 let ne = n_edges(d);
+                let p = mesh.nodes();
+                for i in 0..edges.n_edges() {
+                    let (a, b) = edges.nodes(i);
+                    dof_points.push(Point3::from((p[a].coords + p[b].coords) / 2.0));
+                }
                 let mut cd = Vec::with_capacity(mesh.n_cells() * (d + 1 + ne));
                 for c in 0..mesh.n_cells() {
-                    let v = mesh.cell(c);
-                    cd.extend_from_slice(v);
-                    for &(a, b) in &EDGES[..ne] {
-                        let key = (v[a].min(v[b]), v[a].max(v[b]));
-                        let next = nn + edges.len();
-                        let id = *edges.entry(key).or_insert_with(|| {
-                            let p = mesh.nodes();
-                            dof_points
-                                .push(Point3::from((p[key.0].coords + p[key.1].coords) / 2.0));
-                            next
-                        });
-                        cd.push(id);
-                    }
+                    cd.extend_from_slice(mesh.cell(c));
+                    cd.extend(edges.cell_edges(c).iter().map(|e| nn + e));
                 }
                 let nfe = n_edges(d - 1);
                 let mut fd = Vec::with_capacity(mesh.n_facets() * (d + nfe));
@@ -86,13 +101,12 @@ impl FunctionSpace {
                     let v = mesh.facet(f);
                     fd.extend_from_slice(v);
                     for &(a, b) in &EDGES[..nfe] {
-                        let key = (v[a].min(v[b]), v[a].max(v[b]));
-                        // the facet is a face of a cell (mesh invariant), so its edges exist
-                        fd.push(edges[&key]);
+                        // the facet is a face of a cell (mesh invariant), so its edges
+                        // exist; `unwrap_or` keeps the map total without panicking
+                        fd.push(nn + edges.find(v[a], v[b]).unwrap_or(0));
                     }
                 }
-                let n = nn + edges.len();
-                (cd, fd, n)
+                (cd, fd, nn + edges.n_edges())
             }
         };
         FunctionSpace {
