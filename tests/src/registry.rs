@@ -10,6 +10,7 @@ pub fn cases() -> Vec<Case> {
     all.extend(cases::mortar::cases());
     all.extend(cases::heat::cases());
     all.extend(cases::em::cases());
+    all.extend(cases::em3d::cases());
     all.extend(cases::dem::cases());
     all.extend(cases::bond::cases());
     all.extend(cases::burgers::cases());

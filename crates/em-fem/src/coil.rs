@@ -6,9 +6,147 @@
 //! axisymmetric). A section of cross-section `S` (m², the area of its region) carries the
 //! current density `J = ±N I / S` (A/m²). The paper's single-turn coil, long across the
 //! lane, is in 2D planar a pair of sections: the go conductor `+1` and the return `−1`.
+//!
+//! In 3D ([`crate::Formulation::ThreeD`]) a section is a region of tetrahedra and the
+//! coil also needs the *direction* of its current, from its winding path
+//! ([`CoilPath`], [`Coil::with_path`]): `J = ±(N I / S) t(x)` with `|t| = 1` and `S` the
+//! winding cross-section of the path (not of the mesh region). Both paths give a
+//! uniform, exactly divergence-free `t` with zero normal component on the winding's
+//! walls: the azimuthal `φ̂` of a circular winding, and for a rectangular frame the
+//! bar directions joined at *mitred* corners (the corner square is split along the
+//! diagonal from the inner to the outer corner; the normal component of `t` is the same
+//! on both sides of it, `1/√2`). Where the mesh only approximates the winding (chords of
+//! a circle, cells cut by a mitre), the discrete source is made divergence-free by the
+//! projection described in [`crate::three_d`].
 
 use crate::error::{EmError, Result};
 use fem_core::c64;
+use nalgebra::{Point3, Vector3};
+
+/// The winding path of a 3D coil: where its current flows and across which section.
+/// Both windings have a vertical axis through `center`; seen from +z the current runs
+/// counter-clockwise for direction `+1`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CoilPath {
+    /// A circular winding of rectangular cross-section: `r1 < ρ < r2`, `z1 < z < z2`
+    /// (ρ the distance from the axis), `t = φ̂`, `S = (r2 − r1)(z2 − z1)`.
+    Circular {
+        /// A point of the axis, m (its z is ignored).
+        center: Point3<f64>,
+        /// Inner radius, m (> 0).
+        r1: f64,
+        /// Outer radius, m (> r1).
+        r2: f64,
+        /// Bottom of the winding, m.
+        z1: f64,
+        /// Top of the winding, m (> z1).
+        z2: f64,
+    },
+    /// A rectangular frame with mitred corners: the inner opening is
+    /// `|x − cx| < half_x`, `|y − cy| < half_y`, the bars are `width` wide, between
+    /// `z1` and `z2`; `S = width·(z2 − z1)`.
+    Rectangular {
+        /// Centre of the opening, m (its z is ignored).
+        center: Point3<f64>,
+        /// Half the opening along x, m (> 0).
+        half_x: f64,
+        /// Half the opening along y, m (> 0).
+        half_y: f64,
+        /// Width of the bars, m (> 0).
+        width: f64,
+        /// Bottom of the winding, m.
+        z1: f64,
+        /// Top of the winding, m (> z1).
+        z2: f64,
+    },
+}
+
+impl CoilPath {
+    fn check(&self) -> std::result::Result<(), String> {
+        let (ok, what) = match *self {
+            CoilPath::Circular {
+                center,
+                r1,
+                r2,
+                z1,
+                z2,
+            } => (
+                center.coords.iter().all(|v| v.is_finite())
+                    && r1.is_finite()
+                    && r1 > 0.0
+                    && r2.is_finite()
+                    && r2 > r1
+                    && z1.is_finite()
+                    && z2.is_finite()
+                    && z2 > z1,
+                format!(
+                    "circular path r1 = {r1}, r2 = {r2}, z1 = {z1}, z2 = {z2}: needs 0 < r1 < r2, z1 < z2, finite"
+                ),
+            ),
+            CoilPath::Rectangular {
+                center,
+                half_x,
+                half_y,
+                width,
+                z1,
+                z2,
+            } => (
+                center.coords.iter().all(|v| v.is_finite())
+                    && half_x.is_finite()
+                    && half_x > 0.0
+                    && half_y.is_finite()
+                    && half_y > 0.0
+                    && width.is_finite()
+                    && width > 0.0
+                    && z1.is_finite()
+                    && z2.is_finite()
+                    && z2 > z1,
+                format!(
+                    "rectangular path half_x = {half_x}, half_y = {half_y}, width = {width}, z1 = {z1}, z2 = {z2}: needs positive sizes, z1 < z2, finite"
+                ),
+            ),
+        };
+        if ok { Ok(()) } else { Err(what) }
+    }
+    /// The winding cross-section `S`, m².
+    pub fn cross_section(&self) -> f64 {
+        match *self {
+            CoilPath::Circular { r1, r2, z1, z2, .. } => (r2 - r1) * (z2 - z1),
+            CoilPath::Rectangular { width, z1, z2, .. } => width * (z2 - z1),
+        }
+    }
+    /// The unit current direction `t(x)` at `x` (for direction +1).
+    pub fn direction(&self, x: &Point3<f64>) -> Vector3<f64> {
+        match *self {
+            CoilPath::Circular { center, .. } => {
+                let (u, v) = (x.x - center.x, x.y - center.y);
+                let rho = u.hypot(v);
+                if rho > 0.0 {
+                    Vector3::new(-v / rho, u / rho, 0.0)
+                } else {
+                    Vector3::zeros()
+                }
+            }
+            CoilPath::Rectangular {
+                center,
+                half_x,
+                half_y,
+                ..
+            } => {
+                let (u, v) = (x.x - center.x, x.y - center.y);
+                // how far beyond the opening along each axis; in a corner square the
+                // mitre du = dv divides the horizontal bar's part from the vertical one's
+                let (du, dv) = (u.abs() - half_x, v.abs() - half_y);
+                let horizontal = dv > 0.0 && (du <= 0.0 || dv > du);
+                if horizontal {
+                    Vector3::new(if v < 0.0 { 1.0 } else { -1.0 }, 0.0, 0.0)
+                } else {
+                    Vector3::new(0.0, if u > 0.0 { 1.0 } else { -1.0 }, 0.0)
+                }
+            }
+        }
+    }
+}
 
 /// How a coil is driven (phasors: peak amplitude and phase, `e^{jωt}` convention).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,6 +166,7 @@ pub struct Coil {
     pub(crate) turns: f64,
     pub(crate) drive: Drive,
     pub(crate) resistance: f64,
+    pub(crate) path: Option<CoilPath>,
 }
 
 impl Coil {
@@ -64,6 +203,7 @@ impl Coil {
             turns,
             drive,
             resistance: 0.0,
+            path: None,
         })
     }
     /// The same coil with a winding resistance `r` ≥ 0 (Ω; Ω/m in 2D planar) added to
@@ -77,6 +217,20 @@ impl Coil {
         }
         self.resistance = r;
         Ok(self)
+    }
+    /// The same coil with the winding path that gives its current direction and
+    /// cross-section in 3D (required by [`crate::Formulation::ThreeD`], refused in 2D).
+    pub fn with_path(mut self, path: CoilPath) -> Result<Coil> {
+        path.check().map_err(|reason| EmError::InvalidCoil {
+            coil: self.name.clone(),
+            reason,
+        })?;
+        self.path = Some(path);
+        Ok(self)
+    }
+    /// The winding path (3D), if given.
+    pub fn path(&self) -> Option<&CoilPath> {
+        self.path.as_ref()
     }
     /// The coil's name.
     pub fn name(&self) -> &str {
@@ -111,6 +265,46 @@ mod tests {
         assert!(Coil::new("c", &[(3, 1.0)], 0.0, one).is_err());
         let c = Coil::new("c", &[(3, 1.0)], 1.0, one).unwrap();
         assert!(c.clone().with_resistance(-1.0).is_err());
-        assert_eq!(c.with_resistance(2.0).unwrap().resistance, 2.0);
+        assert_eq!(c.clone().with_resistance(2.0).unwrap().resistance, 2.0);
+        let bad = CoilPath::Circular {
+            center: Point3::origin(),
+            r1: 0.02,
+            r2: 0.01,
+            z1: 0.0,
+            z2: 0.01,
+        };
+        let e = c.with_path(bad).unwrap_err();
+        assert!(e.to_string().contains("r1 = 0.02, r2 = 0.01"), "{e}");
+    }
+
+    #[test]
+    fn rectangular_path_is_divergence_free_across_the_mitre() {
+        // the normal flux of t through the mitre of each corner is the same from both
+        // sides, and t is tangential to the frame's walls
+        let p = CoilPath::Rectangular {
+            center: Point3::new(0.1, -0.2, 0.0),
+            half_x: 0.05,
+            half_y: 0.1,
+            width: 0.02,
+            z1: 0.0,
+            z2: 0.01,
+        };
+        let c = Point3::new(0.1, -0.2, 0.0);
+        for (sx, sy) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+            // a point of the mitre, halfway from the inner to the outer corner
+            let m = Point3::new(c.x + sx * 0.06, c.y + sy * 0.11, 0.0);
+            let n = Vector3::new(sx, sy, 0.0) / 2f64.sqrt();
+            let e = 1e-9;
+            let a = p.direction(&(m + n * e));
+            let b = p.direction(&(m - n * e));
+            assert!((a.dot(&n) - b.dot(&n)).abs() < 1e-15, "corner ({sx}, {sy})");
+            assert!(a != b, "the mitre turns the current");
+            // the outer walls: x = cx ± (half_x + width) has no normal current
+            let wall = Point3::new(c.x + sx * 0.07, c.y + sy * 0.05, 0.0);
+            assert_eq!(p.direction(&wall).x, 0.0);
+        }
+        // counter-clockwise seen from +z: +x along the bottom bar
+        assert_eq!(p.direction(&Point3::new(0.1, -0.31, 0.0)), Vector3::x());
+        assert!((p.cross_section() - 2e-4).abs() < 1e-18);
     }
 }

@@ -9,12 +9,13 @@ mod error;
 pub mod material;
 pub mod problem;
 pub mod solution;
+pub mod three_d;
 
 #[cfg(test)]
 mod tests;
 
 pub use calibrate::{Calibration, calibrate_current, scaled_heat};
-pub use coil::{Coil, Drive};
+pub use coil::{Coil, CoilPath, Drive};
 pub use error::{EmError, EmWarning, Result};
 pub use fem_core::c64;
 pub use material::{MU0, Material};

@@ -1,4 +1,5 @@
-//! The time-harmonic eddy-current problem in 2D: planar `A_z` and axisymmetric `A_φ`.
+//! The time-harmonic eddy-current problem: 2D planar `A_z`, axisymmetric `A_φ`, and 3D
+//! `A*` on Nédélec tetrahedra (the 3D equations are in [`crate::three_d`]).
 //!
 //! Phasors with the `e^{jωt}` convention, peak amplitudes. With `B = ∇×A`, `E = −jωA`
 //! (no electric scalar potential: 2D conductors are connected at infinity, as in the
@@ -38,14 +39,14 @@ use crate::error::{EmError, EmWarning, Result, positive};
 use crate::material::Material;
 use crate::solution::EddySolution;
 use fem_core::{
-    ComplexCscMatrix, ComplexLu, CscMatrix, Dim, FunctionSpace, Mesh, Order, assembly, c64,
+    ComplexCscMatrix, ComplexLu, CscMatrix, Dim, EdgeSpace, FunctionSpace, Mesh, Order, assembly,
+    c64,
 };
 use std::collections::{BTreeMap, BTreeSet};
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-/// Which eddy-current formulation. A 3D A–V formulation on edge elements has room here
-/// and is not implemented yet.
+/// Which eddy-current formulation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Formulation {
@@ -55,6 +56,11 @@ pub enum Formulation {
     /// Rotationally symmetric about the z axis: `A = A_φ(r, z)` on the r–z half-plane
     /// (mesh `x = r ≥ 0`, `y = z`); powers in W, impedances in Ω (2πr weight).
     Axisymmetric,
+    /// Three-dimensional: the modified vector potential `A*` (the electric scalar
+    /// potential absorbed, `E = −jωA*`) on lowest-order Nédélec tetrahedra, gauged in
+    /// non-conducting regions by a small regularisation ([`crate::three_d`]); powers in
+    /// W, impedances in Ω. Coils need a [`crate::CoilPath`].
+    ThreeD,
 }
 
 impl Formulation {
@@ -63,12 +69,13 @@ impl Formulation {
         match self {
             Formulation::Planar => "planar A_z",
             Formulation::Axisymmetric => "axisymmetric A_phi",
+            Formulation::ThreeD => "3D A* (Nedelec)",
         }
     }
-    /// The measure weight at mesh point `x`: 1 (planar) or 2πr (axisymmetric).
+    /// The measure weight at mesh point `x`: 1 (planar, 3D) or 2πr (axisymmetric).
     pub fn weight(self, x: &nalgebra::Point3<f64>) -> f64 {
         match self {
-            Formulation::Planar => 1.0,
+            Formulation::Planar | Formulation::ThreeD => 1.0,
             Formulation::Axisymmetric => 2.0 * PI * x.x,
         }
     }
@@ -84,6 +91,7 @@ pub struct EddyProblemBuilder {
     materials: BTreeMap<u32, Material>,
     coils: Vec<Coil>,
     dirichlet: Vec<(u32, c64)>,
+    regularisation: f64,
 }
 
 impl EddyProblemBuilder {
@@ -96,7 +104,15 @@ impl EddyProblemBuilder {
             materials: BTreeMap::new(),
             coils: Vec::new(),
             dirichlet: Vec::new(),
+            regularisation: crate::three_d::DEFAULT_REGULARISATION,
         }
+    }
+    /// The gauge regularisation `ε` of the 3D formulation (dimensionless, ≥ 0, default
+    /// [`crate::three_d::DEFAULT_REGULARISATION`]): the term `ε (ν₀/ℓ²) ∫ A·v` in
+    /// non-conducting cells, `ℓ` the diagonal of the mesh's bounding box. Ignored in 2D.
+    pub fn regularisation(mut self, eps: f64) -> Self {
+        self.regularisation = eps;
+        self
     }
     /// Element order (P1 default, or P2).
     pub fn order(mut self, order: Order) -> Self {
@@ -136,11 +152,35 @@ impl EddyProblemBuilder {
         })?;
         positive("frequency", f)?;
         let omega = 2.0 * PI * f;
-        if mesh.dim() != Dim::Two {
+        let three_d = form == Formulation::ThreeD;
+        if three_d && mesh.dim() != Dim::Three {
             return Err(EmError::Formulation {
                 formulation: form.name(),
-                reason: "a 2D formulation needs a triangle mesh (3D A–V is not implemented)",
+                reason: "the 3D formulation needs a tetrahedron mesh",
             });
+        }
+        if !three_d && mesh.dim() != Dim::Two {
+            return Err(EmError::Formulation {
+                formulation: form.name(),
+                reason: "a 2D formulation needs a triangle mesh (use Formulation::ThreeD on tetrahedra)",
+            });
+        }
+        for coil in &self.coils {
+            match (three_d, coil.path.is_some()) {
+                (true, false) => {
+                    return Err(EmError::InvalidCoil {
+                        coil: coil.name.clone(),
+                        reason: "a 3D coil needs a winding path (Coil::with_path) for the direction of its current".into(),
+                    });
+                }
+                (false, true) => {
+                    return Err(EmError::InvalidCoil {
+                        coil: coil.name.clone(),
+                        reason: "a winding path is for the 3D formulation; 2D sections carry ±N I/S across their region".into(),
+                    });
+                }
+                _ => {}
+            }
         }
         let diam = {
             let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
@@ -183,6 +223,8 @@ impl EddyProblemBuilder {
                         region: r,
                     });
                 };
+                // 3D: the winding's cross-section, not the region's volume
+                let s = coil.path.map_or(s, |p| p.cross_section());
                 if let Some((other, _)) = section_of.insert(r, (k, dir * coil.turns / s)) {
                     return Err(EmError::InvalidCoil {
                         coil: coil.name.clone(),
@@ -236,6 +278,19 @@ impl EddyProblemBuilder {
                 });
             }
         }
+        if three_d {
+            return crate::three_d::assemble(crate::three_d::Setup {
+                frequency: f,
+                regularisation: self.regularisation,
+                coils: self.coils,
+                dirichlet: self.dirichlet,
+                mesh,
+                cell_nu,
+                cell_sigma,
+                cell_coil,
+                warnings,
+            });
+        }
         let space = Arc::new(FunctionSpace::new(mesh.clone(), self.order));
         // Dirichlet DOFs: the axis (axisymmetric) and the tagged boundaries
         let nd = space.n_dofs();
@@ -278,8 +333,9 @@ impl EddyProblemBuilder {
         // exact for the polynomial planar integrands; the axisymmetric ones carry r and
         // 1/r, integrated by a rule two degrees higher
         let (deg_k, deg_m, deg_f) = match form {
-            Formulation::Planar => (2 * (p - 1), 2 * p, p),
             Formulation::Axisymmetric => (2 * p + 2, 2 * p + 2, p + 2),
+            // planar (3D returned above)
+            _ => (2 * (p - 1), 2 * p, p),
         };
         let k = assembly::assemble_matrix(&space, deg_k, |cv, a| {
             let n = cv.n;
@@ -344,6 +400,8 @@ impl EddyProblemBuilder {
             m,
             rhs,
             warnings,
+            edge: None,
+            source_divergence: Vec::new(),
         })
     }
 }
@@ -352,8 +410,9 @@ impl EddyProblemBuilder {
 /// `∇×(φ ẑ)` or `∇×(φ φ̂)` up to rotation, whose dot products form the stiffness.
 pub(crate) fn curl_terms(form: Formulation, phi: f64, g: [f64; 3], r: f64) -> [f64; 2] {
     match form {
-        Formulation::Planar => [g[0], g[1]],
         Formulation::Axisymmetric => [g[0] + phi / r, g[1]],
+        // planar (the 3D curl is the edge element's own)
+        _ => [g[0], g[1]],
     }
 }
 
@@ -369,12 +428,16 @@ pub struct EddyProblem {
     pub(crate) cell_coil: Vec<Option<(usize, f64)>>,
     pub(crate) fixed: Vec<bool>,
     pub(crate) values: Vec<c64>,
-    k: CscMatrix,
+    pub(crate) k: CscMatrix,
     /// ω·M_σ.
-    m: CscMatrix,
+    pub(crate) m: CscMatrix,
     /// One load vector per coil at unit current, `∫ J_s v w`.
     pub(crate) rhs: Vec<Vec<f64>>,
     pub(crate) warnings: Vec<EmWarning>,
+    /// The Nédélec space of the potential (3D), `None` in 2D.
+    pub(crate) edge: Option<Arc<EdgeSpace>>,
+    /// Per coil, the relative divergence of the 3D source before and after projection.
+    pub(crate) source_divergence: Vec<(f64, f64)>,
 }
 
 impl EddyProblem {
@@ -390,21 +453,34 @@ impl EddyProblem {
     pub fn omega(&self) -> f64 {
         2.0 * PI * self.frequency
     }
-    /// The function space of the potential.
+    /// The Lagrange space of the potential (2D), or the P1 space of the tetrahedron mesh
+    /// (3D, where the potential lives on [`EddyProblem::edge_space`]).
     pub fn space(&self) -> &Arc<FunctionSpace> {
         &self.space
+    }
+    /// The Nédélec space of the potential (3D only).
+    pub fn edge_space(&self) -> Option<&Arc<EdgeSpace>> {
+        self.edge.as_ref()
     }
     /// The coils, in the order given.
     pub fn coils(&self) -> &[Coil] {
         &self.coils
     }
+    /// Per coil, the relative weak divergence `‖Gᵀb‖/‖|G|ᵀ|b|‖` of its 3D source before
+    /// and after the projection ([`crate::three_d`]): the second is round-off; empty in
+    /// 2D.
+    pub fn source_divergence(&self) -> &[(f64, f64)] {
+        &self.source_divergence
+    }
     /// Warnings found while building (unresolved skin depth).
     pub fn warnings(&self) -> &[EmWarning] {
         &self.warnings
     }
-    /// Number of unknowns (complex DOFs).
+    /// Number of unknowns (complex DOFs: nodes or edges).
     pub fn n_dofs(&self) -> usize {
-        self.space.n_dofs()
+        self.edge
+            .as_ref()
+            .map_or(self.space.n_dofs(), |e| e.n_dofs())
     }
 
     /// Factorises `K + jωM_σ` once and solves for the Dirichlet data at zero current

@@ -10,7 +10,8 @@
 //!
 //! (the ½ of the time average of a peak phasor; Elmer's `HarmPowerCoeff` 0.5). The
 //! flux density is `B = (∂_y A, −∂_x A)` (planar) or `B = (−∂_z A, ∂_r A + A/r)`
-//! (axisymmetric, components `(B_r, B_z)`). The flux linkage of coil `k` is
+//! (axisymmetric, components `(B_r, B_z)`), and `B = ∇×A` of the edge-element potential in
+//! 3D (constant per cell). The flux linkage of coil `k` is
 //! `λ_k = Σ_sections ±(N/S) ∫ A w dS` (w = 1 or 2πr), which is the load vector of the coil
 //! dotted with the DOF values, and its impedance matrix is `Z_kl = jω λ_k(A_l) + R_k δ_kl`
 //! for `A_l` the field of coil `l` at unit current. `½ Re Σ Z_kl I_l I_k*` equals the
@@ -22,9 +23,10 @@ use crate::problem::{EddyProblem, Formulation};
 use fem_core::quadrature::cell_rule;
 use fem_core::vtk::{VtuData, write_vtu_data};
 use fem_core::{
-    CellField, Embedding, FunctionSpace, Locator, Moving, ReferenceElement, Trajectory, c64,
+    CellField, EdgeSpace, Embedding, FunctionSpace, Locator, Moving, ReferenceElement, Trajectory,
+    VectorElement, c64,
 };
-use nalgebra::Point3;
+use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 use std::path::Path;
 use std::sync::Arc;
@@ -56,6 +58,26 @@ pub struct EddySolution {
     joule: Vec<f64>,
     cell_volume: Vec<f64>,
     warnings: Vec<EmWarning>,
+    edge: Option<Arc<EdgeSpace>>,
+    cell_source: Vec<Option<(usize, Vector3<f64>)>>,
+    source_divergence: Vec<(f64, f64)>,
+}
+
+/// The edge-element potential and its curl at reference point `xi` of cell `c` (3D).
+fn eval_edge(edge: &EdgeSpace, a: &[c64], c: usize, xi: &[f64; 3]) -> ([c64; 3], [c64; 3]) {
+    let n = edge.element().n_basis();
+    let (mut w, mut cw) = ([Vector3::zeros(); 6], [Vector3::zeros(); 6]);
+    edge.basis_at(c, xi, &mut w[..n], &mut cw[..n]);
+    let dofs = edge.edges().cell_edges(c);
+    let (mut v, mut cu) = ([c64::new(0.0, 0.0); 3], [c64::new(0.0, 0.0); 3]);
+    for i in 0..n {
+        let ai = a[dofs[i]];
+        for r in 0..3 {
+            v[r] += ai * w[i][r];
+            cu[r] += ai * cw[i][r];
+        }
+    }
+    (v, cu)
 }
 
 /// The potential and its gradient at one reference point of a cell.
@@ -111,7 +133,7 @@ impl EddySolution {
             }
         }
         let currents = drive_currents(p, &z, &z_bg)?;
-        let nd = p.space.n_dofs();
+        let nd = p.n_dofs();
         let mut a = background.unwrap_or_else(|| vec![c64::new(0.0, 0.0); nd]);
         for (l, ul) in unit.iter().enumerate() {
             for (ai, ui) in a.iter_mut().zip(ul) {
@@ -129,42 +151,10 @@ impl EddySolution {
         }
         let space = p.space.clone();
         let form = p.formulation;
-        // per-cell Joule heat: ½σω² ∫|A|² w / ∫ w, a rule two degrees above |A|²
-        let deg = 2 * space.order().degree() + 2;
-        let rule = cell_rule(space.mesh().dim(), deg);
-        let el = space.element();
-        let n = el.n_basis();
-        let mut phi = vec![0.0; rule.weights.len() * n];
-        for (q, xi) in rule.points.iter().enumerate() {
-            el.values(xi, &mut phi[q * n..(q + 1) * n]);
-        }
-        let nc = space.mesh().n_cells();
-        let per_cell: Vec<(f64, f64)> = (0..nc)
-            .into_par_iter()
-            .map(|c| {
-                let geo = space.geometry(c);
-                let dofs = space.cell_dofs(c);
-                let s = p.cell_sigma[c];
-                let (mut e2, mut vol) = (0.0, 0.0);
-                for (q, xi) in rule.points.iter().enumerate() {
-                    let w = rule.weights[q] * geo.det * form.weight(&geo.map(xi));
-                    vol += w;
-                    if s > 0.0 {
-                        let mut v = c64::new(0.0, 0.0);
-                        for i in 0..n {
-                            v += a[dofs[i]] * phi[q * n + i];
-                        }
-                        e2 += w * v.norm_sqr();
-                    }
-                }
-                let q = if s > 0.0 {
-                    0.5 * s * omega * omega * e2 / vol
-                } else {
-                    0.0
-                };
-                (q, vol)
-            })
-            .collect();
+        let per_cell = match &p.edge {
+            None => joule_nodal(&space, form, &p.cell_sigma, omega, &a),
+            Some(edge) => joule_edge(edge, &p.cell_sigma, omega, &a),
+        };
         let joule: Vec<f64> = per_cell.iter().map(|x| x.0).collect();
         let cell_volume: Vec<f64> = per_cell.iter().map(|x| x.1).collect();
         if let Some(c) = joule.iter().position(|v| !v.is_finite()) {
@@ -187,6 +177,9 @@ impl EddySolution {
             joule,
             cell_volume,
             warnings: p.warnings.clone(),
+            cell_source: source_directions(p),
+            edge: p.edge.clone(),
+            source_divergence: p.source_divergence.clone(),
         })
     }
 
@@ -198,11 +191,21 @@ impl EddySolution {
     pub fn omega(&self) -> f64 {
         self.omega
     }
-    /// The function space of the potential.
+    /// The Lagrange space of the potential (2D), or the P1 space of the mesh (3D).
     pub fn space(&self) -> &Arc<FunctionSpace> {
         &self.space
     }
-    /// DOF values of the potential phasor `A` (peak), Wb/m.
+    /// The Nédélec space of the potential (3D only).
+    pub fn edge_space(&self) -> Option<&Arc<EdgeSpace>> {
+        self.edge.as_ref()
+    }
+    /// Per coil, the relative divergence of the 3D source before and after the
+    /// projection ([`crate::EddyProblem::source_divergence`]); empty in 2D.
+    pub fn source_divergence(&self) -> &[(f64, f64)] {
+        &self.source_divergence
+    }
+    /// DOF values of the potential phasor `A` (peak): Wb/m at the nodes (2D), or the
+    /// edge moments `∫_e A·t ds`, Wb (3D).
     pub fn potential(&self) -> &[c64] {
         &self.a
     }
@@ -277,7 +280,8 @@ impl EddySolution {
     /// `B` (T, peak phasor) from `A` and `∇A` at mesh point `x`.
     fn b_from(&self, a: c64, g: [c64; 2], x: &Point3<f64>) -> [c64; 2] {
         match self.formulation {
-            Formulation::Planar => [g[1], -g[0]],
+            // planar (3D never comes here: its B is the curl of the edge potential)
+            Formulation::Planar | Formulation::ThreeD => [g[1], -g[0]],
             Formulation::Axisymmetric => {
                 // on the axis A/r → ∂_r A (A vanishes there linearly)
                 let a_over_r = if x.x > 0.0 { a / x.x } else { g[0] };
@@ -286,19 +290,96 @@ impl EddySolution {
         }
     }
     /// The flux density at mesh point `x` (planar `(B_x, B_y)`, axisymmetric
-    /// `(B_r, B_z)`), T, or `None` outside the mesh.
+    /// `(B_r, B_z)`), T, or `None` outside the mesh and in 3D (use
+    /// [`EddySolution::b_vector_at`]).
     pub fn b_at(&self, x: &Point3<f64>) -> Option<[c64; 2]> {
+        if self.edge.is_some() {
+            return None;
+        }
         let loc = self.locator.locate(x)?;
         let (a, g, _) = eval_at(&self.space, &self.a, loc.cell, &loc.xi);
         Some(self.b_from(a, g, x))
     }
-    /// The potential at mesh point `x`, Wb/m, or `None` outside the mesh.
+    /// The flux density vector at mesh point `x`, T, in every formulation (2D: the
+    /// in-plane components `(B_x, B_y, 0)` or `(B_r, B_z, 0)`), or `None` outside.
+    pub fn b_vector_at(&self, x: &Point3<f64>) -> Option<[c64; 3]> {
+        let loc = self.locator.locate(x)?;
+        Some(self.b_vector_in(loc.cell, &loc.xi))
+    }
+    fn b_vector_in(&self, c: usize, xi: &[f64; 3]) -> [c64; 3] {
+        match &self.edge {
+            Some(edge) => eval_edge(edge, &self.a, c, xi).1,
+            None => {
+                let (a, g, x) = eval_at(&self.space, &self.a, c, xi);
+                let b = self.b_from(a, g, &x);
+                [b[0], b[1], c64::new(0.0, 0.0)]
+            }
+        }
+    }
+    /// The flux density vector at every cell centroid, T (2D: in-plane components).
+    pub fn b_vectors(&self) -> Vec<[c64; 3]> {
+        let xi = centroid(self.space.mesh().dim().n());
+        (0..self.space.mesh().n_cells())
+            .into_par_iter()
+            .map(|c| self.b_vector_in(c, &xi))
+            .collect()
+    }
+    /// The potential vector `A` (3D), Wb/m, at every cell centroid; 2D: `(0, 0, A)`.
+    pub fn a_vectors(&self) -> Vec<[c64; 3]> {
+        let d = self.space.mesh().dim().n();
+        let xi = centroid(d);
+        (0..self.space.mesh().n_cells())
+            .into_par_iter()
+            .map(|c| match &self.edge {
+                Some(edge) => eval_edge(edge, &self.a, c, &xi).0,
+                None => {
+                    let z = c64::new(0.0, 0.0);
+                    [z, z, eval_at(&self.space, &self.a, c, &xi).0]
+                }
+            })
+            .collect()
+    }
+    /// The current density vector at every cell centroid, A/m²: the eddy current
+    /// `−jωσA` plus the coil's nominal source `±(N I/S) t` (3D; the solve uses its
+    /// divergence-free projection, [`crate::three_d`]); 2D: `(0, 0, J)`.
+    pub fn current_density_vectors(&self) -> Vec<[c64; 3]> {
+        if self.edge.is_none() {
+            let z = c64::new(0.0, 0.0);
+            return self
+                .current_density_cells()
+                .into_iter()
+                .map(|j| [z, z, j])
+                .collect();
+        }
+        let a = self.a_vectors();
+        (0..a.len())
+            .map(|c| {
+                let mut j = [c64::new(0.0, 0.0); 3];
+                for r in 0..3 {
+                    j[r] = c64::new(0.0, -self.omega * self.cell_sigma[c]) * a[c][r];
+                    if let Some((k, t)) = self.cell_source[c] {
+                        j[r] += self.currents[k] * t[r];
+                    }
+                }
+                j
+            })
+            .collect()
+    }
+    /// The potential at mesh point `x`, Wb/m, or `None` outside the mesh and in 3D
+    /// (where `A` is a vector: [`EddySolution::a_vectors`]).
     pub fn a_at(&self, x: &Point3<f64>) -> Option<c64> {
+        if self.edge.is_some() {
+            return None;
+        }
         let loc = self.locator.locate(x)?;
         Some(eval_at(&self.space, &self.a, loc.cell, &loc.xi).0)
     }
-    /// The flux density at every cell centroid, T.
+    /// The flux density at every cell centroid, T (2D components; in 3D the x and y
+    /// components of [`EddySolution::b_vectors`]).
     pub fn b_cells(&self) -> Vec<[c64; 2]> {
+        if self.edge.is_some() {
+            return self.b_vectors().into_iter().map(|b| [b[0], b[1]]).collect();
+        }
         let xi = [1.0 / 3.0, 1.0 / 3.0, 0.0];
         (0..self.space.mesh().n_cells())
             .into_par_iter()
@@ -309,8 +390,16 @@ impl EddySolution {
             .collect()
     }
     /// The current density (out of plane / azimuthal) at every cell centroid, A/m²:
-    /// the eddy current `−jωσA` in conductors plus the coil's source `±N I/S`.
+    /// the eddy current `−jωσA` in conductors plus the coil's source `±N I/S` (2D; in
+    /// 3D the z component of [`EddySolution::current_density_vectors`]).
     pub fn current_density_cells(&self) -> Vec<c64> {
+        if self.edge.is_some() {
+            return self
+                .current_density_vectors()
+                .into_iter()
+                .map(|j| j[2])
+                .collect();
+        }
         let xi = [1.0 / 3.0, 1.0 / 3.0, 0.0];
         (0..self.space.mesh().n_cells())
             .into_par_iter()
@@ -329,6 +418,9 @@ impl EddySolution {
     /// `B_im`, `J_re`, `J_im` on the cells (the in-plane components of B in the first
     /// two slots; J out of plane in the third).
     pub fn write_vtk(&self, path: &Path) -> Result<()> {
+        if self.edge.is_some() {
+            return self.write_vtk_3d(path);
+        }
         let mesh = self.space.mesh();
         let nn = mesh.n_nodes();
         let abs: Vec<f64> = self.a[..nn].iter().map(|v| v.norm()).collect();
@@ -364,6 +456,152 @@ impl EddySolution {
         )?;
         Ok(())
     }
+}
+
+impl EddySolution {
+    /// 3D: cell data `q`, `|B|`, and the vectors `B`, `J`, `A` (real and imaginary parts)
+    /// at the cell centroids.
+    fn write_vtk_3d(&self, path: &Path) -> Result<()> {
+        let mesh = self.space.mesh();
+        let split = |v: &[[c64; 3]]| -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+            (
+                v.iter().map(|x| [x[0].re, x[1].re, x[2].re]).collect(),
+                v.iter().map(|x| [x[0].im, x[1].im, x[2].im]).collect(),
+            )
+        };
+        let b = self.b_vectors();
+        let babs: Vec<f64> = b
+            .iter()
+            .map(|v| v.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt())
+            .collect();
+        let (b_re, b_im) = split(&b);
+        let (j_re, j_im) = split(&self.current_density_vectors());
+        let (a_re, a_im) = split(&self.a_vectors());
+        let cell = [("q", &self.joule[..]), ("B_abs", &babs[..])];
+        let cv = [
+            ("B_re", &b_re[..]),
+            ("B_im", &b_im[..]),
+            ("J_re", &j_re[..]),
+            ("J_im", &j_im[..]),
+            ("A_re", &a_re[..]),
+            ("A_im", &a_im[..]),
+        ];
+        write_vtu_data(
+            path,
+            mesh,
+            &VtuData {
+                point: &[],
+                cell: &cell,
+                point_vectors: &[],
+                cell_vectors: &cv,
+            },
+        )?;
+        Ok(())
+    }
+}
+
+/// The reference centroid of a triangle (d = 2) or tetrahedron (d = 3).
+fn centroid(d: usize) -> [f64; 3] {
+    if d == 3 {
+        [0.25; 3]
+    } else {
+        [1.0 / 3.0, 1.0 / 3.0, 0.0]
+    }
+}
+
+/// Per cell, the coil and its nominal source per ampere `±(N/S) t(centroid)` (3D).
+fn source_directions(p: &EddyProblem) -> Vec<Option<(usize, Vector3<f64>)>> {
+    let mesh = p.space.mesh();
+    if p.edge.is_none() {
+        return vec![None; mesh.n_cells()];
+    }
+    (0..mesh.n_cells())
+        .map(|c| {
+            let (k, j) = p.cell_coil[c]?;
+            let path = p.coils[k].path?;
+            let v = mesh.cell(c);
+            let g = Point3::from(
+                v.iter()
+                    .fold(Vector3::zeros(), |s, &n| s + mesh.nodes()[n].coords)
+                    / v.len() as f64,
+            );
+            Some((k, path.direction(&g) * j))
+        })
+        .collect()
+}
+
+/// Per cell, `(q, volume)` of a nodal (2D) potential: `q = ½σω² ∫|A|² w / ∫ w`, a rule
+/// two degrees above `|A|²`.
+fn joule_nodal(
+    space: &FunctionSpace,
+    form: Formulation,
+    cell_sigma: &[f64],
+    omega: f64,
+    a: &[c64],
+) -> Vec<(f64, f64)> {
+    let deg = 2 * space.order().degree() + 2;
+    let rule = cell_rule(space.mesh().dim(), deg);
+    let el = space.element();
+    let n = el.n_basis();
+    let mut phi = vec![0.0; rule.weights.len() * n];
+    for (q, xi) in rule.points.iter().enumerate() {
+        el.values(xi, &mut phi[q * n..(q + 1) * n]);
+    }
+    let nc = space.mesh().n_cells();
+    (0..nc)
+        .into_par_iter()
+        .map(|c| {
+            let geo = space.geometry(c);
+            let dofs = space.cell_dofs(c);
+            let s = cell_sigma[c];
+            let (mut e2, mut vol) = (0.0, 0.0);
+            for (q, xi) in rule.points.iter().enumerate() {
+                let w = rule.weights[q] * geo.det * form.weight(&geo.map(xi));
+                vol += w;
+                if s > 0.0 {
+                    let mut v = c64::new(0.0, 0.0);
+                    for i in 0..n {
+                        v += a[dofs[i]] * phi[q * n + i];
+                    }
+                    e2 += w * v.norm_sqr();
+                }
+            }
+            let q = if s > 0.0 {
+                0.5 * s * omega * omega * e2 / vol
+            } else {
+                0.0
+            };
+            (q, vol)
+        })
+        .collect()
+}
+
+/// Per cell, `(q, volume)` of an edge-element (3D) potential: `q = ½σω² ∫|A|² / |K|` by
+/// the degree-2 rule, exact for the linear `A` of a lowest-order Nédélec cell (so that
+/// `Σ q|K|` is exactly `½ω² a*M_σ a`, the Poynting identity of the module docs).
+fn joule_edge(edge: &EdgeSpace, cell_sigma: &[f64], omega: f64, a: &[c64]) -> Vec<(f64, f64)> {
+    let rule = cell_rule(edge.mesh().dim(), 2);
+    (0..edge.mesh().n_cells())
+        .into_par_iter()
+        .map(|c| {
+            let geo = edge.geometry(c);
+            let vol: f64 = rule.weights.iter().map(|w| w * geo.det).sum();
+            let s = cell_sigma[c];
+            if s == 0.0 {
+                return (0.0, vol);
+            }
+            let e2: f64 = rule
+                .points
+                .iter()
+                .zip(&rule.weights)
+                .map(|(xi, w)| {
+                    let (v, _) = eval_edge(edge, a, c, xi);
+                    w * geo.det * v.iter().map(|x| x.norm_sqr()).sum::<f64>()
+                })
+                .sum();
+            (0.5 * s * omega * omega * e2 / vol, vol)
+        })
+        .collect()
 }
 
 /// The coil currents: given for current-driven coils, and from `Σ_l Z_kl I_l = V_k − Z_bg,k`

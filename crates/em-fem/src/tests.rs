@@ -342,3 +342,268 @@ fn p1_extrapolated_and_p2_converge_to_the_same_pair_inductance() {
     let extrapolated = p1[2] + (p1[2] - p1[1]) / (r - 1.0);
     assert!((extrapolated - p2).abs() < 1e-3 * p2, "{extrapolated} {p2}");
 }
+
+// ---- 3D ------------------------------------------------------------------------------
+
+const SLAB: u32 = 2;
+const COIL: u32 = 3;
+
+/// A quarter model (x, y ≥ 0; the planes x = 0 and y = 0 are symmetry planes with
+/// n × A = 0, as every other face) of a rectangular frame coil (opening 80 × 120 mm,
+/// bars 20 mm wide, 10 mm tall, 10 mm above) over a 40 mm slab; `h` the finest spacing.
+fn frame_mesh(h: f64) -> Arc<Mesh> {
+    let g = 1.5;
+    let xs = generate::axis_segments(
+        &[0.0, 0.04, 0.06, 0.15, 0.3],
+        &[(h, h), (h, h), (h, 2.0 * h), (2.0 * h, 8.0 * h)],
+        g,
+    )
+    .unwrap();
+    let ys = generate::axis_segments(
+        &[0.0, 0.06, 0.08, 0.15, 0.3],
+        &[(h, h), (h, h), (h, 2.0 * h), (2.0 * h, 8.0 * h)],
+        g,
+    )
+    .unwrap();
+    let zs = generate::axis_segments(
+        &[-0.2, -0.04, 0.0, 0.01, 0.02, 0.2],
+        &[(8.0 * h, h), (h, h), (h, h), (h, h), (h, 8.0 * h)],
+        g,
+    )
+    .unwrap();
+    let mut m = generate::cuboid_from_axes(&xs, &ys, &zs).unwrap();
+    m.retag_regions(|c, _| {
+        let in_frame = c.x < 0.06 && c.y < 0.08 && (c.x > 0.04 || c.y > 0.06);
+        if (-0.04..0.0).contains(&c.z) && c.x < 0.15 && c.y < 0.15 {
+            SLAB
+        } else if (0.01..0.02).contains(&c.z) && in_frame {
+            COIL
+        } else {
+            AIR
+        }
+    });
+    Arc::new(m)
+}
+
+fn frame_path() -> CoilPath {
+    CoilPath::Rectangular {
+        center: Point3::origin(),
+        half_x: 0.04,
+        half_y: 0.06,
+        width: 0.02,
+        z1: 0.01,
+        z2: 0.02,
+    }
+}
+
+fn frame_builder(sigma: f64, f: f64) -> EddyProblemBuilder {
+    path_builder(sigma, f, frame_path())
+}
+
+fn path_builder(sigma: f64, f: f64, path: CoilPath) -> EddyProblemBuilder {
+    let coil = Coil::new("frame", &[(COIL, 1.0)], 1.0, one())
+        .unwrap()
+        .with_path(path)
+        .unwrap();
+    let mut b = EddyProblemBuilder::new(Formulation::ThreeD)
+        .frequency(f)
+        .material(AIR, Material::air())
+        .material(SLAB, Material::new(sigma, 1.0).unwrap())
+        .coil(coil);
+    for tag in 1..=6 {
+        b = b.dirichlet(tag, c64::new(0.0, 0.0));
+    }
+    b
+}
+
+#[test]
+fn three_d_poynting_holds_and_the_source_is_divergence_free() {
+    let p = frame_builder(1.0e4, 70e3).build(frame_mesh(0.02)).unwrap();
+    // the projected source is divergence-free to round-off
+    assert!(
+        p.source_divergence()[0].1 < 1e-12,
+        "{:?}",
+        p.source_divergence()
+    );
+    let s = p.solve().unwrap();
+    let z = s.impedance(0);
+    let power = s.total_power();
+    assert!(power > 0.0 && z.inductance > 0.0);
+    // ½ Re Z |I|² = ∫ q (exact for the discrete solution, see three_d): round-off only
+    assert!(
+        (0.5 * z.resistance - power).abs() < 1e-9 * power,
+        "{} vs {power}",
+        0.5 * z.resistance
+    );
+    assert!((s.region_power(SLAB) - power).abs() < 1e-12 * power);
+    assert!(s.joule_density().iter().all(|q| q.is_finite() && *q >= 0.0));
+    // B from the VTK-ready cell vectors; the file is written
+    assert_eq!(s.b_vectors().len(), p.space().mesh().n_cells());
+    s.write_vtk(&std::env::temp_dir().join("em-fem-3d-test.vtu"))
+        .unwrap();
+}
+
+#[test]
+fn three_d_curl_does_not_depend_on_the_gauge_regularisation() {
+    // an azimuthal current in the rectangular frame region: it leaks through the frame's
+    // walls, so the raw source is far from divergence-free and the projection matters
+    let mesh = frame_mesh(0.02);
+    let circ = CoilPath::Circular {
+        center: Point3::origin(),
+        r1: 0.04,
+        r2: 0.1,
+        z1: 0.01,
+        z2: 0.02,
+    };
+    let build = |eps: f64| {
+        path_builder(1.0e4, 70e3, circ)
+            .regularisation(eps)
+            .build(mesh.clone())
+            .unwrap()
+    };
+    let p1 = build(1e-6);
+    let (raw, projected) = p1.source_divergence()[0];
+    assert!(
+        raw > 1e-2 && projected < 1e-12,
+        "divergence {raw:.3e} → {projected:.3e}"
+    );
+    let (s1, s2) = (p1.solve().unwrap(), build(1e-4).solve().unwrap());
+    let (b1, b2) = (s1.b_vectors(), s2.b_vectors());
+    let vol = s1.cell_volumes();
+    let (mut num, mut den) = (0.0, 0.0);
+    for c in 0..b1.len() {
+        for r in 0..3 {
+            num += vol[c] * (b1[c][r] - b2[c][r]).norm_sqr();
+            den += vol[c] * b1[c][r].norm_sqr();
+        }
+    }
+    let rel = (num / den).sqrt();
+    // the regularisation perturbs the curl equation by ε(ν₀/ℓ²)∫A·v against ν/h²: a
+    // relative change of order ε(h/ℓ)² ≈ 1e-4·(0.01/0.5)² = 4e-8 at ε = 1e-4; 1e-6 bounds
+    // it with margin and is far below the discretisation error (percent)
+    assert!(rel < 1e-6, "relative L2 change of B: {rel:.3e}");
+    let (p1, p2) = (s1.total_power(), s2.total_power());
+    assert!((p1 - p2).abs() < 1e-6 * p1, "power {p1} vs {p2}");
+}
+
+#[test]
+fn three_d_magnetostatic_limit_and_a_mesh_with_no_conductor() {
+    let mesh = frame_mesh(0.02);
+    let run = |sigma: f64| {
+        frame_builder(sigma, 70e3)
+            .build(mesh.clone())
+            .unwrap()
+            .solve()
+            .unwrap()
+    };
+    let s0 = run(0.0);
+    // no conductor: zero heat everywhere, exactly, and finite impedance
+    assert_eq!(s0.total_power(), 0.0);
+    assert!(s0.joule_density().iter().all(|&q| q == 0.0));
+    assert!(
+        s0.impedance(0).inductance.is_finite()
+            && s0.impedance(0).resistance.abs() < 1e-12 * s0.impedance(0).z.norm()
+    );
+    // σ → 0: P/σ tends to ½ω²∫|A₀|² (the thin regime) and L to the air inductance; the
+    // first correction is of relative order ωμ₀σL² ≈ 4.4e5·1.26e-6·1e-2·0.04² ≈ 1e-5
+    let (sa, sb) = (run(1e-2), run(1e-1));
+    let (ka, kb) = (sa.total_power() / 1e-2, sb.total_power() / 1e-1);
+    assert!((ka - kb).abs() < 1e-4 * ka, "P/σ: {ka} vs {kb}");
+    let l0 = s0.impedance(0).inductance;
+    assert!((sa.impedance(0).inductance - l0).abs() < 1e-6 * l0);
+    // and the limit is the field of the coil alone: P/σ = ½ω²∫_slab|A₀|², A₀ of σ = 0
+    let w = 2.0 * std::f64::consts::PI * 70e3;
+    let a0 = s0.a_vectors();
+    let regions = mesh.regions();
+    // centroid values: a one-point rule, first order in h; the limit agrees to 5 %
+    let k0: f64 = (0..a0.len())
+        .filter(|&c| regions[c] == SLAB)
+        .map(|c| {
+            0.5 * w * w * s0.cell_volumes()[c] * a0[c].iter().map(|x| x.norm_sqr()).sum::<f64>()
+        })
+        .sum();
+    assert!((ka - k0).abs() < 0.05 * k0, "P/σ {ka} vs ½ω²∫|A0|² {k0}");
+}
+
+#[test]
+fn three_d_bad_input_gets_named_errors() {
+    let tets = frame_mesh(0.02);
+    let tris = pair_mesh(0.02);
+    let e = frame_builder(1.0, 70e3).build(tris.clone()).unwrap_err();
+    assert!(matches!(e, EmError::Formulation { .. }), "{e}");
+    let e = pair_builder(1.0, 70e3).build(tets.clone()).unwrap_err();
+    assert!(matches!(e, EmError::Formulation { .. }), "{e}");
+    // a 3D coil without a path; a 2D coil with one
+    let e = EddyProblemBuilder::new(Formulation::ThreeD)
+        .frequency(70e3)
+        .material(AIR, Material::air())
+        .material(SLAB, Material::air())
+        .coil(Coil::new("bare", &[(COIL, 1.0)], 1.0, one()).unwrap())
+        .dirichlet(1, c64::new(0.0, 0.0))
+        .build(tets.clone())
+        .unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("coil `bare`: a 3D coil needs a winding path"),
+        "{e}"
+    );
+    let e = pair_builder(1.0, 70e3)
+        .coil(
+            Coil::new("x", &[(AIR, 1.0)], 1.0, one())
+                .unwrap()
+                .with_path(frame_path())
+                .unwrap(),
+        )
+        .build(tris)
+        .unwrap_err();
+    assert!(e.to_string().contains("coil `x`"), "{e}");
+    let e = frame_builder(1.0, 70e3)
+        .dirichlet(2, c64::new(1.0, 0.0))
+        .build(tets.clone())
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            EmError::InvalidParameter {
+                field: "dirichlet value",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = frame_builder(1.0, 70e3)
+        .regularisation(-1.0)
+        .build(tets.clone())
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            EmError::InvalidParameter {
+                field: "regularisation",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = frame_builder(1.0, 70e3)
+        .dirichlet(99, c64::new(0.0, 0.0))
+        .build(tets.clone())
+        .unwrap_err();
+    assert!(matches!(e, EmError::UnknownBoundary { tag: 99 }), "{e}");
+    let e = frame_builder(1.0, 0.0).build(tets.clone()).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            EmError::InvalidParameter {
+                field: "frequency",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = frame_builder(1.0, 70e3)
+        .material(77, Material::air())
+        .build(tets)
+        .unwrap_err();
+    assert!(matches!(e, EmError::UnknownRegion { region: 77 }), "{e}");
+}

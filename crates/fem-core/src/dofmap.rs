@@ -24,3 +24,22 @@ pub trait DofMap: Sync {
     /// `None` when all are +1 (Lagrange spaces).
     fn cell_signs(&self, c: usize) -> Option<&[f64]>;
 }
+
+/// A shared space is a DOF map (so `pattern(&arc_space)` works as before).
+impl<T: DofMap + Send + ?Sized> DofMap for std::sync::Arc<T> {
+    fn n_dofs(&self) -> usize {
+        (**self).n_dofs()
+    }
+    fn n_cells(&self) -> usize {
+        (**self).n_cells()
+    }
+    fn dofs_per_cell(&self) -> usize {
+        (**self).dofs_per_cell()
+    }
+    fn cell_dofs(&self, c: usize) -> &[usize] {
+        (**self).cell_dofs(c)
+    }
+    fn cell_signs(&self, c: usize) -> Option<&[f64]> {
+        (**self).cell_signs(c)
+    }
+}

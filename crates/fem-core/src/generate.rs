@@ -296,6 +296,32 @@ pub fn cuboid_graded(
     for g in gradings {
         check_grading(&Some(*g), 3)?;
     }
+    cuboid_from_axes(&ax[0], &ax[1], &ax[2])
+}
+
+/// A box of Kuhn tetrahedra (6 per grid cube) on the tensor grid of the strictly
+/// increasing grid lines `xs`, `ys`, `zs` (e.g. from [`axis_segments`], so that material
+/// interfaces lie on grid planes); faces tagged `XMIN`…`ZMAX`, every cell region 1.
+pub fn cuboid_from_axes(xs: &[f64], ys: &[f64], zs: &[f64]) -> Result<Mesh> {
+    for (a, name) in [(xs, "xs"), (ys, "ys"), (zs, "zs")] {
+        if a.len() < 2 {
+            return Err(FemError::InvalidParameter {
+                field: name,
+                value: a.len() as f64,
+                reason: "needs at least 2 grid lines",
+            });
+        }
+        if let Some(w) = a.windows(2).find(|w| !(w[0].is_finite() && w[1] > w[0])) {
+            return Err(FemError::InvalidParameter {
+                field: name,
+                value: w[1],
+                reason: "grid lines must be finite and strictly increasing",
+            });
+        }
+    }
+    let n = [xs.len() - 1, ys.len() - 1, zs.len() - 1];
+    check_total(6, &n)?;
+    let ax = [xs, ys, zs];
     let (nx, ny, nz) = (n[0], n[1], n[2]);
     let id = |i: usize, j: usize, k: usize| (k * (ny + 1) + j) * (nx + 1) + i;
     let mut nodes = Vec::with_capacity((nx + 1) * (ny + 1) * (nz + 1));
@@ -424,6 +450,9 @@ mod tests {
         let m = rectangle_from_axes(&x, &[0.0, 0.5, 2.0]).unwrap();
         assert!((m.measure() - 3.0).abs() < 1e-13);
         assert!(rectangle_from_axes(&[0.0, 0.0], &[0.0, 1.0]).is_err());
+        let b = cuboid_from_axes(&x, &[0.0, 0.5, 2.0], &[0.0, 0.1, 0.3]).unwrap();
+        assert!((b.measure() - 0.9).abs() < 1e-13);
+        assert!(cuboid_from_axes(&x, &[0.0], &[0.0, 1.0]).is_err());
         assert!(axis_segments(&[0.0, 1.0], &[(0.1, 0.2)], 0.5).is_err());
     }
 

@@ -33,7 +33,9 @@ pub use error::{FemError, Result};
 pub use field::{
     Constant, ConstantVelocity, FnField, FnPath, Moving, ScalarField, Scaled, StartStop, Trajectory,
 };
-pub use generate::{Grading, axis_segments, cuboid, cuboid_graded, rectangle, rectangle_from_axes};
+pub use generate::{
+    Grading, axis_segments, cuboid, cuboid_from_axes, cuboid_graded, rectangle, rectangle_from_axes,
+};
 pub use locate::{FeFunction, Location, Locator, PointCache};
 pub use mesh::{Dim, Mesh};
 pub use nedelec::Nedelec1;

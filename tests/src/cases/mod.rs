@@ -5,6 +5,7 @@ pub mod burgers;
 pub mod clump;
 pub mod dem;
 pub mod em;
+pub mod em3d;
 pub mod heat;
 pub mod mortar;
 pub mod pack;
