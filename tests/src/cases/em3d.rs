@@ -5,11 +5,15 @@
 //!   curl errors, fitted by least squares over at least three meshes (first order
 //!   expected: Monk 2003, Thm. 5.41; Roache 2002 for the method of manufactured
 //!   solutions).
+//! - `em-axi-vs-3d`: a circular coil over a conducting plate, solved axisymmetric
+//!   (`A_φ`, P1) and 3D (`A*`, Nédélec, on a quarter of the cylinder extruded from a polar
+//!   mesh), on the same r–z grid lines: Joule power and impedance compared.
 
 use crate::case::{Case, CaseError, Context, Kind};
 use crate::record::Row;
+use em_fem::{Coil, CoilPath, Drive, EddyProblemBuilder, Formulation, Material, c64};
 use fem_core::edge_space::{add_curl_curl, add_edge_mass, edge_load, integrate_edge};
-use fem_core::{EdgeSpace, LinearSolver, SolverOptions, assembly, generate};
+use fem_core::{Dim, EdgeSpace, LinearSolver, Mesh, SolverOptions, assembly, generate};
 use nalgebra::{Point3, Vector3};
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -23,12 +27,24 @@ pub fn cases() -> Vec<Case> {
         summary,
         run,
     };
-    vec![v(
-        "fem-core",
-        "em-mms-nedelec",
-        "Manufactured solution E = (sin πy, sin πz, sin πx) of curl ν curl E + κE = f on the unit cube, lowest-order Nédélec tetrahedra, n×E prescribed: observed orders of ‖E − E_h‖ and ‖curl(E − E_h)‖ fitted over ≥ 3 meshes, first order expected.",
-        mms_nedelec,
-    )]
+    vec![
+        v(
+            "fem-core",
+            "em-mms-nedelec",
+            "Manufactured solution E = (sin πy, sin πz, sin πx) of curl ν curl E + κE = f on the unit cube, lowest-order Nédélec tetrahedra, n×E prescribed: observed orders of ‖E − E_h‖ and ‖curl(E − E_h)‖ fitted over ≥ 3 meshes, first order expected.",
+            mms_nedelec,
+        ),
+        v(
+            "em-fem",
+            "em-axi-vs-3d",
+            "Circular coil (r 40–60 mm, 20 mm tall) 10 mm over a 10 mm plate (σ = 1e4 S/m, 70 kHz): axisymmetric A_phi (P1) against 3D A* on Nédélec tetrahedra (quarter model extruded from a polar mesh, same r–z grid lines): Joule power and R within 3 %, L within 5 %.",
+            axi_vs_3d,
+        ),
+    ]
+}
+
+fn eerr(doing: &str) -> impl Fn(em_fem::EmError) -> CaseError + '_ {
+    move |e| CaseError::from_err(doing, e)
 }
 
 fn ferr(doing: &str) -> impl Fn(fem_core::FemError) -> CaseError + '_ {
@@ -47,7 +63,8 @@ fn slope(x: &[f64], y: &[f64]) -> f64 {
 // ---- em-mms-nedelec ----------------------------------------------------------------
 
 /// The manufactured field: `∇×E = −π(cos πz, cos πx, cos πy)` and `∇×∇×E = π²E`, so
-/// `f = (νπ² + κ)E` for constant ν, κ.
+/// `f = (νπ² + κ)E` for constant ν, κ (ν = 1, κ = 10: the mass term is as large as the
+/// curl–curl term, so an error in either shows).
 fn mms_e(x: &Point3<f64>) -> Vector3<f64> {
     Vector3::new((PI * x.y).sin(), (PI * x.z).sin(), (PI * x.x).sin())
 }
@@ -65,7 +82,7 @@ pub fn mms_errors(
     curl_scale: f64,
     mass_scale: f64,
 ) -> Result<(f64, f64, f64), CaseError> {
-    let (nu, kappa) = (1.0, 1.0);
+    let (nu, kappa) = (1.0, 10.0);
     let mesh = Arc::new(generate::cuboid([0.0; 3], [1.0; 3], [n; 3], None).map_err(ferr("mesh"))?);
     let space = EdgeSpace::new(mesh);
     let mut a = assembly::pattern(&space);
@@ -151,15 +168,244 @@ fn mms_nedelec(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     mms_rows(ns, 1.0, 1.0)
 }
 
+// ---- em-axi-vs-3d -------------------------------------------------------------------
+
+/// A quarter cylinder `0 ≤ θ ≤ π/2`, `ρ ≤ radii.last()`, `zs[0] ≤ z ≤ zs.last()`: a
+/// polar triangle mesh (a fan at the axis, then `m` segments per ring on the rings
+/// `radii[1..]`) extruded through the layers `zs`, each prism split into three
+/// tetrahedra by the global node order (the diagonal of every side quad runs from the
+/// lower-numbered bottom node to the higher-numbered top node, the same from both
+/// prisms sharing it, so the split is conforming). All boundary faces tagged 1.
+fn quarter_cylinder(radii: &[f64], m: usize, zs: &[f64]) -> Result<Mesh, CaseError> {
+    let nr = radii.len();
+    let ring = |i: usize, j: usize| if i == 0 { 0 } else { 1 + (i - 1) * (m + 1) + j };
+    let n2 = 1 + (nr - 1) * (m + 1);
+    let mut p2 = vec![[0.0, 0.0]; n2];
+    for i in 1..nr {
+        for j in 0..=m {
+            let t = 0.5 * PI * j as f64 / m as f64;
+            p2[ring(i, j)] = [radii[i] * t.cos(), radii[i] * t.sin()];
+        }
+    }
+    let mut tris = Vec::new();
+    for j in 0..m {
+        tris.push([0, ring(1, j), ring(1, j + 1)]);
+    }
+    for i in 1..nr - 1 {
+        for j in 0..m {
+            let (a, b, c, d) = (
+                ring(i, j),
+                ring(i + 1, j),
+                ring(i + 1, j + 1),
+                ring(i, j + 1),
+            );
+            tris.push([a, b, c]);
+            tris.push([a, c, d]);
+        }
+    }
+    let nz = zs.len();
+    let id = |k: usize, n: usize| k * n2 + n;
+    let mut nodes = Vec::with_capacity(n2 * nz);
+    for &z in zs {
+        for p in &p2 {
+            nodes.push(Point3::new(p[0], p[1], z));
+        }
+    }
+    let mut cells = Vec::new();
+    for k in 0..nz - 1 {
+        for t in &tris {
+            let mut v = *t;
+            v.sort_unstable();
+            let (b, u) = (|n: usize| id(k, n), |n: usize| id(k + 1, n));
+            for mut tet in [
+                [b(v[0]), b(v[1]), b(v[2]), u(v[2])],
+                [b(v[0]), b(v[1]), u(v[1]), u(v[2])],
+                [b(v[0]), u(v[0]), u(v[1]), u(v[2])],
+            ] {
+                let (p0, p1, p2, p3) = (nodes[tet[0]], nodes[tet[1]], nodes[tet[2]], nodes[tet[3]]);
+                if (p1 - p0).cross(&(p2 - p0)).dot(&(p3 - p0)) < 0.0 {
+                    tet.swap(2, 3);
+                }
+                cells.extend_from_slice(&tet);
+            }
+        }
+    }
+    // boundary: bottom and top layers, the outer ring, the planes θ = 0 and θ = π/2
+    let mut facets = Vec::new();
+    for t in &tris {
+        facets.extend_from_slice(&[id(0, t[0]), id(0, t[1]), id(0, t[2])]);
+        facets.extend_from_slice(&[id(nz - 1, t[0]), id(nz - 1, t[1]), id(nz - 1, t[2])]);
+    }
+    let mut side = |x: usize, y: usize| {
+        let (x, y) = (x.min(y), x.max(y));
+        for k in 0..nz - 1 {
+            facets.extend_from_slice(&[id(k, x), id(k, y), id(k + 1, y)]);
+            facets.extend_from_slice(&[id(k, x), id(k + 1, y), id(k + 1, x)]);
+        }
+    };
+    for j in 0..m {
+        side(ring(nr - 1, j), ring(nr - 1, j + 1));
+    }
+    for i in 0..nr - 1 {
+        side(ring(i, 0), ring(i + 1, 0));
+        side(ring(i, m), ring(i + 1, m));
+    }
+    let nf = facets.len() / 3;
+    let ncell = cells.len() / 4;
+    Mesh::new(
+        Dim::Three,
+        nodes,
+        cells,
+        vec![1; ncell],
+        facets,
+        vec![1; nf],
+    )
+    .map_err(ferr("quarter cylinder"))
+}
+
+/// The coil and plate of `em-axi-vs-3d`.
+struct AxiCase {
+    r1: f64,
+    r2: f64,
+    z1: f64,
+    z2: f64,
+    plate: f64,
+    sigma: f64,
+    f: f64,
+}
+
+const AIR: u32 = 1;
+const PLATE: u32 = 2;
+const COIL: u32 = 3;
+
+impl AxiCase {
+    fn region(&self, rho: f64, z: f64) -> u32 {
+        if z < 0.0 && z > -self.plate {
+            PLATE
+        } else if rho > self.r1 && rho < self.r2 && z > self.z1 && z < self.z2 {
+            COIL
+        } else {
+            AIR
+        }
+    }
+    fn builder(&self, form: Formulation) -> Result<EddyProblemBuilder, CaseError> {
+        let mut coil = Coil::new(
+            "loop",
+            &[(COIL, 1.0)],
+            1.0,
+            Drive::Current(c64::new(1.0, 0.0)),
+        )
+        .map_err(eerr("coil"))?;
+        if form == Formulation::ThreeD {
+            coil = coil
+                .with_path(CoilPath::Circular {
+                    center: Point3::origin(),
+                    r1: self.r1,
+                    r2: self.r2,
+                    z1: self.z1,
+                    z2: self.z2,
+                })
+                .map_err(eerr("coil path"))?;
+        }
+        Ok(EddyProblemBuilder::new(form)
+            .frequency(self.f)
+            .material(AIR, Material::air())
+            .material(
+                PLATE,
+                Material::new(self.sigma, 1.0).map_err(eerr("plate"))?,
+            )
+            .coil(coil))
+    }
+}
+
+/// `(P, Z)` axisymmetric and 3D (the quarter model's power and impedance times 4).
+/// A Joule power (W) and an impedance (Ω).
+type PowerZ = (f64, c64);
+
+fn axi_and_3d(c: &AxiCase, h: f64, m: usize) -> Result<(PowerZ, PowerZ, usize), CaseError> {
+    let big = 0.25;
+    let rs = generate::axis_segments(
+        &[0.0, c.r1, c.r2, big],
+        &[(h, h), (h, h), (h, 6.0 * h)],
+        1.3,
+    )
+    .map_err(ferr("r axis"))?;
+    let hz = h / 2.0;
+    let zs = generate::axis_segments(
+        &[-0.2, -c.plate, 0.0, c.z1, c.z2, big],
+        &[(6.0 * h, hz), (hz, hz), (hz, hz), (hz, h), (h, 6.0 * h)],
+        1.3,
+    )
+    .map_err(ferr("z axis"))?;
+    // axisymmetric on the r–z grid
+    let mut axi_mesh = generate::rectangle_from_axes(&rs, &zs).map_err(ferr("r-z mesh"))?;
+    axi_mesh.retag_regions(|p, _| c.region(p.x, p.y));
+    let mut b = c.builder(Formulation::Axisymmetric)?;
+    for tag in [generate::XMAX, generate::YMIN, generate::YMAX] {
+        b = b.dirichlet(tag, c64::new(0.0, 0.0));
+    }
+    let axi = b
+        .build(Arc::new(axi_mesh))
+        .and_then(|p| p.solve())
+        .map_err(eerr("axisymmetric solve"))?;
+    // 3D on the quarter cylinder with the same radial and vertical grid lines
+    let mut mesh = quarter_cylinder(&rs, m, &zs)?;
+    mesh.retag_regions(|p, _| c.region(p.x.hypot(p.y), p.z));
+    let p3 = c
+        .builder(Formulation::ThreeD)?
+        .dirichlet(1, c64::new(0.0, 0.0))
+        .build(Arc::new(mesh))
+        .map_err(eerr("3D build"))?;
+    let n3 = p3.n_dofs();
+    let s3 = p3.solve().map_err(eerr("3D solve"))?;
+    Ok((
+        (axi.total_power(), axi.impedance(0).z),
+        (4.0 * s3.total_power(), s3.impedance(0).z * 4.0),
+        n3,
+    ))
+}
+
+fn axi_vs_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let c = AxiCase {
+        r1: 0.04,
+        r2: 0.06,
+        z1: 0.01,
+        z2: 0.03,
+        plate: 0.01,
+        sigma: 1.0e4,
+        f: 70e3,
+    };
+    // sizes bounded by the complex LU's memory in 3D (18k edges: 7 s; 45k edges needed
+    // over 11 GB on this machine)
+    let (h, m) = if ctx.full() { (0.015, 10) } else { (0.02, 8) };
+    let ((pa, za), (p3, z3), n3) = axi_and_3d(&c, h, m)?;
+    let w = 2.0 * PI * c.f;
+    // the brief's bound for the power, and the same for R = 2P/I²: two discretisations
+    // of one problem (P1 nodal r–z against lowest-order edge elements on chords of the
+    // circle). The self-inductance is dominated by the coil's own field, resolved by only
+    // one to two elements across the winding at these sizes: the axisymmetric L alone
+    // moves by 3.5 % from h = 20 to 15 mm, so L is held to 5 %, not 3 %.
+    Ok(vec![
+        Row::relative("joule_power", p3, pa, 0.03, "W"),
+        Row::relative("resistance", z3.re, za.re, 0.03, "Ohm"),
+        Row::relative("inductance", z3.im / w, za.im / w, 0.05, "H"),
+        Row::measured("reference_power_axisymmetric", pa, "W"),
+        Row::measured("edges_3d", n3 as f64, "1"),
+    ])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn a_wrong_operator_fails_the_order_rows() {
-        // the mass term halved: the discrete field converges to (π²+1)/(π²+½)·E, the
-        // error stalls near 4.6 % and both fitted orders drop towards zero
-        for (c, m) in [(1.0, 0.5), (2.0, 1.0)] {
+        // the mass term mostly dropped (κ = 10 → 1): the discrete field converges to
+        // (π²+10)/(π²+1)·E, the error stalls near 80 % and both fitted orders drop
+        // towards zero; likewise a doubled curl–curl term
+        let good = mms_rows(&[2, 4, 8], 1.0, 1.0).unwrap();
+        assert!(good.iter().all(|r| r.ok()), "{good:?}");
+        for (c, m) in [(1.0, 0.1), (2.0, 1.0)] {
             let rows = mms_rows(&[2, 4, 8], c, m).unwrap();
             for q in ["l2_order", "curl_order"] {
                 let r = rows.iter().find(|r| r.quantity == q).unwrap();
