@@ -291,9 +291,10 @@ mod tests {
         };
         let c = Point3::new(0.1, -0.2, 0.0);
         for (sx, sy) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
-            // a point of the mitre, halfway from the inner to the outer corner
+            // a point of the mitre (from the inner corner along (sx, sy) to the outer
+            // one), halfway, and the mitre's normal
             let m = Point3::new(c.x + sx * 0.06, c.y + sy * 0.11, 0.0);
-            let n = Vector3::new(sx, sy, 0.0) / 2f64.sqrt();
+            let n = Vector3::new(sx, -sy, 0.0) / 2f64.sqrt();
             let e = 1e-9;
             let a = p.direction(&(m + n * e));
             let b = p.direction(&(m - n * e));

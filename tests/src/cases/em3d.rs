@@ -413,4 +413,13 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn the_3d_cases_pass_at_quick_fidelity() {
+        let ctx = Context::quick();
+        for case in cases() {
+            let rows = (case.run)(&ctx).unwrap();
+            assert!(rows.iter().all(|r| r.ok()), "{}: {rows:?}", case.name);
+        }
+    }
 }
