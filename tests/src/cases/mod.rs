@@ -6,6 +6,7 @@ pub mod clump;
 pub mod coupling;
 pub mod dem;
 pub mod em;
+pub mod em3d;
 pub mod heat;
 pub mod mortar;
 pub mod pack;
