@@ -172,6 +172,11 @@ pub fn run(kind: Kind, opts: &Options) -> i32 {
     if let Some(table) = &opts.table {
         let records = load_records(&opts.out);
         let mut md = render_table(kind, &records, &opts.command);
+        // Cases of the existing table without a local record (run on another machine or
+        // in another checkout) keep their section: a subset run refreshes its own cases.
+        if let Ok(old) = std::fs::read_to_string(table) {
+            md = merge_tables(&old, &md, kind);
+        }
         if kind == Kind::Bench {
             md.push_str(&speed_accuracy_links(
                 table.parent().unwrap_or(Path::new(".")),
@@ -189,6 +194,64 @@ pub fn run(kind: Kind, opts: &Options) -> i32 {
     } else {
         0
     }
+}
+
+/// The case sections (`## \`name\` …` up to the next `## `) of a rendered table, by
+/// name, and the text before the first.
+fn sections(md: &str) -> (String, Vec<(String, String)>) {
+    let mut head = String::new();
+    let mut out: Vec<(String, String)> = Vec::new();
+    let mut in_case = false;
+    for line in md.lines() {
+        if let Some(rest) = line.strip_prefix("## `") {
+            let name = rest.split('`').next().unwrap_or("").to_string();
+            out.push((name, String::new()));
+            in_case = true;
+        } else if line.starts_with("## ") {
+            // Another kind of section (the speed–accuracy links): not a case.
+            in_case = false;
+            continue;
+        }
+        if in_case {
+            let last = out.last_mut().map(|s| &mut s.1);
+            if let Some(text) = last {
+                text.push_str(line);
+                text.push('\n');
+            }
+        } else if out.is_empty() {
+            head.push_str(line);
+            head.push('\n');
+        }
+    }
+    (head, out)
+}
+
+/// `fresh` (a rendered table of the local records) with the case sections of `old` that
+/// `fresh` lacks, in name order; the pass count recomputed over all of them.
+pub fn merge_tables(old: &str, fresh: &str, kind: Kind) -> String {
+    let (head, new_cases) = sections(fresh);
+    let (_, old_cases) = sections(old);
+    let mut all: std::collections::BTreeMap<String, String> = old_cases.into_iter().collect();
+    for (name, text) in new_cases {
+        all.insert(name, text);
+    }
+    let mut md = String::new();
+    for line in head.lines() {
+        if kind == Kind::Verify && line.ends_with("cases pass.") {
+            let failing = all
+                .values()
+                .filter(|t| t.lines().any(|l| l.trim_end().ends_with("| no |")))
+                .count();
+            let _ = writeln!(md, "{} of {} cases pass.", all.len() - failing, all.len());
+        } else {
+            md.push_str(line);
+            md.push('\n');
+        }
+    }
+    for text in all.values() {
+        md.push_str(text);
+    }
+    md
 }
 
 /// A section linking the hand-refreshed speed–accuracy pages (`speed-accuracy-*.md`)

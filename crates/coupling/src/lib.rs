@@ -1,4 +1,6 @@
 #![doc = include_str!("../README.md")]
+// The KaTeX loader that typesets the guide's maths (assets/katex/README.md).
+#![doc = include_str!("../katex-header.html")]
 
 pub mod bond_law;
 pub mod error;

@@ -154,3 +154,26 @@ fn table_lists_every_row() {
     assert_eq!(fmt_num(1234.56), "1235");
     assert_eq!(fmt_num(-2.5e-7), "-2.500e-7");
 }
+
+#[test]
+fn a_subset_run_keeps_the_other_cases_of_the_table() {
+    use tests::driver::merge_tables;
+    let old = "# Verification\n\nintro\n\n2 of 3 cases pass.\n\n## `a` (x)\n\nold a\n| q | 1 | 1 | rel | 1 | yes |\n\n## `b` (x)\n\n| q | 2 | 1 | rel | 1 | no |\n\n## `c` (x)\n\n| q | 1 | 1 | rel | 1 | yes |\n";
+    let fresh = "# Verification\n\nintro\n\n1 of 1 cases pass.\n\n## `a` (x)\n\nnew a\n| q | 1 | 1 | rel | 1 | yes |\n";
+    let md = merge_tables(old, fresh, Kind::Verify);
+    assert!(md.contains("new a") && !md.contains("old a"), "{md}");
+    assert!(
+        md.contains("## `b` (x)") && md.contains("## `c` (x)"),
+        "{md}"
+    );
+    // b still fails: 2 of 3.
+    assert!(md.contains("2 of 3 cases pass."), "{md}");
+    // Sections in name order, each once.
+    let (ia, ib, ic) = (
+        md.find("`a`").unwrap(),
+        md.find("`b`").unwrap(),
+        md.find("`c`").unwrap(),
+    );
+    assert!(ia < ib && ib < ic);
+    assert_eq!(md.matches("## `a`").count(), 1);
+}

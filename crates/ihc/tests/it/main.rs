@@ -114,7 +114,7 @@ fn a_run_stopped_and_resumed_writes_the_records_of_an_uninterrupted_run() {
     };
     run(&[scene.to_str().unwrap()], &whole);
     // Stop part-way through the first pass, then resume.
-    run(&[scene.to_str().unwrap(), "--max-cycles", "300"], &cut);
+    run(&[scene.to_str().unwrap(), "--max-cycles", "100"], &cut);
     assert!(!cut.join("summary.json").exists());
     let o = ihc()
         .args(["run", "--quiet", "--case", "2", "--resume"])
