@@ -487,7 +487,7 @@ impl CaseRun {
     }
 }
 
-/// Packs the scene's specimen (PA 0/16, [`pavement_gen::pack`]), reporting progress to
+/// Packs the scene's specimen (PA 0/16, [`pavement_gen::pack()`]), reporting progress to
 /// `progress`.
 pub fn pack_specimen(scene: &Scene, progress: &mut dyn FnMut(&PackProgress)) -> Result<Packed> {
     let s = &scene.specimen;
