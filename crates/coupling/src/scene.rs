@@ -178,8 +178,9 @@ pub enum HeatModel {
     /// passes, `ΔT = (1/ρc v) ∫ q dξ` (module [`crate::induction`]). Exact in the limit
     /// of the coil's Péclet number `v ℓ/α ≈ 10⁵`, where conduction over a pass is nil.
     Adiabatic,
-    /// The same heat spread uniformly over the lift's depth (the depth-mean of the
-    /// adiabatic rise): the cheapest, for measuring what the depth profile does.
+    /// A rise uniform over the lift's depth (the depth-mean profile of the adiabatic
+    /// rise, calibrated like it to the target at the surface, hence the target
+    /// everywhere): the cheapest, for measuring what the depth profile does.
     UniformDepth,
 }
 
