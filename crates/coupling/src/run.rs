@@ -154,6 +154,17 @@ pub fn temperature_field(
     ))
 }
 
+/// The drum's vertical motion: free along `z` under its weight, with the scene's damper.
+fn drum_motion(scene: &Scene, mass: f64) -> Result<DrivenMotion> {
+    let m = DrivenMotion::vertical(mass)?;
+    let tau = scene.roller.damping_time;
+    Ok(if tau > 0.0 {
+        m.with_damping(mass / tau)?
+    } else {
+        m
+    })
+}
+
 /// The lowest height of the drum centre over the bodies near `x` (the drum touching the
 /// highest point of the slab under its arc), m.
 fn drum_height_at(world: &World, x: f64, radius: f64) -> f64 {
@@ -231,7 +242,7 @@ impl CaseRun {
         let z0 = drum_height_at(&world, x_start, r) + CLEARANCE;
         let drum_mass = scene.roller.drum_mass(w);
         let drum = CylinderWall::new(Point3::new(x_start, 0.5 * w, z0), Vector3::y(), r, w, 0)?;
-        let mut motion = DrivenMotion::vertical(drum_mass)?;
+        let mut motion = drum_motion(scene, drum_mass)?;
         if scene.roller.free_spin {
             // A solid drum: I = M R²/2 (the paper's shell is thin; the inertia only
             // matters while the spin adapts at the start of a pass).
@@ -245,6 +256,15 @@ impl CaseRun {
         let p0 = params_for(scene, probe.clone(), 1.0, &world)?;
         let dt_c = world.estimate_critical_timestep(&p0);
         let dt = crate::error::positive("dem.dt", scene.dem.dt_fraction * dt_c)?;
+        let tau = scene.roller.damping_time;
+        if tau > 0.0 && tau < dt {
+            // The explicit damper is stable for Δt < 2τ; refuse well before.
+            return Err(CouplingError::InvalidParameter {
+                field: "roller.damping_time",
+                value: tau,
+                reason: "must be 0 (no damper) or at least the time step",
+            });
+        }
         let speed = scene.roller.speed * scene.dem.speed_up;
         let schedule = PassSchedule::new(x_start, x_end, speed, scene.roller.settle_time, dt);
         let surface = surface_height(&specimen, &world, 0.0, l);
@@ -477,7 +497,7 @@ impl CaseRun {
         if !self.scene.roller.free_spin {
             self.world.set_wall_spin(k, Vector3::zeros())?;
         }
-        let mut motion = DrivenMotion::vertical(self.state.drum_mass)?;
+        let mut motion = drum_motion(&self.scene, self.state.drum_mass)?;
         if self.scene.roller.free_spin {
             motion = motion.with_free_spin(0.5 * self.state.drum_mass * r * r)?;
         }

@@ -109,11 +109,19 @@ pub struct RollerScene {
     /// `true`: the drum turns freely under the contact torques; `false` (default):
     /// spin prescribed as `v/R` (rolling without slip, as the paper states).
     pub free_spin: bool,
+    /// Time constant `τ` of a vertical damper on the drum, `c = M/τ` (s; 0: none). The
+    /// drum's vertical mode is otherwise damped only by the dashpots of its contacts,
+    /// which are sized by the light stones, so a heavy drum rings and bounces on the
+    /// slab; a real roller's frame and suspension do not. Not in the paper; the default
+    /// 20 ms stops the bouncing that otherwise dilates the slab at low mass scaling
+    /// (docs/speed-accuracy-compaction.md), while 5 ms already holds the drum up.
+    #[serde(default)]
+    pub damping_time: f64,
 }
 
 impl Default for RollerScene {
     /// The paper's drum and speed; 6 passes in the reduced default (the early stage,
-    /// passes < 3, and the late stage of §4 both appear).
+    /// passes < 3, and the late stage of §4 both appear); a 20 ms vertical damper.
     fn default() -> Self {
         RollerScene {
             diameter: 1.0,
@@ -124,6 +132,7 @@ impl Default for RollerScene {
             margin: 0.1,
             settle_time: 0.01,
             free_spin: false,
+            damping_time: 0.02,
         }
     }
 }
@@ -448,6 +457,7 @@ impl Scene {
         }
         in_range("roller.margin", r.margin, 0.0, 0.45, "must be in [0, 0.45]")?;
         non_negative("roller.settle_time", r.settle_time)?;
+        non_negative("roller.damping_time", r.damping_time)?;
         let m = &self.mortar;
         m.law.validate()?;
         non_negative("mortar.modulus_floor", m.modulus_floor)?;

@@ -192,6 +192,8 @@ fn lattice_scene(
     s.roller.passes = 2;
     s.roller.settle_time = 0.002;
     s.roller.margin = 0.2;
+    // The drum alone on its contacts: the momentum checks below have no damper term.
+    s.roller.damping_time = 0.0;
     s.dem.young_modulus = 2.0e7;
     // The lattice's contacts multiply as it is rolled (6 face neighbours at set-up):
     // a step at 0.1 of the set-up's critical one stays below the critical step.

@@ -70,6 +70,9 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 /// How a wall moves.
+// A scene has a handful of walls: the size of the driven variant costs nothing, and
+// boxing it would make the motion a heap object for no gain.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub enum WallMotion {
     /// With the velocity and spin set on the wall.
@@ -104,6 +107,12 @@ pub struct DrivenMotion {
     /// Free spin of a drum about its own axis, when on ([`DrivenMotion::with_free_spin`]).
     #[serde(default)]
     spin: Option<FreeSpin>,
+    /// Viscous damping `c` of the free translation, N·s/m ([`DrivenMotion::with_damping`]).
+    #[serde(default)]
+    damping: f64,
+    /// The damper's force at the last evaluation, `−c P v_{n+½}`, N.
+    #[serde(default)]
+    damper: Vector3<f64>,
 }
 
 /// The free spin of a drum about its own axis `â` under the axial torque of its
@@ -145,7 +154,33 @@ impl DrivenMotion {
             contact_work: 0.0,
             moved: Vector3::zeros(),
             spin: None,
+            damping: 0.0,
+            damper: Vector3::zeros(),
         })
+    }
+
+    /// The same with a viscous damper on the free axes, `F_d = −c P v` (N; `c` in N·s/m,
+    /// finite, ≥ 0; 0 by default): a roller's suspension, which keeps a heavy drum from
+    /// ringing on contacts whose dashpots are sized by light bodies. The damper's force
+    /// enters `F` of the kicks with the drift velocity `v_{n+½}` of the step before (as the
+    /// contact dashpots take theirs), and its work is booked with the applied force's in
+    /// [`DrivenMotion::applied_work`] (negative: dissipated). Explicit, so stable while
+    /// `c Δt / M < 2` (the engine checks nothing: with `c = M/τ` this is `Δt < 2τ`).
+    pub fn with_damping(mut self, c: f64) -> Result<DrivenMotion> {
+        if !(c.is_finite() && c >= 0.0) {
+            return Err(DemError::InvalidParameter {
+                field: "motion.damping",
+                value: c,
+                reason: "must be finite and >= 0 (N s/m)",
+            });
+        }
+        self.damping = c;
+        Ok(self)
+    }
+
+    /// Viscous damping of the free axes, N·s/m.
+    pub fn damping(&self) -> f64 {
+        self.damping
     }
 
     /// Free along `z` only (a roller pressing down under its weight).
@@ -255,7 +290,7 @@ impl DrivenMotion {
     pub fn reaction(&self) -> Vector3<f64> {
         self.reaction
     }
-    /// Work done by the applied force so far, J.
+    /// Work done by the applied force and the damper so far, J.
     pub fn applied_work(&self) -> f64 {
         self.applied_work
     }
@@ -308,7 +343,10 @@ impl DrivenMotion {
     /// `prescribed` on the others.
     pub(crate) fn kick_drift(&mut self, dt: f64, prescribed: &Vector3<f64>) -> Vector3<f64> {
         self.velocity += self.total * (0.5 * dt / self.mass);
-        self.applied_work += self.project(&self.force).dot(&self.velocity) * dt;
+        self.applied_work += self
+            .project(&(self.force + self.damper))
+            .dot(&self.velocity)
+            * dt;
         Vector3::from_fn(|k, _| {
             if self.free[k] {
                 self.velocity[k]
@@ -329,7 +367,12 @@ impl DrivenMotion {
         } else {
             Vector3::zeros()
         };
-        self.total = self.project(&(self.force + weight + reaction));
+        // The damper acts on the drift velocity of the step just taken (v_{n+½}); when
+        // priming (dt = 0) it keeps its force.
+        if dt > 0.0 {
+            self.damper = -self.project(&self.velocity) * self.damping;
+        }
+        self.total = self.project(&(self.force + self.damper + weight + reaction));
     }
 
     /// Second half kick `v_{n+1} = v_{n+½} + (Δt/2M) F_{n+1}`.

@@ -397,3 +397,58 @@ fn a_light_driven_motion_given_mid_run_is_refused_at_the_next_step() {
         r => panic!("{r:?}"),
     }
 }
+
+#[test]
+fn a_damped_driven_wall_falls_at_its_terminal_speed_and_books_the_dissipation() {
+    // No contacts: M v̇ = −M g − c v. Closed form from rest:
+    // v(t) = −(M g / c)(1 − e^(−c t / M)), z(t) = z0 − (M g / c)(t − (M / c)(1 − e^(−c t/M))).
+    let mut w = World::new(steel());
+    lone_sphere(&mut w);
+    let (m, c, g, dt) = (5.0, 50.0, 9.81, 1.0e-4);
+    let lid = PlaneWall::new(Point3::new(0.0, 0.0, 1.0), -Vector3::z(), 0).unwrap();
+    let motion = DrivenMotion::vertical(m).unwrap().with_damping(c).unwrap();
+    let k = w
+        .add_wall_with(WallKind::Plane(lid), WallMotion::Driven(motion))
+        .unwrap();
+    let p = params(dt, g);
+    let n = 5000; // t = 0.5 s = 5 time constants M/c
+    for _ in 0..n {
+        step(&p, &mut w).unwrap();
+    }
+    let t = n as f64 * dt;
+    let tau = m / c;
+    let v_exact = -(m * g / c) * (1.0 - (-t / tau).exp());
+    let z_exact = 1.0 - (m * g / c) * (t - tau * (1.0 - (-t / tau).exp()));
+    let WallMotion::Driven(d) = w.walls().motion(k) else {
+        panic!("driven")
+    };
+    let v = d.velocity().z;
+    let z = w.walls().get(k).position().z;
+    // The damper uses the drift velocity of the step before: first order in Δt/τ =
+    // 1e-3, so 2e-3 relative bounds the error of both.
+    assert!(
+        (v - v_exact).abs() < 2e-3 * v_exact.abs(),
+        "{v} vs {v_exact}"
+    );
+    assert!(
+        (z - z_exact).abs() < 2e-3 * (1.0 - z_exact).abs(),
+        "{z} vs {z_exact}"
+    );
+    // Energy: the damper's work is the loss of potential less the kinetic energy gained,
+    // −c ∫ v² dt = −(M g |Δz| − M v²/2), to the same order.
+    let lost = m * g * (1.0 - z) - 0.5 * m * v * v;
+    assert!(d.applied_work() < 0.0);
+    assert!(
+        (d.applied_work() + lost).abs() < 2e-3 * lost,
+        "damper work {} vs {}",
+        d.applied_work(),
+        -lost
+    );
+    assert!(matches!(
+        DrivenMotion::vertical(m).unwrap().with_damping(-1.0),
+        Err(DemError::InvalidParameter {
+            field: "motion.damping",
+            ..
+        })
+    ));
+}

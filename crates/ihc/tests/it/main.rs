@@ -122,10 +122,11 @@ fn a_run_stopped_and_resumed_writes_the_records_of_an_uninterrupted_run() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in ["case2/records.csv", "case2/passes.csv"] {
+    // Header + 4 records per pass × 2 passes (at least); header + 2 passes.
+    for (f, lines) in [("case2/records.csv", 9), ("case2/passes.csv", 3)] {
         let a = std::fs::read_to_string(whole.join(f)).unwrap();
         let b = std::fs::read_to_string(cut.join(f)).unwrap();
-        assert!(a.lines().count() >= 8, "{f}: {a}");
+        assert!(a.lines().count() >= lines, "{f}: {a}");
         assert_eq!(a, b, "{f}");
     }
     let world = |d: &std::path::Path| std::fs::read(d.join("case2/state/world.bin")).unwrap();
