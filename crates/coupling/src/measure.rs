@@ -18,40 +18,9 @@ use pavement_gen::measure::{Region, air_voids_exact, air_voids_voxel, coordinati
 use pavement_gen::{Specimen, StoneGeometry, StoneModel};
 use serde::{Deserialize, Serialize};
 
-/// The height `h_s` of the slab's surface over `x ∈ [x0, x1]` (module docs), m.
-pub fn surface_height(specimen: &Specimen, world: &World, x0: f64, x1: f64) -> f64 {
-    let d_max = specimen
-        .stones
-        .iter()
-        .map(|s| s.size)
-        .fold(0.0, f64::max)
-        .max(1e-6);
-    let cell = 0.5 * d_max;
-    let [_, w, _] = specimen.box_size;
-    let nx = (((x1 - x0) / cell).ceil() as usize).max(1);
-    let ny = ((w / cell).ceil() as usize).max(1);
-    let mut top = vec![f64::NEG_INFINITY; nx * ny];
-    let b = world.bodies();
-    for i in 0..b.len() {
-        let p = b.position(i);
-        if p.x < x0 || p.x >= x1 || p.y < 0.0 || p.y >= w {
-            continue;
-        }
-        let ix = (((p.x - x0) / cell) as usize).min(nx - 1);
-        let iy = ((p.y / cell) as usize).min(ny - 1);
-        let t = p.z + b.radii()[i];
-        let c = &mut top[iy * nx + ix];
-        if t > *c {
-            *c = t;
-        }
-    }
-    let filled: Vec<f64> = top.into_iter().filter(|t| t.is_finite()).collect();
-    if filled.is_empty() {
-        0.0
-    } else {
-        filled.iter().sum::<f64>() / filled.len() as f64
-    }
-}
+/// The height `h_s` of the slab's surface over `x ∈ [x0, x1]` (module docs), m: moved
+/// to [`pavement_gen::measure::surface_height`], which the packing reports too.
+pub use pavement_gen::measure::surface_height;
 
 /// One record of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -8,6 +8,7 @@ pub mod bond;
 pub mod clump;
 pub mod contact;
 mod error;
+mod fast_hash;
 pub mod integrate;
 pub mod io;
 pub mod material;

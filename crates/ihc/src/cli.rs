@@ -20,6 +20,10 @@ pub enum Command {
     Run(RunArgs),
     /// Print or check a scene.
     Scene(SceneArgs),
+    /// Pack a specimen by shrink-and-grow (Zhou et al. 2018, Fig. 8) from a packing scene
+    /// (default: the embedded 15 x 15 x 8 cm slab of PA 0/16 in spheres) and write the
+    /// specimen, VTK of pebbles and polyhedra, the progress and a measured summary.
+    Pack(PackArgs),
     /// Tabulate and plot the mortar laws (Zhou et al. 2018, eqs. 2-8 and 12) over temperature.
     Mortar(MortarArgs),
 }
@@ -87,4 +91,28 @@ pub struct SceneArgs {
     /// Check a scene file: parse and validate it, naming any bad key and its line.
     #[arg(long)]
     pub check: Option<PathBuf>,
+}
+
+/// Arguments of `ihc pack`.
+#[derive(Debug, clap::Args)]
+pub struct PackArgs {
+    /// A packing scene (TOML; see `ihc pack --print-default`). Without it, the embedded
+    /// default.
+    pub scene: Option<PathBuf>,
+    /// Output directory.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Print the embedded default packing scene as TOML and stop.
+    #[arg(long)]
+    pub print_default: bool,
+    /// Check the scene file (parse and validate, naming any bad key and its line) and
+    /// stop.
+    #[arg(long, requires = "scene")]
+    pub check: bool,
+    /// Also write the specimen as JSON (`specimen.json`).
+    #[arg(long)]
+    pub json: bool,
+    /// No progress bar or report on the terminal.
+    #[arg(long)]
+    pub quiet: bool,
 }

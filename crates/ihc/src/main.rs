@@ -5,6 +5,11 @@
 //! everything to `DIR` ([`compaction`]); `ihc scene --print-default` prints the default
 //! scene; `ihc scene --check FILE` validates a scene.
 //!
+//! `ihc pack [SCENE.toml] [--out DIR] [--json]` packs one specimen (default: the
+//! embedded 15 × 15 × 8 cm slab of PA 0/16) and writes it with its VTK and a measured
+//! summary ([`specimen_pack`]); `ihc pack --print-default` prints the default packing
+//! scene, `ihc pack SCENE --check` validates one.
+//!
 //! `ihc mortar [--from -10 --to 160 --step 10] [--out DIR]` tabulates the mortar laws of
 //! Zhou et al. (2018) over temperature and writes `mortar.csv` and `mortar.png`. A bad
 //! argument gets a one-line error and exit code 2; an I/O failure exit code 1.
@@ -15,6 +20,7 @@ mod compaction_plot;
 mod findings;
 mod mortar_report;
 mod plot;
+mod specimen_pack;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -39,6 +45,52 @@ fn main() -> ExitCode {
         cli::Command::Mortar(args) => mortar(&args),
         cli::Command::Run(args) => run(&args),
         cli::Command::Scene(args) => scene(&args),
+        cli::Command::Pack(args) => pack(&args),
+    }
+}
+
+fn pack(args: &cli::PackArgs) -> ExitCode {
+    if args.print_default {
+        print!("{}", pavement_gen::PackScene::default().to_toml());
+        return ExitCode::SUCCESS;
+    }
+    let request = specimen_pack::PackRequest {
+        scene: args.scene.clone(),
+        out: args.out.clone(),
+        json: args.json,
+        quiet: args.quiet,
+    };
+    let outcome = if args.check {
+        specimen_pack::scene(&request).map(|s| {
+            println!(
+                "{}: valid, {} x {} x {} m, {}",
+                args.scene
+                    .as_deref()
+                    .unwrap_or(std::path::Path::new("-"))
+                    .display(),
+                s.slab.length,
+                s.slab.width,
+                s.slab.thickness,
+                if s.pebbles == 0 {
+                    "spheres".to_string()
+                } else {
+                    format!("clumps of {} pebbles", s.pebbles)
+                }
+            );
+        })
+    } else {
+        specimen_pack::run(&request).map(|_| ())
+    };
+    match outcome {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(specimen_pack::PackFailure::Scene(e)) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+        Err(specimen_pack::PackFailure::Run(e)) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
     }
 }
 

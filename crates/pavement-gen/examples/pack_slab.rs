@@ -12,10 +12,7 @@
 //! `cargo run --release -p pavement-gen --example pack_slab -- [SIDE_M] [PEBBLES] [OUT]`
 //! (defaults 0.06 m, 0 = spheres, `out`).
 
-use pavement_gen::measure::{
-    Region, air_void_profile, air_voids_exact, air_voids_voxel, coordination,
-};
-use pavement_gen::{MixDesign, PackOptions, Slab, StoneModel, io, pack};
+use pavement_gen::{PackReport, PackScene, Slab, io};
 use std::path::PathBuf;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -23,53 +20,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let side: f64 = args.get(1).map(|s| s.parse()).transpose()?.unwrap_or(0.06);
     let pebbles: usize = args.get(2).map(|s| s.parse()).transpose()?.unwrap_or(0);
     let out = PathBuf::from(args.get(3).map(String::as_str).unwrap_or("out"));
-    let model = if pebbles == 0 {
-        StoneModel::Spheres
-    } else {
-        StoneModel::Clumps { pebbles }
+    let scene = PackScene {
+        pebbles,
+        slab: Slab::new(side, side, 0.05, 0.20, 0.25)?,
+        ..PackScene::default()
     };
-    let slab = Slab::new(side, side, 0.05, 0.20, 0.25)?;
     let t = std::time::Instant::now();
     let mut stage = 0;
-    let packed = pack(
-        &MixDesign::pa_0_16(),
-        &slab,
-        model,
-        1,
-        &PackOptions::default(),
-        &mut |p| {
-            if p.stage != stage || p.step % 1000 == 0 {
-                println!(
-                    "stage {:2} step {:5} scale {:.3} overlaps {:6} mean overlap {:.4} KE {:.3e} J",
-                    p.stage, p.step, p.scale, p.overlaps, p.mean_overlap, p.kinetic_energy
-                );
-                stage = p.stage;
-            }
-        },
-    )?;
-    let s = &packed.specimen;
-    println!(
-        "{} stones, {} bodies, {} DEM steps in {:.1?}",
-        s.stones.len(),
-        packed.world.bodies().len(),
-        packed.steps,
-        t.elapsed()
-    );
-    let whole = match model {
-        StoneModel::Spheres => air_voids_exact(s, &packed.world, &Region::whole(s))?,
-        StoneModel::Clumps { .. } => {
-            air_voids_voxel(s, &packed.geometry, &Region::whole(s), 2.5e-4)?
+    let packed = scene.pack(&mut |p| {
+        if p.stage != stage || p.step % 1000 == 0 {
+            println!(
+                "stage {:2} step {:5} scale {:.3} overlaps {:6} mean overlap {:.4} KE {:.3e} J",
+                p.stage, p.step, p.scale, p.overlaps, p.mean_overlap, p.kinetic_energy
+            );
+            stage = p.stage;
         }
-    };
-    let thirds = air_void_profile(s, &packed.world, &packed.geometry, 2.5e-4)?;
-    println!(
-        "air voids {:.2} % (bottom {:.2}, middle {:.2}, top {:.2} %), coordination {:.2}",
-        100.0 * whole.air_voids,
-        100.0 * thirds[0].air_voids,
-        100.0 * thirds[1].air_voids,
-        100.0 * thirds[2].air_voids,
-        coordination(&packed.world, s.stones.len()).mean
-    );
+    })?;
+    println!("packed in {:.1?}", t.elapsed());
+    let report = PackReport::new(&packed, scene.measure.voxel_size)?;
+    print!("{}", report.text());
+    let s = &packed.specimen;
     std::fs::create_dir_all(&out)?;
     io::save(&out.join("specimen.bin"), s)?;
     std::fs::write(

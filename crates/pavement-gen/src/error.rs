@@ -90,6 +90,10 @@ pub enum PavementError {
         /// Why not.
         reason: String,
     },
+    /// A scene file that cannot be read: TOML syntax, an unknown key or a value of the
+    /// wrong type, with the key and its line.
+    #[error("scene: {0}")]
+    Scene(String),
     /// A specimen file that cannot be read.
     #[error("specimen file: {0}")]
     Format(String),

@@ -41,18 +41,30 @@ pub struct Gradation {
     cumulative_retained: Vec<f64>,
 }
 
-/// Serialised form: sieves and cumulative % retained, validated on the way in.
+/// Serialised form: the sieves and either the cumulative % retained (written) or the %
+/// retained by weight on each sieve (read only), validated on the way in.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawGradation {
     sieves_mm: Vec<f64>,
-    cumulative_retained: Vec<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    cumulative_retained: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    retained_by_weight: Option<Vec<f64>>,
 }
 
 impl TryFrom<RawGradation> for Gradation {
     type Error = PavementError;
     fn try_from(r: RawGradation) -> Result<Gradation> {
-        Gradation::from_cumulative_retained(&r.sieves_mm, &r.cumulative_retained)
+        match (r.cumulative_retained, r.retained_by_weight) {
+            (Some(c), None) => Gradation::from_cumulative_retained(&r.sieves_mm, &c),
+            (None, Some(w)) => Gradation::from_retained_by_weight(&r.sieves_mm, &w),
+            (c, w) => Err(PavementError::Shape {
+                reason: "give exactly one of cumulative_retained and retained_by_weight",
+                sieves: r.sieves_mm.len(),
+                values: c.map_or(0, |v| v.len()) + w.map_or(0, |v| v.len()),
+            }),
+        }
     }
 }
 
@@ -60,7 +72,8 @@ impl From<Gradation> for RawGradation {
     fn from(g: Gradation) -> RawGradation {
         RawGradation {
             sieves_mm: g.sieves_mm,
-            cumulative_retained: g.cumulative_retained,
+            cumulative_retained: Some(g.cumulative_retained),
+            retained_by_weight: None,
         }
     }
 }

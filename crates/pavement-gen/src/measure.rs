@@ -1,5 +1,15 @@
 //! Measurements of a specimen: air voids in a box region, coordination numbers, the
-//! gradation by mass, and the air-void profile by thirds of the depth.
+//! gradation by mass, the height of the free surface, and the air-void profile by
+//! thirds of the depth.
+//!
+//! # The free surface
+//!
+//! The box holds exactly the solids of the initial air voids, so the air voids of the
+//! whole box are the set value by construction (less any overlap left). A specimen
+//! settled under gravity sinks below the lid and leaves a rough free top: its height
+//! `h_s` ([`surface_height`]) is the mean, over square columns of side `D_max/2`, of the
+//! highest body top in each column, and the air voids below it ([`air_voids_to`]) are
+//! those of the specimen as it stands (the figure a compaction run starts from).
 //!
 //! # Air voids
 //!
@@ -378,11 +388,79 @@ pub fn air_void_profile(
     geometry: &StoneGeometry,
     cell: f64,
 ) -> Result<[AirVoids; 3]> {
-    let h = specimen.box_size[2];
+    air_void_profile_to(specimen, world, geometry, cell, specimen.box_size[2])
+}
+
+/// Air voids of the whole plan from the floor to `top` (m), exact for spheres, voxel
+/// (cells `cell`) otherwise: with `top` the [`surface_height`], the air voids of the
+/// specimen below its free surface, which a settled specimen leaves under the lid.
+pub fn air_voids_to(
+    specimen: &Specimen,
+    world: &World,
+    geometry: &StoneGeometry,
+    cell: f64,
+    top: f64,
+) -> Result<AirVoids> {
+    let r = Region::layer(specimen, 0.0, top);
+    match specimen.model {
+        StoneModel::Spheres => air_voids_exact(specimen, world, &r),
+        StoneModel::Clumps { .. } => air_voids_voxel(specimen, geometry, &r, cell),
+    }
+}
+
+/// Air voids of the bottom, middle and top thirds of the height `top` (m) over the
+/// whole plan, as [`air_void_profile`] does for the box; with `top` the
+/// [`surface_height`], the thirds of the settled specimen.
+pub fn air_void_profile_to(
+    specimen: &Specimen,
+    world: &World,
+    geometry: &StoneGeometry,
+    cell: f64,
+    top: f64,
+) -> Result<[AirVoids; 3]> {
+    let h = top;
     let third = |k: usize| Region::layer(specimen, h * k as f64 / 3.0, h * (k + 1) as f64 / 3.0);
     let one = |r: Region| match specimen.model {
         StoneModel::Spheres => air_voids_exact(specimen, world, &r),
         StoneModel::Clumps { .. } => air_voids_voxel(specimen, geometry, &r, cell),
     };
     Ok([one(third(0))?, one(third(1))?, one(third(2))?])
+}
+
+/// The height `h_s` of the slab's surface over `x ∈ [x0, x1]` (a free surface: the mean, over
+/// square columns of side `D_max/2` of the plan, `D_max` the largest stone, of the
+/// highest body top in each column; columns holding no body are skipped), m. For clumps
+/// the bodies are the pebbles, the surface the DEM sees. Returns 0 for an empty window.
+pub fn surface_height(specimen: &Specimen, world: &World, x0: f64, x1: f64) -> f64 {
+    let d_max = specimen
+        .stones
+        .iter()
+        .map(|s| s.size)
+        .fold(0.0, f64::max)
+        .max(1e-6);
+    let cell = 0.5 * d_max;
+    let [_, w, _] = specimen.box_size;
+    let nx = (((x1 - x0) / cell).ceil() as usize).max(1);
+    let ny = ((w / cell).ceil() as usize).max(1);
+    let mut top = vec![f64::NEG_INFINITY; nx * ny];
+    let b = world.bodies();
+    for i in 0..b.len() {
+        let p = b.position(i);
+        if p.x < x0 || p.x >= x1 || p.y < 0.0 || p.y >= w {
+            continue;
+        }
+        let ix = (((p.x - x0) / cell) as usize).min(nx - 1);
+        let iy = ((p.y / cell) as usize).min(ny - 1);
+        let t = p.z + b.radii()[i];
+        let c = &mut top[iy * nx + ix];
+        if t > *c {
+            *c = t;
+        }
+    }
+    let filled: Vec<f64> = top.into_iter().filter(|t| t.is_finite()).collect();
+    if filled.is_empty() {
+        0.0
+    } else {
+        filled.iter().sum::<f64>() / filled.len() as f64
+    }
 }

@@ -14,13 +14,16 @@ use crate::polyhedron::Polyhedron;
 use crate::shape::{AggregateShape, FittedClump, StoneModel, fit_clump};
 use crate::slab::Slab;
 use crate::stones::Stone;
-use dem_core::clump::{ClumpBuilder, ClumpTemplate, Pebble};
+use dem_core::clump::{ClumpBuilder, ClumpShape, ClumpTemplate, Pebble};
 use dem_core::na::{Point3, UnitQuaternion, Vector3};
 use dem_core::{BodyBuilder, Material, MaterialTable, PlaneWall, WallKind, World};
 use serde::{Deserialize, Serialize};
 
-/// Grid cells along a stone at which dem-core computes each clump's mass properties.
-pub const STONE_MASS_RESOLUTION: usize = 32;
+/// Grid cells along a stone at which dem-core computes each shape's clump mass
+/// properties, once per shape at unit size (every stone registers an exact scaled copy,
+/// [`dem_core::clump::ClumpShape::scaled`]): moments within about 10⁻³ (dem-core's
+/// stated figures at 100–200 cells).
+pub const STONE_MASS_RESOLUTION: usize = 128;
 
 /// The geometry of a stone model: the five shapes and, for clumps, their fitted pebbles.
 #[derive(Debug, Clone)]
@@ -32,6 +35,9 @@ pub struct StoneGeometry {
     pub shapes: Vec<AggregateShape>,
     /// The fitted clump of each shape at unit size (clump model only).
     pub clumps: Vec<FittedClump>,
+    /// The engine's shape (union mass properties) of each fitted clump at unit size,
+    /// computed once at [`STONE_MASS_RESOLUTION`] (clump model only).
+    pub mass_shapes: Vec<ClumpShape>,
 }
 
 impl StoneGeometry {
@@ -45,10 +51,15 @@ impl StoneGeometry {
                 .map(|s| fit_clump(s, pebbles))
                 .collect::<Result<_>>()?,
         };
+        let mass_shapes = clumps
+            .iter()
+            .map(|c: &FittedClump| ClumpShape::new(&c.template, STONE_MASS_RESOLUTION))
+            .collect::<std::result::Result<_, _>>()?;
         Ok(StoneGeometry {
             model,
             shapes,
             clumps,
+            mass_shapes,
         })
     }
     /// Volume factors `κ` (`V = κ d³`) of the stone kinds drawn.
@@ -203,8 +214,8 @@ impl Specimen {
                     world.add_body(BodyBuilder::sphere(0.5 * s.size * scale).position(o))?;
                 }
                 StoneModel::Clumps { .. } => {
-                    let t = geometry.template(s.shape as usize, s.size, scale)?;
-                    let id = world.add_clump_template_with_resolution(&t, STONE_MASS_RESOLUTION)?;
+                    let shape = geometry.mass_shapes[s.shape as usize].scaled(s.size * scale)?;
+                    let id = world.add_clump_shape(shape);
                     let centre = world.clumps().shapes()[id].principal().centre;
                     world.add_clump(
                         ClumpBuilder::new(id)

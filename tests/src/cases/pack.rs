@@ -11,8 +11,8 @@ use pavement_gen::measure::{Region, air_voids_exact, air_voids_voxel, coordinati
 use pavement_gen::shape::FIT_ERROR_BOUNDS;
 use pavement_gen::stones::class_counts;
 use pavement_gen::{
-    AggregateShape, MixDesign, PackOptions, Packed, Slab, StoneBudget, StoneGeometry, StoneModel,
-    draw_stones, fit_clump, pack,
+    AggregateShape, MixDesign, PackOptions, PackReport, PackScene, Packed, Slab, StoneBudget,
+    StoneGeometry, StoneModel, draw_stones, fit_clump, pack,
 };
 use std::time::Instant;
 
@@ -66,8 +66,14 @@ pub fn cases() -> Vec<Case> {
         Case::bench(
             KRATE,
             "pack-reduced",
-            "Packing a 15 x 15 x 8 cm PA 0/16 slab (quick: 6 x 6 x 5 cm) with spheres and with 4-pebble clumps: time, peak memory, bodies, pebbles, contacts, DEM steps.",
+            "Packing the `ihc pack` default, a 15 x 15 x 8 cm PA 0/16 slab (quick: 6 x 6 x 5 cm), with spheres and with clumps of 2, 4 and 8 pebbles (quick: spheres, 4): time, bodies, pebbles, contacts, DEM steps per pebble count, peak memory.",
             bench_reduced,
+        ),
+        Case::bench(
+            KRATE,
+            "pack-pa016-full",
+            "Packing the paper's full 50 x 50 x 8 cm slab of PA 0/16 (all stones >= 2 mm; quick: 5 x 5 x 4 cm) with 4-pebble clumps: time (target under 20 min on 2 cores), bodies, pebbles, contacts, DEM steps, peak memory.",
+            bench_full,
         ),
     ]
 }
@@ -141,6 +147,26 @@ fn air_voids(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         coordination(&s.world, s.specimen.stones.len()).mean,
         "1",
     ));
+    // Settled under gravity, the spheres sink below the lid: the air voids of the
+    // specimen as it stands, below its free surface, and the thirds of that height.
+    let report = PackReport::new(&s, 2.5e-4).map_err(err("report"))?;
+    rows.push(Row::measured(
+        "surface_height_over_box_spheres",
+        report.surface_height / s.specimen.box_size[2],
+        "1",
+    ));
+    rows.push(Row::measured(
+        "air_voids_spheres_below_free_surface",
+        report.air_voids_below_surface.air_voids,
+        "1",
+    ));
+    for (k, name) in ["bottom", "middle", "top"].iter().enumerate() {
+        rows.push(Row::measured(
+            &format!("air_voids_spheres_{name}_third"),
+            report.thirds[k].air_voids,
+            "1",
+        ));
+    }
     let (cs, ch) = if ctx.full() {
         (0.08, 0.06)
     } else {
@@ -335,20 +361,49 @@ fn eq1_calibration(ctx: &Context) -> Result<Vec<Row>, CaseError> {
 }
 
 fn bench_reduced(ctx: &Context) -> Result<Vec<Row>, CaseError> {
-    let (side, h) = if ctx.full() {
-        (0.15, 0.08)
+    // The default scene of `ihc pack` (15 x 15 x 8 cm); quick: 6 x 6 x 5 cm.
+    let mut scene = PackScene::default();
+    if !ctx.full() {
+        scene.slab = Slab::new(0.06, 0.06, 0.05, 0.2, 0.25).map_err(err("slab"))?;
+    }
+    let counts: &[usize] = if ctx.full() { &[0, 2, 4, 8] } else { &[0, 4] };
+    bench_pebble_counts(ctx, &scene, counts)
+}
+
+fn bench_full(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    // The paper's slab, 50 x 50 x 8 cm, all stones >= 2 mm; quick: 5 x 5 x 4 cm.
+    let slab = if ctx.full() {
+        Slab::paper()
     } else {
-        (0.06, 0.05)
+        Slab::new(0.05, 0.05, 0.04, 0.2, 0.25).map_err(err("slab"))?
     };
-    let slab = Slab::new(side, side, h, 0.2, 0.25).map_err(err("slab"))?;
+    let scene = PackScene {
+        slab,
+        ..PackScene::default()
+    };
+    bench_pebble_counts(ctx, &scene, &[4])
+}
+
+/// Packs `scene` at each pebble count (0 = spheres): time, bodies, pebbles, contacts,
+/// steps and the air voids; the process's peak memory once at the end (the largest
+/// count dominates it).
+fn bench_pebble_counts(
+    ctx: &Context,
+    scene: &PackScene,
+    counts: &[usize],
+) -> Result<Vec<Row>, CaseError> {
     let threads = ctx.threads.iter().copied().max().unwrap_or(1);
     let mut rows = Vec::new();
-    for (tag, model) in [
-        ("spheres", StoneModel::Spheres),
-        ("clumps4", StoneModel::Clumps { pebbles: 4 }),
-    ] {
+    for &n in counts {
+        let tag = if n == 0 {
+            "spheres".to_string()
+        } else {
+            format!("clumps{n}")
+        };
+        let mut sc = scene.clone();
+        sc.pebbles = n;
         let t = Instant::now();
-        let p = on_threads(threads, || packed(slab, model, 1, &PackOptions::default()))??;
+        let p = on_threads(threads, || sc.pack(&mut |_| {}))?.map_err(err("pack"))?;
         let secs = t.elapsed().as_secs_f64();
         rows.push(Row::measured(&format!("time_{tag}"), secs, "s").with_threads(threads));
         rows.push(Row::measured(
@@ -357,7 +412,7 @@ fn bench_reduced(ctx: &Context) -> Result<Vec<Row>, CaseError> {
             "1",
         ));
         rows.push(Row::measured(
-            &format!("pebbles_{tag}"),
+            &format!("bodies_{tag}"),
             p.world.bodies().len() as f64,
             "1",
         ));
@@ -367,6 +422,11 @@ fn bench_reduced(ctx: &Context) -> Result<Vec<Row>, CaseError> {
             "1",
         ));
         rows.push(Row::measured(&format!("steps_{tag}"), p.steps as f64, "1"));
+        rows.push(Row::measured(
+            &format!("us_per_body_step_{tag}"),
+            1e6 * secs / (p.steps as f64 * p.world.bodies().len() as f64),
+            "us",
+        ));
     }
     rows.push(Row::measured(
         "peak_rss",

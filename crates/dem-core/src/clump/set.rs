@@ -39,7 +39,7 @@
 //! ([`BodySet::mass`]); the motion uses only `M` and the moments.
 
 use super::mass::PrincipalClump;
-use super::template::ClumpTemplate;
+use super::template::{ClumpTemplate, Pebble};
 use crate::body::{BodyBuilder, BodySet, FREE};
 use crate::error::{DemError, Result, finite_vec};
 use crate::integrate::rotation::{PrincipalMoments, RigidRotor};
@@ -70,6 +70,48 @@ impl ClumpShape {
             unit: template.to_principal(1.0, resolution)?,
             original: template.clone(),
             resolution,
+        })
+    }
+    /// This shape scaled by `factor` (> 0, finite) about its body-frame origin: pebble
+    /// centres and radii times `s`, the centre of mass times `s`, the volume (and the
+    /// mass per unit density) times `s³`, the principal moments times `s⁵`, the
+    /// principal frame unchanged. Exact: the union of the scaled pebbles is the scaled
+    /// union, and a grid of `resolution` cells along the clump scales with it, so this
+    /// equals [`ClumpShape::new`] of the scaled template up to rounding, without its
+    /// `O(resolution³)` integration. A specimen of many stones of a few shapes at many
+    /// sizes registers one scaled shape per stone at the cost of a copy.
+    pub fn scaled(&self, factor: f64) -> Result<ClumpShape> {
+        if !(factor.is_finite() && factor > 0.0) {
+            return Err(DemError::InvalidParameter {
+                field: "clump_shape.scale",
+                value: factor,
+                reason: "must be finite and > 0",
+            });
+        }
+        let scale = |t: &ClumpTemplate| {
+            ClumpTemplate::new(
+                t.pebbles()
+                    .iter()
+                    .map(|p| Pebble {
+                        centre: Point3::from(p.centre.coords * factor),
+                        radius: p.radius * factor,
+                    })
+                    .collect(),
+            )
+        };
+        let s3 = factor * factor * factor;
+        let u = &self.unit;
+        Ok(ClumpShape {
+            unit: PrincipalClump {
+                template: scale(&u.template)?,
+                mass: u.mass * s3,
+                volume: u.volume * s3,
+                moments: u.moments * (s3 * factor * factor),
+                centre: Point3::from(u.centre.coords * factor),
+                orientation: u.orientation,
+            },
+            original: scale(&self.original)?,
+            resolution: self.resolution,
         })
     }
     /// The template in its principal frame, mass and moments per unit density
@@ -217,6 +259,12 @@ impl ClumpSet {
     ) -> Result<usize> {
         self.shapes.push(ClumpShape::new(template, resolution)?);
         Ok(self.shapes.len() - 1)
+    }
+
+    /// Registers a shape whose mass properties are already computed.
+    pub(crate) fn push_shape(&mut self, shape: ClumpShape) -> usize {
+        self.shapes.push(shape);
+        self.shapes.len() - 1
     }
 
     /// Places a clump: validates `b`, inserts its pebbles into `bodies`, returns the
@@ -428,4 +476,74 @@ pub(crate) fn drop_internal(mut pairs: Vec<[u32; 2]>, owner: &[u32]) -> Vec<[u32
         o == FREE || o != owner[j as usize]
     });
     pairs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn three_pebbles() -> ClumpTemplate {
+        // Overlapping, off-centre and unequal: a principal frame away from the body
+        // frame and an overlap the union integration must handle.
+        ClumpTemplate::new(vec![
+            Pebble {
+                centre: Point3::new(0.0, 0.0, 0.0),
+                radius: 1.0,
+            },
+            Pebble {
+                centre: Point3::new(1.2, 0.3, 0.0),
+                radius: 0.7,
+            },
+            Pebble {
+                centre: Point3::new(-0.4, 1.0, 0.5),
+                radius: 0.5,
+            },
+        ])
+        .unwrap()
+    }
+
+    #[test]
+    fn scaled_shape_equals_the_shape_of_the_scaled_template() {
+        let unit = ClumpShape::new(&three_pebbles(), 48).unwrap();
+        let s = 3.7e-3;
+        let scaled = unit.scaled(s).unwrap();
+        let direct_template = ClumpTemplate::new(
+            three_pebbles()
+                .pebbles()
+                .iter()
+                .map(|p| Pebble {
+                    centre: Point3::from(p.centre.coords * s),
+                    radius: p.radius * s,
+                })
+                .collect(),
+        )
+        .unwrap();
+        let direct = ClumpShape::new(&direct_template, 48).unwrap();
+        let (a, b) = (scaled.principal(), direct.principal());
+        // The grid scales with the clump, so the two integrations see the same cells:
+        // they agree to rounding (1e-9 relative leaves room for the sums' order), far
+        // below the grid's own error (~1e-3 at 48 cells).
+        let rel = |x: f64, y: f64| (x - y).abs() / y.abs();
+        assert!(rel(a.volume, b.volume) < 1e-9, "{} {}", a.volume, b.volume);
+        assert!(rel(a.mass, b.mass) < 1e-9);
+        for k in 0..3 {
+            assert!(rel(a.moments[k], b.moments[k]) < 1e-9, "{k}");
+            assert!((a.centre[k] - b.centre[k]).abs() < 1e-9 * s);
+        }
+        // Volume ∝ s³ and moments ∝ s⁵ exactly as stated.
+        let u = unit.principal();
+        assert!(rel(a.volume, u.volume * s * s * s) < 1e-15);
+        assert!(rel(a.moments[0], u.moments[0] * s.powi(5)) < 1e-14);
+        assert_eq!(scaled.len(), 3);
+        assert_eq!(scaled.resolution(), 48);
+    }
+
+    #[test]
+    fn scaled_refuses_a_bad_factor() {
+        let unit = ClumpShape::new(&three_pebbles(), 16).unwrap();
+        for f in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let e = unit.scaled(f).unwrap_err().to_string();
+            assert!(e.contains("clump_shape.scale"), "{e}");
+        }
+    }
 }

@@ -228,7 +228,7 @@ impl ContactList {
         coeff: Vec<Coefficients>,
         state: Vec<ContactState>,
     ) -> ContactList {
-        let mut index: std::collections::HashMap<[u64; 8], u32> = std::collections::HashMap::new();
+        let mut index: crate::fast_hash::FastMap<[u64; 8], u32> = Default::default();
         let mut table = Vec::new();
         let ids = coeff
             .iter()

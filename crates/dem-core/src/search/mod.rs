@@ -28,11 +28,11 @@
 //! by the world) a body has at most one image within reach of another.
 
 use crate::body::BodyFlags;
+use crate::fast_hash::FastMap;
 use crate::periodic::{PeriodicDomain, WallImages};
 use crate::wall::{Wall, WallKind};
 use nalgebra::Vector3;
 use rayon::prelude::*;
-use std::collections::HashMap;
 
 const MAX_CLASSES: usize = 16;
 
@@ -49,7 +49,7 @@ struct Grid {
     items: Vec<u32>,
     r_max: f64,
     /// Occupied cells of a hashed grid: key → range of `items`; `None` when dense.
-    cells: Option<HashMap<u64, (u32, u32)>>,
+    cells: Option<FastMap<u64, (u32, u32)>>,
 }
 
 /// Cell coordinates of a hashed grid are clamped to `[0, 2²¹)` per axis (packed in
@@ -127,7 +127,8 @@ impl Grid {
             .map(|&m| (hash_key(coord(&pos[m as usize])), m))
             .collect();
         keyed.sort_unstable();
-        let mut cells: HashMap<u64, (u32, u32)> = HashMap::with_capacity(keyed.len());
+        let mut cells: FastMap<u64, (u32, u32)> =
+            FastMap::with_capacity_and_hasher(keyed.len(), Default::default());
         let mut a = 0;
         while a < keyed.len() {
             let mut e = a + 1;

@@ -25,6 +25,14 @@ impl World {
         self.clumps.add_shape(template, resolution)
     }
 
+    /// Registers a shape whose mass properties are already computed (a
+    /// [`crate::clump::ClumpShape`] from [`crate::clump::ClumpShape::new`], or one of
+    /// them [`crate::clump::ClumpShape::scaled`]); returns the shape id for
+    /// [`ClumpBuilder::new`].
+    pub fn add_clump_shape(&mut self, shape: crate::clump::ClumpShape) -> usize {
+        self.clumps.push_shape(shape)
+    }
+
     /// Places a clump: its pebbles become bodies (spheres) of the [`crate::BodySet`],
     /// moved by the clump. Returns the clump's storage index in [`World::clumps`].
     /// Refuses an unknown shape or material, non-finite vectors or orientation, or a

@@ -142,3 +142,122 @@ fn a_run_stopped_and_resumed_writes_the_records_of_an_uninterrupted_run() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A packing scene small enough for a test: a 5 × 4 × 4 cm slab of PA 0/16 spheres
+/// (about 200 stones, the specimen of `TINY`), short relaxation and settling.
+const TINY_PACK: &str = r#"
+seed = 1
+[slab]
+length = 0.05
+width = 0.04
+thickness = 0.04
+target_air_voids = 0.2
+initial_air_voids = 0.25
+[pack]
+relax_steps = 300
+settle_steps = 600
+"#;
+
+#[test]
+fn the_default_pack_scene_prints_and_checks() {
+    let o = ihc().args(["pack", "--print-default"]).output().unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    // The embedded default is the reduced 15 × 15 × 8 cm slab.
+    assert!(text.contains("length = 0.15"), "{text}");
+    assert!(text.contains("thickness = 0.08"), "{text}");
+    let dir = scratch("pack-scene");
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("default.toml");
+    std::fs::write(&p, &o.stdout).unwrap();
+    let c = ihc().arg("pack").arg(&p).arg("--check").output().unwrap();
+    assert!(c.status.success(), "{}", String::from_utf8_lossy(&c.stderr));
+    // An unknown key and an out-of-range value: exit code 2, the key named, nothing
+    // packed or written.
+    for (text, key) in [
+        ("[pack]\nstages = 4\nstagez = 5\n", "stagez"),
+        ("pebbles = 100\n", "pebbles"),
+        ("[measure]\nvoxel_size = 0.01\n", "measure.voxel_size"),
+    ] {
+        std::fs::write(&p, text).unwrap();
+        let out = dir.join("never");
+        let c = ihc()
+            .arg("pack")
+            .arg(&p)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(c.status.code(), Some(2), "{text}");
+        let err = String::from_utf8_lossy(&c.stderr);
+        assert!(err.contains(key), "{text}: {err}");
+        assert!(!out.exists(), "{text}: a refused scene must write nothing");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn pack_writes_the_specimen_its_vtk_and_a_summary() {
+    let dir = scratch("pack");
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("tiny.toml");
+    std::fs::write(&p, TINY_PACK).unwrap();
+    let out = dir.join("out");
+    let o = ihc()
+        .arg("pack")
+        .arg(&p)
+        .arg("--out")
+        .arg(&out)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("free surface at"), "{stdout}");
+    for f in [
+        "scene.toml",
+        "specimen.bin",
+        "specimen.json",
+        "pebbles.vtu",
+        "progress.csv",
+        "summary.json",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    // Spheres: no polyhedra file.
+    assert!(!out.join("polyhedra.vtu").exists());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let specimen =
+        pavement_gen::io::from_bytes(&std::fs::read(out.join("specimen.bin")).unwrap()).unwrap();
+    assert_eq!(
+        summary["stones"].as_u64().unwrap() as usize,
+        specimen.stones.len()
+    );
+    assert!(specimen.stones.len() > 20, "{}", specimen.stones.len());
+    // The box holds exactly the solids of the set 25 % (module docs of
+    // pavement_gen::pack): the exact air voids of the whole box differ only by the
+    // lenses of the overlaps left, under 1 % of the radius each, i.e. a relative
+    // volume ~1e-4 per contact: 0.2 points is far above that and far below any error
+    // of the budget or the measure (a stone lost or counted twice moves it by ~1 point).
+    let box_voids = summary["air_voids_box"]["air_voids"].as_f64().unwrap();
+    assert!((box_voids - 0.25).abs() < 2e-3, "{box_voids}");
+    // Settled under gravity the stones sink below the lid: the free surface stands
+    // below the box top and the air voids below it are lower than the box's.
+    let h_box = summary["box_size"][2].as_f64().unwrap();
+    let h_s = summary["surface_height"].as_f64().unwrap();
+    assert!(h_s > 0.5 * h_box && h_s <= h_box + 1e-9, "{h_s} vs {h_box}");
+    let below = summary["air_voids_below_surface"]["air_voids"]
+        .as_f64()
+        .unwrap();
+    assert!(below < box_voids, "{below} vs {box_voids}");
+    // The progress lines: header plus one per check, every stage present.
+    let progress = std::fs::read_to_string(out.join("progress.csv")).unwrap();
+    let stages: std::collections::BTreeSet<&str> = progress
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').next())
+        .collect();
+    assert_eq!(stages.len(), 11, "10 growth stages and the settling");
+    let _ = std::fs::remove_dir_all(&dir);
+}
