@@ -57,8 +57,10 @@ const CI_STEPS: &[Step] = &[
     ),
     // Every publishable crate packaged and built from its .crate alone, siblings resolved
     // from the packages made in the same run (cargo's local overlay of the workspace),
-    // then the publish itself rehearsed in dependency order. `--allow-dirty`: the checks
-    // run on work in progress too; the published state is what is committed.
+    // then the publish itself rehearsed in dependency order, without building the same
+    // .crate files a second time (`--no-verify`: the package step just built each one
+    // from its archive; building them again was about half of the two steps' nine minutes in CI). `--allow-dirty`:
+    // the checks run on work in progress too; the published state is what is committed.
     (
         "package",
         &[
@@ -77,6 +79,7 @@ const CI_STEPS: &[Step] = &[
         &[
             "publish",
             "--dry-run",
+            "--no-verify",
             "--workspace",
             "--exclude",
             "tests",
