@@ -20,5 +20,6 @@ pub fn cases() -> Vec<Case> {
     all.extend(cases::periodic::cases());
     all.extend(cases::pack::cases());
     all.extend(cases::coupling::cases());
+    all.extend(cases::cooling::cases());
     all
 }

@@ -315,7 +315,8 @@ pub fn calibrated_rise(
 ) -> Result<(RiseTable, InductionReport)> {
     let (unit, mut report) = unit_rise(scene, thickness, speed)?;
     let unit = match scene.heat_model {
-        HeatModel::Adiabatic => unit,
+        // The column model starts from the adiabatic rise (its no-loss limit).
+        HeatModel::Adiabatic | HeatModel::Column => unit,
         HeatModel::UniformDepth => unit.depth_mean(),
     };
     let surface_1a = unit.behind(0.0);

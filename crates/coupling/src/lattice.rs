@@ -48,3 +48,41 @@ pub fn lattice(nx: usize, ny: usize, layers: usize, d: f64) -> crate::Result<Spe
         orientation: vec![UnitQuaternion::identity(); n],
     })
 }
+
+/// A lattice specimen of `nx × ny × layers` spheres of diameter `d` (m, [`lattice`])
+/// with a scene sized to it for short whole-run checks, and its stone geometry
+/// (spheres). The scene is the default one with:
+///
+/// - the slab of the box's size, 2 passes, a 2 ms rest, a 20 % margin;
+/// - no drum damper (`roller.damping_time = 0`), so the drum is carried by its
+///   contacts alone and momentum checks on it have no damper term;
+/// - soft stones (`E = 20 MPa`) and a step at 0.1 of the set-up's critical one (the
+///   lattice's contacts multiply as it is rolled, from the 6 face neighbours at
+///   set-up, so the step must stay below the critical one of the denser state);
+/// - the drum 20 times faster (`dem.speed_up = 20`), 4 records per pass, a midpoint
+///   region of half the slab, 1 mm voxels.
+pub fn lattice_scene(
+    nx: usize,
+    ny: usize,
+    layers: usize,
+    d: f64,
+) -> crate::Result<(crate::Scene, Specimen, pavement_gen::StoneGeometry)> {
+    let sp = lattice(nx, ny, layers, d)?;
+    let [l, w, h] = sp.box_size;
+    let mut s = crate::Scene::default();
+    s.specimen.length = l;
+    s.specimen.width = w;
+    s.specimen.thickness = h;
+    s.roller.passes = 2;
+    s.roller.settle_time = 0.002;
+    s.roller.margin = 0.2;
+    s.roller.damping_time = 0.0;
+    s.dem.young_modulus = 2.0e7;
+    s.dem.dt_fraction = 0.1;
+    s.dem.speed_up = 20.0;
+    s.measure.records_per_pass = 4;
+    s.measure.midpoint_half_width = 0.25 * l;
+    s.measure.voxel = 1.0e-3;
+    let g = pavement_gen::StoneGeometry::new(StoneModel::Spheres)?;
+    Ok((s, sp, g))
+}

@@ -3,6 +3,7 @@
 #![doc = include_str!("../katex-header.html")]
 
 pub mod bond_law;
+pub mod cooling;
 pub mod error;
 pub mod induction;
 pub mod lattice;
@@ -13,9 +14,10 @@ pub mod temperature;
 pub mod vtk;
 
 pub use bond_law::MortarBonds;
+pub use cooling::{CoolingParams, CoolingTable};
 pub use error::{CouplingError, Result};
 pub use induction::{InductionReport, RiseTable};
 pub use measure::Record;
 pub use run::{CaseRun, PassSummary, RunState};
-pub use scene::{CaseScene, HeatModel, Scene};
+pub use scene::{CaseScene, CoolingScene, HeatModel, Scene};
 pub use temperature::{PassSchedule, TemperatureField};

@@ -21,10 +21,11 @@
 //! a checkpoint repeats the same bits.
 
 use crate::bond_law::MortarBonds;
+use crate::cooling::CoolingTable;
 use crate::error::{CouplingError, Result};
 use crate::induction::{InductionReport, calibrated_rise};
 use crate::measure::{Record, air_voids, mean_coordination, surface_height};
-use crate::scene::{CaseScene, Scene};
+use crate::scene::{CaseScene, HeatModel, Scene};
 use crate::temperature::{PassSchedule, TemperatureField};
 use dem_core::bond::GapRule;
 use dem_core::na::{Point3, Vector3};
@@ -124,15 +125,20 @@ pub fn mortar_law(scene: &Scene) -> Result<Arc<dyn MortarLaw>> {
     Ok(Arc::new(PaperLaw::new(scene.mortar.law)?))
 }
 
-/// The temperature field of `case` (uniform, or with the calibrated coil), with the
-/// coil's calibration.
+/// The temperature field of `case` (uniform, with the calibrated coil, or the column
+/// model's cooling lift when the scene asks for it), with the coil's calibration.
 pub fn temperature_field(
     scene: &Scene,
     case: &CaseScene,
     schedule: &PassSchedule,
     surface: f64,
 ) -> Result<(TemperatureField, Option<InductionReport>)> {
+    let column = scene.induction.heat_model == HeatModel::Column;
     let Some(target) = case.induction_rise else {
+        if column {
+            let table = cooling_table(scene, case, schedule, None)?;
+            return Ok((column_field(scene, case, schedule, surface, table, 0), None));
+        }
         return Ok((TemperatureField::Uniform { t0: case.t0 }, None));
     };
     let (rise, report) = calibrated_rise(
@@ -141,6 +147,14 @@ pub fn temperature_field(
         scene.roller.speed,
         target,
     )?;
+    if column {
+        let table = cooling_table(scene, case, schedule, Some(&rise))?;
+        let n = scene.induction.heated_passes;
+        return Ok((
+            column_field(scene, case, schedule, surface, table, n),
+            Some(report),
+        ));
+    }
     Ok((
         TemperatureField::Induction {
             t0: case.t0,
@@ -152,6 +166,62 @@ pub fn temperature_field(
         },
         Some(report),
     ))
+}
+
+/// The column model's tables for `case` ([`crate::cooling`]): radiation linearised at
+/// the mid-range surface temperature, the tables long enough for every pass.
+fn cooling_table(
+    scene: &Scene,
+    case: &CaseScene,
+    schedule: &PassSchedule,
+    rise: Option<&crate::RiseTable>,
+) -> Result<CoolingTable> {
+    let c = &scene.cooling;
+    if let Some(r) = rise {
+        // A pass's deposit is tabulated complete (the coil's reach behind its centre,
+        // −ξ₀, past every point): the coil must clear the slab by the end of a pass.
+        let clear = schedule.x_end + scene.induction.lead - scene.specimen.length;
+        if clear < -r.xi0 {
+            return Err(CouplingError::InvalidParameter {
+                field: "induction.lead",
+                value: scene.induction.lead,
+                reason: "the column model needs the coil's heat past the slab's end at the end of a pass: lead >= slab end - drum's last position + the coil's reach",
+            });
+        }
+    }
+    let surface_rise = rise.map_or(0.0, |r| r.behind(0.0));
+    let p = c.params(
+        scene.specimen.thickness,
+        scene.induction.heat_capacity,
+        case.t0 + 0.5 * surface_rise,
+    );
+    let passes = f64::from(scene.roller.passes);
+    let clock_end = passes * (schedule.pass_duration() + c.return_time);
+    // The oldest deposit, at the slab's start (x = 0) at the end of the run, with a
+    // pass to spare.
+    let age_end = clock_end
+        + schedule.pass_duration()
+        + (schedule.x_start + scene.induction.lead) / schedule.speed;
+    CoolingTable::build(&p, case.t0, rise, schedule.speed, clock_end, age_end)
+}
+
+fn column_field(
+    scene: &Scene,
+    case: &CaseScene,
+    schedule: &PassSchedule,
+    surface: f64,
+    table: CoolingTable,
+    heated_passes: u32,
+) -> TemperatureField {
+    TemperatureField::Column {
+        t0: case.t0,
+        table,
+        schedule: *schedule,
+        lead: scene.induction.lead,
+        heated_passes,
+        surface,
+        return_time: scene.cooling.return_time,
+    }
 }
 
 /// The drum's vertical motion: free along `z` under its weight, with the scene's damper.
@@ -367,6 +437,32 @@ impl CaseRun {
     pub fn finished(&self) -> bool {
         self.world.steps() >= self.total_cycles()
     }
+    /// Whether the world's current cycle is a checkpoint cycle: a multiple of
+    /// `measure.checkpoint_every` counted from the run's start (none when it is 0), or
+    /// the end of a pass. Counted from the start, so a resumed run checkpoints at the
+    /// same cycles as an uninterrupted one.
+    pub fn checkpoint_due(&self) -> bool {
+        let n = self.world.steps();
+        let every = self.scene.measure.checkpoint_every;
+        n > 0
+            && (n.is_multiple_of(self.state.schedule.steps_per_pass)
+                || (every > 0 && n.is_multiple_of(every)))
+    }
+
+    /// Cycles from now to the next checkpoint cycle ([`CaseRun::checkpoint_due`]) or
+    /// the end of the run, whichever comes first (at least 1 unless finished): advancing
+    /// by at most this many lands on every checkpoint cycle.
+    pub fn cycles_to_checkpoint(&self) -> u64 {
+        let n = self.world.steps();
+        let to_next = |every: u64| every - n % every;
+        let mut k = to_next(self.state.schedule.steps_per_pass);
+        let every = self.scene.measure.checkpoint_every;
+        if every > 0 {
+            k = k.min(to_next(every));
+        }
+        k.min(self.total_cycles().saturating_sub(n))
+    }
+
     /// Cycles between records.
     fn record_every(&self) -> u64 {
         (self.state.schedule.steps_per_pass / self.scene.measure.records_per_pass as u64).max(1)

@@ -32,6 +32,9 @@ pub struct Scene {
     pub mortar: MortarScene,
     /// The induction coil (used by the cases with induction only).
     pub induction: InductionScene,
+    /// The lift's cooling (used by the column heat model only,
+    /// `induction.heat_model = "column"`).
+    pub cooling: CoolingScene,
     /// DEM settings and the speed knobs.
     pub dem: DemScene,
     /// What is measured and how often.
@@ -191,6 +194,72 @@ pub enum HeatModel {
     /// rise, calibrated like it to the target at the surface, hence the target
     /// everywhere): the cheapest, for measuring what the depth profile does.
     UniformDepth,
+    /// The lift cools through its surface during and between passes: heat-fem's 1D
+    /// column with the coil's Joule heat as its moving source, tabulated against depth
+    /// and the time since the coil passed (module [`crate::cooling`], settings in
+    /// [`CoolingScene`]). Every case cools, with induction or without; the coil's
+    /// current is the adiabatic calibration's.
+    Column,
+}
+
+/// The lift's surface and thermal properties for the column heat model
+/// ([`HeatModel::Column`], module [`crate::cooling`] for the equation and sources).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CoolingScene {
+    /// Thermal conductivity of the mix `k`, W/(m·K) (1.0: asphalt 0.8–1.2, lowered by
+    /// the air voids of porous asphalt; PaveCool's dense-graded 2.0 is an upper bound).
+    pub thermal_conductivity: f64,
+    /// Wind speed over the lift, m/s (8 km/h, PaveCool's default): the convection
+    /// coefficient is Alford/Barber's `h_c = 7.4 + 6.39 v^0.75` W/(m²·K)
+    /// ([`heat_fem::convection_alford`]; 19.0 at 8 km/h).
+    pub wind: f64,
+    /// Air (and sky) temperature, °C (10, PaveCool's default).
+    pub air_temperature: f64,
+    /// Surface emissivity, in [0, 1] (0.95, PaveCool), linearised once per case.
+    pub emissivity: f64,
+    /// Time the lift cools between two passes while the roller returns, s (0: the
+    /// DEM schedule's own timing, the drum moved back at once). A real roller reverses
+    /// over the lane: tens of seconds.
+    pub return_time: f64,
+    /// Largest spacing of the tabulated depths, m (1 mm; the column has two elements
+    /// per spacing).
+    pub depth_step: f64,
+}
+
+impl Default for CoolingScene {
+    /// PaveCool's weather (10 °C, 8 km/h, ε = 0.95), `k` = 1 W/(m·K), no return time,
+    /// 1 mm depths.
+    fn default() -> Self {
+        CoolingScene {
+            thermal_conductivity: 1.0,
+            wind: 8.0 / 3.6,
+            air_temperature: 10.0,
+            emissivity: 0.95,
+            return_time: 0.0,
+            depth_step: 1.0e-3,
+        }
+    }
+}
+
+impl CoolingScene {
+    /// The column's inputs for a lift of `thickness` (m) and heat capacity `rho_c`
+    /// (J/(m³·K)), radiation linearised at the surface temperature `t_ref` (°C).
+    pub fn params(&self, thickness: f64, rho_c: f64, t_ref: f64) -> crate::cooling::CoolingParams {
+        let hr = if self.emissivity > 0.0 {
+            heat_fem::boundary::radiation_coefficient(self.emissivity, t_ref, self.air_temperature)
+        } else {
+            0.0
+        };
+        crate::cooling::CoolingParams {
+            thickness,
+            conductivity: self.thermal_conductivity,
+            rho_c,
+            h: heat_fem::convection_alford(self.wind) + hr,
+            air: self.air_temperature,
+            depth_step: self.depth_step,
+        }
+    }
 }
 
 /// The induction coil and its heat (paper §3.1; [`em_fem`]): a 2D planar eddy-current
@@ -310,7 +379,9 @@ pub struct MeasureScene {
     /// Write a VTK frame of stones, bonds and roller at every record (else at the end
     /// of each pass).
     pub vtk_every_record: bool,
-    /// Checkpoint every this many cycles (0: only at the end of each pass).
+    /// Checkpoint every this many cycles, counted from the run's start, besides the end
+    /// of each pass (0: only at the end of each pass); see
+    /// [`crate::CaseRun::checkpoint_due`].
     pub checkpoint_every: u64,
 }
 
@@ -351,6 +422,7 @@ impl Default for Scene {
             roller: RollerScene::default(),
             mortar: MortarScene::default(),
             induction: InductionScene::default(),
+            cooling: CoolingScene::default(),
             dem: DemScene::default(),
             measure: MeasureScene::default(),
             cases: paper_cases(),
@@ -513,6 +585,43 @@ impl Scene {
         positive("induction.conductivity", i.conductivity)?;
         positive("induction.heat_capacity", i.heat_capacity)?;
         positive("induction.mesh_size", i.mesh_size)?;
+        let c = &self.cooling;
+        positive("cooling.thermal_conductivity", c.thermal_conductivity)?;
+        in_range(
+            "cooling.wind",
+            c.wind,
+            0.0,
+            100.0,
+            "must be in [0, 100] m/s",
+        )?;
+        in_range(
+            "cooling.air_temperature",
+            c.air_temperature,
+            -50.0,
+            300.0,
+            "must be in [-50, 300] °C",
+        )?;
+        in_range(
+            "cooling.emissivity",
+            c.emissivity,
+            0.0,
+            1.0,
+            "must be in [0, 1]",
+        )?;
+        in_range(
+            "cooling.return_time",
+            c.return_time,
+            0.0,
+            1.0e5,
+            "must be in [0, 1e5] s",
+        )?;
+        in_range(
+            "cooling.depth_step",
+            c.depth_step,
+            1e-5,
+            0.5 * s.thickness,
+            "must be in [10 µm, half the slab thickness]",
+        )?;
         let d = &self.dem;
         positive("dem.young_modulus", d.young_modulus)?;
         in_range(

@@ -9,10 +9,23 @@
 //!   of the passes that have gone by (adiabatic: no cooling), so during pass `k`
 //!   (0-based) `ΔT = min(k, N)·ΔT_∞(d) + [k < N]·ΔT(ξ, d)`.
 //!
+//! - **Column** (cooling): the lift cools through its surface during and between
+//!   passes, and the coil's heat is that of a 1D column with the Joule heat as its
+//!   moving source ([`crate::cooling`]): `T = C(d, t_c) + Σ_j G(d, a_j)` over the
+//!   heated passes `j` gone by or running, `a_j` the time since the coil of pass `j`
+//!   passed the point. For the running pass `a_k = (x_coil(t) − x)/v` with the coil
+//!   where the induction field puts it (it stands during the rest, as the drum does);
+//!   for a pass gone by `a_j = (t − j·T_p − t_s) + (x_a + lead − x)/v + (k − j)·t_r`
+//!   (the time its coil, rolling from `x_a + lead` at `v` after the rest `t_s`, passed
+//!   `x`, plus the roller's return times `t_r`), and the lift's clock is
+//!   `t_c = t + k·t_r`. With no losses `G(d, a) = ΔT(−v a, d)` and the field is the
+//!   induction field's.
+//!
 //! The coil's position is a function of time only ([`PassSchedule`]): the drum's
 //! forward motion is prescribed, so the field is pure (same point and time, same
 //! bits), which keeps the bond hook deterministic and a resumed run identical.
 
+use crate::cooling::CoolingTable;
 use crate::induction::RiseTable;
 use fem_core::ScalarField;
 use nalgebra::Point3;
@@ -103,6 +116,23 @@ pub enum TemperatureField {
         /// Height of the lift's surface (depth 0), m.
         surface: f64,
     },
+    /// The lift cooling from `T0`, with the coil's heat of the column model.
+    Column {
+        /// Mix temperature, °C.
+        t0: f64,
+        /// The tabulated columns.
+        table: CoolingTable,
+        /// The passes.
+        schedule: PassSchedule,
+        /// Coil centre ahead of the drum centre, m.
+        lead: f64,
+        /// Passes with the coil running (0 for a case without induction).
+        heated_passes: u32,
+        /// Height of the lift's surface (depth 0), m.
+        surface: f64,
+        /// Time the lift cools between passes while the roller returns, s.
+        return_time: f64,
+    },
 }
 
 impl TemperatureField {
@@ -129,6 +159,32 @@ impl TemperatureField {
                 };
                 t0 + full + current
             }
+            TemperatureField::Column {
+                table,
+                schedule,
+                lead,
+                heated_passes,
+                surface,
+                return_time,
+                ..
+            } => {
+                let depth = surface - x.z;
+                let (k, _) = schedule.pass_at(t);
+                let v = schedule.speed;
+                let mut temp = table.base(depth, t + k as f64 * return_time);
+                let n = u64::from(*heated_passes);
+                if k < n {
+                    temp += table.deposit(depth, (schedule.drum_x(t) + lead - x.x) / v);
+                }
+                let tp = schedule.pass_duration();
+                let head = (schedule.x_start + lead - x.x) / v
+                    - schedule.settle_steps as f64 * schedule.dt;
+                for j in 0..k.min(n) {
+                    let age = t - j as f64 * tp + head + (k - j) as f64 * return_time;
+                    temp += table.deposit(depth, age);
+                }
+                temp
+            }
         }
     }
 
@@ -145,6 +201,11 @@ impl TemperatureField {
                 let max = rise.values.iter().cloned().fold(0.0, f64::max);
                 (*t0, t0 + f64::from(*heated_passes) * max)
             }
+            TemperatureField::Column {
+                table,
+                heated_passes,
+                ..
+            } => table.range(*heated_passes),
         }
     }
 }

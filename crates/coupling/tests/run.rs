@@ -5,34 +5,7 @@
 
 use coupling::run::CaseRun;
 use coupling::{CaseScene, Scene, TemperatureField};
-use pavement_gen::{Specimen, StoneGeometry, StoneModel};
-
-fn lattice(nx: usize, ny: usize, layers: usize, d: f64) -> Specimen {
-    coupling::lattice::lattice(nx, ny, layers, d).unwrap()
-}
-
-/// A small scene over the lattice: 1 pass, few records, a soft contact for a long
-/// step.
-fn scene(l: f64, w: f64, h: f64) -> Scene {
-    let mut s = Scene::default();
-    s.specimen.length = l;
-    s.specimen.width = w;
-    s.specimen.thickness = h;
-    s.roller.passes = 2;
-    s.roller.settle_time = 0.002;
-    s.roller.margin = 0.2;
-    // The drum alone on its contacts: the momentum checks below have no damper term.
-    s.roller.damping_time = 0.0;
-    s.dem.young_modulus = 2.0e7;
-    // The lattice's contacts multiply as it is rolled (6 face neighbours at set-up):
-    // a step at 0.1 of the set-up's critical one stays below the critical step.
-    s.dem.dt_fraction = 0.1;
-    s.dem.speed_up = 20.0;
-    s.measure.records_per_pass = 4;
-    s.measure.midpoint_half_width = 0.25 * l;
-    s.measure.voxel = 1.0e-3;
-    s
-}
+use pavement_gen::{Specimen, StoneGeometry};
 
 fn case(t0: f64) -> CaseScene {
     CaseScene {
@@ -47,14 +20,7 @@ fn world_bits(run: &CaseRun) -> Vec<u8> {
 }
 
 fn setup() -> (Scene, Specimen, StoneGeometry) {
-    let d = 0.01;
-    let sp = lattice(8, 3, 3, d);
-    let [l, w, h] = sp.box_size;
-    (
-        scene(l, w, h),
-        sp,
-        StoneGeometry::new(StoneModel::Spheres).unwrap(),
-    )
+    coupling::lattice::lattice_scene(8, 3, 3, 0.01).unwrap()
 }
 
 #[test]
@@ -194,4 +160,49 @@ fn the_drum_carries_its_weight_and_rolls_at_the_set_speed() {
         "{} vs {want}",
         x1 - x0
     );
+}
+
+#[test]
+fn checkpoints_fall_every_n_cycles_and_a_mid_pass_one_resumes_bit_for_bit() {
+    let (mut sc, sp, g) = setup();
+    let every = 7;
+    sc.measure.checkpoint_every = every;
+    let mut whole = CaseRun::new(&sc, &case(60.0), &sp, &g).unwrap();
+    let total = whole.total_cycles();
+    let per_pass = whole.state().schedule.steps_per_pass;
+    // The loop of a driver: chunks of 5 cycles, cut at every checkpoint cycle.
+    let mut saved = Vec::new();
+    while !whole.finished() {
+        let n = 5.min(whole.cycles_to_checkpoint());
+        assert!(n >= 1);
+        whole.advance(n).unwrap();
+        if whole.checkpoint_due() {
+            let state = serde_json::to_string(whole.state()).unwrap();
+            saved.push((whole.world().steps(), world_bits(&whole), state));
+        }
+    }
+    // Exactly the multiples of N and the ends of the passes, each once.
+    let want: Vec<u64> = (1..=total)
+        .filter(|c| c % every == 0 || c % per_pass == 0)
+        .collect();
+    let got: Vec<u64> = saved.iter().map(|s| s.0).collect();
+    assert_eq!(got, want);
+    // A checkpoint in the middle of the second pass (not at a pass end) resumes to the
+    // uninterrupted run's bits and records.
+    let (cycle, bytes, state) = saved
+        .iter()
+        .find(|s| s.0 > per_pass + per_pass / 3 && s.0 % per_pass != 0)
+        .unwrap();
+    let world = dem_core::io::checkpoint::from_bytes(bytes, "test").unwrap();
+    let mut resumed =
+        CaseRun::resume(&sc, &sp, &g, serde_json::from_str(state).unwrap(), world).unwrap();
+    assert_eq!(resumed.world().steps(), *cycle);
+    // Resumed with a different chunking: the bits do not depend on it.
+    while !resumed.finished() {
+        let n = 3.min(resumed.cycles_to_checkpoint());
+        resumed.advance(n).unwrap();
+    }
+    assert_eq!(world_bits(&resumed), world_bits(&whole));
+    assert_eq!(resumed.state().records, whole.state().records);
+    assert_eq!(resumed.state().passes, whole.state().passes);
 }

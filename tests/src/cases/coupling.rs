@@ -16,7 +16,7 @@ use dem_core::{
     BodyBuilder, ContactModel, LinearSpringDashpot, Material, MaterialTable, Params, World, step,
 };
 use mortar_model::{MortarLaw, PaperLaw};
-use pavement_gen::{StoneGeometry, StoneModel};
+use pavement_gen::StoneGeometry;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -42,6 +42,12 @@ pub fn cases() -> Vec<Case> {
             "coupling-roller-bed",
             "The drum resting on a lattice bed carries its weight (mean reaction over the second half of the rest within 5 % of M g) and rolls at the set speed (advance per cycle v dt to 1e-12).",
             roller_bed,
+        ),
+        Case::verify(
+            KRATE,
+            "coupling-energy-pass",
+            "A roller pass (with the drum's damper) over a bonded lattice bed: the work of the driven drum (prescribed rolling and the damper) and of gravity equals the change of kinetic, contact-elastic and bond strain energy plus the dissipation (contact dashpots and sliders, local damping, bond dashpots and breakage), to 1e-3 of the work; the same balance with the damper's work dropped fails.",
+            energy_pass,
         ),
         Case::verify(
             KRATE,
@@ -182,29 +188,7 @@ fn lattice_scene(
     ny: usize,
     layers: usize,
 ) -> Result<(Scene, pavement_gen::Specimen, StoneGeometry), CaseError> {
-    let d = 0.01;
-    let sp = coupling::lattice::lattice(nx, ny, layers, d).map_err(err("lattice"))?;
-    let [l, w, h] = sp.box_size;
-    let mut s = Scene::default();
-    s.specimen.length = l;
-    s.specimen.width = w;
-    s.specimen.thickness = h;
-    s.roller.passes = 2;
-    s.roller.settle_time = 0.002;
-    s.roller.margin = 0.2;
-    // The drum alone on its contacts: the momentum checks below have no damper term.
-    s.roller.damping_time = 0.0;
-    s.dem.young_modulus = 2.0e7;
-    // The lattice's contacts multiply as it is rolled (6 face neighbours at set-up):
-    // a step at 0.1 of the set-up's critical one stays below the critical step.
-    s.dem.dt_fraction = 0.1;
-    s.dem.speed_up = 20.0;
-    s.measure.records_per_pass = 4;
-    s.measure.midpoint_half_width = 0.25 * l;
-    s.measure.voxel = 1.0e-3;
-    let g =
-        StoneGeometry::new(StoneModel::Spheres).map_err(|e| CaseError::from_err("geometry", e))?;
-    Ok((s, sp, g))
+    coupling::lattice::lattice_scene(nx, ny, layers, 0.01).map_err(err("lattice"))
 }
 
 fn case(t0: f64) -> CaseScene {
@@ -308,6 +292,108 @@ fn roller_bed(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         ),
         // Kinematic along x: exact up to round-off of the summed drifts.
         Row::relative("advance_half_pass", x1 - x0, want, 1e-12, "m"),
+    ])
+}
+
+/// The energy balance of a run between two accounts (dem-core's [`dem_core::Energy`]),
+/// J: `(residual, scale)`, the residual being what the books leave unexplained,
+/// `ΔK + ΔU + ΔD − W_drum − W_gravity`, and the scale the sum of the magnitudes of the
+/// work terms. With `damper = false` the damper's work is left out of the drum's
+/// (a wrong booking, which the check must catch).
+fn energy_balance(e0: &dem_core::Energy, e1: &dem_core::Energy, damper: bool) -> (f64, f64) {
+    let kinetic =
+        |e: &dem_core::Energy| e.kinetic_translational + e.kinetic_rotational + e.wall_kinetic;
+    let stored = |e: &dem_core::Energy| e.elastic + e.bond_elastic;
+    let dissipated =
+        |e: &dem_core::Energy| e.dissipated_contacts + e.dissipated_damping + e.dissipated_bonds;
+    // Work of the prescribed rolling (through the drum's contacts) and of the damper
+    // (the drum's only applied force: its weight is its gravity term).
+    let w_rolling = e1.wall_work - e0.wall_work;
+    let w_damper = e1.wall_applied_work - e0.wall_applied_work;
+    let w_gravity =
+        -(e1.gravitational - e0.gravitational) - (e1.wall_gravitational - e0.wall_gravitational);
+    let change =
+        (kinetic(e1) - kinetic(e0)) + (stored(e1) - stored(e0)) + (dissipated(e1) - dissipated(e0));
+    let work = w_rolling + if damper { w_damper } else { 0.0 } + w_gravity;
+    (
+        change - work,
+        w_rolling.abs() + w_damper.abs() + w_gravity.abs(),
+    )
+}
+
+/// One pass over the lattice at `dt_fraction` of the critical step: the energy accounts
+/// before and after, the bonds broken and the cycles.
+fn energy_run(
+    ctx: &Context,
+    dt_fraction: f64,
+) -> Result<(dem_core::Energy, dem_core::Energy, u64, u64), CaseError> {
+    let (nx, layers) = if ctx.full() { (16, 4) } else { (8, 3) };
+    let (mut sc, sp, g) = lattice_scene(nx, 3, layers)?;
+    sc.roller.passes = 1;
+    // The drum at the paper's speed, landing on the bed during the rest and rolling
+    // over it, with the default damper (20 ms), so the balance carries its work.
+    sc.dem.speed_up = 1.0;
+    sc.roller.settle_time = 0.01;
+    sc.roller.damping_time = 0.02;
+    sc.dem.dt_fraction = dt_fraction;
+    let mut run = CaseRun::new(&sc, &case(60.0), &sp, &g).map_err(err("setup"))?;
+    let e0 = run.world().energy(run.params());
+    let n = run.total_cycles();
+    run.advance(n).map_err(err("pass"))?;
+    let e1 = run.world().energy(run.params());
+    let t = run.world().bonds().totals();
+    Ok((e0, e1, t.broken_tension + t.broken_shear, n))
+}
+
+fn energy_pass(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    // The lattice scene's step (0.1 of the critical one) and half of it.
+    let (a0, a1, _, _) = energy_run(ctx, 0.1)?;
+    let (e0, e1, broken, n) = energy_run(ctx, 0.05)?;
+    let (coarse, _) = energy_balance(&a0, &a1, true);
+    let (residual, scale) = energy_balance(&e0, &e1, true);
+    let (wrong, _) = energy_balance(&e0, &e1, false);
+    let w_damper = e1.wall_applied_work - e0.wall_applied_work;
+    // What the books leave is velocity Verlet's error (the contact, wall and damper
+    // work are booked by the midpoint rule on the half-step velocities, exact only as
+    // Δt → 0; the damper's force lags the velocity by one step) and the bonds'
+    // stiffness following their stones' distance and coordination every cycle, which
+    // changes the strain energy F²/2k without work. Both vanish with Δt, a booking
+    // error does not: the residual must fall at least as Δt when the step is halved,
+    // and at the half step it is under 1e-3 of the work.
+    let tol = 1.0e-3;
+    Ok(vec![
+        Row::range(
+            "residual_over_work",
+            residual.abs() / scale,
+            None,
+            Some(tol),
+            "1",
+        ),
+        Row::range(
+            "residual_ratio_dt_halved",
+            coarse.abs() / residual.abs().max(1e-300),
+            Some(1.8),
+            None,
+            "1",
+        ),
+        // The check can fail: the same books with the damper's work dropped leave a
+        // residual far outside the tolerance.
+        Row::range(
+            "residual_over_work_without_damper",
+            wrong.abs() / scale,
+            Some(10.0 * tol),
+            None,
+            "1",
+        ),
+        Row::measured("work_scale", scale, "J"),
+        Row::measured("damper_work", w_damper, "J"),
+        Row::measured(
+            "bond_dissipation",
+            e1.dissipated_bonds - e0.dissipated_bonds,
+            "J",
+        ),
+        Row::measured("bonds_broken", broken as f64, "1"),
+        Row::measured("cycles", n as f64, "1"),
     ])
 }
 

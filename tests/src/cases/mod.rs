@@ -3,6 +3,7 @@
 pub mod bond;
 pub mod burgers;
 pub mod clump;
+pub mod cooling;
 pub mod coupling;
 pub mod dem;
 pub mod em;
