@@ -86,6 +86,11 @@ pub struct RunState {
     pub initial_bonds: u64,
     /// Air voids of the specimen before rolling (whole slab).
     pub initial_air_voids: f64,
+    /// Times of the VTK frames booked so far ([`CaseRun::book_frame`]), s, frame `k`
+    /// at `frames[k]`: kept with the checkpoint so that the `.pvd` collection of a
+    /// resumed run lists the frames written before the stop at their own times.
+    #[serde(default)]
+    pub frames: Vec<f64>,
 }
 
 /// A case in progress (module docs).
@@ -377,6 +382,7 @@ impl CaseRun {
                 passes: Vec::new(),
                 initial_bonds,
                 initial_air_voids: 0.0,
+                frames: Vec::new(),
             },
         };
         let first = run.measure()?;
@@ -461,6 +467,14 @@ impl CaseRun {
             k = k.min(to_next(every));
         }
         k.min(self.total_cycles().saturating_sub(n))
+    }
+
+    /// Books a VTK frame of the world now: its index in the series and its time (s);
+    /// [`crate::vtk::pvd`] of [`RunState::frames`] is the series' collection.
+    pub fn book_frame(&mut self) -> (usize, f64) {
+        let t = self.world.time();
+        self.state.frames.push(t);
+        (self.state.frames.len() - 1, t)
     }
 
     /// Cycles between records.

@@ -91,6 +91,23 @@ pub fn bonds_vtu(run: &CaseRun) -> String {
     s
 }
 
+/// The `.pvd` collection of the series `{stem}_{k:04}.vtu`, frame `k` at `times[k]`
+/// (s; [`crate::RunState::frames`], so that a resumed run lists every frame at its
+/// own time).
+pub fn pvd(stem: &str, times: &[f64]) -> String {
+    let mut s = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n",
+    );
+    for (k, t) in times.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "<DataSet timestep=\"{t:.6e}\" file=\"{stem}_{k:04}.vtu\"/>"
+        );
+    }
+    s.push_str("</Collection>\n</VTKFile>\n");
+    s
+}
+
 /// The drum as a surface of `n = 72` quads around its axis (its curved face).
 pub fn drum_vtu(run: &CaseRun) -> String {
     let w = run.world();

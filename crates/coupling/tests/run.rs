@@ -206,3 +206,51 @@ fn checkpoints_fall_every_n_cycles_and_a_mid_pass_one_resumes_bit_for_bit() {
     assert_eq!(resumed.state().records, whole.state().records);
     assert_eq!(resumed.state().passes, whole.state().passes);
 }
+
+#[test]
+fn the_frames_of_a_resumed_run_keep_their_times_in_the_collection() {
+    let (sc, sp, g) = setup();
+    // A driver's frames: the start and the end of every pass.
+    let frames = |run: &mut CaseRun, until: u64| {
+        if run.world().steps() == 0 {
+            run.book_frame();
+        }
+        while !run.finished() && run.world().steps() < until {
+            let n = run.cycles_to_checkpoint().min(until - run.world().steps());
+            let passes = run.state().passes.len();
+            run.advance(n).unwrap();
+            if run.state().passes.len() > passes {
+                run.book_frame();
+            }
+        }
+    };
+    let mut whole = CaseRun::new(&sc, &case(60.0), &sp, &g).unwrap();
+    let total = whole.total_cycles();
+    frames(&mut whole, total);
+    let mut first = CaseRun::new(&sc, &case(60.0), &sp, &g).unwrap();
+    frames(&mut first, total / 2 + total / 5);
+    let bytes = world_bits(&first);
+    let state = serde_json::to_string(first.state()).unwrap();
+    let world = dem_core::io::checkpoint::from_bytes(&bytes, "test").unwrap();
+    let mut resumed =
+        CaseRun::resume(&sc, &sp, &g, serde_json::from_str(&state).unwrap(), world).unwrap();
+    frames(&mut resumed, total);
+    // Frame k ≥ 1 is at the end of pass k: k·N_p·Δt, with the frame written before the
+    // stop (pass 1) among them.
+    let s = resumed.state().schedule;
+    let times = &resumed.state().frames;
+    assert_eq!(times.len(), 3);
+    for (k, t) in times.iter().enumerate() {
+        let want = k as f64 * s.pass_duration();
+        assert!(
+            (t - want).abs() < 1e-9 * (1.0 + want),
+            "frame {k}: {t} vs {want}"
+        );
+    }
+    let doc = coupling::vtk::pvd("stones", times);
+    assert_eq!(doc, coupling::vtk::pvd("stones", &whole.state().frames));
+    assert!(
+        doc.contains("file=\"stones_0001.vtu\"")
+            && !doc.contains(&format!("timestep=\"{:.6e}\" file=\"stones_0001", 0.0))
+    );
+}
