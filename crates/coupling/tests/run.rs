@@ -254,3 +254,43 @@ fn the_frames_of_a_resumed_run_keep_their_times_in_the_collection() {
             && !doc.contains(&format!("timestep=\"{:.6e}\" file=\"stones_0001", 0.0))
     );
 }
+
+#[test]
+fn a_column_scene_cools_the_bonds_of_a_case_with_no_coil_between_passes() {
+    let (mut sc, sp, g) = setup();
+    sc.induction.heat_model = coupling::HeatModel::Column;
+    // A roller return of 60 s between the passes: the lift's top cools by a few K
+    // over √(αt) ≈ 5 mm, about the lattice's top layer of 1 cm stones.
+    sc.cooling.return_time = 60.0;
+    let mut run = CaseRun::new(&sc, &case(120.0), &sp, &g).unwrap();
+    assert!(matches!(
+        run.state().field,
+        TemperatureField::Column {
+            heated_passes: 0,
+            ..
+        }
+    ));
+    run.advance(run.total_cycles()).unwrap();
+    // The first record (inside pass 1, milliseconds in): the bonds are still at T0 to
+    // well under 0.1 K. A pass's end record is taken at the instant the next pass
+    // starts, after the roller's return: the mean over the bonds falls with each
+    // return, but stays far above the air.
+    let first = run.state().records[0];
+    assert!(first.time < run.state().schedule.pass_duration());
+    let p = &run.state().passes;
+    let (t0, t1, t2) = (
+        first.bond_temperature,
+        p[0].end.bond_temperature,
+        p[1].end.bond_temperature,
+    );
+    assert!(t0 <= 120.0 && t0 > 119.9, "{t0}");
+    assert!(t1 < t0 - 0.1, "{t1} after {t0}");
+    assert!(t2 < t1 - 0.1 && t2 > 100.0, "{t2} after {t1}");
+    // The same scene with the adiabatic model builds no heat model: uniform T0.
+    sc.induction.heat_model = coupling::HeatModel::Adiabatic;
+    let run = CaseRun::new(&sc, &case(120.0), &sp, &g).unwrap();
+    assert!(matches!(
+        run.state().field,
+        TemperatureField::Uniform { .. }
+    ));
+}
