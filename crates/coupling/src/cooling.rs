@@ -329,15 +329,20 @@ impl CoolingTable {
                 let last = r.xi0 + r.dxi * (r.nxi - 1) as f64;
                 let a_s = -last / speed;
                 let h1 = r.dxi / speed;
+                // Fine steps over the coil's passage and, as for C, up to MAX_COARSE
+                // more after it (the surface's fast early cooling of the fresh heat),
+                // then at most MAX_COARSE coarse ones.
                 let a1 = -r.xi0 / speed;
-                let rest = (age_end - a1).max(h1);
+                let extra = (((age_end - a1) / h1).ceil().max(0.0) as usize).min(MAX_COARSE);
+                let n1 = r.nxi + extra;
+                let rest = (age_end - (a_s + (n1 - 1) as f64 * h1)).max(h1);
                 let h2 = (rest / MAX_COARSE as f64).max(h1);
                 let axis = Axis {
                     a0: a_s,
                     h1,
-                    n1: r.nxi,
+                    n1,
                     h2,
-                    n: r.nxi + (rest / h2).ceil() as usize,
+                    n: n1 + (rest / h2).ceil() as usize,
                 };
                 // The step's deposit ρc [ΔT(ξ(a)) − ΔT(ξ(a − δ))]/δ, δ the fine substep;
                 // zero in the coarse segment, where ΔT is its value behind the coil.

@@ -20,7 +20,7 @@ pub fn cases() -> Vec<Case> {
         Case::verify(
             KRATE,
             "coupling-cooling-slab",
-            "The column model's lift with no coil (6 cm, T0 = 120 C, air 10 C, h = 26 W/(m2 K), k = 1 W/(m K), insulated bottom) against Carslaw & Jaeger's finite-slab series with a convective surface, depths 0-30 mm, times 1-600 s (quick: 1-60 s).",
+            "The column model's lift with no coil (6 cm, T0 = 120 C, air 10 C, h = 26 W/(m2 K), k = 1 W/(m K), insulated bottom), and one coil pass's 20 K deposit cooling after it, against Carslaw & Jaeger's finite-slab series with a convective surface, depths 0-30 mm, times 1-600 s (quick: 1-60 s).",
             slab,
         ),
         Case::verify(
@@ -99,7 +99,36 @@ fn slab(ctx: &Context) -> Result<Vec<Row>, CaseError> {
             drop = drop.max(t0 - want);
         }
     }
+    // One coil pass of a rise uniform over the depth, 20 K deposited over 1 ms (a
+    // 1 mm ramp at 1 m/s) around age 0.5 ms: it then cools as the same series with the
+    // air at 0 and θ₀ = 20 K, started at the ramp's middle.
+    let (nxi, nd) = (3, 4);
+    let rise = RiseTable {
+        xi0: -1e-3,
+        dxi: 1e-3,
+        nxi,
+        dd: 0.02,
+        nd,
+        values: (0..nxi * nd).map(|k| [20.0, 0.0, 0.0][k % nxi]).collect(),
+    };
+    let with = CoolingTable::build(&p, t0, Some(&rise), 1.0, end, end).map_err(err("deposit"))?;
+    let mut worst_g = 0.0f64;
+    for &t in &[1.0, 3.0, 10.0, 30.0, 60.0, 200.0, 600.0] {
+        if t > end {
+            continue;
+        }
+        for &d in &[0.0, 0.5e-3, 1e-3, 2.5e-3, 5e-3, 10e-3, 30e-3] {
+            let fo = alpha * (t - 0.5e-3) / (p.thickness * p.thickness);
+            let want = 20.0 * slab_series(bi, fo, 1.0 - d / p.thickness);
+            worst_g = worst_g.max((with.deposit(d, t) - want).abs());
+        }
+    }
     Ok(vec![
+        // The deposit's column: the same elements and steps (fine for the first 2,000
+        // table steps after the coil), the ramp's 1 ms smearing of the start below
+        // 1e-4 K at 1 s; measured 0.001 K. 0.005 K is 1 % of the fresh rise's surface
+        // fall at 1 s (0.4 K) and five times the measured error.
+        Row::range("deposit_max_abs_error", worst_g, None, Some(0.005), "K"),
         // The column: consistent P1 elements of 0.125 mm over the top 4 mm (0.5 mm
         // below), backward-Euler steps of 0.25 ms over the first 2 s, and the table
         // linear between those nodes. The earliest surface drop checked (2.3 K at 1 s,
