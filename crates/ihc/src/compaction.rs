@@ -164,15 +164,17 @@ fn load_checkpoint(dir: &Path) -> AnyResult<Option<(RunState, dem_core::World)>>
     Ok(Some((saved.state, world)))
 }
 
+/// The VTK series of a case: each frame booked in the run's state (its index and time,
+/// [`CaseRun::book_frame`]), so that a resumed run's collections list every frame at its
+/// own time.
 struct VtkFrames {
     dir: PathBuf,
-    frames: Vec<(f64, usize)>,
 }
 
 impl VtkFrames {
-    fn write(&mut self, run: &CaseRun) -> AnyResult<()> {
+    fn write(&self, run: &mut CaseRun) -> AnyResult<()> {
         std::fs::create_dir_all(&self.dir).map_err(io(&self.dir))?;
-        let k = self.frames.len();
+        let (k, _) = run.book_frame();
         let w = run.world();
         for (stem, text) in [
             ("stones", dem_core::io::vtk::bodies_vtu(w)),
@@ -182,19 +184,9 @@ impl VtkFrames {
             let p = self.dir.join(format!("{stem}_{k:04}.vtu"));
             std::fs::write(&p, text).map_err(io(&p))?;
         }
-        self.frames.push((w.time(), k));
         for stem in ["stones", "bonds", "drum"] {
-            let mut s = String::from(
-                "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n",
-            );
-            for &(t, k) in &self.frames {
-                s.push_str(&format!(
-                    "<DataSet timestep=\"{t:.6e}\" file=\"{stem}_{k:04}.vtu\"/>\n"
-                ));
-            }
-            s.push_str("</Collection>\n</VTKFile>\n");
             let p = self.dir.join(format!("{stem}.pvd"));
-            std::fs::write(&p, s).map_err(io(&p))?;
+            std::fs::write(&p, coupling::vtk::pvd(stem, &run.state().frames)).map_err(io(&p))?;
         }
         Ok(())
     }
@@ -252,25 +244,25 @@ fn run_case(
         }
         None => CaseRun::new(scene, case, specimen, geometry).map_err(|e| e.to_string())?,
     };
-    let mut frames = VtkFrames {
+    let frames = VtkFrames {
         dir: dir.join("vtk"),
-        frames: (0..=run.state().passes.len()).map(|k| (0.0, k)).collect(),
     };
     if run.world().steps() == 0 {
-        frames.frames.clear();
-        frames.write(&run)?;
+        frames.write(&mut run)?;
     }
     let pb = bar(run.total_cycles(), quiet, &case.name);
     pb.set_position(run.world().steps());
     let chunk = 200u64;
-    let every = scene.measure.checkpoint_every;
-    let mut last_ckpt = run.world().steps();
     while !run.finished() {
+        // Never step past a checkpoint cycle (every `checkpoint_every` cycles from the
+        // run's start, and each pass end): the checkpoints fall on the same cycles
+        // however the run is cut into invocations.
         let n = match budget {
             Some(0) => break,
             Some(b) => chunk.min(*b),
             None => chunk,
-        };
+        }
+        .min(run.cycles_to_checkpoint());
         let passes_before = run.state().passes.len();
         let records_before = run.state().records.len();
         let done = run.advance(n).map_err(|e| format!("{}: {e}", case.name))?;
@@ -289,12 +281,10 @@ fn run_case(
         let new_pass = run.state().passes.len() > passes_before;
         let new_record = run.state().records.len() > records_before;
         if new_pass || (scene.measure.vtk_every_record && new_record) {
-            frames.write(&run)?;
+            frames.write(&mut run)?;
         }
-        let steps = run.world().steps();
-        if new_pass || (every > 0 && steps - last_ckpt >= every) {
+        if run.checkpoint_due() {
             checkpoint(&dir, &run)?;
-            last_ckpt = steps;
         }
     }
     pb.finish_and_clear();

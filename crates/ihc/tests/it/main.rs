@@ -116,12 +116,19 @@ fn a_run_stopped_and_resumed_writes_the_records_of_an_uninterrupted_run() {
     // Stop part-way through the first pass, then resume.
     run(&[scene.to_str().unwrap(), "--max-cycles", "100"], &cut);
     assert!(!cut.join("summary.json").exists());
-    let o = ihc()
-        .args(["run", "--quiet", "--case", "2", "--resume"])
-        .arg(&cut)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Resume and stop again past the first pass's end (cycle 132 of this scene: 4
+    // records 33 cycles apart), so that a frame and a pass end lie before the second
+    // stop, then run to the end.
+    for extra in [&["--max-cycles", "100"][..], &[]] {
+        let o = ihc()
+            .args(["run", "--quiet", "--case", "2"])
+            .args(extra)
+            .arg("--resume")
+            .arg(&cut)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
     // Header + 4 records per pass × 2 passes (at least); header + 2 passes.
     for (f, lines) in [("case2/records.csv", 9), ("case2/passes.csv", 3)] {
         let a = std::fs::read_to_string(whole.join(f)).unwrap();
@@ -131,6 +138,24 @@ fn a_run_stopped_and_resumed_writes_the_records_of_an_uninterrupted_run() {
     }
     let world = |d: &std::path::Path| std::fs::read(d.join("case2/state/world.bin")).unwrap();
     assert_eq!(world(&whole), world(&cut));
+    // The VTK collections list the same frames at the same times: the frames written
+    // before the stop keep their times through the checkpoint (a collection rebuilt on
+    // resume from nothing listed them at time 0).
+    for stem in ["stones", "bonds", "drum"] {
+        let f = format!("case2/vtk/{stem}.pvd");
+        let a = std::fs::read_to_string(whole.join(&f)).unwrap();
+        let b = std::fs::read_to_string(cut.join(&f)).unwrap();
+        assert_eq!(a, b, "{f}");
+        // One frame at the start and one per pass, at strictly increasing times.
+        let times: Vec<f64> = a
+            .lines()
+            .filter_map(|l| l.split("timestep=\"").nth(1))
+            .filter_map(|t| t.split('"').next())
+            .map(|t| t.parse().unwrap())
+            .collect();
+        assert_eq!(times.len(), 3, "{f}: {a}");
+        assert!(times.windows(2).all(|w| w[1] > w[0]), "{f}: {times:?}");
+    }
     for f in [
         "fig11a.png",
         "fig11b.png",
