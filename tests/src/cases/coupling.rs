@@ -434,35 +434,54 @@ fn overhead(ctx: &Context) -> Result<Vec<Row>, CaseError> {
             on_threads(t, || -> Result<(f64, f64, usize, f64), CaseError> {
                 let mut run = CaseRun::new(&sc, &c, &sp, &g).map_err(err("setup"))?;
                 run.advance(cycles / 3).map_err(err("warm"))?;
-                let t0 = Instant::now();
-                run.advance(cycles).map_err(err("advance"))?;
-                let moving = t0.elapsed().as_secs_f64() / cycles as f64;
+                // Both runs step clones of the same world with the same formation rule
+                // (the scene's re-glue gap) through the same loop; they differ only in
+                // the bond hook: the mortar law at the field's temperature for every bond
+                // every cycle, or one fixed set of properties (the first bond's). Before,
+                // the mortar run went through `CaseRun::advance` (records, air-void counts)
+                // and the fixed one re-glued at a zero gap, so the figure compared
+                // different work.
                 let bonds = run.world().bonds().len();
-                let tm = run.world().timings();
-                let split = tm.contacts.as_secs_f64();
-                // The same world with the last properties of every bond held fixed.
                 let props = (0..bonds).find_map(|k| run.world().bonds().properties(k).copied());
                 let Some(props) = props else {
                     return Err(CaseError("no bond properties".into()));
                 };
-                let hooks =
-                    BondHooks::fixed(props, Arc::new(GapRule::new(0.0).map_err(derr("rule"))?))
-                        .map_err(derr("hooks"))?;
-                let p = run.params().clone().with_bond_hooks(hooks);
-                let mut w = run.world().clone();
-                let t0 = Instant::now();
-                for _ in 0..cycles {
-                    step(&p, &mut w).map_err(derr("step"))?;
+                let rule = Arc::new(GapRule::new(sc.mortar.reglue_gap).map_err(derr("rule"))?);
+                let hooks = BondHooks::fixed(props, rule).map_err(derr("hooks"))?;
+                let p_mortar = run.params().clone();
+                let p_fixed = run.params().clone().with_bond_hooks(hooks);
+                let time = |p: &dem_core::Params| -> Result<(f64, f64), CaseError> {
+                    let mut w = run.world().clone();
+                    let before = w.timings().contacts.as_secs_f64();
+                    let t0 = Instant::now();
+                    for _ in 0..cycles {
+                        step(p, &mut w).map_err(derr("step"))?;
+                    }
+                    Ok((
+                        t0.elapsed().as_secs_f64() / cycles as f64,
+                        w.timings().contacts.as_secs_f64() - before,
+                    ))
+                };
+                // Alternate the two, three times each, and keep the medians: the host's
+                // speed drifts, so the two must be timed side by side.
+                let (mut m, mut f, mut sp_m) = (Vec::new(), Vec::new(), Vec::new());
+                for _ in 0..3 {
+                    let (a, sa) = time(&p_mortar)?;
+                    m.push(a);
+                    sp_m.push(sa);
+                    f.push(time(&p_fixed)?.0);
                 }
-                let fixed = t0.elapsed().as_secs_f64() / cycles as f64;
+                let median = |v: &mut Vec<f64>| {
+                    v.sort_by(f64::total_cmp);
+                    v[v.len() / 2]
+                };
+                let (moving, fixed, split) = (median(&mut m), median(&mut f), median(&mut sp_m));
                 Ok((moving, fixed, bonds, split))
             })??;
         rows.push(Row::measured("cycle_time_mortar_field", moving, "s").with_threads(t));
         rows.push(Row::measured("cycle_time_fixed_bonds", fixed, "s").with_threads(t));
-        rows.push(
-            Row::measured("coupling_share", ((moving - fixed) / moving).max(0.0), "1")
-                .with_threads(t),
-        );
+        // Signed: a negative share says the two are within the timing noise.
+        rows.push(Row::measured("coupling_share", (moving - fixed) / moving, "1").with_threads(t));
         rows.push(Row::measured("bonds", bonds as f64, "1").with_threads(t));
         rows.push(Row::measured("contacts_and_bonds_time", split, "s").with_threads(t));
     }
