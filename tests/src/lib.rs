@@ -5,6 +5,8 @@
 //!   `cargo test` at quick fidelity and the xtask at full fidelity.
 //! - [`registry`]: the one list of every case. Adding a case: a function in
 //!   `src/cases/<crate>.rs` and one line in [`registry::cases`].
+//! - [`fuzz`]: the fuzz targets, one function per reader of user input, and the checks
+//!   both fuzz harnesses (`tests/fuzz.rs`, `fuzz/`) apply.
 //! - [`driver`]: runs cases, writes records, refreshes `docs/verification.md` and
 //!   `docs/benchmarks.md` (the only I/O of this crate).
 //!
@@ -15,5 +17,6 @@ pub mod case;
 pub mod cases;
 pub mod clock;
 pub mod driver;
+pub mod fuzz;
 pub mod record;
 pub mod registry;

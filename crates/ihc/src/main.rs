@@ -9,7 +9,6 @@
 //! Zhou et al. (2018) over temperature and writes `mortar.csv` and `mortar.png`. A bad
 //! argument gets a one-line error and exit code 2; an I/O failure exit code 1.
 
-mod cli;
 mod compaction;
 mod compaction_plot;
 mod findings;
@@ -17,6 +16,7 @@ mod mortar_report;
 mod plot;
 
 use clap::Parser;
+use ihc::cli;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
