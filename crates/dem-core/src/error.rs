@@ -58,6 +58,21 @@ pub enum DemError {
         /// The step at which it was found.
         step: u64,
     },
+    /// The force or the viscoelastic (Burgers) history of a contact became NaN or
+    /// infinite.
+    #[error(
+        "non-finite {quantity} of the contact of body {body} (global id) with {with} at step {step}"
+    )]
+    ContactNonFinite {
+        /// Which quantity: `force` or `history` (a Kelvin or Maxwell element's state).
+        quantity: &'static str,
+        /// Global id of the body.
+        body: u64,
+        /// The other side: `body <global id>` or `wall <index>`.
+        with: String,
+        /// The step at which it was found.
+        step: u64,
+    },
     /// The velocity or force of a force-driven wall became NaN or infinite.
     #[error("non-finite motion of wall {wall} at step {step}")]
     WallNonFinite {

@@ -44,6 +44,23 @@ pub enum HeatError {
         /// Iterations done.
         iterations: usize,
     },
+    /// The volumetric heat source gave a NaN or infinite value in a cell.
+    #[error(
+        "step {step} (t = {time} s): the heat source is {value} in cell {cell} (region {region})"
+    )]
+    NonFiniteSource {
+        /// Step number (1-based) of the transient solve; 0 outside one (a steady solve,
+        /// a source-power query).
+        step: usize,
+        /// Time at which the source was evaluated, s.
+        time: f64,
+        /// The first cell (mesh order) with a non-finite source value.
+        cell: usize,
+        /// That cell's region tag.
+        region: u32,
+        /// The value, W/m³.
+        value: f64,
+    },
     /// A non-finite temperature appeared.
     #[error("step {step} (t = {time} s): non-finite temperature at DOF {dof}")]
     NonFinite {
@@ -85,5 +102,33 @@ pub(crate) fn finite(field: &'static str, value: f64) -> Result<f64> {
             value,
             reason: "must be finite",
         })
+    }
+}
+
+impl HeatError {
+    /// The error with the step of the transient solve it arose in (errors that carry
+    /// no step are returned as they are).
+    pub(crate) fn at_step(self, at: usize) -> HeatError {
+        match self {
+            HeatError::NonFiniteSource {
+                time,
+                cell,
+                region,
+                value,
+                ..
+            } => HeatError::NonFiniteSource {
+                step: at,
+                time,
+                cell,
+                region,
+                value,
+            },
+            HeatError::NonFinite { time, dof, .. } => HeatError::NonFinite {
+                step: at,
+                time,
+                dof,
+            },
+            e => e,
+        }
     }
 }

@@ -401,11 +401,52 @@ impl HeatProblem {
     }
 
     /// The source load `∫ q(x, t) v`, or zeros.
+    /// The source's load vector `∫ q φ_i dV` at `time`; a NaN or infinite source value
+    /// is refused naming the first cell it appears in ([`HeatError::NonFiniteSource`],
+    /// step 0: the transient solver puts in its step).
     pub(crate) fn source_rhs(&self, time: f64) -> Result<Vec<f64>> {
-        match &self.source {
-            Some(s) => Ok(assembly::load(&self.space, s.as_ref(), time)?),
-            None => Ok(vec![0.0; self.space.n_dofs()]),
-        }
+        let Some(s) = &self.source else {
+            return Ok(vec![0.0; self.space.n_dofs()]);
+        };
+        // fem-core refuses a non-finite element vector naming the cell; the source's
+        // own value, region and the step are named here
+        let refused = match assembly::load(&self.space, s.as_ref(), time) {
+            Ok(f) if f.iter().all(|v| v.is_finite()) => return Ok(f),
+            Ok(f) => {
+                let dof = f.iter().position(|v| !v.is_finite()).unwrap_or(0);
+                HeatError::NonFinite { step: 0, time, dof }
+            }
+            Err(e @ fem_core::FemError::NonFinite { .. }) => HeatError::Fem(e),
+            Err(e) => return Err(e.into()),
+        };
+        // Only on failure: find the first cell whose quadrature points see a
+        // non-finite source (cells are visited in parallel, the smallest index wins).
+        let first = std::sync::Mutex::new(None::<(usize, u32, f64)>);
+        let deg = 2 * self.space.order().degree();
+        assembly::assemble_vector(&self.space, deg, |cv, _| {
+            for q in &cv.points[..cv.weights.len()] {
+                let v = s.value(q, time);
+                if !v.is_finite() {
+                    let mut g = first.lock().unwrap_or_else(|e| e.into_inner());
+                    if g.is_none_or(|(c, _, _)| cv.cell < c) {
+                        *g = Some((cv.cell, cv.region, v));
+                    }
+                    break;
+                }
+            }
+        })?;
+        let found = first.into_inner().unwrap_or_else(|e| e.into_inner());
+        Err(match found {
+            Some((cell, region, value)) => HeatError::NonFiniteSource {
+                step: 0,
+                time,
+                cell,
+                region,
+                value,
+            },
+            // finite values whose integral overflowed: what fem-core named
+            None => refused,
+        })
     }
 
     /// Solves `S x = r` with the Dirichlet values imposed by symmetric elimination.

@@ -861,3 +861,64 @@ fn a_sharp_capacity_peak_with_steps_far_too_long_is_reported_not_converged() {
     let t = run(100.0).unwrap();
     assert!(t > 10.0 && t < 60.0, "surface {t}");
 }
+
+#[test]
+fn a_source_turning_nan_stops_the_step_naming_the_cell_and_leaves_the_state() {
+    // 10 x 2 squares of 10 mm split into triangles; from t = 3.5 ms the source is NaN
+    // right of x = 80 mm (a grid line, so every quadrature point of a cell is on one
+    // side): step 4 (t = 4 ms at dt = 1 ms) is the first to see it.
+    let mesh = Arc::new(generate::rectangle([0.0, 0.0], [0.1, 0.02], [10, 2], None).unwrap());
+    let space = Arc::new(FunctionSpace::new(mesh.clone(), Order::P1));
+    let src = Arc::new(FnField(|p: &Point3<f64>, t: f64| {
+        if t > 0.0035 && p.x > 0.08 {
+            f64::NAN
+        } else {
+            1.0e5
+        }
+    }));
+    let bc = vec![Boundary::convection(generate::YMAX, 19.0, 20.0)];
+    let p = HeatProblem::new(space, mats(2.0, 2000.0, 1000.0), bc)
+        .unwrap()
+        .with_source(src, 0.0)
+        .unwrap();
+    // the expected cell: the first in mesh order whose centroid lies right of x = 80 mm
+    let expected = (0..mesh.n_cells())
+        .find(|&c| {
+            let nodes = mesh.cell(c);
+            let x: f64 = nodes.iter().map(|&n| mesh.nodes()[n].x).sum::<f64>() / nodes.len() as f64;
+            x > 0.08
+        })
+        .unwrap();
+    for scheme in [
+        Scheme::BackwardEuler,
+        Scheme::CrankNicolson { damped_steps: 0 },
+    ] {
+        let mut s = HeatSolver::new(p.clone(), scheme, &Constant(20.0), 0.0).unwrap();
+        for _ in 0..3 {
+            s.step(1e-3).unwrap();
+        }
+        let (before, time) = (s.temperature().to_vec(), s.time());
+        match s.step(1e-3) {
+            Err(HeatError::NonFiniteSource {
+                step,
+                cell,
+                region,
+                value,
+                ..
+            }) => {
+                assert_eq!((step, cell, region), (4, expected, 1), "{scheme:?}");
+                assert!(value.is_nan());
+            }
+            other => panic!("{scheme:?}: expected NonFiniteSource, got {other:?}"),
+        }
+        // the refused step changed nothing: the run can be saved or resumed from step 3
+        assert_eq!(s.steps(), 3);
+        assert_eq!(s.time().to_bits(), time.to_bits());
+        assert!(
+            s.temperature()
+                .iter()
+                .zip(&before)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+    }
+}

@@ -228,13 +228,15 @@ impl HeatSolver {
         if theta < 1.0 {
             let e = match self.explicit.take() {
                 Some(e) => e,
-                None => explicit_part(p, &self.t, self.time)?,
+                None => {
+                    explicit_part(p, &self.t, self.time).map_err(|e| e.at_step(self.steps + 1))?
+                }
             };
             for i in 0..n {
                 base[i] -= (1.0 - theta) * e[i];
             }
         }
-        let f1 = p.source_rhs(t1)?;
+        let f1 = p.source_rhs(t1).map_err(|e| e.at_step(self.steps + 1))?;
         let mut guess = self.t.clone();
         let mut change = f64::INFINITY;
         let mut it = 0;

@@ -196,6 +196,8 @@ pub(crate) struct Cycle<'a> {
     pub time: f64,
     /// Whether the Burgers state advances (false for the prime evaluation).
     pub advance: bool,
+    /// The step being evaluated (named by a non-finite error).
+    pub step: u64,
     /// The constants hook, if any.
     pub hook: Option<&'a dyn BurgersModel>,
 }
@@ -233,9 +235,12 @@ fn into_plane(v: Vector3<f64>, n: &Vector3<f64>) -> Vector3<f64> {
     if l2 > 0.0 { p * (len2 / l2).sqrt() } else { p }
 }
 
-/// Steps 2–6 of the module docs for one touching contact.
+/// Steps 2–6 of the module docs for one touching contact. Returns the quantity that
+/// came out NaN or infinite (`"force"`, or `"history"` for a Kelvin or Maxwell element
+/// state, which feeds the next step's force), or `None`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
+#[must_use]
 fn respond_burgers(
     tension: bool,
     e: &Elements,
@@ -246,7 +251,7 @@ fn respond_burgers(
     k: &Kinematics,
     dt: f64,
     advance: bool,
-) {
+) -> Option<&'static str> {
     let n = k.n;
     let vn = k.v_c.dot(&n);
     let vt = k.v_c - n * vn;
@@ -285,9 +290,19 @@ fn respond_burgers(
     o.force = force;
     o.torque_i = lever * k.a_i;
     o.torque_j = lever * k.a_j;
+    let finite = |v: &Vector3<f64>| v.iter().all(|c| c.is_finite());
+    let bad = if !(finite(&force) && finite(&o.torque_i) && finite(&o.torque_j)) {
+        Some("force")
+    } else if advance
+        && !(uk_n_new.is_finite() && um_n_new.is_finite() && finite(&uk_s_new) && finite(&um_s_new))
+    {
+        Some("history")
+    } else {
+        None
+    };
     if !advance {
         s.force = force;
-        return;
+        return bad;
     }
     let stored = fn_new * fn_new / (2.0 * e.normal.maxwell_stiffness())
         + 0.5 * e.normal.kelvin_stiffness() * uk_n_new * uk_n_new
@@ -306,6 +321,7 @@ fn respond_burgers(
     h.dashpot_normal = um_n_new;
     h.dashpot_shear = um_s_new;
     h.stiffness = e.n.stiffness().max(e.s.stiffness());
+    bad
 }
 
 /// The elements of one contact: from the hook, or the defaults.
@@ -417,7 +433,16 @@ pub(crate) fn pair_forces<B: Branch>(
                     w_rel: omega[i] - omega[j],
                 };
                 let c = &table[ids[kx] as usize];
-                respond_burgers(law.tension, &e, c, s, h, f, &kin, dt, cy.advance);
+                if let Some(quantity) =
+                    respond_burgers(law.tension, &e, c, s, h, f, &kin, dt, cy.advance)
+                {
+                    return Some(DemError::ContactNonFinite {
+                        quantity,
+                        body: id[i],
+                        with: format!("body {}", id[j]),
+                        step: cy.step,
+                    });
+                }
             }
             None
         })
@@ -501,7 +526,16 @@ pub(crate) fn wall_forces(
                 };
                 let f_prev = s.force;
                 let c = &table[ids[kx] as usize];
-                respond_burgers(law.tension, &e, c, s, h, f, &kin, dt, cy.advance);
+                if let Some(quantity) =
+                    respond_burgers(law.tension, &e, c, s, h, f, &kin, dt, cy.advance)
+                {
+                    return Some(DemError::ContactNonFinite {
+                        quantity,
+                        body: id[i],
+                        with: format!("wall {wk}"),
+                        step: cy.step,
+                    });
+                }
                 if cy.advance {
                     s.wall_work += 0.5 * dt * (f_prev + s.force).dot(&probe.velocity);
                 }

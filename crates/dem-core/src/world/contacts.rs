@@ -82,6 +82,7 @@ pub(super) fn burgers_forces(
         dt: p.dt,
         time: w.time,
         advance,
+        step: w.steps,
         hook: p.burgers_model(),
     };
     if w.periodic.is_periodic() {

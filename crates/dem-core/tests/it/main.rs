@@ -11,6 +11,7 @@ mod combined;
 mod conservation;
 mod determinism;
 mod extremes;
+mod guards;
 mod mesh;
 mod mesh_engine;
 mod periodic;
