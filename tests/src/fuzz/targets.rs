@@ -120,16 +120,52 @@ pub fn scene(bytes: &[u8]) -> Result<Verdict, Finding> {
     }
 }
 
+/// The stone geometry of `model`, fitted once per model (fitting five clumps takes
+/// longer than reading a file; what is fuzzed is the file).
+fn geometry(
+    model: pavement_gen::StoneModel,
+) -> pavement_gen::Result<std::sync::Arc<pavement_gen::StoneGeometry>> {
+    use std::collections::HashMap;
+    use std::sync::{Arc, Mutex, OnceLock};
+    static CACHE: OnceLock<Mutex<HashMap<String, Arc<pavement_gen::StoneGeometry>>>> =
+        OnceLock::new();
+    let key = format!("{model:?}");
+    let cache = CACHE.get_or_init(Default::default);
+    if let Some(g) = cache.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+        return Ok(g.clone());
+    }
+    let g = Arc::new(pavement_gen::StoneGeometry::new(model)?);
+    cache
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .insert(key, g.clone());
+    Ok(g)
+}
+
 /// `pavement_gen::io::from_bytes` on the bytes followed by their checksum; an accepted
-/// specimen must write back to bytes that read as the same specimen.
+/// specimen must write back to bytes that read as the same specimen, and must serve
+/// what a run does with it next: its gradation (by class and size), its stone geometry
+/// and the VTK of its polyhedra (by shape).
 pub fn specimen(bytes: &[u8]) -> Result<Verdict, Finding> {
-    use pavement_gen::io::{from_bytes, to_bytes};
+    use pavement_gen::io::{from_bytes, polyhedra_vtu, to_bytes};
     match from_bytes(&repair_specimen(bytes)) {
         Ok(s) => {
             let again = to_bytes(&s).and_then(|b| from_bytes(&b));
             property(again.as_ref().ok() == Some(&s), || {
                 format!("the specimen does not survive its own file: {again:?}")
             })?;
+            if let Err(e) = pavement_gen::measure::specimen_gradation(&s) {
+                return refused(e);
+            }
+            match geometry(s.model) {
+                Ok(g) => {
+                    let vtu = polyhedra_vtu(&s, &g);
+                    property(vtu.ends_with("</VTKFile>\n"), || {
+                        "a truncated VTK file".into()
+                    })?;
+                }
+                Err(e) => return refused(e),
+            }
             Ok(Verdict::Accepted)
         }
         Err(e) => refused(e),
@@ -151,10 +187,25 @@ pub fn checkpoint(bytes: &[u8]) -> Result<Verdict, Finding> {
             property(once == twice, || {
                 "the world does not re-encode to the same bytes".into()
             })?;
-            Ok(Verdict::Accepted)
+            // what a resumed run does first: the forces of the loaded state
+            let mut w = w;
+            match dem_core::evaluate(resume_params(), &mut w) {
+                Ok(()) => Ok(Verdict::Accepted),
+                Err(e) => refused(e),
+            }
         }
         Err(e) => refused(e),
     }
+}
+
+/// Step parameters for evaluating a loaded world: linear contacts, a 1 µs step.
+fn resume_params() -> &'static dem_core::Params {
+    use dem_core::{ContactModel, LinearSpringDashpot, Params};
+    static P: std::sync::OnceLock<Params> = std::sync::OnceLock::new();
+    P.get_or_init(|| {
+        let hooke = LinearSpringDashpot::hooke(1.0).expect("a valid restitution");
+        Params::new(1.0e-6, ContactModel::Linear(hooke)).expect("a valid step")
+    })
 }
 
 /// `ihc`'s argument parser on arguments separated by NUL or newline bytes (each one
