@@ -164,6 +164,11 @@ impl MaterialTable {
         })
     }
 
+    /// Entries of the mixed-pair table (`n²` for `n` materials in a sound table).
+    pub(crate) fn pairs_len(&self) -> usize {
+        self.pairs.len()
+    }
+
     /// Material `id`, already validated (bodies and walls check ids on insertion).
     pub(crate) fn by_id(&self, id: usize) -> &Material {
         &self.materials[id]

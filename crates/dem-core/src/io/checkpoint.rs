@@ -60,7 +60,9 @@
 //!   differs (below);
 //! - [`DemError::CheckpointCorrupt`]: the checksum (CRC-32 for binary, FNV-1a 64 for
 //!   JSON) or the declared length disagrees with the bytes;
-//! - [`DemError::Checkpoint`]: intact bytes that still do not decode as a `World`.
+//! - [`DemError::Checkpoint`]: intact bytes that still do not decode as a `World`, or
+//!   decode to a state no run could have made (lengths or indices that disagree, e.g.
+//!   a contact with a body the world does not hold; `world/consistency.rs`).
 //!
 //! # Version policy
 //!
@@ -138,6 +140,12 @@ pub fn from_bytes(bytes: &[u8], label: &str) -> Result<World> {
         Form::Binary => binary::decode(bytes, label)?,
         Form::Json => json::decode(bytes, label)?,
     };
+    world
+        .check_decoded()
+        .map_err(|reason| DemError::Checkpoint {
+            path: label.to_owned(),
+            reason: format!("the state is inconsistent: {reason}"),
+        })?;
     world.restore();
     Ok(world)
 }

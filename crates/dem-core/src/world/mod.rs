@@ -39,6 +39,7 @@ use serde::{Deserialize, Serialize};
 
 mod bonds;
 mod clumps;
+mod consistency;
 mod contacts;
 mod critical;
 mod energy;
@@ -348,6 +349,10 @@ impl World {
 
     /// Rebuilds derived, unsaved data after deserialising.
     pub(crate) fn restore(&mut self) {
+        if self.verlet.reference.len() != self.bodies.len() {
+            // a world saved before its first neighbour build: build on the next step
+            self.verlet.stale = true;
+        }
         self.bodies.reindex();
         self.bodies.fill_owners();
         self.clumps.reindex();
