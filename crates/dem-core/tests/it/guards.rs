@@ -213,7 +213,7 @@ fn a_runaway_body_names_the_body_and_step_and_the_checkpoint_survives() {
     // factor each step until the force overflows, and the run must stop at that step
     // with sphere 7 named, not carry on with NaN.
     let linear = ContactModel::Linear(LinearSpringDashpot::hooke(1.0).unwrap());
-    let (w, probe) = squeezed(linear.clone(), 1.0, true);
+    let (w, probe) = squeezed(linear, 1.0, true);
     let dt = 3.0 * w.estimate_critical_timestep(&probe);
     let (mut w, p) = squeezed(linear, dt, true);
     let p = p
