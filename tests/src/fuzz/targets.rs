@@ -120,32 +120,22 @@ pub fn scene(bytes: &[u8]) -> Result<Verdict, Finding> {
     }
 }
 
-/// The stone geometry of `model`, fitted once per model (fitting five clumps takes
-/// longer than reading a file; what is fuzzed is the file).
-fn geometry(
-    model: pavement_gen::StoneModel,
-) -> pavement_gen::Result<std::sync::Arc<pavement_gen::StoneGeometry>> {
-    use std::collections::HashMap;
-    use std::sync::{Arc, Mutex, OnceLock};
-    static CACHE: OnceLock<Mutex<HashMap<String, Arc<pavement_gen::StoneGeometry>>>> =
-        OnceLock::new();
-    let key = format!("{model:?}");
-    let cache = CACHE.get_or_init(Default::default);
-    if let Some(g) = cache.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
-        return Ok(g.clone());
+/// The five polyhedra of Fig. 3 (the geometry of spheres: no clump is fitted), built
+/// once; the VTK of a specimen's polyhedra needs only these, whatever its stone model,
+/// and fitting clumps costs seconds per model, which is not the reader's work.
+fn polyhedra() -> pavement_gen::Result<&'static pavement_gen::StoneGeometry> {
+    static GEOMETRY: std::sync::OnceLock<pavement_gen::StoneGeometry> = std::sync::OnceLock::new();
+    if let Some(g) = GEOMETRY.get() {
+        return Ok(g);
     }
-    let g = Arc::new(pavement_gen::StoneGeometry::new(model)?);
-    cache
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .insert(key, g.clone());
-    Ok(g)
+    let g = pavement_gen::StoneGeometry::new(pavement_gen::StoneModel::Spheres)?;
+    Ok(GEOMETRY.get_or_init(|| g))
 }
 
 /// `pavement_gen::io::from_bytes` on the bytes followed by their checksum; an accepted
 /// specimen must write back to bytes that read as the same specimen, and must serve
-/// what a run does with it next: its gradation (by class and size), its stone geometry
-/// and the VTK of its polyhedra (by shape).
+/// what a run does with it next: its gradation (by class and size) and the VTK of its
+/// polyhedra (by shape).
 pub fn specimen(bytes: &[u8]) -> Result<Verdict, Finding> {
     use pavement_gen::io::{from_bytes, polyhedra_vtu, to_bytes};
     match from_bytes(&repair_specimen(bytes)) {
@@ -157,9 +147,9 @@ pub fn specimen(bytes: &[u8]) -> Result<Verdict, Finding> {
             if let Err(e) = pavement_gen::measure::specimen_gradation(&s) {
                 return refused(e);
             }
-            match geometry(s.model) {
+            match polyhedra() {
                 Ok(g) => {
-                    let vtu = polyhedra_vtu(&s, &g);
+                    let vtu = polyhedra_vtu(&s, g);
                     property(vtu.ends_with("</VTKFile>\n"), || {
                         "a truncated VTK file".into()
                     })?;

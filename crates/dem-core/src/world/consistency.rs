@@ -57,10 +57,7 @@ impl World {
                 return Err(format!("body id {id} appears twice"));
             }
             if b.material[i] as usize >= nm {
-                return Err(format!(
-                    "body {id} has material {} of {nm}",
-                    b.material[i]
-                ));
+                return Err(format!("body {id} has material {} of {nm}", b.material[i]));
             }
             if !(b.radius[i] > 0.0 && b.mass[i] > 0.0 && b.inertia[i] > 0.0) {
                 return Err(format!(
@@ -109,7 +106,9 @@ impl World {
         same_len("bonds.dissipated", bonds.dissipated.len(), nb, "bonds")?;
         for &[i, j] in &bonds.ids {
             if !(seen.contains(&i) && seen.contains(&j)) || i == j {
-                return Err(format!("a bond joins bodies {i} and {j}, not two bodies of the world"));
+                return Err(format!(
+                    "a bond joins bodies {i} and {j}, not two bodies of the world"
+                ));
             }
         }
         let c = &self.clumps;
@@ -128,7 +127,12 @@ impl World {
         ] {
             same_len(what, len, nc, "clumps")?;
         }
-        same_len("clumps.offset", c.offset.len(), c.member.len(), "pebble slots")?;
+        same_len(
+            "clumps.offset",
+            c.offset.len(),
+            c.member.len(),
+            "pebble slots",
+        )?;
         for k in 0..nc {
             if c.shape[k] as usize >= c.shapes.len() || c.material[k] as usize >= nm {
                 return Err(format!(
@@ -141,7 +145,10 @@ impl World {
             }
             let end = c.start.get(k + 1).map_or(c.member.len(), |&s| s as usize);
             if c.start[k] as usize > end || end > c.member.len() {
-                return Err(format!("clump {} has pebble slots {}..{end}", c.id[k], c.start[k]));
+                return Err(format!(
+                    "clump {} has pebble slots {}..{end}",
+                    c.id[k], c.start[k]
+                ));
             }
         }
         if c.start.first().is_some_and(|&s| s != 0) {
@@ -156,7 +163,9 @@ impl World {
         }
         let r = self.verlet.reference.len();
         if !(r == 0 || r == n) {
-            return Err(format!("the neighbour-list reference has {r} positions for {n} bodies"));
+            return Err(format!(
+                "the neighbour-list reference has {r} positions for {n} bodies"
+            ));
         }
         Ok(())
     }
