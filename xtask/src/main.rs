@@ -149,6 +149,9 @@ fn ci(root: &Path) -> Result<(), u8> {
         for (k, v) in *env {
             cmd.env(k, v);
         }
+        if *label == "package" {
+            clear_stale_overlay_sources(root);
+        }
         run(cmd, label)?;
         if *label == "docs" {
             // reads the pages the docs step has just built
@@ -161,6 +164,67 @@ fn ci(root: &Path) -> Result<(), u8> {
     }
     eprintln!("==> all checks passed");
     Ok(())
+}
+
+/// Removes cargo's unpacked copies of the workspace's own crates from earlier package runs.
+///
+/// `cargo package --workspace` verifies each crate against its siblings through a local
+/// registry (`<target>/package/tmp-registry`) overlaid on crates.io. Cargo unpacks that
+/// registry's `.crate` files into `$CARGO_HOME/registry/src/-<hash of its path>/` and
+/// reuses an unpacked directory that already exists, without comparing it with the new
+/// archive. A second checkout at the same path (a CI machine that keeps its cargo home)
+/// therefore verifies a crate against the siblings of an *earlier* commit and fails on
+/// any API added since (it did: `ClumpShape::scaled`, missing from a stale dem-core).
+/// Local registries are the `registry/src` directories whose host part is empty (their
+/// names start with `-`); inside them only `<member>-<version>` directories named after
+/// a workspace crate are removed, and cargo unpacks them afresh from the new archives.
+fn clear_stale_overlay_sources(root: &Path) {
+    let cargo_home = std::env::var_os("CARGO_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cargo")));
+    let members: Vec<String> = match std::fs::read_dir(root.join("crates")) {
+        Ok(entries) => entries
+            .filter_map(Result::ok)
+            .filter_map(|e| e.file_name().into_string().ok())
+            .collect(),
+        Err(_) => return,
+    };
+    if let Some(home) = cargo_home {
+        for removed in remove_unpacked_members(&home, &members) {
+            eprintln!("    removed stale {}", removed.display());
+        }
+    }
+}
+
+/// The work of [`clear_stale_overlay_sources`] under one cargo home: removes
+/// `registry/src/-*/<member>-<version>` for every name in `members` and returns the
+/// directories removed. Registries with a host (`index.crates.io-…`) and other crates
+/// are left alone.
+fn remove_unpacked_members(cargo_home: &Path, members: &[String]) -> Vec<PathBuf> {
+    let mut removed = Vec::new();
+    let Ok(sources) = std::fs::read_dir(cargo_home.join("registry").join("src")) else {
+        return removed;
+    };
+    for source in sources.filter_map(Result::ok) {
+        if !source.file_name().to_string_lossy().starts_with('-') {
+            continue;
+        }
+        let Ok(unpacked) = std::fs::read_dir(source.path()) else {
+            continue;
+        };
+        for dir in unpacked.filter_map(Result::ok) {
+            let name = dir.file_name().to_string_lossy().into_owned();
+            let ours = members.iter().any(|m| {
+                name.strip_prefix(m.as_str())
+                    .and_then(|rest| rest.strip_prefix('-'))
+                    .is_some_and(|v| v.starts_with(|c: char| c.is_ascii_digit()))
+            });
+            if ours && std::fs::remove_dir_all(dir.path()).is_ok() {
+                removed.push(dir.path());
+            }
+        }
+    }
+    removed
 }
 
 /// `cargo doc ARGS`, then the KaTeX bundle copied next to the pages (see
@@ -309,5 +373,41 @@ fn run(mut cmd: Command, label: &str) -> Result<(), u8> {
             eprintln!("error: cannot start cargo for {label}: {e}");
             Err(1)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::remove_unpacked_members;
+    use std::path::PathBuf;
+
+    /// Only the workspace's own crates in local (host-less) registries go; crates.io's
+    /// copies, other crates, and a member name that is merely a prefix stay.
+    #[test]
+    fn stale_overlay_copies_of_members_are_removed_and_nothing_else() {
+        let home = std::env::temp_dir().join(format!("xtask-overlay-{}", std::process::id()));
+        let src = home.join("registry").join("src");
+        let dirs = [
+            "-0123abcd/dem-core-0.1.0",
+            "-0123abcd/fem-core-0.1.0",
+            "-0123abcd/serde-1.0.0",
+            "-0123abcd/dem-core-extra-0.1.0",
+            "index.crates.io-1949cf8c6b5b557f/dem-core-0.1.0",
+        ];
+        for d in dirs {
+            std::fs::create_dir_all(src.join(d).join("src")).unwrap();
+        }
+        let members = vec!["dem-core".to_owned(), "fem-core".to_owned()];
+        let mut removed = remove_unpacked_members(&home, &members);
+        removed.sort();
+        let expected: Vec<PathBuf> = ["-0123abcd/dem-core-0.1.0", "-0123abcd/fem-core-0.1.0"]
+            .iter()
+            .map(|d| src.join(d))
+            .collect();
+        assert_eq!(removed, expected);
+        for kept in &dirs[2..] {
+            assert!(src.join(kept).is_dir(), "{kept} must stay");
+        }
+        std::fs::remove_dir_all(&home).unwrap();
     }
 }
