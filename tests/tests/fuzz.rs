@@ -135,6 +135,11 @@ fn checkpoint() {
 }
 
 #[test]
+fn run_state() {
+    run_target("run_state");
+}
+
+#[test]
 fn cli() {
     run_target("cli");
 }
@@ -342,6 +347,9 @@ fn write_generated_seeds() {
         s.orientation.truncate(8);
         let bytes = pavement_gen::io::to_bytes(&s).unwrap();
         put("specimen", name, &bytes[..bytes.len() - 8]);
+    }
+    for (name, bytes) in fuzz::resume_seeds().unwrap() {
+        put("run_state", name, &bytes);
     }
     let w = seed_world();
     put(

@@ -43,7 +43,7 @@
 //! W/(m²·K)), `ε` = 0.95 and the air at 10 °C (PaveCool defaults); the slab's base is
 //! not modelled (insulated bottom: a lab mould on a rigid base).
 
-use crate::error::{CouplingError, Result, positive};
+use crate::error::{CouplingError, Result, positive, state, state_finite};
 use crate::induction::RiseTable;
 use fem_core::FnField;
 use heat_fem::{Boundary, Column, Layer, MassKind, Material, Scheme};
@@ -119,6 +119,34 @@ pub struct Axis {
 }
 
 impl Axis {
+    /// Checks an axis that was not made by the column model (read from a run state):
+    /// a finite first node, spacings finite and > 0, `1 ≤ n1 ≤ n` and `n ≥ 2`, and a
+    /// last node that is finite. The error names the field (`name` is the axis's).
+    pub fn validate(&self, name: AxisNames) -> Result<()> {
+        state_finite(name.a0, self.a0)?;
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        state(
+            name.h1,
+            self.h1,
+            positive(self.h1),
+            "must be finite and > 0",
+        )?;
+        state(
+            name.h2,
+            self.h2,
+            positive(self.h2),
+            "must be finite and > 0",
+        )?;
+        state(name.n, self.n as f64, self.n >= 2, "must be at least 2")?;
+        state(
+            name.n1,
+            self.n1 as f64,
+            self.n1 >= 1 && self.n1 <= self.n,
+            "must be in [1, n]",
+        )?;
+        state_finite(name.n, self.end())
+    }
+
     /// Node `i`, s.
     pub fn node(&self, i: usize) -> f64 {
         if i < self.n1 {
@@ -148,6 +176,35 @@ impl Axis {
     }
 }
 
+/// The dotted names of an axis's fields in a run state, for [`Axis::validate`]'s
+/// errors.
+#[derive(Debug, Clone, Copy)]
+pub struct AxisNames {
+    /// Name of `a0`.
+    pub a0: &'static str,
+    /// Name of `h1`.
+    pub h1: &'static str,
+    /// Name of `n1`.
+    pub n1: &'static str,
+    /// Name of `h2`.
+    pub h2: &'static str,
+    /// Name of `n`.
+    pub n: &'static str,
+}
+
+/// Field names of the four axes of a [`CoolingTable`].
+macro_rules! axis_names {
+    ($p:literal) => {
+        AxisNames {
+            a0: concat!($p, ".a0"),
+            h1: concat!($p, ".h1"),
+            n1: concat!($p, ".n1"),
+            h2: concat!($p, ".h2"),
+            n: concat!($p, ".n"),
+        }
+    };
+}
+
 /// A field tabulated against depth and a time-like argument, bilinear between
 /// nodes: `values[i·nd + j]` at `(axis.node(i), depth.node(j))`, `nd = depth.n`;
 /// `before` ahead of the axis, the last node's row after it, the deepest node below
@@ -166,6 +223,29 @@ pub struct DepthTimeTable {
 }
 
 impl DepthTimeTable {
+    /// Checks a table read from a run state: both axes ([`Axis::validate`], with the
+    /// names given), exactly `axis.n · depth.n` finite values, a finite `before`.
+    pub fn validate(
+        &self,
+        axis: AxisNames,
+        depth: AxisNames,
+        values: &'static str,
+        before: &'static str,
+    ) -> Result<()> {
+        self.axis.validate(axis)?;
+        self.depth.validate(depth)?;
+        state(
+            values,
+            self.values.len() as f64,
+            self.axis.n.checked_mul(self.depth.n) == Some(self.values.len()),
+            "must hold axis.n·depth.n values",
+        )?;
+        if let Some(&v) = self.values.iter().find(|v| !v.is_finite()) {
+            state_finite(values, v)?;
+        }
+        state_finite(before, self.before)
+    }
+
     /// The value at `depth` (m; above the surface: the surface's) and time `a` (s).
     pub fn at(&self, depth: f64, a: f64) -> f64 {
         if a < self.axis.a0 {
@@ -358,6 +438,26 @@ impl CoolingTable {
             }
         };
         Ok(CoolingTable { base, deposit })
+    }
+
+    /// Checks tables read from a run state ([`DepthTimeTable::validate`] of each); the
+    /// error names the field, e.g. `table.base.axis.n`.
+    pub fn validate(&self) -> Result<()> {
+        self.base.validate(
+            axis_names!("table.base.axis"),
+            axis_names!("table.base.depth"),
+            "table.base.values",
+            "table.base.before",
+        )?;
+        if let Some(g) = &self.deposit {
+            g.validate(
+                axis_names!("table.deposit.axis"),
+                axis_names!("table.deposit.depth"),
+                "table.deposit.values",
+                "table.deposit.before",
+            )?;
+        }
+        Ok(())
     }
 
     /// The lift's temperature with no coil at `depth` (m) and clock `clock` (s), °C.

@@ -42,6 +42,17 @@ pub enum CouplingError {
     /// A state file (checkpoint) that cannot be used to resume.
     #[error("resume: {0}")]
     Resume(String),
+    /// A value of a run state (a checkpoint's `run.json`, or a table or schedule built
+    /// by hand) that breaks its invariant: the state is refused before it is used.
+    #[error("run state: `{field}` = {value}: {reason}")]
+    InvalidState {
+        /// Dotted path of the value in the state, e.g. `schedule.steps_per_pass`.
+        field: &'static str,
+        /// The rejected value (counts and indices as `f64`).
+        value: f64,
+        /// What the value must satisfy.
+        reason: &'static str,
+    },
     /// The DEM engine refused or failed.
     #[error(transparent)]
     Dem(#[from] dem_core::DemError),
@@ -84,6 +95,24 @@ pub(crate) fn positive(field: &'static str, v: f64) -> Result<f64> {
             reason: "must be finite and > 0",
         })
     }
+}
+
+/// `Ok(())` if `ok`, else [`CouplingError::InvalidState`] naming `field` and `value`.
+pub(crate) fn state(field: &'static str, value: f64, ok: bool, reason: &'static str) -> Result<()> {
+    if ok {
+        Ok(())
+    } else {
+        Err(CouplingError::InvalidState {
+            field,
+            value,
+            reason,
+        })
+    }
+}
+
+/// `Ok(())` if `v` is finite, else [`CouplingError::InvalidState`] naming `field`.
+pub(crate) fn state_finite(field: &'static str, v: f64) -> Result<()> {
+    state(field, v, v.is_finite(), "must be finite")
 }
 
 /// `v` if finite and ≥ 0, else the named error.

@@ -28,7 +28,7 @@
 //! The rise is tabulated ([`RiseTable`]) on a regular `(ξ, d)` grid, so sampling it at
 //! every bond every cycle is a bilinear lookup with no point location.
 
-use crate::error::{CouplingError, Result};
+use crate::error::{CouplingError, Result, state, state_finite};
 use crate::scene::{HeatModel, InductionScene};
 use em_fem::{Coil, Drive, EddyProblemBuilder, Formulation, Material, c64};
 use fem_core::Embedding;
@@ -58,6 +58,49 @@ pub struct RiseTable {
 }
 
 impl RiseTable {
+    /// Checks a table that was not made by the calibration (read from a run state, or
+    /// written by hand): a finite `xi0`, spacings finite and > 0, at least two `ξ`
+    /// nodes and one depth node, exactly `nxi·nd` finite values. The error names the
+    /// field.
+    pub fn validate(&self) -> Result<()> {
+        state_finite("rise.xi0", self.xi0)?;
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        state(
+            "rise.dxi",
+            self.dxi,
+            positive(self.dxi),
+            "must be finite and > 0",
+        )?;
+        state(
+            "rise.dd",
+            self.dd,
+            positive(self.dd),
+            "must be finite and > 0",
+        )?;
+        state(
+            "rise.nxi",
+            self.nxi as f64,
+            self.nxi >= 2,
+            "must be at least 2",
+        )?;
+        state(
+            "rise.nd",
+            self.nd as f64,
+            self.nd >= 1,
+            "must be at least 1",
+        )?;
+        state(
+            "rise.values",
+            self.values.len() as f64,
+            self.nxi.checked_mul(self.nd) == Some(self.values.len()),
+            "must hold nxi·nd values",
+        )?;
+        match self.values.iter().find(|v| !v.is_finite()) {
+            Some(&v) => state_finite("rise.values", v),
+            None => Ok(()),
+        }
+    }
+
     /// The rise at coil-frame coordinate `xi` (m) and depth `depth` (m; negative depths,
     /// above the surface, take the surface's value), K.
     pub fn rise(&self, xi: f64, depth: f64) -> f64 {

@@ -57,10 +57,18 @@ pub struct Record {
     pub bonds_broken: u64,
     /// Bonds re-glued so far.
     pub bonds_reglued: u64,
-    /// Mean temperature over the intact bonds' contact points, °C.
+    /// Mean temperature over the intact bonds' contact points, °C; NaN when no bond
+    /// is intact. JSON has no NaN: `serde_json` writes it as `null`, which is read
+    /// back as NaN, so the checkpoint of a run whose bonds have all broken resumes.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub bond_temperature: f64,
     /// Kinetic energy of the stones, J.
     pub kinetic_energy: f64,
+}
+
+/// A number, or NaN for `null` (how `serde_json` writes a NaN).
+fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// The air voids of the regions of the module docs: `(midpoint, whole, top, bottom,

@@ -22,7 +22,7 @@
 
 use crate::bond_law::MortarBonds;
 use crate::cooling::CoolingTable;
-use crate::error::{CouplingError, Result};
+use crate::error::{CouplingError, Result, state, state_finite};
 use crate::induction::{InductionReport, calibrated_rise};
 use crate::measure::{Record, air_voids, mean_coordination, surface_height};
 use crate::scene::{CaseScene, HeatModel, Scene};
@@ -393,6 +393,11 @@ impl CaseRun {
     /// Continues a run from a saved `state` and `world` (a checkpoint of
     /// [`CaseRun::state`] and [`CaseRun::world`]) with the same `scene`, `specimen` and
     /// `geometry`: the continuation repeats the bits of an uninterrupted run.
+    ///
+    /// The state is checked against the scene and the world first
+    /// ([`RunState::validate`]), and its field against the mortar law's temperatures
+    /// as [`CaseRun::new`] checks it: a hand-edited or corrupted `run.json` is refused
+    /// with the value named, never used.
     pub fn resume(
         scene: &Scene,
         specimen: &Specimen,
@@ -401,6 +406,19 @@ impl CaseRun {
         world: World,
     ) -> Result<CaseRun> {
         scene.validate()?;
+        state.validate(scene, &world)?;
+        let law = mortar_law(scene)?;
+        let (lo, hi) = state.field.range();
+        let valid = law.valid_temperatures();
+        if !(valid.contains(lo) && valid.contains(hi)) {
+            return Err(CouplingError::TemperatureOutOfRange {
+                case: state.case.name.clone(),
+                min_c: lo,
+                max_c: hi,
+                law_min_c: valid.min_c,
+                law_max_c: valid.max_c,
+            });
+        }
         let field = Arc::new(state.field.clone());
         let params = params_for(scene, field, state.dt, &world)?;
         let mut specimen = specimen.clone();
@@ -520,7 +538,10 @@ impl CaseRun {
         Ok(Record {
             time: t,
             cycle: self.world.steps(),
-            pass: (pass as u32 + 1).min(self.scene.roller.passes),
+            pass: u32::try_from(pass)
+                .unwrap_or(u32::MAX)
+                .saturating_add(1)
+                .min(self.scene.roller.passes),
             drum_x: c.x,
             drum_z: c.z,
             sinkage: rest - c.z,
@@ -590,8 +611,8 @@ impl CaseRun {
         self.state.passes.push(PassSummary {
             pass,
             end: Record { pass, ..end },
-            broken: end.bonds_broken - b0,
-            reglued: end.bonds_reglued - g0,
+            broken: end.bonds_broken.saturating_sub(b0),
+            reglued: end.bonds_reglued.saturating_sub(g0),
         });
     }
 
@@ -614,6 +635,76 @@ impl CaseRun {
         self.world.set_wall_motion(k, WallMotion::Driven(motion))?;
         self.world.move_wall(k, to, ContactHistories::Clear)?;
         Ok(())
+    }
+}
+
+impl RunState {
+    /// Checks a state read from a checkpoint against the `scene` and the `world` it is
+    /// resumed with: a step `dt` finite, > 0, the schedule's and at most the world's
+    /// critical step; a valid schedule and field ([`PassSchedule::validate`],
+    /// [`TemperatureField::validate`]); the drum a driven cylinder of the world; a
+    /// finite drum mass > 0, rest height, air voids in [0, 1] and frame times; as many
+    /// pass summaries as the world's cycle count has closed. The error names the value
+    /// ([`CouplingError::InvalidState`]).
+    pub fn validate(&self, scene: &Scene, world: &World) -> Result<()> {
+        state(
+            "dt",
+            self.dt,
+            self.dt.is_finite() && self.dt > 0.0,
+            "must be finite and > 0",
+        )?;
+        self.schedule.validate()?;
+        state(
+            "schedule.dt",
+            self.schedule.dt,
+            self.schedule.dt.to_bits() == self.dt.to_bits(),
+            "must equal the state's dt",
+        )?;
+        self.field.validate(scene.roller.passes)?;
+        let drum_ok = matches!(world.walls().try_get(self.drum), Ok(WallKind::Cylinder(_)))
+            && matches!(world.walls().motion(self.drum), WallMotion::Driven(_));
+        state(
+            "drum",
+            self.drum as f64,
+            drum_ok,
+            "must be the index of a driven cylinder wall of the world",
+        )?;
+        state(
+            "drum_mass",
+            self.drum_mass,
+            self.drum_mass.is_finite() && self.drum_mass > 0.0,
+            "must be finite and > 0",
+        )?;
+        if let Some(z) = self.rest_z {
+            state_finite("rest_z", z)?;
+        }
+        state(
+            "initial_air_voids",
+            self.initial_air_voids,
+            (0.0..=1.0).contains(&self.initial_air_voids),
+            "must be in [0, 1]",
+        )?;
+        if let Some(&t) = self.frames.iter().find(|t| !t.is_finite()) {
+            state_finite("frames", t)?;
+        }
+        let closed =
+            (world.steps() / self.schedule.steps_per_pass).min(u64::from(scene.roller.passes));
+        state(
+            "passes",
+            self.passes.len() as f64,
+            self.passes.len() as u64 == closed,
+            "must hold one summary per pass the world's cycle count has closed",
+        )?;
+        // The step must be one the world can take: the critical step of its stiffest
+        // contact at the state's temperatures (the bonds' stiffness enters it).
+        let params = params_for(scene, Arc::new(self.field.clone()), self.dt, world)?;
+        let critical = world.estimate_critical_timestep(&params);
+        state(
+            "dt",
+            self.dt,
+            self.dt <= critical,
+            "must not exceed the world's critical time step",
+        )
     }
 }
 

@@ -26,6 +26,7 @@
 //! bits), which keeps the bond hook deterministic and a resumed run identical.
 
 use crate::cooling::CoolingTable;
+use crate::error::{Result, state, state_finite};
 use crate::induction::RiseTable;
 use fem_core::ScalarField;
 use nalgebra::Point3;
@@ -66,6 +67,51 @@ impl PassSchedule {
             settle_steps,
             dt,
         }
+    }
+
+    /// Checks a schedule that was not made by [`PassSchedule::new`] (read from a run
+    /// state, or written by hand): finite positions with `x_end ≥ x_start`, a speed and a
+    /// step that are finite and > 0, a finite rest ≥ 0, at least one step per pass and a
+    /// rest shorter than the pass. The error names the field.
+    pub fn validate(&self) -> Result<()> {
+        state_finite("schedule.x_start", self.x_start)?;
+        state(
+            "schedule.x_end",
+            self.x_end,
+            self.x_end.is_finite() && self.x_end >= self.x_start,
+            "must be finite and >= schedule.x_start",
+        )?;
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        state(
+            "schedule.speed",
+            self.speed,
+            positive(self.speed),
+            "must be finite and > 0",
+        )?;
+        state(
+            "schedule.dt",
+            self.dt,
+            positive(self.dt),
+            "must be finite and > 0",
+        )?;
+        state(
+            "schedule.settle",
+            self.settle,
+            self.settle.is_finite() && self.settle >= 0.0,
+            "must be finite and >= 0",
+        )?;
+        state(
+            "schedule.steps_per_pass",
+            self.steps_per_pass as f64,
+            self.steps_per_pass >= 1,
+            "must be at least 1",
+        )?;
+        state(
+            "schedule.settle_steps",
+            self.settle_steps as f64,
+            self.settle_steps < self.steps_per_pass,
+            "must be fewer than schedule.steps_per_pass",
+        )
     }
 
     /// Duration of a pass, s.
@@ -136,6 +182,63 @@ pub enum TemperatureField {
 }
 
 impl TemperatureField {
+    /// Checks a field that was not built by the run's set-up (read from a run state):
+    /// finite `t0`, lead and surface, tables whose sizes agree with their values
+    /// ([`RiseTable::validate`], [`CoolingTable::validate`]), a valid schedule, at most
+    /// `passes` heated passes (the scene's number of passes: the column field sums one
+    /// deposit per heated pass at every sample) and a finite return time ≥ 0. The
+    /// error names the field.
+    pub fn validate(&self, passes: u32) -> Result<()> {
+        let heated = |n: u32| {
+            state(
+                "field.heated_passes",
+                f64::from(n),
+                n <= passes,
+                "must not exceed the scene's roller.passes",
+            )
+        };
+        match self {
+            TemperatureField::Uniform { t0 } => state_finite("field.t0", *t0),
+            TemperatureField::Induction {
+                t0,
+                rise,
+                schedule,
+                lead,
+                heated_passes,
+                surface,
+            } => {
+                state_finite("field.t0", *t0)?;
+                rise.validate()?;
+                schedule.validate()?;
+                state_finite("field.lead", *lead)?;
+                heated(*heated_passes)?;
+                state_finite("field.surface", *surface)
+            }
+            TemperatureField::Column {
+                t0,
+                table,
+                schedule,
+                lead,
+                heated_passes,
+                surface,
+                return_time,
+            } => {
+                state_finite("field.t0", *t0)?;
+                table.validate()?;
+                schedule.validate()?;
+                state_finite("field.lead", *lead)?;
+                heated(*heated_passes)?;
+                state_finite("field.surface", *surface)?;
+                state(
+                    "field.return_time",
+                    *return_time,
+                    return_time.is_finite() && *return_time >= 0.0,
+                    "must be finite and >= 0",
+                )
+            }
+        }
+    }
+
     /// The temperature at `x` and time `t`, °C.
     pub fn at(&self, x: &Point3<f64>, t: f64) -> f64 {
         match self {

@@ -294,3 +294,167 @@ fn a_column_scene_cools_the_bonds_of_a_case_with_no_coil_between_passes() {
         TemperatureField::Uniform { .. }
     ));
 }
+
+/// A hand-edited or corrupted `run.json` is refused by `CaseRun::resume` with the
+/// value named; before these checks each of these states panicked (an index out of
+/// range, a division by zero, an integer underflow) or ran a loop of `heated_passes`
+/// iterations per sample.
+#[test]
+fn resume_refuses_a_corrupted_state_naming_the_value() {
+    use coupling::CouplingError;
+    let (sc, sp, g) = setup();
+    let mut run = CaseRun::new(&sc, &case(60.0), &sp, &g).unwrap();
+    run.advance(run.total_cycles() / 4).unwrap();
+    let good = run.state().clone();
+    let bytes = world_bits(&run);
+    let rise = |nxi: usize, values: usize| coupling::RiseTable {
+        xi0: -0.1,
+        dxi: 0.01,
+        nxi,
+        dd: 0.01,
+        nd: 2,
+        values: vec![1.0; values],
+    };
+    let cases: Vec<(&str, Box<dyn Fn(&mut coupling::RunState)>)> = vec![
+        (
+            "schedule.steps_per_pass",
+            Box::new(|s| s.schedule.steps_per_pass = 0),
+        ),
+        (
+            "schedule.settle_steps",
+            Box::new(|s| s.schedule.settle_steps = s.schedule.steps_per_pass),
+        ),
+        ("dt", Box::new(|s| s.dt = f64::NAN)),
+        ("schedule.dt", Box::new(|s| s.schedule.dt *= 2.0)),
+        (
+            "dt",
+            Box::new(|s| {
+                // a step a thousand times the one set up: beyond the critical step
+                s.dt *= 1.0e3;
+                s.schedule.dt = s.dt;
+            }),
+        ),
+        ("drum", Box::new(|s| s.drum = 99)),
+        ("drum_mass", Box::new(|s| s.drum_mass = -1.0)),
+        ("rest_z", Box::new(|s| s.rest_z = Some(f64::INFINITY))),
+        ("initial_air_voids", Box::new(|s| s.initial_air_voids = 1.5)),
+        ("frames", Box::new(|s| s.frames.push(f64::NAN))),
+        (
+            "passes",
+            Box::new(|s| {
+                let mut p = s.records.first().copied().map(|end| coupling::PassSummary {
+                    pass: 1,
+                    end,
+                    broken: 0,
+                    reglued: 0,
+                });
+                s.passes.extend(p.take());
+            }),
+        ),
+        (
+            "rise.nxi",
+            Box::new(move |s| {
+                s.field = TemperatureField::Induction {
+                    t0: 60.0,
+                    rise: rise(1, 2),
+                    schedule: s.schedule,
+                    lead: 0.1,
+                    heated_passes: 1,
+                    surface: 0.03,
+                }
+            }),
+        ),
+        (
+            "rise.values",
+            Box::new(move |s| {
+                s.field = TemperatureField::Induction {
+                    t0: 60.0,
+                    rise: rise(10, 19),
+                    schedule: s.schedule,
+                    lead: 0.1,
+                    heated_passes: 1,
+                    surface: 0.03,
+                }
+            }),
+        ),
+        (
+            "field.heated_passes",
+            Box::new(move |s| {
+                s.field = TemperatureField::Induction {
+                    t0: 60.0,
+                    rise: rise(10, 20),
+                    schedule: s.schedule,
+                    lead: 0.1,
+                    heated_passes: u32::MAX,
+                    surface: 0.03,
+                }
+            }),
+        ),
+        (
+            "table.base.axis.n",
+            Box::new(|s| {
+                use coupling::cooling::{Axis, DepthTimeTable};
+                let axis = Axis {
+                    a0: 0.0,
+                    h1: 1.0,
+                    n1: 1,
+                    h2: 1.0,
+                    n: 1,
+                };
+                s.field = TemperatureField::Column {
+                    t0: 60.0,
+                    table: coupling::CoolingTable {
+                        base: DepthTimeTable {
+                            axis,
+                            depth: Axis { n: 2, ..axis },
+                            values: vec![60.0; 2],
+                            before: 60.0,
+                        },
+                        deposit: None,
+                    },
+                    schedule: s.schedule,
+                    lead: 0.1,
+                    heated_passes: 0,
+                    surface: 0.03,
+                    return_time: 1.0,
+                }
+            }),
+        ),
+    ];
+    for (field, edit) in &cases {
+        let mut state = good.clone();
+        edit(&mut state);
+        let world = dem_core::io::checkpoint::from_bytes(&bytes, "t").unwrap();
+        match CaseRun::resume(&sc, &sp, &g, state, world) {
+            Err(CouplingError::InvalidState { field: f, .. }) => {
+                assert_eq!(f, *field, "the error names the value edited")
+            }
+            Err(e) => panic!("{field}: refused with another error: {e}"),
+            Ok(_) => panic!("{field}: a corrupted state was accepted"),
+        }
+    }
+    // and the unedited state resumes
+    let world = dem_core::io::checkpoint::from_bytes(&bytes, "t").unwrap();
+    CaseRun::resume(&sc, &sp, &g, good, world).unwrap();
+}
+
+/// A record taken when no bond is intact has a NaN mean bond temperature; JSON writes
+/// it as `null`, and the state must read back (else the checkpoint of a run whose
+/// bonds have all broken could not be resumed).
+#[test]
+fn a_record_without_intact_bonds_survives_the_json_of_a_checkpoint() {
+    let (sc, sp, g) = setup();
+    let mut run = CaseRun::new(&sc, &case(60.0), &sp, &g).unwrap();
+    let first = run.measure().unwrap();
+    let mut state = run.state().clone();
+    state.records.push(first);
+    state.records.push(coupling::Record {
+        bond_temperature: f64::NAN,
+        ..first
+    });
+    let text = serde_json::to_string(&state).unwrap();
+    assert!(text.contains("\"bond_temperature\":null"));
+    let back: coupling::RunState = serde_json::from_str(&text).unwrap();
+    assert!(back.records.last().unwrap().bond_temperature.is_nan());
+    assert_eq!(back.records[0], state.records[0]);
+}

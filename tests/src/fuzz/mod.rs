@@ -24,7 +24,8 @@ mod targets;
 pub use checksum::{repair_checkpoint, repair_specimen};
 pub use mutate::mutate;
 pub use targets::{
-    checkpoint, cli, gmsh_ascii, gmsh_binary, gmsh_binary_input, mortar_params, scene, specimen,
+    ResumeFixture, checkpoint, cli, gmsh_ascii, gmsh_binary, gmsh_binary_input, mortar_params,
+    resume_fixture, resume_seeds, run_state, scene, specimen,
 };
 
 use std::alloc::System;
@@ -104,6 +105,11 @@ pub fn targets() -> Vec<Target> {
             name: "checkpoint",
             run: checkpoint,
             reads: "dem_core::io::checkpoint::from_bytes (binary v2 and JSON v1), checksums and lengths repaired",
+        },
+        Target {
+            name: "run_state",
+            run: run_state,
+            reads: "coupling::RunState JSON (`ihc run`'s run.json) resumed with a fixed world, three cycles and a record",
         },
         Target {
             name: "cli",

@@ -231,3 +231,140 @@ fn os_arg(b: &[u8]) -> std::ffi::OsString {
 fn os_arg(b: &[u8]) -> std::ffi::OsString {
     String::from_utf8_lossy(b).into_owned().into()
 }
+
+/// The fixed case that the `run_state` target resumes: a 4 × 2 × 2 lattice of 1 cm
+/// spheres ([`coupling::lattice::lattice_scene`]), two passes, stopped at `CUT` cycles
+/// (in the first pass's roll, after a record), and the world of that stop. The seeds
+/// are the run states of this stop ([`resume_seeds`]); the world stays as it was
+/// written, so every mutation reaches the state's own checks.
+pub struct ResumeFixture {
+    /// The scene.
+    pub scene: coupling::Scene,
+    /// The specimen.
+    pub specimen: pavement_gen::Specimen,
+    /// The stone geometry.
+    pub geometry: pavement_gen::StoneGeometry,
+    /// The world at the stop.
+    pub world: dem_core::World,
+    /// The run state at the stop.
+    pub state: coupling::RunState,
+}
+
+/// Cycles run before the fixture's stop.
+const CUT: u64 = 60;
+
+/// The fixture of the `run_state` target, built once (deterministic: the same bits
+/// on every machine, so the committed seeds match the world rebuilt here).
+pub fn resume_fixture() -> Result<&'static ResumeFixture, String> {
+    static FIXTURE: std::sync::OnceLock<Result<ResumeFixture, String>> = std::sync::OnceLock::new();
+    FIXTURE
+        .get_or_init(|| {
+            let e = |e: coupling::CouplingError| e.to_string();
+            let (scene, specimen, geometry) =
+                coupling::lattice::lattice_scene(4, 2, 2, 0.01).map_err(e)?;
+            let case = coupling::CaseScene {
+                name: "fuzz".into(),
+                t0: 100.0,
+                induction_rise: None,
+            };
+            let mut run = coupling::CaseRun::new(&scene, &case, &specimen, &geometry).map_err(e)?;
+            run.advance(CUT).map_err(e)?;
+            Ok(ResumeFixture {
+                world: run.world().clone(),
+                state: run.state().clone(),
+                scene,
+                specimen,
+                geometry,
+            })
+        })
+        .as_ref()
+        .map_err(Clone::clone)
+}
+
+/// The seeds of `run_state`: the fixture's state (uniform temperature) and the same
+/// stop with an induction field (a small rise table) and a column field (small base
+/// and deposit tables), each as `ihc run` writes it (`serde_json`), named.
+pub fn resume_seeds() -> Result<Vec<(&'static str, Vec<u8>)>, String> {
+    use coupling::cooling::{Axis, DepthTimeTable};
+    use coupling::{CoolingTable, RiseTable, TemperatureField};
+    let f = resume_fixture()?;
+    let json = |s: &coupling::RunState| serde_json::to_vec_pretty(s).map_err(|e| e.to_string());
+    let surface = f.specimen.box_size[2];
+    let schedule = f.state.schedule;
+    let mut induction = f.state.clone();
+    induction.field = TemperatureField::Induction {
+        t0: 100.0,
+        rise: RiseTable {
+            xi0: -0.05,
+            dxi: 0.025,
+            nxi: 5,
+            dd: 0.01,
+            nd: 3,
+            values: (0..15).map(|k| f64::from(k % 5) * 4.0).collect(),
+        },
+        schedule,
+        lead: 0.05,
+        heated_passes: 1,
+        surface,
+    };
+    let axis = |a0: f64, h1: f64, n1: usize, h2: f64, n: usize| Axis { a0, h1, n1, h2, n };
+    let mut column = f.state.clone();
+    column.field = TemperatureField::Column {
+        t0: 100.0,
+        table: CoolingTable {
+            base: DepthTimeTable {
+                axis: axis(0.0, 1.0, 3, 10.0, 5),
+                depth: axis(0.0, 0.005, 2, 0.01, 4),
+                values: (0..20).map(|k| 100.0 - f64::from(k)).collect(),
+                before: 100.0,
+            },
+            deposit: Some(DepthTimeTable {
+                axis: axis(-0.1, 0.05, 4, 0.5, 6),
+                depth: axis(0.0, 0.005, 2, 0.01, 4),
+                values: (0..24).map(|k| f64::from(k % 4)).collect(),
+                before: 0.0,
+            }),
+        },
+        schedule,
+        lead: 0.05,
+        heated_passes: 2,
+        surface,
+        return_time: 5.0,
+    };
+    Ok(vec![
+        ("uniform.json", json(&f.state)?),
+        ("induction.json", json(&induction)?),
+        ("column.json", json(&column)?),
+    ])
+}
+
+/// `ihc run --resume` on a run state (`run.json`'s `state`, the serde JSON of
+/// `coupling::RunState`) with the fixture's world ([`resume_fixture`]):
+/// `coupling::CaseRun::resume`, then three cycles and a record. An accepted state
+/// must come back from its own JSON as the same JSON (what the next checkpoint
+/// writes is what the next resume reads).
+pub fn run_state(bytes: &[u8]) -> Result<Verdict, Finding> {
+    let f = resume_fixture().map_err(Finding::Property)?;
+    let state: coupling::RunState = match serde_json::from_slice(bytes) {
+        Ok(s) => s,
+        Err(e) => return refused(e),
+    };
+    let mut run =
+        match coupling::CaseRun::resume(&f.scene, &f.specimen, &f.geometry, state, f.world.clone())
+        {
+            Ok(r) => r,
+            Err(e) => return refused(e),
+        };
+    if let Err(e) = run.advance(3).and_then(|_| run.measure()) {
+        return refused(e);
+    }
+    let once = serde_json::to_string(run.state())
+        .map_err(|e| Finding::Property(format!("the state does not serialise: {e}")))?;
+    let again = serde_json::from_str::<coupling::RunState>(&once)
+        .map_err(|e| e.to_string())
+        .and_then(|s| serde_json::to_string(&s).map_err(|e| e.to_string()));
+    property(again.as_deref() == Ok(once.as_str()), || {
+        format!("the state after resuming does not survive its own JSON: {again:?}")
+    })?;
+    Ok(Verdict::Accepted)
+}
