@@ -41,6 +41,11 @@ struct Header {
     box_size: [f64; 3],
 }
 
+/// Largest departure of a stored orientation's norm from 1 that is read: a written
+/// unit quaternion departs by a few 1e-16; 1e-9 also passes quaternions written with
+/// nine digits by another tool, and refuses anything that is not a rotation.
+const QUATERNION_TOLERANCE: f64 = 1.0e-9;
+
 fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for &b in bytes {
@@ -113,6 +118,28 @@ pub fn from_bytes(bytes: &[u8]) -> Result<Specimen> {
     }
     header.mix.validate()?;
     header.slab.validate()?;
+    if let StoneModel::Clumps { pebbles } = header.model
+        && !(1..=crate::scene::MAX_PEBBLES).contains(&pebbles)
+    {
+        return Err(PavementError::Format(format!(
+            "stone model: {pebbles} pebbles per clump (1 to {} allowed)",
+            crate::scene::MAX_PEBBLES
+        )));
+    }
+    if let Some(v) = header
+        .box_size
+        .iter()
+        .find(|v| !(v.is_finite() && **v > 0.0))
+    {
+        return Err(PavementError::Format(format!(
+            "box_size: {v} m (each side must be finite and > 0)"
+        )));
+    }
+    let classes = header
+        .mix
+        .gradation
+        .stone_classes(header.mix.cut_size_mm)?
+        .len();
     let mut stones = Vec::with_capacity(n);
     let mut origin = Vec::with_capacity(n);
     let mut orientation = Vec::with_capacity(n);
@@ -123,8 +150,35 @@ pub fn from_bytes(bytes: &[u8]) -> Result<Specimen> {
         let f: Vec<f64> = (0..9)
             .map(|j| f64::from_le_bytes(r[4 + 8 * j..12 + 8 * j].try_into().unwrap_or([0; 8])))
             .collect();
-        if f.iter().any(|x| !x.is_finite()) || f[0] <= 0.0 || f[1] <= 0.0 || shape >= 5 {
-            return Err(PavementError::Format(format!("stone {i}: invalid values")));
+        let fields = ["size", "volume", "x", "y", "z", "qw", "qi", "qj", "qk"];
+        if let Some(j) = f.iter().position(|x| !x.is_finite()) {
+            return Err(PavementError::Format(format!(
+                "stone {i}: {} = {} (must be finite)",
+                fields[j], f[j]
+            )));
+        }
+        if let Some(j) = (0..2).find(|&j| f[j] <= 0.0) {
+            return Err(PavementError::Format(format!(
+                "stone {i}: {} = {} (must be > 0)",
+                fields[j], f[j]
+            )));
+        }
+        if shape >= 5 {
+            return Err(PavementError::Format(format!(
+                "stone {i}: shape {shape} (the shapes of Fig. 3 are 0 to 4)"
+            )));
+        }
+        if class as usize >= classes {
+            return Err(PavementError::Format(format!(
+                "stone {i}: class {class} (the mix has {classes} stone classes)"
+            )));
+        }
+        // Written from a unit quaternion: its norm is 1 to rounding (a few 1e-16).
+        let norm = (f[5] * f[5] + f[6] * f[6] + f[7] * f[7] + f[8] * f[8]).sqrt();
+        if (norm - 1.0).abs() > QUATERNION_TOLERANCE {
+            return Err(PavementError::Format(format!(
+                "stone {i}: orientation quaternion of norm {norm} (must be a unit quaternion)"
+            )));
         }
         stones.push(Stone {
             class,

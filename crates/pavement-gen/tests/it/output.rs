@@ -110,3 +110,57 @@ fn compression_lowers_air_voids_and_fits_eq1() {
     let law: mortar_model::AirVoidLaw = serde_json::from_str(&c.law_json()).unwrap();
     assert_eq!(law, c.fit.law);
 }
+
+/// What the reader refuses beyond the framing, each with the stone and value named:
+/// a class the mix does not have, an orientation that is not a rotation, a box side
+/// that is not positive, a clump fidelity beyond `MAX_PEBBLES` (which would make the
+/// run fit thousands of pebbles per shape), a non-finite size. The files are written
+/// by `to_bytes` with a valid checksum, so only these checks can refuse them.
+#[test]
+fn a_specimen_file_with_values_no_packing_makes_is_refused_by_name() {
+    use dem_core::na::{Quaternion, UnitQuaternion};
+    use pavement_gen::Specimen;
+    let s = small(StoneModel::Spheres).specimen;
+    let classes = s
+        .mix
+        .gradation
+        .stone_classes(s.mix.cut_size_mm)
+        .unwrap()
+        .len();
+    let cases: Vec<(&str, Box<dyn Fn(&mut Specimen)>)> = vec![
+        (
+            "stone 1: class",
+            Box::new(move |s| s.stones[1].class = classes as u32),
+        ),
+        (
+            "stone 2: orientation quaternion of norm 2",
+            Box::new(|s| {
+                s.orientation[2] =
+                    UnitQuaternion::new_unchecked(Quaternion::new(2.0, 0.0, 0.0, 0.0))
+            }),
+        ),
+        ("box_size: 0 m", Box::new(|s| s.box_size[1] = 0.0)),
+        (
+            "65 pebbles",
+            Box::new(|s| s.model = StoneModel::Clumps { pebbles: 65 }),
+        ),
+        (
+            "stone 0: size = NaN",
+            Box::new(|s| s.stones[0].size = f64::NAN),
+        ),
+        (
+            "stone 3: volume = -1",
+            Box::new(|s| s.stones[3].volume = -1.0),
+        ),
+    ];
+    for (expected, edit) in &cases {
+        let mut bad = s.clone();
+        edit(&mut bad);
+        match from_bytes(&to_bytes(&bad).unwrap()) {
+            Err(PavementError::Format(m)) => assert!(m.contains(expected), "{expected}: {m}"),
+            other => panic!("{expected}: {other:?}"),
+        }
+    }
+    // the unedited specimen still reads
+    assert_eq!(from_bytes(&to_bytes(&s).unwrap()).unwrap(), s);
+}
