@@ -59,10 +59,10 @@ pub struct MeshEntry {
 /// of the features it has closed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MeshPair {
-    body: u32,
-    wall: u32,
+    pub(crate) body: u32,
+    pub(crate) wall: u32,
     coeff: Coefficients,
-    entries: Vec<MeshEntry>,
+    pub(crate) entries: Vec<MeshEntry>,
     retired_dissipated: f64,
     retired_wall_work: f64,
 }
@@ -94,7 +94,7 @@ impl MeshPair {
 /// sphere then wall (module docs).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct MeshContactSet {
-    pairs: Vec<MeshPair>,
+    pub(crate) pairs: Vec<MeshPair>,
     /// Force and torque of each candidate on its sphere this step; not saved.
     #[serde(skip)]
     pub(crate) out: Vec<ContactForce>,
@@ -183,6 +183,40 @@ impl MeshContactSet {
     }
 
     /// Rebuilds the per-body index and the force buffer for `n` bodies.
+    /// The consistency of a decoded set ([`crate::World`]'s checkpoint check): every
+    /// candidate joins a body of the `n` and a mesh wall of `walls`, sorted by
+    /// `(body, wall)` without repeats, with at most one entry per feature.
+    pub(crate) fn check_decoded(&self, n: usize, walls: &super::WallSet) -> Result<(), String> {
+        for (k, p) in self.pairs.iter().enumerate() {
+            let (i, w) = (p.body as usize, p.wall as usize);
+            if i >= n {
+                return Err(format!("mesh contact {k} names body {i} of {n} bodies"));
+            }
+            if !matches!(walls.try_get(w), Ok(super::WallKind::Mesh(_))) {
+                return Err(format!(
+                    "mesh contact {k} names wall {w}, not a mesh wall of the {} walls",
+                    walls.len()
+                ));
+            }
+            for (a, e) in p.entries.iter().enumerate() {
+                if p.entries[..a].iter().any(|f| f.feature == e.feature) {
+                    return Err(format!(
+                        "mesh contact {k} holds feature {:?} twice",
+                        e.feature
+                    ));
+                }
+            }
+        }
+        if self
+            .pairs
+            .windows(2)
+            .any(|w| [w[0].body, w[0].wall] >= [w[1].body, w[1].wall])
+        {
+            return Err("mesh contacts are not sorted by (body, wall) without repeats".into());
+        }
+        Ok(())
+    }
+
     pub(crate) fn index(&mut self, n: usize) {
         let mut start = vec![0u32; n + 1];
         for p in &self.pairs {

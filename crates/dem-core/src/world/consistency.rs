@@ -3,6 +3,15 @@
 //! another tool. Every length and index the engine relies on is checked here before
 //! the world is rebuilt ([`World::restore`]) or stepped, so that such a file is refused
 //! by name ([`crate::DemError::Checkpoint`]) instead of panicking at the first step.
+//!
+//! Checked: the material table's size; every per-body array's length, unique ids,
+//! materials in the table, positive radius, mass and inertia; both contact lists'
+//! lengths, indices, coefficient ids and order; the mesh-wall contact set's bodies,
+//! walls (mesh walls only), order and features; the bonds' lengths and bodies; the
+//! clumps' arrays, shapes, materials, pebble slots (as many as the shape's pebbles)
+//! and owners; the neighbour-list reference. Not checked: values the engine can step
+//! without an index going wrong (positions, velocities, histories), which the
+//! non-finite guards of a step watch instead.
 
 use super::World;
 use crate::body::FREE;
@@ -98,6 +107,7 @@ impl World {
                 return Err(format!("{name} are not sorted by pair without repeats"));
             }
         }
+        self.mesh_contacts.check_decoded(n, &self.walls)?;
         let bonds = &self.bonds;
         let nb = bonds.ids.len();
         same_len("bonds.bonds", bonds.bonds.len(), nb, "bonds")?;
@@ -150,6 +160,15 @@ impl World {
                     c.id[k], c.start[k]
                 ));
             }
+            let want = c.shapes[c.shape[k] as usize].len();
+            if end - c.start[k] as usize != want {
+                return Err(format!(
+                    "clump {} has {} pebble slots, its shape {} pebbles",
+                    c.id[k],
+                    end - c.start[k] as usize,
+                    want
+                ));
+            }
         }
         if c.start.first().is_some_and(|&s| s != 0) {
             return Err("the first clump's pebble slots do not start at 0".into());
@@ -168,5 +187,92 @@ impl World {
             ));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::clump::{ClumpBuilder, ClumpTemplate};
+    use crate::na::{Point3, Vector3};
+    use crate::wall::{MeshWall, WallKind};
+    use crate::{
+        BodyBuilder, ContactModel, LinearSpringDashpot, Material, MaterialTable, Params, World,
+        evaluate,
+    };
+
+    /// A sphere resting into a triangle-mesh floor (one mesh contact), a free sphere and
+    /// a two-pebble clump, evaluated once: a state with every list the checks cover.
+    fn world() -> World {
+        let m = Material::new(1.0e7, 0.3, 2600.0).unwrap();
+        let mut w = World::new(MaterialTable::new(vec![m]).unwrap());
+        let floor = MeshWall::new(
+            vec![
+                Point3::new(-1.0, -1.0, 0.0),
+                Point3::new(1.0, -1.0, 0.0),
+                Point3::new(0.0, 1.0, 0.0),
+            ],
+            vec![[0, 1, 2]],
+            0,
+        )
+        .unwrap();
+        w.add_wall(WallKind::Mesh(floor)).unwrap();
+        w.add_body(BodyBuilder::sphere(0.01).position(Point3::new(0.0, 0.0, 0.0099)))
+            .unwrap();
+        w.add_body(BodyBuilder::sphere(0.01).position(Point3::new(0.5, 0.5, 0.5)))
+            .unwrap();
+        let t = ClumpTemplate::from_spheres(
+            &[Point3::new(0.0, 0.0, 0.0), Point3::new(0.01, 0.0, 0.0)],
+            &[0.008, 0.008],
+        )
+        .unwrap();
+        let shape = w.add_clump_template(&t).unwrap();
+        w.add_clump(ClumpBuilder::new(shape).position(Point3::new(0.3, 0.0, 0.3)))
+            .unwrap();
+        let p = Params::new(
+            1.0e-6,
+            ContactModel::Linear(LinearSpringDashpot::hooke(1.0).unwrap()),
+        )
+        .unwrap()
+        .with_gravity(Vector3::new(0.0, 0.0, -9.81))
+        .unwrap();
+        evaluate(&p, &mut w).unwrap();
+        assert_eq!(w.mesh_contacts().len(), 1, "the sphere touches the floor");
+        w
+    }
+
+    /// Each edit is a state no run makes; each is refused by the check that guards it
+    /// (before these checks, the mesh ones panicked in `MeshContactSet::index` and the
+    /// clump one read pebbles past its shape), and the unedited world passes.
+    #[test]
+    fn each_inconsistency_is_named() {
+        assert_eq!(world().check_decoded(), Ok(()));
+        type Edit = fn(&mut World);
+        let cases: [(&str, Edit); 5] = [
+            ("mesh contact 0 names body 7", |w| {
+                w.mesh_contacts.pairs[0].body = 7
+            }),
+            ("not a mesh wall", |w| w.mesh_contacts.pairs[0].wall = 3),
+            ("sorted", |w| {
+                let p = w.mesh_contacts.pairs[0].clone();
+                w.mesh_contacts.pairs.push(p)
+            }),
+            ("twice", |w| {
+                let e = w.mesh_contacts.pairs[0].entries[0];
+                w.mesh_contacts.pairs[0].entries.push(e)
+            }),
+            ("has 1 pebble slots, its shape 2 pebbles", |w| {
+                // the two-pebble clump left with one slot
+                w.clumps.member.pop();
+                w.clumps.offset.pop();
+            }),
+        ];
+        for (expected, edit) in cases {
+            let mut w = world();
+            edit(&mut w);
+            match w.check_decoded() {
+                Err(m) => assert!(m.contains(expected), "{expected}: {m}"),
+                Ok(()) => panic!("{expected}: accepted"),
+            }
+        }
     }
 }
