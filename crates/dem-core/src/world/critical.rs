@@ -177,7 +177,7 @@ impl World {
                 if best.as_ref().is_none_or(|b| dt < b.0) {
                     best = Some((
                         dt,
-                        format!("the contacts of driven wall {k} (mass {} kg)", d.mass()),
+                        format!("the contacts of driven wall {k} (mass {:e} kg)", d.mass()),
                     ));
                 }
             }

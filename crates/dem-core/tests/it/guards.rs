@@ -234,3 +234,59 @@ fn a_runaway_body_names_the_body_and_step_and_the_checkpoint_survives() {
     intact(&path, at, &bytes);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A force-driven lid of 1 g above the stack, pulled upwards (away from the spheres,
+/// so no contact ever sees it) from step 25 by the largest finite force (`f64::MAX` N,
+/// as a controller fed a diverging error would set). Each half kick adds
+/// `F Δt/(2M)` ≈ 9e304 m/s to its speed; the step whose kick first overflows, found by
+/// repeating the kicks' arithmetic here, stops with the wall and step named, and the
+/// last checkpoint stays intact.
+#[test]
+fn a_driven_wall_whose_motion_overflows_names_the_wall_and_step() {
+    use dem_core::wall::{DrivenMotion, WallMotion};
+    let (dt, mass) = (1.0e-6, 1.0e-3);
+    let linear = ContactModel::Linear(LinearSpringDashpot::hooke(1.0).unwrap());
+    let (mut w, p) = stack(linear, dt);
+    let lid = PlaneWall::new(Point3::new(0.0, 0.0, 0.02), -Vector3::z(), 0).unwrap();
+    let motion = WallMotion::Driven(DrivenMotion::vertical(mass).unwrap());
+    let k = w.add_wall_with(WallKind::Plane(lid), motion).unwrap();
+    for _ in 0..25 {
+        step(&p, &mut w).unwrap();
+    }
+    w.set_wall_force(k, Vector3::new(0.0, 0.0, f64::MAX))
+        .unwrap();
+    // The kicks' arithmetic (`crate::wall::motion`): v += F_total·(Δt/2M), twice a step,
+    // with F_total = F + M g (M g is lost to rounding against f64::MAX).
+    let WallMotion::Driven(d) = w.walls().motion(k) else {
+        panic!("the lid is driven");
+    };
+    let (mut v, total) = (d.velocity().z, f64::MAX + mass * -9.81);
+    // The engine names a step by the evaluation that ends it (time `n Δt`), as the
+    // bond and Burgers guards do: the call that starts at step n fails as step n + 1.
+    let mut expected = w.steps() + 1;
+    loop {
+        v += total * (0.5 * dt / mass);
+        v += total * (0.5 * dt / mass);
+        if !v.is_finite() {
+            break;
+        }
+        expected += 1;
+    }
+    assert!(
+        expected > 1000,
+        "about 1000 steps of 1.8e305 m/s each: {expected}"
+    );
+    let dir = scratch("wall");
+    let path = dir.join("world.bin");
+    let (e, at, bytes) = run_to_failure(&p, &mut w, &path);
+    match e {
+        DemError::WallNonFinite { wall, step } => {
+            assert_eq!(wall, k);
+            assert_eq!(step, expected);
+        }
+        other => panic!("expected WallNonFinite, got {other:?}"),
+    }
+    assert_eq!(at, (expected - 1) / 10 * 10);
+    intact(&path, at, &bytes);
+    let _ = std::fs::remove_dir_all(&dir);
+}
