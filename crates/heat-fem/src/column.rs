@@ -472,7 +472,16 @@ impl Column {
                 }
             }
             let new = thomas(&lo, &di, &up, &r);
-            change = crate::transient::picard_change(&new, &guess, self.steps + 1, t1)?;
+            change = crate::transient::picard_change(&new, &guess).map_err(|dof| {
+                HeatError::NonFinite {
+                    step: self.steps + 1,
+                    time: t1,
+                    dof,
+                    point: [0.0, 0.0, self.z[dof]],
+                    cell: None,
+                    region: None,
+                }
+            })?;
             guess = new;
             if change < 1e-6 {
                 break;

@@ -61,15 +61,30 @@ pub enum HeatError {
         /// The value, W/m³.
         value: f64,
     },
-    /// A non-finite temperature appeared.
-    #[error("step {step} (t = {time} s): non-finite temperature at DOF {dof}")]
+    /// A non-finite temperature appeared, or a step's equation for it (its right-hand
+    /// side overflowed): the first such DOF (in DOF order), where it lies, and the first
+    /// cell (mesh order) holding it.
+    #[error(
+        "step {step} (t = {time} s): the temperature at DOF {dof}, ({}, {}, {}) m{}, is not finite",
+        point[0], point[1], point[2],
+        match (cell, region) {
+            (Some(c), Some(r)) => format!(", in cell {c} (region {r})"),
+            _ => String::new(),
+        }
+    )]
     NonFinite {
-        /// Step number.
+        /// Step number (1-based; 0 for the initial state).
         step: usize,
         /// Time, s.
         time: f64,
-        /// The DOF.
+        /// The DOF (a node of the mesh, or a P2 edge DOF; a node of a [`crate::Column`]).
         dof: usize,
+        /// The DOF's position, m (for a column: `(0, 0, depth)`).
+        point: [f64; 3],
+        /// The first cell in mesh order holding the DOF (`None` for a column).
+        cell: Option<usize>,
+        /// That cell's region tag.
+        region: Option<u32>,
     },
     /// An error of the finite-element core (mesh, assembly, solver).
     #[error(transparent)]
@@ -123,10 +138,20 @@ impl HeatError {
                 region,
                 value,
             },
-            HeatError::NonFinite { time, dof, .. } => HeatError::NonFinite {
+            HeatError::NonFinite {
+                time,
+                dof,
+                point,
+                cell,
+                region,
+                ..
+            } => HeatError::NonFinite {
                 step: at,
                 time,
                 dof,
+                point,
+                cell,
+                region,
             },
             e => e,
         }

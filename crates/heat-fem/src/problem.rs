@@ -374,6 +374,26 @@ impl HeatProblem {
         Ok(a)
     }
 
+    /// [`HeatError::NonFinite`] for DOF `dof` at `step` and `time`, naming its position
+    /// and the first cell (mesh order) that holds it, with that cell's region.
+    pub(crate) fn non_finite(&self, step: usize, time: f64, dof: usize) -> HeatError {
+        let p = self
+            .space
+            .dof_points()
+            .get(dof)
+            .map_or([f64::NAN; 3], |p| [p.x, p.y, p.z]);
+        let cell =
+            (0..self.space.mesh().n_cells()).find(|&c| self.space.cell_dofs(c).contains(&dof));
+        HeatError::NonFinite {
+            step,
+            time,
+            dof,
+            point: p,
+            cell,
+            region: cell.map(|c| self.space.mesh().regions()[c]),
+        }
+    }
+
     /// The boundary load `b_Γ(T)`: constant part plus `∫ h_r(T) T_sky v`.
     pub(crate) fn boundary_rhs(&self, t: &[f64]) -> Result<Vec<f64>> {
         let mut g = self.boundary_load.clone();
@@ -414,7 +434,7 @@ impl HeatProblem {
             Ok(f) if f.iter().all(|v| v.is_finite()) => return Ok(f),
             Ok(f) => {
                 let dof = f.iter().position(|v| !v.is_finite()).unwrap_or(0);
-                HeatError::NonFinite { step: 0, time, dof }
+                self.non_finite(0, time, dof)
             }
             Err(e @ fem_core::FemError::NonFinite { .. }) => HeatError::Fem(e),
             Err(e) => return Err(e.into()),
@@ -449,16 +469,32 @@ impl HeatProblem {
         })
     }
 
-    /// Solves `S x = r` with the Dirichlet values imposed by symmetric elimination.
+    /// Solves `S x = r` with the Dirichlet values imposed by symmetric elimination; a
+    /// right-hand side or solution that is not finite is refused as
+    /// [`HeatError::NonFinite`] at `step` and `time`, naming the DOF (the eliminated
+    /// system keeps every DOF's row, so the solver's index is the DOF).
     pub(crate) fn solve_with_dirichlet(
         &self,
         mut s: CscMatrix,
         mut r: Vec<f64>,
+        step: usize,
+        time: f64,
     ) -> Result<Vec<f64>> {
         let coupling = s.eliminate(&self.fixed);
         lift(&coupling, &self.fixed, &self.dirichlet, &mut r);
         let solver = LinearSolver::new(&s, self.solver)?;
-        Ok(solver.solve(&r)?)
+        solver
+            .solve(&r)
+            .map_err(|e| self.solver_error(e, step, time))
+    }
+
+    /// A linear solver's error as the heat problem's: a non-finite right-hand side or
+    /// solution names its DOF ([`HeatProblem::non_finite`]); anything else is passed on.
+    pub(crate) fn solver_error(&self, e: fem_core::FemError, step: usize, time: f64) -> HeatError {
+        match e {
+            fem_core::FemError::NonFinite { index, .. } => self.non_finite(step, time, index),
+            e => e.into(),
+        }
     }
 
     /// Total power of the volumetric source at time `t`, `∫ q dV` (W; W/m in 2D).
@@ -527,7 +563,7 @@ impl HeatProblem {
             };
             let mut r = self.boundary_rhs(&t)?;
             r.iter_mut().zip(&f).for_each(|(x, y)| *x += y);
-            let new = self.solve_with_dirichlet(a, r)?;
+            let new = self.solve_with_dirichlet(a, r, 0, time)?;
             let change = new
                 .iter()
                 .zip(&t)

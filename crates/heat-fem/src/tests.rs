@@ -922,3 +922,48 @@ fn a_source_turning_nan_stops_the_step_naming_the_cell_and_leaves_the_state() {
         );
     }
 }
+
+#[test]
+fn a_temperature_overflowing_in_a_step_names_the_dof_its_point_and_cell() {
+    // The mesh of the source test; right of x = 80 mm the initial state is 1e308 °C:
+    // finite (so accepted), but its mass term `M T / Δt` overflows in the first step,
+    // and the solve returns non-finite temperatures there. The error names the first
+    // such DOF, its position (right of 80 mm: the overflow cannot reach further in one
+    // solve without first making a DOF there non-finite) and the first cell holding it.
+    let mesh = Arc::new(generate::rectangle([0.0, 0.0], [0.1, 0.02], [10, 2], None).unwrap());
+    let space = Arc::new(FunctionSpace::new(mesh.clone(), Order::P1));
+    let bc = vec![Boundary::convection(generate::YMAX, 19.0, 20.0)];
+    let p = HeatProblem::new(space.clone(), mats(2.0, 2000.0, 1000.0), bc).unwrap();
+    let hot = FnField(|x: &Point3<f64>, _t: f64| if x.x > 0.08 { 1.0e308 } else { 20.0 });
+    let mut s = HeatSolver::new(p, Scheme::BackwardEuler, &hot, 0.0).unwrap();
+    let before = s.temperature().to_vec();
+    match s.step(1e-3) {
+        Err(HeatError::NonFinite {
+            step,
+            dof,
+            point,
+            cell,
+            region,
+            ..
+        }) => {
+            assert_eq!(step, 1);
+            let x = space.dof_points()[dof];
+            assert_eq!(point, [x.x, x.y, x.z]);
+            let first = (0..mesh.n_cells()).find(|&c| space.cell_dofs(c).contains(&dof));
+            assert_eq!(cell, first);
+            assert_eq!(region, Some(1));
+            // a DOF of the hot region, where the overflow arises
+            assert!(point[0] > 0.08, "{point:?}");
+            assert_eq!(before[dof], 1.0e308);
+        }
+        other => panic!("expected NonFinite, got {other:?}"),
+    }
+    // the refused step left the state as it was
+    assert_eq!(s.steps(), 0);
+    assert!(
+        s.temperature()
+            .iter()
+            .zip(&before)
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+    );
+}

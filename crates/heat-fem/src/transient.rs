@@ -131,11 +131,7 @@ impl HeatSolver {
                 *v = problem.dirichlet[i];
             }
             if !v.is_finite() {
-                return Err(HeatError::NonFinite {
-                    step: 0,
-                    time: t0,
-                    dof: i,
-                });
+                return Err(problem.non_finite(0, t0, i));
             }
         }
         Ok(HeatSolver {
@@ -292,7 +288,9 @@ impl HeatSolver {
                     })?;
                 lift(coupling, &p.fixed, &p.dirichlet, &mut r);
                 let mut x = guess.clone();
-                solver.solve_into(&r, &mut x)?;
+                solver
+                    .solve_into(&r, &mut x)
+                    .map_err(|e| p.solver_error(e, self.steps + 1, t1))?;
                 x
             } else {
                 let a = match &p.constant_operator {
@@ -308,9 +306,10 @@ impl HeatSolver {
                         value: 0.0,
                         reason: "mass and operator patterns differ",
                     })?;
-                p.solve_with_dirichlet(s, r)?
+                p.solve_with_dirichlet(s, r, self.steps + 1, t1)?
             };
-            change = picard_change(&new, &guess, self.steps + 1, t1)?;
+            change =
+                picard_change(&new, &guess).map_err(|dof| p.non_finite(self.steps + 1, t1, dof))?;
             guess = new;
             if !iterate || change < p.picard_tol {
                 break;
@@ -460,12 +459,12 @@ fn explicit_part(p: &HeatProblem, t: &[f64], time: f64) -> Result<Vec<f64>> {
     Ok(at.iter().zip(&b).map(|(x, y)| x - y).collect())
 }
 
-/// One Picard iterate's check, shared by the FE solver and the column: refuses a
-/// non-finite temperature (naming step, time and DOF) and returns the largest change
-/// from the previous iterate, K.
-pub(crate) fn picard_change(new: &[f64], guess: &[f64], step: usize, time: f64) -> Result<f64> {
+/// One Picard iterate's check, shared by the FE solver and the column: the largest
+/// change from the previous iterate, K, or the first DOF whose temperature is not
+/// finite (each caller names it: [`HeatProblem::non_finite`], the column's depth).
+pub(crate) fn picard_change(new: &[f64], guess: &[f64]) -> std::result::Result<f64, usize> {
     if let Some(i) = new.iter().position(|v| !v.is_finite()) {
-        return Err(HeatError::NonFinite { step, time, dof: i });
+        return Err(i);
     }
     Ok(new
         .iter()
