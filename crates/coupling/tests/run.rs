@@ -315,7 +315,8 @@ fn resume_refuses_a_corrupted_state_naming_the_value() {
         nd: 2,
         values: vec![1.0; values],
     };
-    let cases: Vec<(&str, Box<dyn Fn(&mut coupling::RunState)>)> = vec![
+    type Edit = Box<dyn Fn(&mut coupling::RunState)>;
+    let cases: Vec<(&str, Edit)> = vec![
         (
             "schedule.steps_per_pass",
             Box::new(|s| s.schedule.steps_per_pass = 0),

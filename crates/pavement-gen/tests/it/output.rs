@@ -127,7 +127,8 @@ fn a_specimen_file_with_values_no_packing_makes_is_refused_by_name() {
         .stone_classes(s.mix.cut_size_mm)
         .unwrap()
         .len();
-    let cases: Vec<(&str, Box<dyn Fn(&mut Specimen)>)> = vec![
+    type Edit = Box<dyn Fn(&mut Specimen)>;
+    let cases: Vec<(&str, Edit)> = vec![
         (
             "stone 1: class",
             Box::new(move |s| s.stones[1].class = classes as u32),
