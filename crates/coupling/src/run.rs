@@ -5,8 +5,9 @@
 //! of a physics pipeline's `step`; the run does no I/O (the command line writes
 //! outputs and checkpoints from [`CaseRun::state`]).
 //!
-//! **The drum** ([`dem_core::wall::CylinderWall`], axis `y`, radius `R`, as wide as the
-//! slab) is force-driven along `z` with the mass `M = m_wheel·W/W_wheel` under gravity
+//! **The drum** ([`dem_core::wall::CylinderWall`], or a faceted
+//! [`dem_core::wall::MeshWall::drum`] with [`crate::scene::RollerScene::drum_facets`];
+//! axis `y`, radius `R`, as wide as the slab) is force-driven along `z` with the mass `M = m_wheel·W/W_wheel` under gravity
 //! (it carries its weight on the slab), and kinematic along `x`: at rest during the first
 //! `settle_time` of each pass, then rolling at `v` with spin `v/R` about `+y` (no slip:
 //! the lowest point of the drum is at rest), or turning freely under the contact
@@ -28,8 +29,8 @@ use crate::measure::{Record, air_voids, mean_coordination, surface_height};
 use crate::scene::{CaseScene, HeatModel, Scene};
 use crate::temperature::{PassSchedule, TemperatureField};
 use dem_core::bond::GapRule;
-use dem_core::na::{Point3, Vector3};
-use dem_core::wall::{CylinderWall, DrivenMotion, WallMotion};
+use dem_core::na::{Point3, UnitQuaternion, Vector3};
+use dem_core::wall::{CylinderWall, DrivenMotion, MeshWall, WallMotion};
 use dem_core::{
     ContactHistories, ContactModel, Damping, LinearSpringDashpot, Params, WallKind, World,
     evaluate, step,
@@ -316,15 +317,21 @@ impl CaseRun {
         let x_end = (1.0 - scene.roller.margin) * l;
         let z0 = drum_height_at(&world, x_start, r) + CLEARANCE;
         let drum_mass = scene.roller.drum_mass(w);
-        let drum = CylinderWall::new(Point3::new(x_start, 0.5 * w, z0), Vector3::y(), r, w, 0)?;
+        let centre = Point3::new(x_start, 0.5 * w, z0);
+        let drum = match scene.roller.drum_facets {
+            0 => WallKind::Cylinder(CylinderWall::new(centre, Vector3::y(), r, w, 0)?),
+            n => WallKind::Mesh(
+                MeshWall::drum(Point3::origin(), Vector3::y(), r, w, n as usize, 1, 0)?
+                    .with_pose(centre, UnitQuaternion::identity())?,
+            ),
+        };
         let mut motion = drum_motion(scene, drum_mass)?;
         if scene.roller.free_spin {
             // A solid drum: I = M R²/2 (the paper's shell is thin; the inertia only
             // matters while the spin adapts at the start of a pass).
             motion = motion.with_free_spin(0.5 * drum_mass * r * r)?;
         }
-        let drum_index =
-            world.add_wall_with(WallKind::Cylinder(drum), WallMotion::Driven(motion))?;
+        let drum_index = world.add_wall_with(drum, WallMotion::Driven(motion))?;
         // Time step from the critical one, with a placeholder field (the bonds'
         // stiffness enters; their temperature is the case's T0 at set-up).
         let probe = Arc::new(TemperatureField::Uniform { t0: case.t0 });
@@ -661,13 +668,18 @@ impl RunState {
             "must equal the state's dt",
         )?;
         self.field.validate(scene.roller.passes)?;
-        let drum_ok = matches!(world.walls().try_get(self.drum), Ok(WallKind::Cylinder(_)))
-            && matches!(world.walls().motion(self.drum), WallMotion::Driven(_));
+        let kind_ok = match world.walls().try_get(self.drum) {
+            Ok(WallKind::Cylinder(_)) => scene.roller.drum_facets == 0,
+            Ok(WallKind::Mesh(_)) => scene.roller.drum_facets > 0,
+            _ => false,
+        };
+        let drum_ok = kind_ok && matches!(world.walls().motion(self.drum), WallMotion::Driven(_));
         state(
             "drum",
             self.drum as f64,
             drum_ok,
-            "must be the index of a driven cylinder wall of the world",
+            "must be the index of a driven drum wall of the world, of the scene's kind \
+             (roller.drum_facets)",
         )?;
         state(
             "drum_mass",

@@ -120,6 +120,15 @@ pub struct RollerScene {
     /// (docs/speed-accuracy-compaction.md), while 5 ms already holds the drum up.
     #[serde(default)]
     pub damping_time: f64,
+    /// The drum's surface: 0 (default) the analytic cylinder
+    /// ([`dem_core::wall::CylinderWall`]); `N` (3 to 4096) a faceted shell of `N` flat
+    /// facets around its axis with their corners on the circle of radius `R`
+    /// ([`dem_core::wall::MeshWall::drum`]: two triangles per facet, closed by its end
+    /// caps), as
+    /// the paper's PFC3D drum is a polyhedral shell. The facets lie inside the circle
+    /// by at most the sagitta `R(1 − cos(π/N))` (0.6 mm for `R` = 0.5 m and `N` = 64).
+    #[serde(default)]
+    pub drum_facets: u32,
 }
 
 impl Default for RollerScene {
@@ -136,6 +145,7 @@ impl Default for RollerScene {
             settle_time: 0.01,
             free_spin: false,
             damping_time: 0.02,
+            drum_facets: 0,
         }
     }
 }
@@ -530,6 +540,13 @@ impl Scene {
         in_range("roller.margin", r.margin, 0.0, 0.45, "must be in [0, 0.45]")?;
         non_negative("roller.settle_time", r.settle_time)?;
         non_negative("roller.damping_time", r.damping_time)?;
+        if !(r.drum_facets == 0 || (3..=4096).contains(&r.drum_facets)) {
+            return Err(CouplingError::InvalidParameter {
+                field: "roller.drum_facets",
+                value: f64::from(r.drum_facets),
+                reason: "must be 0 (the analytic drum) or 3 to 4096 facets",
+            });
+        }
         let m = &self.mortar;
         m.law.validate()?;
         non_negative("mortar.modulus_floor", m.modulus_floor)?;

@@ -108,11 +108,49 @@ pub fn pvd(stem: &str, times: &[f64]) -> String {
     s
 }
 
-/// The drum as a surface of `n = 72` quads around its axis (its curved face).
+/// A triangle mesh wall in its world pose (`x = o + Q x_b`).
+fn mesh_vtu(m: &dem_core::wall::MeshWall) -> String {
+    let (o, q) = (m.origin(), m.rotation());
+    let tris = m.triangles();
+    let mut s = String::new();
+    header(&mut s, m.vertices().len(), tris.len());
+    s.push_str("<Points>\n");
+    floats(
+        &mut s,
+        "position",
+        3,
+        m.vertices().iter().flat_map(|v| {
+            let x = o + q * v;
+            [x.x, x.y, x.z]
+        }),
+    );
+    s.push_str("</Points>\n<Cells>\n");
+    ints(
+        &mut s,
+        "Int64",
+        "connectivity",
+        tris.iter().flat_map(|t| t.map(u64::from)),
+    );
+    ints(
+        &mut s,
+        "Int64",
+        "offsets",
+        (1..=tris.len() as u64).map(|k| 3 * k),
+    );
+    ints(&mut s, "UInt8", "types", std::iter::repeat_n(5, tris.len()));
+    s.push_str("</Cells>\n");
+    footer(&mut s);
+    s
+}
+
+/// The drum as a surface: the analytic drum as `n = 72` quads around its axis (its
+/// curved face), a faceted drum as its own triangles in their world pose.
 pub fn drum_vtu(run: &CaseRun) -> String {
     let w = run.world();
-    let WallKind::Cylinder(c) = w.walls().get(run.state().drum) else {
-        return String::new();
+    let c = match w.walls().get(run.state().drum) {
+        WallKind::Cylinder(c) => c,
+        WallKind::Mesh(m) => return mesh_vtu(m),
+        WallKind::Plane(_) => return String::new(),
     };
     let n = 72usize;
     let (o, r, half) = (c.centre(), c.radius(), 0.5 * c.width());

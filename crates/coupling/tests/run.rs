@@ -104,8 +104,31 @@ fn one_and_two_threads_give_the_same_bits() {
 
 #[test]
 fn the_drum_carries_its_weight_and_rolls_at_the_set_speed() {
+    check_drum(0);
+}
+
+/// The faceted drum of `roller.drum_facets` (48 flat facets around) passes the same
+/// checks: it carries its weight and its centre advances as prescribed, and its VTK
+/// is its own 192 triangles (two per facet, and the two end caps of 48 each).
+#[test]
+fn the_faceted_drum_carries_its_weight_and_rolls_at_the_set_speed() {
+    let run = check_drum(48);
+    let vtu = coupling::vtk::drum_vtu(&run);
+    assert!(
+        vtu.contains("NumberOfCells=\"192\""),
+        "{}",
+        &vtu[..300.min(vtu.len())]
+    );
+    assert!(matches!(
+        run.world().walls().get(run.state().drum),
+        dem_core::WallKind::Mesh(_)
+    ));
+}
+
+fn check_drum(facets: u32) -> CaseRun {
     use dem_core::wall::WallMotion;
     let (mut sc, sp, g) = setup();
+    sc.roller.drum_facets = facets;
     // A long rest: the drum's vertical mode is damped only by the contact dashpots of
     // light stones, so it rings for a while; the mean over 0.5 s averages it out.
     sc.roller.settle_time = 1.0;
@@ -160,6 +183,7 @@ fn the_drum_carries_its_weight_and_rolls_at_the_set_speed() {
         "{} vs {want}",
         x1 - x0
     );
+    run
 }
 
 #[test]
