@@ -61,6 +61,17 @@ pub enum MassKind {
     Lumped,
 }
 
+/// Which terms of the surface conditions a surface matrix holds.
+#[derive(Debug, Clone, Copy)]
+enum SurfaceTerms {
+    /// `h` only: constant, assembled once.
+    Convection,
+    /// `h_r(T)` only: assembled per Picard iteration.
+    Radiation,
+    /// Both (full reassembly, or a temperature-dependent conductivity).
+    Both,
+}
+
 /// A transient heat-conduction problem on a function space.
 #[derive(Clone)]
 pub struct HeatProblem {
@@ -79,6 +90,12 @@ pub struct HeatProblem {
     pub(crate) linear: bool,
     /// `K + R_conv` when linear.
     pub(crate) constant_operator: Option<CscMatrix>,
+    /// `K + R_conv`, the part of the operator that does not depend on `T`, when every
+    /// conductivity is constant (with radiation the operator is this plus `R_rad(T)`).
+    pub(crate) fixed_operator: Option<CscMatrix>,
+    /// Whether a nonlinear step reassembles the whole operator and factorises afresh at
+    /// every Picard iteration ([`HeatProblem::with_full_reassembly`]).
+    pub(crate) full_reassembly: bool,
     /// `∫ h T_air v + ∫ q_s v` (constant part of the boundary load).
     pub(crate) boundary_load: Vec<f64>,
     pub(crate) min_cell_size: f64,
@@ -159,6 +176,8 @@ impl HeatProblem {
             pattern: mass0,
             linear,
             constant_operator: None,
+            fixed_operator: None,
+            full_reassembly: false,
             boundary_load: vec![],
             min_cell_size,
             capacity_varies,
@@ -225,12 +244,38 @@ impl HeatProblem {
             }
         }
         self.boundary_load = g;
+        let constant_k = self
+            .materials
+            .values()
+            .all(|m| !m.conductivity.is_nonlinear());
+        self.fixed_operator = if constant_k {
+            let zeros = vec![0.0; n];
+            let mut a = self.pattern.zeros_like();
+            self.add_conduction_matrix(&zeros, &mut a)?;
+            self.add_surface_matrix(&zeros, &mut a, SurfaceTerms::Convection)?;
+            Some(a)
+        } else {
+            None
+        };
         self.constant_operator = if self.linear {
-            Some(self.operator_matrix(&vec![0.0; n])?)
+            self.fixed_operator.clone()
         } else {
             None
         };
         Ok(())
+    }
+
+    /// The same problem with every Picard iteration of a nonlinear step reassembling the
+    /// whole operator `A(T) = K(T) + R(T)` and factorising it afresh (`true`), instead of
+    /// the default (`false`): with constant conductivities only the radiation matrix
+    /// `R_rad(T)` is assembled per iteration, added to the fixed `K + R_conv` assembled
+    /// once, and the factor's symbolic analysis (ordering, elimination tree) is kept
+    /// across iterations and steps, only its numeric values recomputed. Both give the
+    /// same temperatures to rounding; the switch exists to measure the saving (bench
+    /// `heat-radiation-reassembly`) and as a fallback.
+    pub fn with_full_reassembly(mut self, full: bool) -> HeatProblem {
+        self.full_reassembly = full;
+        self
     }
 
     /// The same problem with a volumetric heat source `q(x, t)`, W/m³, moving at
@@ -319,12 +364,28 @@ impl HeatProblem {
         self.min_cell_size
     }
 
-    /// `A(T) = K(T) + R(T)`.
+    /// `A(T) = K(T) + R(T)`: with constant conductivities the fixed `K + R_conv` plus
+    /// the radiation matrix at `t` (unless [`HeatProblem::with_full_reassembly`]), else
+    /// every part assembled at `t`.
     pub(crate) fn operator_matrix(&self, t: &[f64]) -> Result<CscMatrix> {
-        let mats = &self.materials;
-        let deg = 2 * (self.space.order().degree() - 1) + if self.linear { 0 } else { 2 };
+        if let (Some(fixed), false) = (&self.fixed_operator, self.full_reassembly) {
+            let mut a = fixed.clone();
+            self.add_surface_matrix(t, &mut a, SurfaceTerms::Radiation)?;
+            return Ok(a);
+        }
         let mut a = self.pattern.zeros_like();
-        assembly::add_cell_matrix(&self.space, deg, &mut a, |cv, a| {
+        self.add_conduction_matrix(t, &mut a)?;
+        self.add_surface_matrix(t, &mut a, SurfaceTerms::Both)?;
+        Ok(a)
+    }
+
+    /// Adds the conduction matrix `K(T)_ij = ∫ k(T) ∇φ_i·∇φ_j` at `t` to `a` (exact
+    /// quadrature for a constant `k`, two degrees more for a `k(T)`).
+    fn add_conduction_matrix(&self, t: &[f64], a: &mut CscMatrix) -> Result<()> {
+        let mats = &self.materials;
+        let varies = mats.values().any(|m| m.conductivity.is_nonlinear());
+        let deg = 2 * (self.space.order().degree() - 1) + if varies { 2 } else { 0 };
+        assembly::add_cell_matrix(&self.space, deg, a, |cv, a| {
             let n = cv.n;
             let k = &mats[&cv.region].conductivity;
             for q in 0..cv.weights.len() {
@@ -343,7 +404,17 @@ impl HeatProblem {
                 }
             }
         })?;
-        let fdeg = 2 * self.space.order().degree() + if self.linear { 0 } else { 2 };
+        Ok(())
+    }
+
+    /// Adds the surface matrix `∫ (h + h_r(T)) φ_i φ_j dS` of the surface conditions to
+    /// `a`, its convection part, its radiation part, or both (`terms`): `h` is exact at
+    /// degree `2p`, `h_r(T) = εσ(T_K² + T_sky²)(T_K + T_sky)` (eq. of
+    /// [`crate::boundary::radiation_coefficient`]) takes two degrees more.
+    fn add_surface_matrix(&self, t: &[f64], a: &mut CscMatrix, terms: SurfaceTerms) -> Result<()> {
+        let radiation = !matches!(terms, SurfaceTerms::Convection);
+        let convection = !matches!(terms, SurfaceTerms::Radiation);
+        let fdeg = 2 * self.space.order().degree() + if radiation { 2 } else { 0 };
         for b in &self.boundaries {
             if let Boundary::Surface {
                 tag,
@@ -353,9 +424,14 @@ impl HeatProblem {
                 ..
             } = *b
             {
-                add_facet_matrix(&self.space, tag, fdeg, &mut a, |fv, out| {
+                let h = if convection { h } else { 0.0 };
+                let rad = radiation && emissivity > 0.0;
+                if h == 0.0 && !rad {
+                    continue;
+                }
+                add_facet_matrix(&self.space, tag, fdeg, a, |fv, out| {
                     for q in 0..fv.weights.len() {
-                        let hr = if emissivity > 0.0 {
+                        let hr = if rad {
                             radiation_coefficient(emissivity, fv.value_at(t, q), sky)
                         } else {
                             0.0
@@ -371,7 +447,7 @@ impl HeatProblem {
                 })?;
             }
         }
-        Ok(a)
+        Ok(())
     }
 
     /// [`HeatError::NonFinite`] for DOF `dof` at `step` and `time`, naming its position

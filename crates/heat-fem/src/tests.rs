@@ -967,3 +967,61 @@ fn a_temperature_overflowing_in_a_step_names_the_dof_its_point_and_cell() {
             .all(|(a, b)| a.to_bits() == b.to_bits())
     );
 }
+
+#[test]
+fn reassembling_only_the_radiation_matrix_gives_the_full_reassemblys_temperatures() {
+    // A 100 x 20 mm section heated from inside under a radiating, convecting top
+    // (ε = 0.9, h = 10): the split operator (fixed K + R_conv, R_rad(T) per iteration,
+    // the factor's symbolic analysis reused) against the whole operator reassembled and
+    // factorised afresh at every iteration. Both iterate to the same Picard fixed point
+    // (tolerance 1e-11 K), so they agree to 1e-8 K; a split that dropped the radiation
+    // (a heat loss of ~ 4 εσT³ ΔT ≈ 8 W/(m² K) at 150 °C, as large as h) would differ
+    // by kelvins.
+    let mesh = Arc::new(generate::rectangle([0.0, 0.0], [0.1, 0.02], [20, 8], None).unwrap());
+    let space = Arc::new(FunctionSpace::new(mesh, Order::P2));
+    let bc = vec![Boundary::Surface {
+        tag: generate::YMAX,
+        h: 10.0,
+        air: 20.0,
+        emissivity: 0.9,
+        sky: 0.0,
+    }];
+    let src = Arc::new(FnField(
+        |p: &Point3<f64>, _t: f64| {
+            if p.x < 0.05 { 2.0e6 } else { 0.0 }
+        },
+    ));
+    let build = |bc: Vec<Boundary>| {
+        HeatProblem::new(space.clone(), mats(1.5, 2200.0, 900.0), bc)
+            .unwrap()
+            .with_source(src.clone(), 0.0)
+            .unwrap()
+            .with_picard(1e-11, 100)
+            .unwrap()
+    };
+    let problem = build(bc);
+    let run = |problem: &HeatProblem, full: bool| {
+        let p = problem.clone().with_full_reassembly(full);
+        let mut s = HeatSolver::new(p, Scheme::BackwardEuler, &Constant(100.0), 0.0).unwrap();
+        for _ in 0..10 {
+            s.step(5.0).unwrap();
+        }
+        s.temperature().to_vec()
+    };
+    let (split, full) = (run(&problem, false), run(&problem, true));
+    let worst = split
+        .iter()
+        .zip(&full)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-8, "largest difference {worst} K");
+    // the radiation matters here: the same run without it is over a kelvin away
+    let convection = vec![Boundary::convection(generate::YMAX, 10.0, 20.0)];
+    let no_rad = run(&build(convection), false);
+    let gap = split
+        .iter()
+        .zip(&no_rad)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(gap > 1.0, "radiation changes the field by {gap} K");
+}

@@ -98,6 +98,10 @@ pub struct HeatSolver {
     explicit: Option<Vec<f64>>,
     /// Factorised system of a linear problem, keyed by (mass factor, θ) bits.
     cached: Option<((u64, u64), LinearSolver, CscMatrix)>,
+    /// The factor of the last Picard iteration of a nonlinear problem: every iteration
+    /// has the same pattern, so its symbolic analysis is kept and only the numeric
+    /// factor recomputed ([`LinearSolver::refactor`]).
+    nonlinear: Option<LinearSolver>,
 }
 
 impl std::fmt::Debug for HeatSolver {
@@ -143,6 +147,7 @@ impl HeatSolver {
             t_prev: None,
             explicit: None,
             cached: None,
+            nonlinear: None,
         })
     }
 
@@ -297,7 +302,7 @@ impl HeatSolver {
                     Some(a) => a.clone(),
                     None => p.operator_matrix(&guess)?,
                 };
-                let s = mass_now
+                let mut s = mass_now
                     .as_ref()
                     .unwrap_or(&p.mass)
                     .lin_comb(cm / dt, theta, &a)
@@ -306,7 +311,29 @@ impl HeatSolver {
                         value: 0.0,
                         reason: "mass and operator patterns differ",
                     })?;
-                p.solve_with_dirichlet(s, r, self.steps + 1, t1)?
+                if p.full_reassembly {
+                    p.solve_with_dirichlet(s, r, self.steps + 1, t1)?
+                } else {
+                    // Same elimination as `solve_with_dirichlet`; the factor's symbolic
+                    // analysis is the previous iteration's (every iteration and step
+                    // has the pattern of `p.pattern`).
+                    let coupling = s.eliminate(&p.fixed);
+                    lift(&coupling, &p.fixed, &p.dirichlet, &mut r);
+                    match &mut self.nonlinear {
+                        Some(solver) => solver.refactor(&s)?,
+                        None => self.nonlinear = Some(LinearSolver::new(&s, p.solver)?),
+                    }
+                    let solver = self.nonlinear.as_ref().ok_or(HeatError::InvalidParameter {
+                        field: "cache",
+                        value: 0.0,
+                        reason: "missing factor",
+                    })?;
+                    let mut x = guess.clone();
+                    solver
+                        .solve_into(&r, &mut x)
+                        .map_err(|e| p.solver_error(e, self.steps + 1, t1))?;
+                    x
+                }
             };
             change =
                 picard_change(&new, &guess).map_err(|dof| p.non_finite(self.steps + 1, t1, dof))?;

@@ -51,6 +51,12 @@ pub fn cases() -> Vec<Case> {
             bench_speed_accuracy,
         ),
         b(
+            "heat-radiation-reassembly",
+            "heat-fem",
+            "120 s of induction heating of the lift (the paper's heating time; a coil footprint of 1 MW/m³ decaying over 2 cm depth) under a convecting and radiating surface (h = 10 W/m²K, ε = 0.9), P1 tetrahedra, backward Euler at 2 s: the radiation matrix alone reassembled per Picard iteration with the factor's symbolic analysis kept, against the whole operator reassembled and factorised afresh; 1 and 2 threads, the temperatures compared.",
+            bench_radiation_reassembly,
+        ),
+        b(
             "field-sampling",
             "fem-core",
             "Evaluations per second of a P2 temperature field at 1e5 cached points (the DEM coupling's per-cycle sampling), against uncached point location.",
@@ -886,6 +892,102 @@ fn bench_assembly(ctx: &Context) -> Result<Vec<Row>, CaseError> {
             );
         }
     }
+    Ok(rows)
+}
+
+/// `heat-radiation-reassembly` (the case's summary). Full: 40 × 20 × 18 cells over
+/// 0.4 × 0.2 × 0.18 m (16,359 DOFs); quick: 10 × 5 × 6.
+fn bench_radiation_reassembly(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let n = if ctx.full() { [40, 20, 18] } else { [10, 5, 6] };
+    let (top, depth) = (0.18, 0.02);
+    let mesh = Arc::new(
+        generate::cuboid([0.0, 0.0, 0.0], [0.4, 0.2, top], n, None).map_err(ferr("mesh"))?,
+    );
+    let space = Arc::new(FunctionSpace::new(mesh, Order::P1));
+    let bc = vec![Boundary::Surface {
+        tag: generate::ZMAX,
+        h: 10.0,
+        air: 20.0,
+        emissivity: 0.9,
+        sky: 0.0,
+    }];
+    // The coil parked over the middle: 1 MW/m³ under a 0.2 × 0.1 m footprint, decaying
+    // as exp(−d/2 cm) with the depth d (the skin depth's order in the mix).
+    let src = Arc::new(FnField(move |p: &Point3<f64>, _t: f64| {
+        let inside = (p.x - 0.2).abs() < 0.1 && (p.y - 0.1).abs() < 0.05;
+        if inside {
+            1.0e6 * (-(top - p.z) / depth).exp()
+        } else {
+            0.0
+        }
+    }));
+    let materials = BTreeMap::from([(
+        1,
+        Material::new(1.5, 2200.0, 900.0).map_err(err("material"))?,
+    )]);
+    let problem = HeatProblem::new(space.clone(), materials, bc)
+        .map_err(err("problem"))?
+        .with_source(src, 0.0)
+        .map_err(err("source"))?;
+    let mut rows = vec![Row::measured("dofs", space.n_dofs() as f64, "1")];
+    let (dt, steps) = (2.0, 60);
+    let mut fields = Vec::new();
+    for &th in &ctx.threads {
+        let p = pool(th)?;
+        for (tag, full) in [("split", false), ("full", true)] {
+            let problem = problem.clone().with_full_reassembly(full);
+            let (secs, iterations, t) = p.install(|| -> Result<_, CaseError> {
+                let t0 = std::time::Instant::now();
+                let mut s = HeatSolver::new(problem, Scheme::BackwardEuler, &Constant(60.0), 0.0)
+                    .map_err(err("solver"))?;
+                let mut iterations = 0;
+                for _ in 0..steps {
+                    iterations += s.step(dt).map_err(err("step"))?.iterations;
+                }
+                Ok((
+                    t0.elapsed().as_secs_f64(),
+                    iterations,
+                    s.temperature().to_vec(),
+                ))
+            })?;
+            rows.push(Row::measured(&format!("heating_s_{tag}"), secs, "s").with_threads(th));
+            rows.push(
+                Row::measured(&format!("picard_iterations_{tag}"), iterations as f64, "1")
+                    .with_threads(th),
+            );
+            fields.push((th, tag, secs, t));
+        }
+        let split = fields.iter().rev().find(|f| f.0 == th && f.1 == "split");
+        let full = fields.iter().rev().find(|f| f.0 == th && f.1 == "full");
+        if let (Some(a), Some(b)) = (split, full) {
+            rows.push(Row::measured("speedup_split_over_full", b.2 / a.2, "1").with_threads(th));
+        }
+    }
+    let surface_max = fields
+        .first()
+        .map_or(f64::NAN, |f| f.3.iter().copied().fold(f64::MIN, f64::max));
+    rows.push(Row::measured("max_temperature_split", surface_max, "C"));
+    // The two paths reach the same Picard fixed point (tolerance 1e-6 K per iteration):
+    // their fields differ by at most a few times that.
+    let worst = fields
+        .iter()
+        .flat_map(|a| fields.iter().map(move |b| (a, b)))
+        .map(|(a, b)| {
+            a.3.iter()
+                .zip(&b.3)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max);
+    rows.push(Row::checked(
+        "max_difference_between_paths",
+        worst,
+        "K",
+        crate::record::Check::Absolute {
+            reference: 0.0,
+            tolerance: 1e-5,
+        },
+    ));
     Ok(rows)
 }
 
