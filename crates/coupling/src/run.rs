@@ -647,8 +647,9 @@ impl CaseRun {
 
 impl RunState {
     /// Checks a state read from a checkpoint against the `scene` and the `world` it is
-    /// resumed with: a step `dt` finite, > 0, the schedule's and at most the world's
-    /// critical step; a valid schedule and field ([`PassSchedule::validate`],
+    /// resumed with: a step `dt` finite, > 0 and the schedule's (a step above the
+    /// critical one is refused by the engine when the run continues,
+    /// [`dem_core::DemError::TimeStepAboveCritical`]); a valid schedule and field ([`PassSchedule::validate`],
     /// [`TemperatureField::validate`]); the drum a driven cylinder of the world; a
     /// finite drum mass > 0, rest height, air voids in [0, 1] and frame times; as many
     /// pass summaries as the world's cycle count has closed. The error names the value
@@ -701,21 +702,14 @@ impl RunState {
         }
         let closed =
             (world.steps() / self.schedule.steps_per_pass).min(u64::from(scene.roller.passes));
+        // A step above the world's critical step is the engine's to refuse, by name, at
+        // the first neighbour-list build of the resumed run (`TimeStepPolicy::Refuse`):
+        // the same check as an uninterrupted run's, so none is repeated here.
         state(
             "passes",
             self.passes.len() as f64,
             self.passes.len() as u64 == closed,
             "must hold one summary per pass the world's cycle count has closed",
-        )?;
-        // The step must be one the world can take: the critical step of its stiffest
-        // contact at the state's temperatures (the bonds' stiffness enters it).
-        let params = params_for(scene, Arc::new(self.field.clone()), self.dt, world)?;
-        let critical = world.estimate_critical_timestep(&params);
-        state(
-            "dt",
-            self.dt,
-            self.dt <= critical,
-            "must not exceed the world's critical time step",
         )
     }
 }

@@ -351,14 +351,6 @@ fn resume_refuses_a_corrupted_state_naming_the_value() {
         ),
         ("dt", Box::new(|s| s.dt = f64::NAN)),
         ("schedule.dt", Box::new(|s| s.schedule.dt *= 2.0)),
-        (
-            "dt",
-            Box::new(|s| {
-                // a step a thousand times the one set up: beyond the critical step
-                s.dt *= 1.0e3;
-                s.schedule.dt = s.dt;
-            }),
-        ),
         ("drum", Box::new(|s| s.drum = 99)),
         ("drum_mass", Box::new(|s| s.drum_mass = -1.0)),
         ("rest_z", Box::new(|s| s.rest_z = Some(f64::INFINITY))),
@@ -457,6 +449,17 @@ fn resume_refuses_a_corrupted_state_naming_the_value() {
             Err(e) => panic!("{field}: refused with another error: {e}"),
             Ok(_) => panic!("{field}: a corrupted state was accepted"),
         }
+    }
+    // A step a thousand times the one set up is beyond the critical step: the engine
+    // refuses it by name as the resumed run continues, as it would in any run.
+    let mut fast = good.clone();
+    fast.dt *= 1.0e3;
+    fast.schedule.dt = fast.dt;
+    let world = dem_core::io::checkpoint::from_bytes(&bytes, "t").unwrap();
+    let mut run = CaseRun::resume(&sc, &sp, &g, fast, world).unwrap();
+    match run.advance(1) {
+        Err(CouplingError::Dem(dem_core::DemError::TimeStepAboveCritical { .. })) => {}
+        other => panic!("a step above the critical one: {other:?}"),
     }
     // and the unedited state resumes
     let world = dem_core::io::checkpoint::from_bytes(&bytes, "t").unwrap();
