@@ -269,9 +269,10 @@ impl HeatProblem {
     /// whole operator `A(T) = K(T) + R(T)` and factorising it afresh (`true`), instead of
     /// the default (`false`): with constant conductivities only the radiation matrix
     /// `R_rad(T)` is assembled per iteration, added to the fixed `K + R_conv` assembled
-    /// once, and the factor's symbolic analysis (ordering, elimination tree) is kept
-    /// across iterations and steps, only its numeric values recomputed. Both give the
-    /// same temperatures to rounding; the switch exists to measure the saving (bench
+    /// once; with a constant capacity too, the step iterates by the chord iteration on a
+    /// kept factor ([`crate::transient`] module docs), else each new factor reuses the
+    /// symbolic analysis. Both reach the same fixed point within the Picard tolerance
+    /// (`with_picard`); the switch exists to measure the saving (bench
     /// `heat-radiation-reassembly`) and as a fallback.
     pub fn with_full_reassembly(mut self, full: bool) -> HeatProblem {
         self.full_reassembly = full;

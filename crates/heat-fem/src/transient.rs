@@ -25,6 +25,19 @@
 //! error estimate `e = max|T_{Δt/2} − T_{Δt}| / (2^p − 1)` (`p` the order); the step is
 //! accepted when `e ≤ tol` (keeping the two half steps) and the next one is
 //! `Δt·clamp(0.9 (tol/e)^{1/(p+1)}, 0.2, 5)`.
+//!
+//! **The chord iteration.** When the only nonlinearity is surface radiation (constant
+//! conductivities and capacities), a step solves `S(T) T = r(T)` with
+//! `S = c_m M/Δt + θA(T)` by the chord (simplified Newton) iteration
+//! `T_{k+1} = T_k + S*⁻¹ (r(T_k) − S(T_k) T_k)` (Kelley 1995, §5.4), where `S*` is a
+//! factor of `S` at an earlier iterate, kept across iterations and steps: each
+//! iteration costs the radiation matrix, two sparse products and the triangular
+//! solves, not a factorisation. `S*` is refreshed at the current iterate when `c_m/Δt`
+//! or `θ` change, every `CHORD_REFRESH` (5) iterations of a step, and whenever a
+//! correction shrinks by less than half (then the iteration is Picard's). Its fixed
+//! point is Picard's: the same tolerance on the correction ends both.
+//! [`HeatProblem::with_full_reassembly`] restores Picard with the whole operator
+//! reassembled and factorised at every iteration.
 
 use crate::error::{HeatError, Result};
 use crate::history::TemperatureHistory;
@@ -98,10 +111,12 @@ pub struct HeatSolver {
     explicit: Option<Vec<f64>>,
     /// Factorised system of a linear problem, keyed by (mass factor, θ) bits.
     cached: Option<((u64, u64), LinearSolver, CscMatrix)>,
-    /// The factor of the last Picard iteration of a nonlinear problem: every iteration
-    /// has the same pattern, so its symbolic analysis is kept and only the numeric
-    /// factor recomputed ([`LinearSolver::refactor`]).
-    nonlinear: Option<LinearSolver>,
+    /// The factor of a nonlinear problem's iteration matrix, keyed by (mass factor, θ)
+    /// bits: the chord iteration's fixed factor (constant capacity), or the last Picard
+    /// iteration's (temperature-dependent capacity). Every iteration has the same
+    /// pattern, so a new factor reuses the symbolic analysis
+    /// ([`LinearSolver::refactor`]).
+    nonlinear: Option<((u64, u64), LinearSolver)>,
 }
 
 impl std::fmt::Debug for HeatSolver {
@@ -240,6 +255,7 @@ impl HeatSolver {
         let f1 = p.source_rhs(t1).map_err(|e| e.at_step(self.steps + 1))?;
         let mut guess = self.t.clone();
         let mut change = f64::INFINITY;
+        let mut prev_change = f64::INFINITY;
         let mut it = 0;
         let iterate = !p.linear || variable;
         let mut mass_now: Option<CscMatrix> = None;
@@ -311,30 +327,53 @@ impl HeatSolver {
                         value: 0.0,
                         reason: "mass and operator patterns differ",
                     })?;
+                let key = ((cm / dt).to_bits(), theta.to_bits());
                 if p.full_reassembly {
                     p.solve_with_dirichlet(s, r, self.steps + 1, t1)?
+                } else if !variable && p.fixed_operator.is_some() {
+                    // The chord iteration (module docs): the correction of the residual
+                    // R(T*) = r(T*) − S(T*) T* through a kept factor of S, refreshed
+                    // when (c_m, θ) change and every CHORD_REFRESH iterations of a step.
+                    let mut res = r;
+                    let (mut mt, mut at) = (vec![0.0; n], vec![0.0; n]);
+                    p.mass.mul_vec_sym(&guess, &mut mt);
+                    a.mul_vec_sym(&guess, &mut at);
+                    for i in 0..n {
+                        res[i] -= cm / dt * mt[i] + theta * at[i];
+                        if p.fixed[i] {
+                            // the iterate holds the Dirichlet values: no correction
+                            res[i] = 0.0;
+                        }
+                    }
+                    let fresh = self.nonlinear.as_ref().is_some_and(|(k, _)| *k == key);
+                    // the last correction shrank by less than half: the kept factor is
+                    // too far from S(T*), so take a Picard step with a fresh one
+                    let slow = it > 2 && change > 0.5 * prev_change;
+                    if !fresh || slow || (it > 1 && (it - 1).is_multiple_of(CHORD_REFRESH)) {
+                        s.eliminate(&p.fixed);
+                        refactor_into(&mut self.nonlinear, key, &s, p.solver)?;
+                    }
+                    let solver = factor_of(&self.nonlinear)?;
+                    let mut d = vec![0.0; n];
+                    solver
+                        .solve_into(&res, &mut d)
+                        .map_err(|e| p.solver_error(e, self.steps + 1, t1))?;
+                    guess.iter().zip(&d).map(|(t, d)| t + d).collect()
                 } else {
                     // Same elimination as `solve_with_dirichlet`; the factor's symbolic
                     // analysis is the previous iteration's (every iteration and step
                     // has the pattern of `p.pattern`).
                     let coupling = s.eliminate(&p.fixed);
                     lift(&coupling, &p.fixed, &p.dirichlet, &mut r);
-                    match &mut self.nonlinear {
-                        Some(solver) => solver.refactor(&s)?,
-                        None => self.nonlinear = Some(LinearSolver::new(&s, p.solver)?),
-                    }
-                    let solver = self.nonlinear.as_ref().ok_or(HeatError::InvalidParameter {
-                        field: "cache",
-                        value: 0.0,
-                        reason: "missing factor",
-                    })?;
+                    refactor_into(&mut self.nonlinear, key, &s, p.solver)?;
                     let mut x = guess.clone();
-                    solver
+                    factor_of(&self.nonlinear)?
                         .solve_into(&r, &mut x)
                         .map_err(|e| p.solver_error(e, self.steps + 1, t1))?;
                     x
                 }
             };
+            prev_change = change;
             change =
                 picard_change(&new, &guess).map_err(|dof| p.non_finite(self.steps + 1, t1, dof))?;
             guess = new;
@@ -484,6 +523,41 @@ fn explicit_part(p: &HeatProblem, t: &[f64], time: f64) -> Result<Vec<f64>> {
     let f = p.source_rhs(time)?;
     b.iter_mut().zip(&f).for_each(|(x, y)| *x += y);
     Ok(at.iter().zip(&b).map(|(x, y)| x - y).collect())
+}
+
+/// Iterations of the chord iteration within a step between refreshes of its factor: a
+/// factor from a few iterations back still contracts (the radiation part of `S` is a
+/// small share of `c_m M/Δt + θK`), and a refresh after five bounds the slowdown when
+/// it does not.
+const CHORD_REFRESH: usize = 5;
+
+/// Factorises `s` into `slot` under `key`, reusing the symbolic analysis of the factor
+/// already there (every iteration matrix has the problem's pattern).
+fn refactor_into(
+    slot: &mut Option<((u64, u64), LinearSolver)>,
+    key: (u64, u64),
+    s: &CscMatrix,
+    options: fem_core::SolverOptions,
+) -> Result<()> {
+    match slot {
+        Some((k, solver)) => {
+            solver.refactor(s)?;
+            *k = key;
+        }
+        None => *slot = Some((key, LinearSolver::new(s, options)?)),
+    }
+    Ok(())
+}
+
+/// The factor in `slot`.
+fn factor_of(slot: &Option<((u64, u64), LinearSolver)>) -> Result<&LinearSolver> {
+    slot.as_ref()
+        .map(|(_, s)| s)
+        .ok_or(HeatError::InvalidParameter {
+            field: "cache",
+            value: 0.0,
+            reason: "missing factor",
+        })
 }
 
 /// One Picard iterate's check, shared by the FE solver and the column: the largest
