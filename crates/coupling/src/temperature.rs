@@ -189,13 +189,19 @@ impl TemperatureField {
     /// deposit per heated pass at every sample) and a finite return time ≥ 0. The
     /// error names the field.
     pub fn validate(&self, passes: u32) -> Result<()> {
-        let heated = |n: u32| {
+        // What the coil-driven fields share: T0, the schedule, the lead, the heated
+        // passes and the surface.
+        let moving = |t0: f64, schedule: &PassSchedule, lead: f64, heated: u32, surface: f64| {
+            state_finite("field.t0", t0)?;
+            schedule.validate()?;
+            state_finite("field.lead", lead)?;
             state(
                 "field.heated_passes",
-                f64::from(n),
-                n <= passes,
+                f64::from(heated),
+                heated <= passes,
                 "must not exceed the scene's roller.passes",
-            )
+            )?;
+            state_finite("field.surface", surface)
         };
         match self {
             TemperatureField::Uniform { t0 } => state_finite("field.t0", *t0),
@@ -207,12 +213,8 @@ impl TemperatureField {
                 heated_passes,
                 surface,
             } => {
-                state_finite("field.t0", *t0)?;
                 rise.validate()?;
-                schedule.validate()?;
-                state_finite("field.lead", *lead)?;
-                heated(*heated_passes)?;
-                state_finite("field.surface", *surface)
+                moving(*t0, schedule, *lead, *heated_passes, *surface)
             }
             TemperatureField::Column {
                 t0,
@@ -223,12 +225,8 @@ impl TemperatureField {
                 surface,
                 return_time,
             } => {
-                state_finite("field.t0", *t0)?;
                 table.validate()?;
-                schedule.validate()?;
-                state_finite("field.lead", *lead)?;
-                heated(*heated_passes)?;
-                state_finite("field.surface", *surface)?;
+                moving(*t0, schedule, *lead, *heated_passes, *surface)?;
                 state(
                     "field.return_time",
                     *return_time,

@@ -331,13 +331,23 @@ fn resume_refuses_a_corrupted_state_naming_the_value() {
     run.advance(run.total_cycles() / 4).unwrap();
     let good = run.state().clone();
     let bytes = world_bits(&run);
-    let rise = |nxi: usize, values: usize| coupling::RiseTable {
-        xi0: -0.1,
-        dxi: 0.01,
-        nxi,
-        dd: 0.01,
-        nd: 2,
-        values: vec![1.0; values],
+    // An induction field with a rise table of `nxi` × 2 nodes holding `values` values.
+    let induction = |s: &mut coupling::RunState, nxi: usize, values: usize, heated: u32| {
+        s.field = TemperatureField::Induction {
+            t0: 60.0,
+            rise: coupling::RiseTable {
+                xi0: -0.1,
+                dxi: 0.01,
+                nxi,
+                dd: 0.01,
+                nd: 2,
+                values: vec![1.0; values],
+            },
+            schedule: s.schedule,
+            lead: 0.1,
+            heated_passes: heated,
+            surface: 0.03,
+        }
     };
     type Edit = Box<dyn Fn(&mut coupling::RunState)>;
     let cases: Vec<(&str, Edit)> = vec![
@@ -359,53 +369,21 @@ fn resume_refuses_a_corrupted_state_naming_the_value() {
         (
             "passes",
             Box::new(|s| {
-                let mut p = s.records.first().copied().map(|end| coupling::PassSummary {
+                // a summary of a pass the world has not closed yet
+                let first = s.records.first().copied();
+                s.passes.extend(first.map(|end| coupling::PassSummary {
                     pass: 1,
                     end,
                     broken: 0,
                     reglued: 0,
-                });
-                s.passes.extend(p.take());
+                }));
             }),
         ),
-        (
-            "rise.nxi",
-            Box::new(move |s| {
-                s.field = TemperatureField::Induction {
-                    t0: 60.0,
-                    rise: rise(1, 2),
-                    schedule: s.schedule,
-                    lead: 0.1,
-                    heated_passes: 1,
-                    surface: 0.03,
-                }
-            }),
-        ),
-        (
-            "rise.values",
-            Box::new(move |s| {
-                s.field = TemperatureField::Induction {
-                    t0: 60.0,
-                    rise: rise(10, 19),
-                    schedule: s.schedule,
-                    lead: 0.1,
-                    heated_passes: 1,
-                    surface: 0.03,
-                }
-            }),
-        ),
+        ("rise.nxi", Box::new(move |s| induction(s, 1, 2, 1))),
+        ("rise.values", Box::new(move |s| induction(s, 10, 19, 1))),
         (
             "field.heated_passes",
-            Box::new(move |s| {
-                s.field = TemperatureField::Induction {
-                    t0: 60.0,
-                    rise: rise(10, 20),
-                    schedule: s.schedule,
-                    lead: 0.1,
-                    heated_passes: u32::MAX,
-                    surface: 0.03,
-                }
-            }),
+            Box::new(move |s| induction(s, 10, 20, u32::MAX)),
         ),
         (
             "table.base.axis.n",

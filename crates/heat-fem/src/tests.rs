@@ -862,13 +862,29 @@ fn a_sharp_capacity_peak_with_steps_far_too_long_is_reported_not_converged() {
     assert!(t > 10.0 && t < 60.0, "surface {t}");
 }
 
+/// The section of the guard tests: 10 x 2 squares of 10 mm split into triangles
+/// (100 x 20 mm), P1, convection on top.
+fn guard_section() -> (Arc<fem_core::Mesh>, Arc<FunctionSpace>, Vec<Boundary>) {
+    let mesh = Arc::new(generate::rectangle([0.0, 0.0], [0.1, 0.02], [10, 2], None).unwrap());
+    let space = Arc::new(FunctionSpace::new(mesh.clone(), Order::P1));
+    (
+        mesh,
+        space,
+        vec![Boundary::convection(generate::YMAX, 19.0, 20.0)],
+    )
+}
+
+/// Whether two fields hold the same bits.
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 #[test]
 fn a_source_turning_nan_stops_the_step_naming_the_cell_and_leaves_the_state() {
     // 10 x 2 squares of 10 mm split into triangles; from t = 3.5 ms the source is NaN
     // right of x = 80 mm (a grid line, so every quadrature point of a cell is on one
     // side): step 4 (t = 4 ms at dt = 1 ms) is the first to see it.
-    let mesh = Arc::new(generate::rectangle([0.0, 0.0], [0.1, 0.02], [10, 2], None).unwrap());
-    let space = Arc::new(FunctionSpace::new(mesh.clone(), Order::P1));
+    let (mesh, space, bc) = guard_section();
     let src = Arc::new(FnField(|p: &Point3<f64>, t: f64| {
         if t > 0.0035 && p.x > 0.08 {
             f64::NAN
@@ -876,7 +892,6 @@ fn a_source_turning_nan_stops_the_step_naming_the_cell_and_leaves_the_state() {
             1.0e5
         }
     }));
-    let bc = vec![Boundary::convection(generate::YMAX, 19.0, 20.0)];
     let p = HeatProblem::new(space, mats(2.0, 2000.0, 1000.0), bc)
         .unwrap()
         .with_source(src, 0.0)
@@ -914,12 +929,7 @@ fn a_source_turning_nan_stops_the_step_naming_the_cell_and_leaves_the_state() {
         // the refused step changed nothing: the run can be saved or resumed from step 3
         assert_eq!(s.steps(), 3);
         assert_eq!(s.time().to_bits(), time.to_bits());
-        assert!(
-            s.temperature()
-                .iter()
-                .zip(&before)
-                .all(|(a, b)| a.to_bits() == b.to_bits())
-        );
+        assert!(same_bits(s.temperature(), &before));
     }
 }
 
@@ -930,9 +940,7 @@ fn a_temperature_overflowing_in_a_step_names_the_dof_its_point_and_cell() {
     // and the solve returns non-finite temperatures there. The error names the first
     // such DOF, its position (right of 80 mm: the overflow cannot reach further in one
     // solve without first making a DOF there non-finite) and the first cell holding it.
-    let mesh = Arc::new(generate::rectangle([0.0, 0.0], [0.1, 0.02], [10, 2], None).unwrap());
-    let space = Arc::new(FunctionSpace::new(mesh.clone(), Order::P1));
-    let bc = vec![Boundary::convection(generate::YMAX, 19.0, 20.0)];
+    let (mesh, space, bc) = guard_section();
     let p = HeatProblem::new(space.clone(), mats(2.0, 2000.0, 1000.0), bc).unwrap();
     let hot = FnField(|x: &Point3<f64>, _t: f64| if x.x > 0.08 { 1.0e308 } else { 20.0 });
     let mut s = HeatSolver::new(p, Scheme::BackwardEuler, &hot, 0.0).unwrap();
@@ -960,12 +968,7 @@ fn a_temperature_overflowing_in_a_step_names_the_dof_its_point_and_cell() {
     }
     // the refused step left the state as it was
     assert_eq!(s.steps(), 0);
-    assert!(
-        s.temperature()
-            .iter()
-            .zip(&before)
-            .all(|(a, b)| a.to_bits() == b.to_bits())
-    );
+    assert!(same_bits(s.temperature(), &before));
 }
 
 #[test]

@@ -201,17 +201,26 @@ struct CaseOutcome {
     finished: bool,
 }
 
-fn bar(total: u64, quiet: bool, name: &str) -> ProgressBar {
+/// A progress bar of `total` steps drawn with the indicatif `template` (hidden when
+/// `quiet`), shared by `ihc run` and `ihc pack`.
+pub(crate) fn progress_bar(total: u64, quiet: bool, template: &str) -> ProgressBar {
     if quiet {
         return ProgressBar::hidden();
     }
     let b = ProgressBar::new(total);
     b.set_style(
-        ProgressStyle::with_template(
-            "{prefix:>6} [{bar:32}] {percent:>3}% {pos}/{len} cycles, {elapsed} elapsed, ETA {eta}  {msg}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar())
-        .progress_chars("=> "),
+        ProgressStyle::with_template(template)
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    b
+}
+
+fn bar(total: u64, quiet: bool, name: &str) -> ProgressBar {
+    let b = progress_bar(
+        total,
+        quiet,
+        "{prefix:>6} [{bar:32}] {percent:>3}% {pos}/{len} cycles, {elapsed} elapsed, ETA {eta}  {msg}",
     );
     b.set_prefix(name.to_string());
     b

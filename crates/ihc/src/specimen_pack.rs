@@ -8,8 +8,7 @@
 //! scale, overlaps, mean overlap, kinetic energy) and `summary.json` (the
 //! [`PackReport`]), which is also printed.
 
-use crate::compaction::write_atomic;
-use indicatif::{ProgressBar, ProgressStyle};
+use crate::compaction::{progress_bar, write_atomic};
 use pavement_gen::{PackReport, PackScene, StoneModel};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -58,19 +57,11 @@ pub fn run(request: &PackRequest) -> Result<PackReport, PackFailure> {
     let fail = |e: String| PackFailure::Run(e);
     write_atomic(&out.join("scene.toml"), scene.to_toml().as_bytes()).map_err(fail)?;
     let stages = scene.pack.stages as u64 + 1;
-    let pb = if request.quiet {
-        ProgressBar::hidden()
-    } else {
-        let b = ProgressBar::new(stages);
-        b.set_style(
-            ProgressStyle::with_template(
-                "pack [{bar:24}] stage {pos}/{len}, {elapsed} elapsed  {msg}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-        );
-        b
-    };
+    let pb = progress_bar(
+        stages,
+        request.quiet,
+        "pack [{bar:24}] stage {pos}/{len}, {elapsed} elapsed  {msg}",
+    );
     let mut progress = String::from("stage,step,scale,overlaps,mean_overlap,kinetic_energy_J\n");
     let t = Instant::now();
     let packed = scene
