@@ -142,8 +142,11 @@ fn cargo() -> Command {
 }
 
 fn ci(root: &Path) -> Result<(), u8> {
+    let target = target_dir(root);
+    let prune = on_ci_machine();
     for (label, args, env) in CI_STEPS {
         eprintln!("==> {label}: cargo {}", args.join(" "));
+        eprintln!("    {}", disk_report(&target));
         let mut cmd = cargo();
         cmd.current_dir(root).args(*args);
         for (k, v) in *env {
@@ -161,9 +164,92 @@ fn ci(root: &Path) -> Result<(), u8> {
             );
             api(root, &[])?;
         }
+        if prune && PRUNED_AFTER.contains(label) {
+            prune_build_outputs(&target, label);
+        }
     }
+    eprintln!("    {}", disk_report(&target));
     eprintln!("==> all checks passed");
     Ok(())
+}
+
+/// The steps after which `.ci/run` deletes the build outputs in `<target>/debug`: no
+/// later step reuses them. Clippy's metadata, the test build and the docs' metadata are
+/// each built for one step only (clippy's driver, the test profile, rustdoc's check all
+/// hash differently), and `cargo package` verifies every crate from its archive with a
+/// fresh dependency build of its own. Kept, they add up: a full CI run grew the target
+/// directory to 3.3 GB (0.75 GB after clippy, 1.7 GB after the tests, 3.3 GB after the
+/// package step), more than the CI machine had free once (`No space left on device` in
+/// the package step). Pruned, the largest step sets the peak. `<target>/doc` (read by
+/// the API check) and `<target>/package` (read by the publish rehearsal) stay.
+const PRUNED_AFTER: &[&str] = &["clippy", "tests", "docs"];
+
+/// True on the CI machine (`CI` set to anything but `false` or empty, as `.ci/run` is
+/// invoked): only there are build outputs pruned between steps. A developer's local
+/// `cargo xtask ci` keeps them, so that a second run is fast.
+fn on_ci_machine() -> bool {
+    std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "false" && v != "0")
+}
+
+/// Deletes `<target>/debug` after the step `label` (see [`PRUNED_AFTER`]) and says how
+/// much it freed. The running xtask binary lives there too: Linux keeps a running
+/// file's inode until it exits, and no later step starts it again.
+fn prune_build_outputs(target: &Path, label: &str) {
+    let debug = target.join("debug");
+    let bytes = tree_bytes(&debug);
+    match std::fs::remove_dir_all(&debug) {
+        Ok(()) => eprintln!(
+            "    pruned {} after {label}: {:.2} GB",
+            debug.display(),
+            bytes as f64 / 1e9
+        ),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => eprintln!("    warning: could not prune {}: {e}", debug.display()),
+    }
+}
+
+/// Bytes of the regular files under `dir` (symbolic links not followed), 0 when absent.
+fn tree_bytes(dir: &Path) -> u64 {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return 0;
+    };
+    entries
+        .filter_map(Result::ok)
+        .map(|e| match e.path().symlink_metadata() {
+            Ok(m) if m.is_dir() => tree_bytes(&e.path()),
+            Ok(m) if m.is_file() => m.len(),
+            _ => 0,
+        })
+        .sum()
+}
+
+/// One line for the log: the target directory's size and the free space of its file
+/// system (from `df -Pk`, when there is a `df`), so that a full disk shows in the log
+/// of the step it stops.
+fn disk_report(target: &Path) -> String {
+    let used = tree_bytes(target) as f64 / 1e9;
+    let probe = if target.exists() {
+        target
+    } else {
+        target.parent().unwrap_or(target)
+    };
+    let free = Command::new("df")
+        .arg("-Pk")
+        .arg(probe)
+        .output()
+        .ok()
+        .and_then(|o| String::from_utf8(o.stdout).ok())
+        .and_then(|text| df_available_kib(&text))
+        .map_or_else(
+            || "free space unknown".to_owned(),
+            |kib| format!("{:.2} GB free", kib as f64 * 1024.0 / 1e9),
+        );
+    format!("disk: target {used:.2} GB, {free}")
+}
+
+/// The `Available` column (KiB) of the last line of `df -Pk` output.
+fn df_available_kib(text: &str) -> Option<u64> {
+    text.lines().nth(1)?.split_whitespace().nth(3)?.parse().ok()
 }
 
 /// Removes cargo's unpacked copies of the workspace's own crates from earlier package runs.
@@ -378,8 +464,31 @@ fn run(mut cmd: Command, label: &str) -> Result<(), u8> {
 
 #[cfg(test)]
 mod tests {
-    use super::remove_unpacked_members;
+    use super::{df_available_kib, remove_unpacked_members, tree_bytes};
     use std::path::PathBuf;
+
+    /// POSIX `df -Pk` output: the fourth field of the second line, in KiB.
+    #[test]
+    fn df_output_gives_the_available_kib() {
+        let text = "Filesystem     1024-blocks     Used Available Capacity Mounted on\n\
+                    /dev/vda         263174212 38000000 57671680      40% /\n";
+        assert_eq!(df_available_kib(text), Some(57_671_680));
+        assert_eq!(df_available_kib("Filesystem only\n"), None);
+        assert_eq!(df_available_kib(""), None);
+    }
+
+    /// The bytes of the files of a small tree, nested, counted once each.
+    #[test]
+    fn tree_bytes_sums_nested_files() {
+        let dir = std::env::temp_dir().join(format!("xtask-tree-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("a").join("b")).unwrap();
+        std::fs::write(dir.join("x"), [0u8; 100]).unwrap();
+        std::fs::write(dir.join("a").join("y"), [0u8; 20]).unwrap();
+        std::fs::write(dir.join("a").join("b").join("z"), [0u8; 3]).unwrap();
+        assert_eq!(tree_bytes(&dir), 123);
+        assert_eq!(tree_bytes(&dir.join("absent")), 0);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     /// Only the workspace's own crates in local (host-less) registries go; crates.io's
     /// copies, other crates, and a member name that is merely a prefix stay.
