@@ -136,6 +136,77 @@ impl ContactModel {
     }
 }
 
+/// The constant table of a list being built from an old list's entries and new ones
+/// (the contact-list merge of every neighbour rebuild, the spatial sort).
+///
+/// An entry carried over from the old list brings its old table slot
+/// ([`Interner::carried`]): the first use copies the constants into the new table,
+/// later uses reuse that slot through an index, with no hashing; the old table's
+/// entries were distinct, so the copies are too. Constants computed afresh
+/// ([`Interner::fresh`]) are looked up by bit pattern in a hash map.
+///
+/// Whether the map also holds the carried constants depends on the old table: when it
+/// is small against its list (`8·table ≤ entries + 64`: a monodisperse or few-material
+/// scene, where sharing pays) every distinct constant goes through the map, so a fresh
+/// entry equal to a carried one shares its slot and the table stays as small as the
+/// distinct values. When nearly every entry had its own constants (a polydisperse bed:
+/// the radii differ pair by pair), hashing all of them at every rebuild cost more than
+/// the rest of the merge together (15 ms of a 20 ms rebuild of 57,000 contacts,
+/// sampled), and sharing would save little: the map then holds the fresh constants
+/// only, and a fresh entry equal to a carried one gets a slot of its own. Either way
+/// every entry reads the constants it was given; only the table's layout differs.
+pub(crate) struct Interner<'a> {
+    old: &'a [Coefficients],
+    /// New slot of each old slot, `u32::MAX` until first used.
+    remap: Vec<u32>,
+    table: Vec<Coefficients>,
+    index: crate::fast_hash::FastMap<[u64; 8], u32>,
+    /// Whether carried constants go through `index` (see the type's docs).
+    share_carried: bool,
+}
+
+impl<'a> Interner<'a> {
+    /// An interner over the old list's `table`, for a list of about `entries` entries.
+    pub(crate) fn new(old: &'a [Coefficients], entries: usize) -> Interner<'a> {
+        Interner {
+            old,
+            remap: vec![u32::MAX; old.len()],
+            table: Vec::new(),
+            index: Default::default(),
+            share_carried: 8 * old.len() <= entries + 64,
+        }
+    }
+
+    /// The slot of constants computed afresh.
+    pub(crate) fn fresh(&mut self, c: &Coefficients) -> u32 {
+        let table = &mut self.table;
+        *self.index.entry(ContactList::key(c)).or_insert_with(|| {
+            table.push(*c);
+            (table.len() - 1) as u32
+        })
+    }
+
+    /// The slot of the constants in the old table's slot `old_id`.
+    pub(crate) fn carried(&mut self, old_id: u32) -> u32 {
+        let o = old_id as usize;
+        if self.remap[o] == u32::MAX {
+            let c = self.old[o];
+            self.remap[o] = if self.share_carried {
+                self.fresh(&c)
+            } else {
+                self.table.push(c);
+                (self.table.len() - 1) as u32
+            };
+        }
+        self.remap[o]
+    }
+
+    /// The table built.
+    pub(crate) fn finish(self) -> Vec<Coefficients> {
+        self.table
+    }
+}
+
 /// The changing state of one contact, and its force output of the current step.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct ContactState {
@@ -222,34 +293,13 @@ impl ContactList {
         self.ids.iter().map(|&i| &self.table[i as usize])
     }
 
-    /// A list from per-entry parts, with equal constants stored once.
-    pub(crate) fn from_parts(
+    /// A list from its pairs, constant slots into `table`, and states.
+    pub(crate) fn from_ids(
         pairs: Vec<[u32; 2]>,
-        coeff: Vec<Coefficients>,
+        ids: Vec<u32>,
+        table: Vec<Coefficients>,
         state: Vec<ContactState>,
     ) -> ContactList {
-        let mut index: crate::fast_hash::FastMap<[u64; 8], u32> = Default::default();
-        let mut table = Vec::new();
-        let ids = coeff
-            .iter()
-            .map(|c| {
-                let key = [
-                    c.kn,
-                    c.kt,
-                    c.gn,
-                    c.gt,
-                    c.friction,
-                    c.rolling_friction,
-                    c.radius_eff,
-                    c.critical_dt,
-                ]
-                .map(f64::to_bits);
-                *index.entry(key).or_insert_with(|| {
-                    table.push(*c);
-                    (table.len() - 1) as u32
-                })
-            })
-            .collect();
         let out = vec![ContactForce::default(); pairs.len()];
         ContactList {
             pairs,
@@ -261,10 +311,19 @@ impl ContactList {
         }
     }
 
-    /// The per-entry parts of the list.
-    pub(crate) fn into_parts(self) -> (Vec<[u32; 2]>, Vec<Coefficients>, Vec<ContactState>) {
-        let coeff = self.ids.iter().map(|&i| self.table[i as usize]).collect();
-        (self.pairs, coeff, self.state)
+    /// The bit pattern of a set of constants: the key of equal constants.
+    fn key(c: &Coefficients) -> [u64; 8] {
+        [
+            c.kn,
+            c.kt,
+            c.gn,
+            c.gt,
+            c.friction,
+            c.rolling_friction,
+            c.radius_eff,
+            c.critical_dt,
+        ]
+        .map(f64::to_bits)
     }
 
     /// Keeps the entries whose pair `keep` accepts (with their constants, states,

@@ -35,9 +35,14 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 
 const MAX_CLASSES: usize = 16;
+/// A grid of at most this many cells is always dense (256 KiB of cell starts, cleared
+/// and summed once per build): the PA 0/16 bed's 58 largest stones span 850 cells of
+/// their class, more than `4N + 64 = 296`, and hashing 27 cells per query of every body
+/// into that grid cost more than the dense array ever does.
+const DENSE_CELLS: usize = 1 << 16;
 
 /// A cell grid over the members of one size class: dense (an array of every cell of
-/// the members' bounding box) when that box holds at most `4N + 64` cells, hashed
+/// the members' bounding box) when that box holds at most `max(4N + 64, 2¹⁶)` cells, hashed
 /// (only the occupied cells, in a hash map) when it would hold more, so that one body
 /// far from the others (escaped through a gap, thrown out by an explosion) costs one
 /// occupied cell instead of coarsening every cell towards an `O(N²)` search.
@@ -75,15 +80,14 @@ impl Grid {
         let dims = [0, 1, 2].map(|k| ((extent[k] / cell).floor() as usize).saturating_add(1));
         let inv_cell = 1.0 / cell;
         // Keep the dense grid no larger than a few cells per member.
-        let limit = (4 * members.len() + 64) as f64;
+        let limit = (4 * members.len() + 64).max(DENSE_CELLS) as f64;
         if dims[0] as f64 * dims[1] as f64 * dims[2] as f64 > limit {
             return Grid::hashed(members, pos, lo, inv_cell, r_max);
         }
         let ncell = dims[0] * dims[1] * dims[2];
         let mut start = vec![0u32; ncell + 1];
         let cell_of = |p: &Vector3<f64>| -> usize {
-            let c = [0, 1, 2]
-                .map(|k| (((p[k] - lo[k]) * inv_cell).floor().max(0.0) as usize).min(dims[k] - 1));
+            let c = [0, 1, 2].map(|k| (((p[k] - lo[k]) * inv_cell) as usize).min(dims[k] - 1));
             (c[2] * dims[1] + c[1]) * dims[0] + c[0]
         };
         let cells: Vec<usize> = members.iter().map(|&m| cell_of(&pos[m as usize])).collect();
@@ -156,9 +160,13 @@ impl Grid {
         let mut lo = [0usize; 3];
         let mut hi = [0usize; 3];
         for k in 0..3 {
-            let a = ((p[k] - reach - self.origin[k]) * self.inv_cell).floor();
-            let b = ((p[k] + reach - self.origin[k]) * self.inv_cell).floor();
-            if b < 0.0 || a > (self.dims[k] - 1) as f64 {
+            // Cell coordinates of the cube's faces, unfloored: `⌊b⌋ < 0 ⇔ b < 0`,
+            // `⌊a⌋ > d − 1 ⇔ a ≥ d`, and truncation is the floor of what is left
+            // (non-negative). `f64::floor` is a libm call on baseline x86-64 (no
+            // SSE4.1), six per grid and body: 7 % of a polydisperse search, sampled.
+            let a = (p[k] - reach - self.origin[k]) * self.inv_cell;
+            let b = (p[k] + reach - self.origin[k]) * self.inv_cell;
+            if b < 0.0 || a >= self.dims[k] as f64 {
                 return;
             }
             lo[k] = a.max(0.0) as usize;
@@ -389,18 +397,26 @@ pub fn periodic_wall_pairs(
     skin: f64,
 ) -> Vec<[u32; 2]> {
     let images = WallImages::new(domain, walls);
-    let mut out = Vec::new();
-    for (i, x) in pos.iter().enumerate() {
-        if flags[i].ghost {
-            continue;
-        }
-        for (k, w) in walls.iter().enumerate() {
-            if !w.is_mesh() && w.probe(&images.of(x, k)).distance - radius[i] < skin {
-                out.push([i as u32, k as u32]);
-            }
-        }
+    if walls.iter().all(|w| w.is_mesh()) {
+        return Vec::new();
     }
-    out
+    // In parallel over the bodies; rayon's collect keeps body order, so the list is
+    // the serial loop's.
+    (0..pos.len())
+        .into_par_iter()
+        .with_min_len(crate::split::len(crate::split::SEARCH))
+        .flat_map_iter(|i| {
+            let mut out = Vec::new();
+            if !flags[i].ghost {
+                for (k, w) in walls.iter().enumerate() {
+                    if !w.is_mesh() && w.probe(&images.of(&pos[i], k)).distance - radius[i] < skin {
+                        out.push([i as u32, k as u32]);
+                    }
+                }
+            }
+            out
+        })
+        .collect()
 }
 
 /// Every (body, mesh wall) candidate with the body's surface closer than `skin` to the

@@ -3,7 +3,7 @@
 use super::{Params, Warning, World};
 use crate::clump::set::drop_internal;
 use crate::contact::burgers_law::{self};
-use crate::contact::{ContactLaw, ContactList, ContactState};
+use crate::contact::{ContactLaw, ContactList, ContactState, Interner};
 use crate::error::{DemError, Result};
 use crate::integrate::TimeStepPolicy;
 use crate::periodic;
@@ -232,14 +232,16 @@ impl World {
 
 /// Merges a fresh sorted pair list into the old one: kept pairs keep history and
 /// constants, new pairs get constants from `make`, dropped pairs retire their
-/// dissipated energy and wall work (returned).
+/// dissipated energy and wall work (returned). The constants' table is rebuilt by an
+/// [`Interner`]: a kept entry reuses its old slot without hashing.
 pub(super) fn merge(
     old: ContactList,
     pairs: Vec<[u32; 2]>,
     recompute: bool,
     make: impl Fn([u32; 2]) -> crate::contact::Coefficients,
 ) -> (ContactList, f64, f64) {
-    let mut coeff = Vec::with_capacity(pairs.len());
+    let mut table = Interner::new(&old.table, pairs.len());
+    let mut ids = Vec::with_capacity(pairs.len());
     let mut state = Vec::with_capacity(pairs.len());
     let (mut dissipated, mut work) = (0.0, 0.0);
     let mut kept = Vec::with_capacity(pairs.len());
@@ -247,12 +249,13 @@ pub(super) fn merge(
     // A dropped pair that was touching at the last evaluation stays listed until the
     // force loop has seen it apart and closed its energy books (matters for skin 0).
     let mut retire = |k: usize,
+                      table: &mut Interner,
                       kept: &mut Vec<[u32; 2]>,
-                      coeff: &mut Vec<crate::contact::Coefficients>,
+                      ids: &mut Vec<u32>,
                       state: &mut Vec<ContactState>| {
         if old.state[k].overlap > 0.0 {
             kept.push(old.pairs[k]);
-            coeff.push(*old.coefficients(k));
+            ids.push(table.carried(old.ids[k]));
             state.push(old.state[k]);
         } else {
             dissipated += old.state[k].dissipated;
@@ -261,29 +264,126 @@ pub(super) fn merge(
     };
     for &p in &pairs {
         while k < old.pairs.len() && old.pairs[k] < p {
-            retire(k, &mut kept, &mut coeff, &mut state);
+            retire(k, &mut table, &mut kept, &mut ids, &mut state);
             k += 1;
         }
         kept.push(p);
         if k < old.pairs.len() && old.pairs[k] == p {
-            coeff.push(if recompute {
-                make(p)
+            ids.push(if recompute {
+                table.fresh(&make(p))
             } else {
-                *old.coefficients(k)
+                table.carried(old.ids[k])
             });
             state.push(old.state[k]);
             k += 1;
         } else {
-            coeff.push(make(p));
+            ids.push(table.fresh(&make(p)));
             state.push(ContactState::default());
         }
     }
     for k in k..old.pairs.len() {
-        retire(k, &mut kept, &mut coeff, &mut state);
+        retire(k, &mut table, &mut kept, &mut ids, &mut state);
     }
+    let table = table.finish();
     (
-        ContactList::from_parts(kept, coeff, state),
+        ContactList::from_ids(kept, ids, table, state),
         dissipated,
         work,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::merge;
+    use crate::contact::{Coefficients, ContactList, ContactState};
+
+    fn co(kn: f64) -> Coefficients {
+        Coefficients {
+            kn,
+            kt: 0.5 * kn,
+            gn: 0.0,
+            gt: 0.0,
+            friction: 0.5,
+            rolling_friction: 0.0,
+            radius_eff: 1.0e-3,
+            critical_dt: 1.0e-6,
+        }
+    }
+
+    /// A list of the given pairs, each with its own constants `kn = 1 + k` (one table
+    /// slot per entry: a polydisperse bed), apart, each with 1 J dissipated.
+    fn distinct(pairs: Vec<[u32; 2]>) -> ContactList {
+        let n = pairs.len();
+        let state = ContactState {
+            dissipated: 1.0,
+            ..Default::default()
+        };
+        ContactList::from_ids(
+            pairs,
+            (0..n as u32).collect(),
+            (0..n).map(|k| co(1.0 + k as f64)).collect(),
+            vec![state; n],
+        )
+    }
+
+    /// Kept entries read their old constants, new ones `make`'s, a dropped touching
+    /// pair stays with its constants, and the others retire their energy: checked entry
+    /// by entry against the old list, for a table of one slot per entry (the map then
+    /// holds the fresh constants only).
+    #[test]
+    fn a_merge_keeps_every_entrys_constants_when_each_has_its_own() {
+        let old_pairs: Vec<[u32; 2]> = (0..200).map(|i| [i, i + 1]).collect();
+        let mut old = distinct(old_pairs.clone());
+        // Entry 7 (odd, dropped below) touches: it must stay listed.
+        old.state[7].overlap = 1.0e-6;
+        // New list: the even old pairs, and pairs [i, i + 2] that are new.
+        let mut pairs: Vec<[u32; 2]> = (0..200).step_by(2).map(|i| [i, i + 1]).collect();
+        pairs.extend((0..200).step_by(4).map(|i| [i, i + 2]));
+        pairs.sort_unstable();
+        // New pairs get kn = 1 (equal to the old entry 0's) or 5000 + i.
+        let make = |[i, _]: [u32; 2]| co(if i == 8 { 1.0 } else { 5000.0 + f64::from(i) });
+        let (list, dissipated, work) = merge(old.clone(), pairs.clone(), false, make);
+        let mut want: Vec<[u32; 2]> = pairs.clone();
+        want.push(old_pairs[7]);
+        want.sort_unstable();
+        assert_eq!(list.pairs, want);
+        for (k, p) in list.pairs.iter().enumerate() {
+            let expected = match old_pairs.iter().position(|q| q == p) {
+                Some(o) => co(1.0 + o as f64),
+                None => make(*p),
+            };
+            assert_eq!(*list.coefficients(k), expected, "entry {k} {p:?}");
+        }
+        // 100 odd entries dropped, one of them kept touching: 99 J retired, exactly.
+        assert_eq!(dissipated, 99.0);
+        assert_eq!(work, 0.0);
+        // One slot per entry: the fresh kn = 1 did not search the carried slots.
+        assert_eq!(list.table.len(), list.len());
+    }
+
+    /// With one shared slot (a monodisperse bed) fresh constants equal to the carried
+    /// ones share it, merge after merge: the table stays one slot.
+    #[test]
+    fn a_merge_shares_equal_constants_when_the_table_is_small() {
+        let n = 300;
+        let mut list = ContactList::from_ids(
+            (0..n).map(|i| [i, i + 1]).collect(),
+            vec![0; n as usize],
+            vec![co(7.0)],
+            vec![ContactState::default(); n as usize],
+        );
+        for round in 1..=3u32 {
+            let pairs: Vec<[u32; 2]> = (0..n).map(|i| [i, i + 1 + round]).collect();
+            let (next, _, _) = merge(list, pairs, false, |_| co(7.0));
+            assert_eq!(next.table.len(), 1, "round {round}");
+            assert!(next.coeffs().all(|c| *c == co(7.0)));
+            list = next;
+        }
+        // A second value joins as a second slot, once.
+        let pairs: Vec<[u32; 2]> = (0..n).map(|i| [i, i + 9]).collect();
+        let (next, _, _) = merge(list, pairs, false, |[i, _]| {
+            co(if i % 2 == 0 { 7.0 } else { 8.0 })
+        });
+        assert_eq!(next.table.len(), 2);
+    }
 }

@@ -57,11 +57,18 @@ impl World {
             permute(&mut self.verlet.reference, &order);
         }
         let hist = std::mem::take(&mut self.contacts.burgers);
-        let (pairs, coeff, state) = std::mem::take(&mut self.contacts).into_parts();
+        let ContactList {
+            pairs,
+            ids,
+            table,
+            state,
+            ..
+        } = std::mem::take(&mut self.contacts);
         let hist = burgers_law::remap_history(&pairs, hist, &new_of, false);
-        let mut entries: Vec<([u32; 2], crate::contact::Coefficients, ContactState)> = pairs
+        // Entries move with their constant slots; the table itself is unchanged.
+        let mut entries: Vec<([u32; 2], u32, ContactState)> = pairs
             .iter()
-            .zip(coeff)
+            .zip(ids)
             .zip(state)
             .map(|((&[i, j], co), mut st)| {
                 let (ni, nj) = (new_of[i as usize], new_of[j as usize]);
@@ -76,25 +83,33 @@ impl World {
             })
             .collect();
         entries.sort_by_key(|e| e.0);
-        self.contacts = ContactList::from_parts(
+        self.contacts = ContactList::from_ids(
             entries.iter().map(|e| e.0).collect(),
             entries.iter().map(|e| e.1).collect(),
+            table,
             entries.into_iter().map(|e| e.2).collect(),
         );
         self.contacts.burgers = hist;
         let wall_hist = std::mem::take(&mut self.wall_contacts.burgers);
-        let (pairs, coeff, state) = std::mem::take(&mut self.wall_contacts).into_parts();
+        let ContactList {
+            pairs,
+            ids,
+            table,
+            state,
+            ..
+        } = std::mem::take(&mut self.wall_contacts);
         let wall_hist = burgers_law::remap_history(&pairs, wall_hist, &new_of, true);
-        let mut entries: Vec<([u32; 2], crate::contact::Coefficients, ContactState)> = pairs
+        let mut entries: Vec<([u32; 2], u32, ContactState)> = pairs
             .iter()
-            .zip(coeff)
+            .zip(ids)
             .zip(state)
             .map(|((&[i, k], co), st)| ([new_of[i as usize], k], co, st))
             .collect();
         entries.sort_by_key(|e| e.0);
-        self.wall_contacts = ContactList::from_parts(
+        self.wall_contacts = ContactList::from_ids(
             entries.iter().map(|e| e.0).collect(),
             entries.iter().map(|e| e.1).collect(),
+            table,
             entries.into_iter().map(|e| e.2).collect(),
         );
         self.wall_contacts.burgers = wall_hist;
