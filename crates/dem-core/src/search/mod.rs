@@ -400,19 +400,28 @@ pub fn periodic_wall_pairs(
     if walls.iter().all(|w| w.is_mesh()) {
         return Vec::new();
     }
-    // In parallel over the bodies; rayon's collect keeps body order, so the list is
-    // the serial loop's.
-    (0..pos.len())
+    per_owned_body(flags, |i, out| {
+        for (k, w) in walls.iter().enumerate() {
+            if !w.is_mesh() && w.probe(&images.of(&pos[i], k)).distance - radius[i] < skin {
+                out.push([i as u32, k as u32]);
+            }
+        }
+    })
+}
+
+/// The pairs `probe(i, out)` pushes for every body `i` that is not a ghost, in parallel
+/// over the bodies; rayon's collect keeps body order, so the list is the serial loop's.
+fn per_owned_body(
+    flags: &[BodyFlags],
+    probe: impl Fn(usize, &mut Vec<[u32; 2]>) + Sync,
+) -> Vec<[u32; 2]> {
+    (0..flags.len())
         .into_par_iter()
         .with_min_len(crate::split::len(crate::split::SEARCH))
         .flat_map_iter(|i| {
             let mut out = Vec::new();
             if !flags[i].ghost {
-                for (k, w) in walls.iter().enumerate() {
-                    if !w.is_mesh() && w.probe(&images.of(&pos[i], k)).distance - radius[i] < skin {
-                        out.push([i as u32, k as u32]);
-                    }
-                }
+                probe(i, &mut out);
             }
             out
         })
@@ -457,24 +466,16 @@ pub fn periodic_mesh_pairs(
     if boxes.is_empty() {
         return Vec::new();
     }
-    (0..pos.len())
-        .into_par_iter()
-        .with_min_len(crate::split::len(crate::split::SEARCH))
-        .flat_map_iter(|i| {
-            let mut out = Vec::new();
-            let reach = radius[i] + skin;
-            if !flags[i].ghost {
-                for &(k, m, lo, hi) in &boxes {
-                    let x = images.of(&pos[i], k);
-                    let outside = (0..3).any(|a| x[a] < lo[a] - reach || x[a] > hi[a] + reach);
-                    if !outside && m.probe(&x).distance - radius[i] < skin {
-                        out.push([i as u32, k as u32]);
-                    }
-                }
+    per_owned_body(flags, |i, out| {
+        let reach = radius[i] + skin;
+        for &(k, m, lo, hi) in &boxes {
+            let x = images.of(&pos[i], k);
+            let outside = (0..3).any(|a| x[a] < lo[a] - reach || x[a] > hi[a] + reach);
+            if !outside && m.probe(&x).distance - radius[i] < skin {
+                out.push([i as u32, k as u32]);
             }
-            out
-        })
-        .collect()
+        }
+    })
 }
 
 #[cfg(test)]

@@ -56,63 +56,53 @@ impl World {
         if self.verlet.reference.len() == n {
             permute(&mut self.verlet.reference, &order);
         }
-        let hist = std::mem::take(&mut self.contacts.burgers);
-        let ContactList {
-            pairs,
-            ids,
-            table,
-            state,
-            ..
-        } = std::mem::take(&mut self.contacts);
-        let hist = burgers_law::remap_history(&pairs, hist, &new_of, false);
-        // Entries move with their constant slots; the table itself is unchanged.
-        let mut entries: Vec<([u32; 2], u32, ContactState)> = pairs
-            .iter()
-            .zip(ids)
-            .zip(state)
-            .map(|((&[i, j], co), mut st)| {
-                let (ni, nj) = (new_of[i as usize], new_of[j as usize]);
-                if ni < nj {
-                    ([ni, nj], co, st)
-                } else {
-                    st.shear = -st.shear;
-                    st.force = -st.force;
-                    st.rolling = -st.rolling;
-                    ([nj, ni], co, st)
-                }
-            })
-            .collect();
-        entries.sort_by_key(|e| e.0);
-        self.contacts = ContactList::from_ids(
-            entries.iter().map(|e| e.0).collect(),
-            entries.iter().map(|e| e.1).collect(),
-            table,
-            entries.into_iter().map(|e| e.2).collect(),
-        );
-        self.contacts.burgers = hist;
-        let wall_hist = std::mem::take(&mut self.wall_contacts.burgers);
-        let ContactList {
-            pairs,
-            ids,
-            table,
-            state,
-            ..
-        } = std::mem::take(&mut self.wall_contacts);
-        let wall_hist = burgers_law::remap_history(&pairs, wall_hist, &new_of, true);
-        let mut entries: Vec<([u32; 2], u32, ContactState)> = pairs
-            .iter()
-            .zip(ids)
-            .zip(state)
-            .map(|((&[i, k], co), st)| ([new_of[i as usize], k], co, st))
-            .collect();
-        entries.sort_by_key(|e| e.0);
-        self.wall_contacts = ContactList::from_ids(
-            entries.iter().map(|e| e.0).collect(),
-            entries.iter().map(|e| e.1).collect(),
-            table,
-            entries.into_iter().map(|e| e.2).collect(),
-        );
-        self.wall_contacts.burgers = wall_hist;
+        self.contacts = remapped(std::mem::take(&mut self.contacts), &new_of, false);
+        self.wall_contacts = remapped(std::mem::take(&mut self.wall_contacts), &new_of, true);
         self.mesh_contacts.remap(&new_of);
     }
+}
+
+/// `list` with its bodies renumbered by `new_of` and its entries re-sorted, each keeping
+/// its constants' slot (the table is unchanged), history and Burgers history. A body
+/// pair whose order flips has its vectors expressed for the other body; a wall list
+/// (`wall`) only renumbers its bodies.
+fn remapped(list: ContactList, new_of: &[u32], wall: bool) -> ContactList {
+    let ContactList {
+        pairs,
+        ids,
+        table,
+        state,
+        burgers,
+        ..
+    } = list;
+    let burgers = burgers_law::remap_history(&pairs, burgers, new_of, wall);
+    let mut entries: Vec<([u32; 2], u32, ContactState)> = pairs
+        .iter()
+        .zip(ids)
+        .zip(state)
+        .map(|((&[i, j], slot), mut st)| {
+            let ni = new_of[i as usize];
+            if wall {
+                return ([ni, j], slot, st);
+            }
+            let nj = new_of[j as usize];
+            if ni < nj {
+                ([ni, nj], slot, st)
+            } else {
+                st.shear = -st.shear;
+                st.force = -st.force;
+                st.rolling = -st.rolling;
+                ([nj, ni], slot, st)
+            }
+        })
+        .collect();
+    entries.sort_by_key(|e| e.0);
+    let mut out = ContactList::from_ids(
+        entries.iter().map(|e| e.0).collect(),
+        entries.iter().map(|e| e.1).collect(),
+        table,
+        entries.into_iter().map(|e| e.2).collect(),
+    );
+    out.burgers = burgers;
+    out
 }
