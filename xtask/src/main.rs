@@ -178,9 +178,9 @@ fn ci(root: &Path) -> Result<(), u8> {
 /// each built for one step only (clippy's driver, the test profile, rustdoc's check all
 /// hash differently), and `cargo package` verifies every crate from its archive with a
 /// fresh dependency build of its own. Kept, they add up: a full CI run grew the target
-/// directory to 3.3 GB (0.75 GB after clippy, 1.7 GB after the tests, 3.3 GB after the
-/// package step), more than the CI machine had free once (`No space left on device` in
-/// the package step). Pruned, the largest step sets the peak. `<target>/doc` (read by
+/// directory to 3.3 GB (1.7 GB after the tests, 3.3 GB after the package step), more than
+/// the CI machine had free once (`No space left on device` in the package step). Pruned,
+/// the largest step sets the peak: 1.95 GB, the test build. `<target>/doc` (read by
 /// the API check) and `<target>/package` (read by the publish rehearsal) stay.
 const PRUNED_AFTER: &[&str] = &["clippy", "tests", "docs"];
 

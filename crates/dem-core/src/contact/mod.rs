@@ -151,7 +151,7 @@ impl ContactModel {
 /// entry equal to a carried one shares its slot and the table stays as small as the
 /// distinct values. When nearly every entry had its own constants (a polydisperse bed:
 /// the radii differ pair by pair), hashing all of them at every rebuild cost more than
-/// the rest of the merge together (15 ms of a 20 ms rebuild of 57,000 contacts,
+/// the rest of the merge together (7–15 ms of a 30 ms rebuild of 57,000 contacts,
 /// sampled), and sharing would save little: the map then holds the fresh constants
 /// only, and a fresh entry equal to a carried one gets a slot of its own. Either way
 /// every entry reads the constants it was given; only the table's layout differs.

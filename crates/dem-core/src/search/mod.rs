@@ -37,8 +37,9 @@ use rayon::prelude::*;
 const MAX_CLASSES: usize = 16;
 /// A grid of at most this many cells is always dense (256 KiB of cell starts, cleared
 /// and summed once per build): the PA 0/16 bed's 58 largest stones span 850 cells of
-/// their class, more than `4N + 64 = 296`, and hashing 27 cells per query of every body
-/// into that grid cost more than the dense array ever does.
+/// their class, more than `4N + 64 = 296`, and were hashed, 27 lookups per query of
+/// every body (dense, the search of the settled 20,000-sphere bed went from 17.7 to
+/// 16.7 ms, one sample each).
 const DENSE_CELLS: usize = 1 << 16;
 
 /// A cell grid over the members of one size class: dense (an array of every cell of
@@ -79,7 +80,7 @@ impl Grid {
         let extent = hi - lo;
         let dims = [0, 1, 2].map(|k| ((extent[k] / cell).floor() as usize).saturating_add(1));
         let inv_cell = 1.0 / cell;
-        // Keep the dense grid no larger than a few cells per member.
+        // Keep a large dense grid no larger than a few cells per member.
         let limit = (4 * members.len() + 64).max(DENSE_CELLS) as f64;
         if dims[0] as f64 * dims[1] as f64 * dims[2] as f64 > limit {
             return Grid::hashed(members, pos, lo, inv_cell, r_max);
@@ -396,10 +397,10 @@ pub fn periodic_wall_pairs(
     walls: &[WallKind],
     skin: f64,
 ) -> Vec<[u32; 2]> {
-    let images = WallImages::new(domain, walls);
     if walls.iter().all(|w| w.is_mesh()) {
         return Vec::new();
     }
+    let images = WallImages::new(domain, walls);
     per_owned_body(flags, |i, out| {
         for (k, w) in walls.iter().enumerate() {
             if !w.is_mesh() && w.probe(&images.of(&pos[i], k)).distance - radius[i] < skin {
