@@ -1,10 +1,9 @@
 //! libFuzzer target `run_state`: `tests::fuzz::run_state` under the checks of `tests::fuzz::check`.
 #![no_main]
 
-use cap::Cap;
-use std::alloc::System;
+use tests::fuzz::BudgetAlloc;
 
 #[global_allocator]
-static ALLOC: Cap<System> = Cap::new(System, usize::MAX);
+static ALLOC: BudgetAlloc = BudgetAlloc::new();
 
 libfuzzer_sys::fuzz_target!(|data: &[u8]| tests::fuzz::fuzz_one("run_state", data, &ALLOC));

@@ -1,22 +1,23 @@
 //! The `cargo test` budget of the fuzz targets (`tests::fuzz`): each target over its
 //! committed seeds and regressions (`fuzz/seeds/`, `fuzz/regressions/`), then a fixed
-//! number of seeded mutations of them. Live memory is capped per input by the counting
-//! global allocator below; a hang is caught by a watchdog. The long runs are cargo-fuzz's
+//! number of seeded mutations of them. Memory is limited per input by the budgeting
+//! global allocator below (on the thread that runs the target only); a hang is caught
+//! by a watchdog. The long runs are cargo-fuzz's
 //! (`fuzz/`, `docs/reliability.md`).
 
-use cap::Cap;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use std::alloc::System;
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicU8, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
-use tests::fuzz::{self, BUDGET, Finding, Target, Verdict};
+use tests::fuzz::{self, BUDGET, BudgetAlloc, Finding, Target, Verdict};
 
 #[global_allocator]
-static ALLOC: Cap<System> = Cap::new(System, usize::MAX);
+static ALLOC: BudgetAlloc = BudgetAlloc::new();
 
-/// One target at a time: the allocation cap is global.
+/// One target at a time: the time budgets assume the machine is not shared with
+/// another target (the memory limits are per thread and would not need it).
 static SERIAL: Mutex<()> = Mutex::new(());
 
 /// Mutations per target: about a second each in the test profile on the 2-core
@@ -159,60 +160,165 @@ fn check_reports_panics_slowness_and_unnamed_refusals() {
     fn silent(_: &[u8]) -> Result<Verdict, Finding> {
         Ok(Verdict::Refused(" ".into()))
     }
-    let t = |run: fuzz::TargetFn| Target {
-        name: "probe",
-        run,
-        reads: "a probe",
-    };
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     assert!(matches!(
-        fuzz::check(&t(panics), b"", Some(&ALLOC)),
+        fuzz::check(&probe(panics), b"", Some(&ALLOC)),
         Err(Finding::Panic(m)) if m.contains("index out of bounds")
     ));
     assert!(matches!(
-        fuzz::check(&t(slow), b"x", None),
+        fuzz::check(&probe(slow), b"x", None),
         Err(Finding::Slow { .. })
     ));
-    assert_eq!(fuzz::check(&t(silent), b"", None), Err(Finding::Unnamed));
-    // the cap is lifted again after a target
-    assert_eq!(ALLOC.limit(), usize::MAX);
+    assert_eq!(
+        fuzz::check(&probe(silent), b"", None),
+        Err(Finding::Unnamed)
+    );
 }
 
-/// The allocation cap holds while a target runs: a fallible reservation beyond the
-/// budget for the input is refused, one within it is granted.
-#[test]
-fn allocation_cap_is_the_budget_for_the_input() {
-    fn reserve_over(b: &[u8]) -> Result<Verdict, Finding> {
-        let mut v: Vec<u8> = Vec::new();
-        let over = BUDGET.bytes(b.len()) + 1;
-        Ok(if v.try_reserve_exact(over).is_err() {
-            Verdict::Refused("refused".into())
-        } else {
-            Verdict::Accepted
-        })
-    }
-    fn reserve_under(b: &[u8]) -> Result<Verdict, Finding> {
-        let mut v: Vec<u8> = Vec::new();
-        let under = BUDGET.bytes(b.len()) / 2;
-        Ok(if v.try_reserve_exact(under).is_err() {
-            Verdict::Refused("refused".into())
-        } else {
-            Verdict::Accepted
-        })
-    }
-    let t = |run: fuzz::TargetFn| Target {
+/// A probe target.
+fn probe(run: fuzz::TargetFn) -> Target {
+    Target {
         name: "probe",
         run,
         reads: "a probe",
-    };
+    }
+}
+
+/// A fallible reservation of `bytes` on the calling thread, as a verdict (the vector
+/// is dropped before returning).
+fn reserve(bytes: usize) -> Verdict {
+    let mut v: Vec<u8> = Vec::new();
+    match v.try_reserve_exact(bytes) {
+        Ok(()) => Verdict::Accepted,
+        Err(_) => Verdict::Refused("refused".into()),
+    }
+}
+
+/// The budget for the input is exact: a fallible reservation of the whole budget is
+/// granted, one byte more is refused, and a panicking input leaves the next one its
+/// whole budget. (With a process-wide cap set as "live now plus the budget", the byte
+/// over was granted whenever another thread freed memory meanwhile: a flaky test, and
+/// a starved harness thread that aborted the binary.)
+#[test]
+fn allocation_limit_is_the_budget_for_the_input() {
+    fn whole(b: &[u8]) -> Result<Verdict, Finding> {
+        Ok(reserve(BUDGET.bytes(b.len())))
+    }
+    fn over(b: &[u8]) -> Result<Verdict, Finding> {
+        Ok(reserve(BUDGET.bytes(b.len()) + 1))
+    }
+    fn limited_on_a_one_thread_pool(_: &[u8]) -> Result<Verdict, Finding> {
+        let here = (
+            ALLOC.is_limited(),
+            rayon::current_thread_index(),
+            rayon::current_num_threads(),
+        );
+        Ok(match here {
+            (true, Some(0), 1) => Verdict::Accepted,
+            other => Verdict::Refused(format!("limited, pool index, pool size: {other:?}")),
+        })
+    }
+    fn panics(_: &[u8]) -> Result<Verdict, Finding> {
+        let big = vec![1u8; BUDGET.bytes(0) / 2];
+        panic!("after taking {} bytes", big.len())
+    }
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let input = vec![7u8; 1000];
+    for _ in 0..50 {
+        // repeated: the old cap's error depended on another thread's timing
+        assert_eq!(
+            fuzz::check(&probe(whole), &input, Some(&ALLOC)),
+            Ok(Verdict::Accepted)
+        );
+        assert_eq!(
+            fuzz::check(&probe(over), &input, Some(&ALLOC)),
+            Ok(Verdict::Refused("refused".into()))
+        );
+    }
     assert_eq!(
-        fuzz::check(&t(reserve_over), &input, Some(&ALLOC)),
-        Ok(Verdict::Refused("refused".into()))
+        fuzz::check(&probe(limited_on_a_one_thread_pool), &input, Some(&ALLOC)),
+        Ok(Verdict::Accepted)
     );
+    assert!(matches!(
+        fuzz::check(&probe(panics), &input, Some(&ALLOC)),
+        Err(Finding::Panic(m)) if m.starts_with("after taking")
+    ));
     assert_eq!(
-        fuzz::check(&t(reserve_under), &input, Some(&ALLOC)),
+        fuzz::check(&probe(whole), &input, Some(&ALLOC)),
+        Ok(Verdict::Accepted)
+    );
+    // the harness thread itself is never limited
+    assert!(!ALLOC.is_limited());
+}
+
+/// What the other thread's allocation did: 0 not yet, 1 granted, 2 refused.
+static OTHER_THREAD: AtomicU8 = AtomicU8::new(0);
+/// Set by the probe once it holds its whole budget.
+static PROBE_AT_BUDGET: AtomicU8 = AtomicU8::new(0);
+
+/// While a target holds its whole budget, another thread still allocates: a
+/// harness's own threads are never refused memory for a target's sake.
+#[test]
+fn other_threads_allocate_while_a_target_holds_its_budget() {
+    fn hold_the_budget(b: &[u8]) -> Result<Verdict, Finding> {
+        let mut held: Vec<u8> = Vec::new();
+        if held.try_reserve_exact(BUDGET.bytes(b.len())).is_err() {
+            return Ok(Verdict::Refused("the budget itself was refused".into()));
+        }
+        PROBE_AT_BUDGET.store(1, Ordering::SeqCst);
+        let start = Instant::now();
+        while OTHER_THREAD.load(Ordering::SeqCst) == 0 {
+            if start.elapsed() > Duration::from_secs(20) {
+                return Ok(Verdict::Refused("the other thread did not answer".into()));
+            }
+            std::hint::spin_loop();
+        }
+        drop(held);
+        Ok(Verdict::Accepted)
+    }
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    OTHER_THREAD.store(0, Ordering::SeqCst);
+    PROBE_AT_BUDGET.store(0, Ordering::SeqCst);
+    let other = std::thread::spawn(|| {
+        while PROBE_AT_BUDGET.load(Ordering::SeqCst) == 0 {
+            std::thread::yield_now();
+        }
+        // a megabyte: more than anything left of the probe's budget
+        let mut v: Vec<u8> = Vec::new();
+        let granted = v.try_reserve_exact(1 << 20).is_ok();
+        OTHER_THREAD.store(if granted { 1 } else { 2 }, Ordering::SeqCst);
+        granted
+    });
+    let verdict = fuzz::check(&probe(hold_the_budget), b"", Some(&ALLOC));
+    let granted = other.join().expect("the other thread returns");
+    assert_eq!(verdict, Ok(Verdict::Accepted));
+    assert!(granted, "the other thread was refused a megabyte");
+}
+
+/// A target's rayon work runs on its limited worker: two halves of the work that each
+/// take 60 % of the budget and hold it until both are done cannot both be granted.
+#[test]
+fn a_targets_parallel_work_counts_against_its_budget() {
+    fn two_halves(b: &[u8]) -> Result<Verdict, Finding> {
+        let share = BUDGET.bytes(b.len()) / 10 * 6;
+        let take = || {
+            let mut v: Vec<u8> = Vec::new();
+            v.try_reserve_exact(share).map(|_| v)
+        };
+        let (x, y) = rayon::join(take, take);
+        Ok(match (x, y) {
+            (Ok(_), Ok(_)) => Verdict::Accepted,
+            _ => Verdict::Refused("a half was refused".into()),
+        })
+    }
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    assert_eq!(
+        fuzz::check(&probe(two_halves), b"", Some(&ALLOC)),
+        Ok(Verdict::Refused("a half was refused".into()))
+    );
+    // unlimited, the same work is granted
+    assert_eq!(
+        fuzz::check(&probe(two_halves), b"", None),
         Ok(Verdict::Accepted)
     );
 }

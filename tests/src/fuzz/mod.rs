@@ -6,9 +6,11 @@
 //! promise into a [`Finding`]: a panic, work beyond the [`Budget`]'s time for the input's
 //! size, a refusal with an empty message, or a property of an accepted input that fails
 //! (a scene that does not survive its own TOML, a checkpoint that does not re-encode to
-//! the same bytes). Allocation is bounded by the harness: it installs [`cap::Cap`] as
-//! the global allocator and [`check`] caps live memory at the budget's bytes for the
-//! input (an allocation beyond it fails, which aborts the run and names the input).
+//! the same bytes). Allocation is bounded by the harness: it installs [`BudgetAlloc`]
+//! as the global allocator, and [`check`] runs the target on a one-thread rayon pool
+//! whose worker may allocate at most the budget's bytes for the input, net (an
+//! allocation beyond it fails: a fallible one is refused, an infallible one aborts the
+//! run). No other thread is ever refused memory.
 //!
 //! Two harnesses drive the same functions: `tests/tests/fuzz.rs` (`cargo test`) runs each
 //! target over its committed seeds and regressions and a fixed number of seeded
@@ -17,10 +19,12 @@
 //! once failed in `fuzz/regressions/<target>/`; `docs/reliability.md` says what each
 //! reader accepts and refuses and what fuzzing found.
 
+mod alloc;
 mod checksum;
 mod mutate;
 mod targets;
 
+pub use alloc::BudgetAlloc;
 pub use checksum::{repair_checkpoint, repair_specimen};
 pub use mutate::mutate;
 pub use targets::{
@@ -28,7 +32,6 @@ pub use targets::{
     resume_fixture, resume_seeds, run_state, scene, specimen,
 };
 
-use std::alloc::System;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -163,29 +166,31 @@ impl Budget {
 }
 
 /// Runs `target` on `input`: no panic, the time budget, a named refusal. With `alloc`
-/// (the harness's global allocator), live memory is capped at the budget for the
-/// input's length while the target runs.
+/// (the harness's global allocator), the target runs on this thread's one-thread rayon
+/// pool, its worker limited to the budget's bytes for the input's length, so that the
+/// target's parallel work is counted too; without it, on the calling thread, uncounted.
 pub fn check(
     target: &Target,
     input: &[u8],
-    alloc: Option<&'static cap::Cap<System>>,
+    alloc: Option<&'static BudgetAlloc>,
 ) -> Result<Verdict, Finding> {
     let allowed = BUDGET.time(input.len());
-    if let Some(a) = alloc {
-        lift_cap_on_panic(a);
-    }
-    let limit = alloc.map(|a| {
-        let before = a.limit();
-        // a failed set_limit means more is live already: then the cap stays as it was
-        let _ = a.set_limit(a.allocated().saturating_add(BUDGET.bytes(input.len())));
-        (a, before)
-    });
+    let run = || std::panic::catch_unwind(|| (target.run)(input));
     let start = Instant::now();
-    let result = std::panic::catch_unwind(|| (target.run)(input));
+    let result = match alloc {
+        Some(a) => {
+            lift_budget_on_panic(a);
+            let limited = || a.limited(BUDGET.bytes(input.len()), run);
+            TARGET_POOL.with(|pool| match pool {
+                Some(p) => p.install(limited),
+                // no pool (the system refused a thread): the target runs here,
+                // limited, and its rayon work runs on the global pool, uncounted
+                None => limited(),
+            })
+        }
+        None => run(),
+    };
     let took = start.elapsed();
-    if let Some((a, before)) = limit {
-        let _ = a.set_limit(before);
-    }
     let verdict = match result {
         Ok(v) => v?,
         Err(payload) => {
@@ -208,16 +213,28 @@ pub fn check(
     Ok(verdict)
 }
 
-/// Installs, once, a panic hook that lifts the allocation cap before the previous hook
-/// runs: reporting a panic (a backtrace's symbols, libFuzzer's crash report) may take
-/// more memory than the input's budget, and must not fail for it.
-fn lift_cap_on_panic(alloc: &'static cap::Cap<System>) {
-    static HOOKED: std::sync::OnceLock<&'static cap::Cap<System>> = std::sync::OnceLock::new();
+thread_local! {
+    /// The pool [`check`] runs a limited target on: one per calling thread, so that a
+    /// target that hangs holds up only the harness thread that runs it.
+    static TARGET_POOL: Option<rayon::ThreadPool> = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .thread_name(|_| "fuzz-target".to_owned())
+        .build()
+        .ok();
+}
+
+/// Installs, once, a panic hook that lifts the panicking thread's allocation limit
+/// before the previous hook runs: reporting a panic (a backtrace's symbols,
+/// libFuzzer's crash report) may take more memory than the input's budget, and must
+/// not fail for it. [`BudgetAlloc::limited`] restores the limit state when its scope
+/// ends.
+fn lift_budget_on_panic(alloc: &'static BudgetAlloc) {
+    static HOOKED: std::sync::OnceLock<&'static BudgetAlloc> = std::sync::OnceLock::new();
     if HOOKED.set(alloc).is_ok() {
         let previous = std::panic::take_hook();
         std::panic::set_hook(Box::new(move |info| {
             if let Some(a) = HOOKED.get() {
-                let _ = a.set_limit(usize::MAX);
+                a.lift_on_this_thread();
             }
             previous(info);
         }));
@@ -255,7 +272,7 @@ pub fn corpus(target: &str) -> std::io::Result<Vec<(PathBuf, Vec<u8>)>> {
 
 /// The body of a libFuzzer target (`fuzz/fuzz_targets/`): [`check`] on `data`, and a
 /// panic naming the finding, which libFuzzer records as a crash with the input.
-pub fn fuzz_one(name: &str, data: &[u8], alloc: &'static cap::Cap<System>) {
+pub fn fuzz_one(name: &str, data: &[u8], alloc: &'static BudgetAlloc) {
     let Some(t) = target(name) else {
         panic!("no fuzz target named {name}");
     };

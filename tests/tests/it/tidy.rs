@@ -56,6 +56,41 @@ fn every_crate_has_a_readme_workspace_lints_and_inherited_package_fields() {
     }
 }
 
+/// `unsafe` appears in one file only: the fuzz harness's allocator, which forwards to
+/// the system allocator (the workspace forbids `unsafe_code`; `tests` denies it and that
+/// module allows it).
+#[test]
+fn unsafe_code_is_only_in_the_fuzz_allocator() {
+    let mut files = Vec::new();
+    for dir in ["crates", "tests", "xtask", "fuzz/fuzz_targets"] {
+        rust_files(&root().join(dir), &mut files);
+    }
+    let allowed = root().join("tests/src/fuzz/alloc.rs");
+    assert!(
+        files.contains(&allowed),
+        "the allocator moved: update this test"
+    );
+    let offenders: Vec<String> = files
+        .iter()
+        .filter(|p| **p != allowed && !p.ends_with("tidy.rs"))
+        .filter(|p| {
+            let text = std::fs::read_to_string(p).unwrap();
+            text.lines()
+                .map(|l| l.split("//").next().unwrap_or(""))
+                .any(|code| {
+                    code.contains("unsafe ")
+                        || code.contains("unsafe{")
+                        || code.contains("unsafe_code")
+                })
+        })
+        .map(|p| p.display().to_string())
+        .collect();
+    assert!(
+        offenders.is_empty(),
+        "unsafe outside the fuzz allocator: {offenders:?}"
+    );
+}
+
 #[test]
 fn every_library_takes_its_crate_docs_from_its_readme() {
     for dir in crate_dirs() {
