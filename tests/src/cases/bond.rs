@@ -748,16 +748,22 @@ mod engine {
         Ok((w, p, made))
     }
 
-    /// Mean wall time per cycle of `steps` steps after a warm-up, s.
-    fn cycle_time(w: &mut World, p: &Params, steps: usize) -> Result<f64, CaseError> {
+    /// Mean wall time per cycle of `steps` steps after a warm-up, and of its bond
+    /// stage ([`dem_core::Timings::bonds`]), s.
+    fn cycle_time(w: &mut World, p: &Params, steps: usize) -> Result<(f64, f64), CaseError> {
         for _ in 0..steps / 4 + 1 {
             step(p, w).map_err(err("warm-up"))?;
         }
+        let before = w.timings().bonds;
         let t0 = Instant::now();
         for _ in 0..steps {
             step(p, w).map_err(err("step"))?;
         }
-        Ok(t0.elapsed().as_secs_f64() / steps as f64)
+        let bonds = (w.timings().bonds - before).as_secs_f64();
+        Ok((
+            t0.elapsed().as_secs_f64() / steps as f64,
+            bonds / steps as f64,
+        ))
     }
 
     /// Cycle time of a bonded packing with a constant-returning hook against the same
@@ -776,23 +782,26 @@ mod engine {
                 .num_threads(threads)
                 .build()
                 .map_err(|e| CaseError::from_err("thread pool", e))?;
-            let (hook, fixed, bonds) =
-                pool.install(|| -> Result<(f64, f64, usize), CaseError> {
+            let (hook, fixed, stage, bonds) =
+                pool.install(|| -> Result<(f64, f64, f64, usize), CaseError> {
                     let model = Arc::new(ConstantBondModel::new(props).map_err(err("model"))?);
                     let (mut w1, p1, n1) = lattice(m, BondHooks::new(model, Arc::new(rule()?)))?;
                     let fixed = BondHooks::fixed(props, Arc::new(rule()?)).map_err(err("fixed"))?;
                     let (mut w2, p2, _) = lattice(m, fixed)?;
                     // Alternate the two so that machine noise hits both alike.
-                    let (mut a, mut b) = (0.0, 0.0);
+                    let (mut a, mut b, mut s) = (0.0, 0.0, 0.0);
                     for _ in 0..3 {
-                        a += cycle_time(&mut w1, &p1, steps)?;
-                        b += cycle_time(&mut w2, &p2, steps)?;
+                        let (ta, sa) = cycle_time(&mut w1, &p1, steps)?;
+                        a += ta;
+                        s += sa;
+                        b += cycle_time(&mut w2, &p2, steps)?.0;
                     }
-                    Ok((a / 3.0, b / 3.0, n1))
+                    Ok((a / 3.0, b / 3.0, s / 3.0, n1))
                 })?;
             rows.push(Row::measured("bonds", bonds as f64, "1").with_threads(threads));
             rows.push(Row::measured("cycle_time_hook", hook, "s").with_threads(threads));
             rows.push(Row::measured("cycle_time_fixed", fixed, "s").with_threads(threads));
+            rows.push(Row::measured("bond_stage_time_hook", stage, "s").with_threads(threads));
             rows.push(
                 Row::measured("hook_overhead", 100.0 * (hook / fixed - 1.0), "%")
                     .with_threads(threads),
@@ -868,7 +877,7 @@ pub fn cases() -> Vec<Case> {
             name: "bond-update-overhead",
             krate: "dem-core",
             kind: Kind::Bench,
-            summary: "Simple cubic packing of bonded spheres (26^3: 50,700 bonds full; 8^3 quick): cycle time with a constant-returning bond hook against fixed bond properties, and the overhead in percent.",
+            summary: "Simple cubic packing of bonded spheres (26^3: 50,700 bonds full; 8^3 quick): cycle time with a constant-returning bond hook against fixed bond properties, the overhead in percent, and the bond stage's time per cycle (coordination, updates, formation).",
             run: engine::update_overhead,
         },
     ]

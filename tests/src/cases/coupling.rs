@@ -452,14 +452,15 @@ fn overhead(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                 let p_fixed = run.params().clone().with_bond_hooks(hooks);
                 let time = |p: &dem_core::Params| -> Result<(f64, f64), CaseError> {
                     let mut w = run.world().clone();
-                    let before = w.timings().contacts.as_secs_f64();
+                    let stage = |t: dem_core::Timings| (t.contacts + t.bonds).as_secs_f64();
+                    let before = stage(w.timings());
                     let t0 = Instant::now();
                     for _ in 0..cycles {
                         step(p, &mut w).map_err(derr("step"))?;
                     }
                     Ok((
                         t0.elapsed().as_secs_f64() / cycles as f64,
-                        w.timings().contacts.as_secs_f64() - before,
+                        stage(w.timings()) - before,
                     ))
                 };
                 // Alternate the two, three times each, and keep the medians: the host's

@@ -38,6 +38,8 @@ thread_local! {
     static NET: Cell<isize> = const { Cell::new(0) };
     /// Bytes this thread may hold net within its scope.
     static LIMIT: Cell<isize> = const { Cell::new(isize::MAX) };
+    /// Allocations (and growing reallocations) this thread made since its scope began.
+    static COUNT: Cell<u64> = const { Cell::new(0) };
 }
 
 /// The system allocator with a per-thread byte budget (see the module's invariants).
@@ -57,17 +59,19 @@ impl BudgetAlloc {
     /// aborts the process). The previous state is restored afterwards, also when `f`
     /// panics. Scopes nest: the inner limit applies to the inner count.
     pub fn limited<R>(&self, bytes: usize, f: impl FnOnce() -> R) -> R {
-        // on the way out the outer scope's count takes the inner one's net bytes
-        struct Restore(bool, isize, isize);
+        // on the way out the outer scope's counts take the inner one's
+        struct Restore(bool, isize, isize, u64);
         impl Drop for Restore {
             fn drop(&mut self) {
                 LIMITED.set(self.0);
                 NET.set(self.1.saturating_add(NET.get()));
                 LIMIT.set(self.2);
+                COUNT.set(self.3.saturating_add(COUNT.get()));
             }
         }
-        let _restore = Restore(LIMITED.get(), NET.get(), LIMIT.get());
+        let _restore = Restore(LIMITED.get(), NET.get(), LIMIT.get(), COUNT.get());
         NET.set(0);
+        COUNT.set(0);
         LIMIT.set(isize::try_from(bytes).unwrap_or(isize::MAX));
         LIMITED.set(true);
         f()
@@ -84,6 +88,13 @@ impl BudgetAlloc {
         LIMITED.get()
     }
 
+    /// Allocations the calling thread has made in its current [`BudgetAlloc::limited`]
+    /// scope: `alloc`, `alloc_zeroed` and every `realloc` that grows a block (what a
+    /// steady-state loop should not do at all).
+    pub fn allocations(&self) -> u64 {
+        COUNT.get()
+    }
+
     /// Takes `size` more bytes from the calling thread's budget, or refuses them.
     #[inline]
     fn take(size: usize) -> bool {
@@ -96,6 +107,7 @@ impl BudgetAlloc {
             return false;
         }
         NET.set(net);
+        COUNT.set(COUNT.get() + 1);
         true
     }
 

@@ -28,7 +28,7 @@
 //! fixed bond order of [`super::BondSet`], so results are bitwise identical for any
 //! number of threads.
 
-use super::set::{BondForce, BondSet, Cache, strain_energy};
+use super::set::{BondForce, BondSet, Cache, NO_BOND, strain_energy};
 use super::{BondCounters, BondHooks, BondIncrement, BondQuery, FormationQuery, ParallelBond};
 use crate::body::BodySet;
 use crate::contact::ContactList;
@@ -64,6 +64,7 @@ fn bond_error(ids: [u64; 2], step: u64, reason: String) -> DemError {
 
 /// The stones of a world with clumps, for the stone-level [`BondQuery`] (its docs): a
 /// stone is a clump, or a free sphere on its own.
+#[derive(Debug, Clone, Default)]
 pub(crate) struct Stones {
     /// Stone of each body (storage order).
     pub of: Vec<u32>,
@@ -97,35 +98,66 @@ fn shared_sites(index: &[[u32; 2]], stones: &Stones) -> Vec<u32> {
     shared
 }
 
-/// Rebuilds storage indices, the storage-key order and the per-body entries (and the
-/// bond sites per stone pair, with clumps).
+/// Rebuilds storage indices, the storage-key order, the per-body entries, the bond of
+/// each listed pair (and the bond sites per stone pair, with clumps). The lookups, the
+/// sort and the pair map run in parallel; the sort's keys are unique (one bond per
+/// pair), so its result does not depend on the thread count.
 fn refresh(
     set: &mut BondSet,
     bodies: &BodySet,
+    contacts: &ContactList,
     stones: Option<&Stones>,
     clock: &Clock,
 ) -> Result<()> {
-    if set.cache.valid && set.cache.built_at == clock.builds {
+    if set.cache.valid
+        && set.cache.built_at == clock.builds
+        && set.cache.pair_bond.len() == contacts.pairs.len()
+    {
         return Ok(());
     }
     let n = bodies.len();
-    let mut index = Vec::with_capacity(set.ids.len());
-    for &ids in &set.ids {
-        match (bodies.index_of(ids[0]), bodies.index_of(ids[1])) {
-            (Some(i), Some(j)) => index.push([i as u32, j as u32]),
-            _ => {
-                return Err(bond_error(
-                    ids,
-                    clock.step,
-                    "a bonded body is not in the body set".into(),
-                ));
-            }
-        }
+    let per_item = crate::split::len(CHUNK);
+    let mut index = std::mem::take(&mut set.cache.index);
+    set.ids
+        .par_iter()
+        .with_min_len(per_item)
+        .map(
+            |&ids| match (bodies.index_of(ids[0]), bodies.index_of(ids[1])) {
+                (Some(i), Some(j)) => [i as u32, j as u32],
+                _ => [u32::MAX; 2],
+            },
+        )
+        .collect_into_vec(&mut index);
+    if let Some(k) = index.iter().position(|p| p[0] == u32::MAX) {
+        return Err(bond_error(
+            set.ids[k],
+            clock.step,
+            "a bonded body is not in the body set".into(),
+        ));
     }
     let key = |p: &[u32; 2]| (p[0].min(p[1]), p[0].max(p[1]));
-    let mut order: Vec<u32> = (0..index.len() as u32).collect();
-    order.sort_by_key(|&k| key(&index[k as usize]));
-    let mut start = vec![0u32; n + 1];
+    let mut order = std::mem::take(&mut set.cache.order);
+    order.clear();
+    order.extend(0..index.len() as u32);
+    order.par_sort_unstable_by_key(|&k| key(&index[k as usize]));
+    let mut pair_bond = std::mem::take(&mut set.cache.pair_bond);
+    contacts
+        .pairs
+        .par_iter()
+        .with_min_len(crate::split::len(PAIRS))
+        .map(|pair| {
+            let p = key(pair);
+            let c = order.partition_point(|&o| key(&index[o as usize]) < p);
+            if c < order.len() && key(&index[order[c] as usize]) == p {
+                order[c]
+            } else {
+                NO_BOND
+            }
+        })
+        .collect_into_vec(&mut pair_bond);
+    let mut start = std::mem::take(&mut set.cache.start);
+    start.clear();
+    start.resize(n + 1, 0);
     for &[i, j] in &index {
         start[i as usize + 1] += 1;
         start[j as usize + 1] += 1;
@@ -134,7 +166,9 @@ fn refresh(
         start[k + 1] += start[k];
     }
     let mut fill = start.clone();
-    let mut entries = vec![0u32; 2 * index.len()];
+    let mut entries = std::mem::take(&mut set.cache.entries);
+    entries.clear();
+    entries.resize(2 * index.len(), 0);
     for (k, &[i, j]) in index.iter().enumerate() {
         entries[fill[i as usize] as usize] = 2 * k as u32;
         fill[i as usize] += 1;
@@ -154,6 +188,9 @@ fn refresh(
         entries,
         seen: std::mem::take(&mut set.cache.seen),
         shared,
+        pair_bond,
+        offers: std::mem::take(&mut set.cache.offers),
+        scratch: std::mem::take(&mut set.cache.scratch),
     };
     Ok(())
 }
@@ -233,7 +270,7 @@ pub(crate) fn run<B: Branch>(
             .for_each(|o| *o = BondForce::default());
         return Ok(());
     };
-    refresh(set, bodies, stones, clock)?;
+    refresh(set, bodies, contacts, stones, clock)?;
     let fixed = hooks.fixed_properties().copied();
     if fixed.is_none() && coord.len() != bodies.len() {
         return Err(DemError::InvalidParameter {
@@ -250,7 +287,10 @@ pub(crate) fn run<B: Branch>(
     let index = &set.cache.index;
     let shared = &set.cache.shared;
     let per_item = crate::split::len(CHUNK);
-    let results: Vec<(BondCounters, Option<(usize, DemError)>)> = set
+    // Reduced, not collected: nothing is allocated per cycle. The counters are integer
+    // sums and the error kept is the one of the smallest bond index, so the reduction's
+    // shape (which depends on the thread count) does not change the result.
+    let (mut counters, first) = set
         .bonds
         .par_chunks_mut(per_item)
         .zip(set.props.par_chunks_mut(per_item))
@@ -341,17 +381,17 @@ pub(crate) fn run<B: Branch>(
             }
             (counters, None)
         })
-        .collect();
-    let mut counters = BondCounters::default();
-    let mut first: Option<(usize, DemError)> = None;
-    for (c, e) in results {
-        counters.add(&c);
-        if let Some((k, e)) = e
-            && first.as_ref().is_none_or(|f| k < f.0)
-        {
-            first = Some((k, e));
-        }
-    }
+        .reduce(
+            || (BondCounters::default(), None),
+            |(mut a, ea), (b, eb)| {
+                a.add(&b);
+                let e = match (ea, eb) {
+                    (Some(x), Some(y)) => Some(if y.0 < x.0 { y } else { x }),
+                    (x, y) => x.or(y),
+                };
+                (a, e)
+            },
+        );
     if let Some((_, e)) = first {
         return Err(e);
     }
@@ -377,7 +417,8 @@ pub(crate) fn run<B: Branch>(
 }
 
 /// What formation found for one listed pair without an intact bond.
-enum Offer {
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Offer {
     /// The pair's bond `k` is broken; whether the rule would form one now, and the
     /// frame normal (from the smaller global id to the larger).
     Broken {
@@ -392,10 +433,11 @@ enum Offer {
 /// Listed pairs per parallel work item of formation.
 const PAIRS: usize = crate::split::CONTACTS;
 
-/// Formation and re-gluing along the (sorted) contact list: the rule is asked about
-/// every listed pair without an intact bond in parallel (each pair alone, its bond
-/// found by binary search in the storage-key order), then the offers are applied in
-/// list order, so the result does not depend on the thread count.
+/// Formation and re-gluing along the contact list: the rule is asked about every
+/// listed pair without an intact bond in parallel (each pair alone, its bond read from
+/// [`Cache::pair_bond`], built with the list), into one kept buffer per work item; the
+/// offers are then applied in list order, so the result does not depend on the thread
+/// count.
 #[allow(clippy::too_many_arguments)]
 fn form<B: Branch>(
     branch: &B,
@@ -409,19 +451,20 @@ fn form<B: Branch>(
 ) -> Result<()> {
     let rule = hooks.rule();
     let rule_bounded = rule.max_gap().is_some();
-    let key = |p: &[u32; 2]| (p[0].min(p[1]), p[0].max(p[1]));
-    let (order, index, bonds) = (&set.cache.order, &set.cache.index, &set.bonds);
+    let (pair_bond, bonds) = (&set.cache.pair_bond, &set.bonds);
     let per_item = crate::split::len(PAIRS);
-    let offers: Vec<Offer> = contacts
+    let mut offers = std::mem::take(&mut set.cache.offers);
+    offers.resize_with(contacts.pairs.len().div_ceil(per_item), Vec::new);
+    contacts
         .pairs
         .par_chunks(per_item)
-        .flat_map_iter(|chunk| {
-            chunk.iter().filter_map(|pair| {
+        .zip(pair_bond.par_chunks(per_item))
+        .zip(offers.par_iter_mut())
+        .for_each(|((pairs, slots), buf)| {
+            buf.clear();
+            buf.extend(pairs.iter().zip(slots).filter_map(|(pair, &slot)| {
                 let (i, j) = (pair[0] as usize, pair[1] as usize);
-                let p = (pair[0], pair[1]);
-                let c = order.partition_point(|&o| key(&index[o as usize]) < p);
-                let bonded =
-                    (c < order.len() && key(&index[order[c] as usize]) == p).then(|| order[c]);
+                let bonded = (slot != NO_BOND).then_some(slot);
                 if bonded.is_some_and(|k| bonds[k as usize].is_intact()) {
                     return None;
                 }
@@ -447,14 +490,13 @@ fn form<B: Branch>(
                     }),
                     None => None,
                 }
-            })
-        })
-        .collect();
+            }));
+        });
     let mut seen = std::mem::take(&mut set.cache.seen);
     seen.clear();
     seen.resize(set.len(), false);
     let mut fresh = Vec::new();
-    for offer in offers {
+    for &offer in offers.iter().flatten() {
         match offer {
             Offer::Broken { k, forms, normal } => {
                 let k = k as usize;
@@ -479,17 +521,23 @@ fn form<B: Branch>(
     if rule_bounded {
         // A broken bond whose pair is unlisted is beyond the list's reach (skin + g_s),
         // hence beyond `g_s`.
-        for (k, s) in seen.iter().enumerate() {
-            if !s && !set.bonds[k].is_intact() {
-                set.armed[k] = true;
-            }
-        }
+        set.armed
+            .par_iter_mut()
+            .zip(seen.par_iter())
+            .zip(set.bonds.par_iter())
+            .with_min_len(crate::split::len(CHUNK))
+            .for_each(|((armed, &seen), bond)| {
+                if !seen && !bond.is_intact() {
+                    *armed = true;
+                }
+            });
     }
     set.cache.seen = seen;
+    set.cache.offers = offers;
     counters.formed += fresh.len() as u64;
     set.insert_sorted(fresh);
     if !set.cache.valid {
-        refresh(set, bodies, stones, clock)?;
+        refresh(set, bodies, contacts, stones, clock)?;
     }
     Ok(())
 }

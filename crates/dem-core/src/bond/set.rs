@@ -113,7 +113,30 @@ pub(crate) struct Cache {
     pub seen: Vec<bool>,
     /// Bond sites between the same two stones, per bond (empty without clumps).
     pub shared: Vec<u32>,
+    /// The bond of each listed body pair (contact-list order), [`NO_BOND`] for none:
+    /// formation reads it instead of searching the bonds for every pair every cycle.
+    pub pair_bond: Vec<u32>,
+    /// Formation's offers, one buffer per work item, kept between cycles so that a
+    /// cycle in steady state allocates nothing.
+    pub offers: Vec<Vec<super::cycle::Offer>>,
+    /// The stage's per-cycle inputs (stones, coordination numbers), kept between
+    /// cycles for the same reason; filled by the world's bond stage.
+    pub scratch: Scratch,
 }
+
+/// The bond stage's per-cycle buffers ([`Cache::scratch`]).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Scratch {
+    /// The stones of a world with clumps (unused without).
+    pub stones: super::cycle::Stones,
+    /// Distinct touching neighbours (stones, walls, a mesh) per stone.
+    pub per_stone: Vec<u32>,
+    /// Coordination number per body (storage order).
+    pub coord: Vec<u32>,
+}
+
+/// [`Cache::pair_bond`] of a listed pair without a bond.
+pub(crate) const NO_BOND: u32 = u32::MAX;
 
 /// Every bond of a run, intact or broken, with the step counters.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -146,7 +169,12 @@ impl BondSet {
 
     /// Number of intact bonds.
     pub fn intact(&self) -> usize {
-        self.bonds.iter().filter(|b| b.is_intact()).count()
+        use rayon::prelude::*;
+        self.bonds
+            .par_iter()
+            .with_min_len(crate::split::len(crate::split::BONDS))
+            .filter(|b| b.is_intact())
+            .count()
     }
 
     /// The bond between global ids `a` and `b` (either order), intact or broken. Its

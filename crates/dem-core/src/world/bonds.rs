@@ -8,8 +8,9 @@ use rayon::prelude::*;
 use std::time::Instant;
 
 /// Touching contacts (body and wall) per body, storage order, in parallel over the
-/// per-body contact index: the coordination numbers the bond hook receives.
-pub(super) fn coordination(w: &World) -> Vec<u32> {
+/// per-body contact index, into `out` (kept between cycles): the coordination numbers
+/// the bond hook receives.
+pub(super) fn coordination(w: &World, out: &mut Vec<u32>) {
     let (csr, cs, ws) = (&w.csr, &w.contacts.state, &w.wall_contacts.state);
     let ms = &w.mesh_contacts;
     (0..w.bodies.len())
@@ -26,74 +27,149 @@ pub(super) fn coordination(w: &World) -> Vec<u32> {
             let mesh = if ms.is_empty() { 0 } else { ms.count_of(i) };
             (body + wall + mesh) as u32
         })
-        .collect()
+        .collect_into_vec(out);
 }
 
-/// The stones of a world with clumps (`None` without): each clump is a stone, each
-/// free sphere its own.
-pub(super) fn stones(w: &World) -> Option<Stones> {
-    if w.clumps.is_empty() {
-        return None;
-    }
+/// Fills `s` with the stones of a world with clumps: each clump is a stone (centre of
+/// mass, equivalent-sphere radius `(3V/4π)^(1/3)`), each free sphere its own. In
+/// parallel, into the kept buffers.
+pub(super) fn stones(w: &World, s: &mut Stones) {
     let (b, c) = (&w.bodies, &w.clumps);
     let nc = c.len();
-    let of: Vec<u32> = (0..b.len())
+    let min = crate::split::len(crate::split::BODIES);
+    (0..b.len())
+        .into_par_iter()
+        .with_min_len(min)
         .map(|i| match b.clump_of(i) {
             Some(k) => k as u32,
             None => (nc + i) as u32,
         })
-        .collect();
+        .collect_into_vec(&mut s.of);
     let ball = |v: f64| (3.0 * v / (4.0 * std::f64::consts::PI)).cbrt();
-    let mut centre: Vec<_> = (0..nc).map(|k| c.position(k).coords).collect();
-    let mut radius: Vec<f64> = (0..nc).map(|k| ball(c.volume(k))).collect();
-    centre.extend_from_slice(&b.position);
-    radius.extend_from_slice(&b.radius);
-    Some(Stones { of, centre, radius })
+    (0..nc + b.len())
+        .into_par_iter()
+        .with_min_len(min)
+        .map(|k| {
+            if k < nc {
+                (c.position(k).coords, ball(c.volume(k)))
+            } else {
+                (b.position[k - nc], b.radius[k - nc])
+            }
+        })
+        .unzip_into_vecs(&mut s.centre, &mut s.radius);
 }
 
-/// Stone-level coordination numbers, per body (storage order): each body gets its
-/// stone's count of distinct other stones in touching contact, plus one per wall (plane
-/// or drum) it touches and one if any of its pebbles touches a mesh.
-pub(super) fn stone_coordination(w: &World, s: &Stones) -> Vec<u32> {
-    let cs = &w.contacts;
-    let mut keys: Vec<u64> = Vec::new();
-    let key = |a: u32, b: u32| (u64::from(a) << 32) | u64::from(b);
-    for (k, st) in cs.state.iter().enumerate() {
-        if st.overlap > 0.0 {
-            let [i, j] = cs.pairs[k];
-            let (a, b) = (s.of[i as usize], s.of[j as usize]);
-            if a != b {
-                keys.push(key(a, b));
-                keys.push(key(b, a));
-            }
-        }
-    }
-    // Walls take ids above every stone's.
+/// Neighbour entries a stone gathers on the stack before it spills to the heap: a
+/// 16-pebble stone with six touching contacts per pebble needs 96.
+const ON_STACK: usize = 256;
+
+/// Stone-level coordination numbers into `coord` (storage order, kept between cycles):
+/// each body gets its stone's count of distinct other stones in touching contact, plus
+/// one per wall (plane or drum) it touches and one if any of its pebbles touches a
+/// mesh. In parallel over the stones, each gathering its pebbles' touching neighbours
+/// from the per-body contact index and counting the distinct ones.
+pub(super) fn stone_coordination(
+    w: &World,
+    s: &Stones,
+    per_stone: &mut Vec<u32>,
+    coord: &mut Vec<u32>,
+) {
+    stone_coordination_with::<ON_STACK>(w, s, per_stone, coord);
+}
+
+/// [`stone_coordination`] with `STACK` entries on the stack per stone (tests force the
+/// spill to the heap with a small one).
+fn stone_coordination_with<const STACK: usize>(
+    w: &World,
+    s: &Stones,
+    per_stone: &mut Vec<u32>,
+    coord: &mut Vec<u32>,
+) {
+    let (csr, cs, ws) = (&w.csr, &w.contacts, &w.wall_contacts);
+    let (ms, c) = (&w.mesh_contacts, &w.clumps);
+    let nc = c.len();
     let nstones = s.centre.len() as u32;
-    let ws = &w.wall_contacts;
-    for (k, st) in ws.state.iter().enumerate() {
-        if st.overlap > 0.0 {
-            let [i, wall] = ws.pairs[k];
-            keys.push(key(s.of[i as usize], nstones + 1 + wall));
+    let min = crate::split::len(crate::split::BODIES);
+    // Bodies added since the last list build have no listed contacts (the index covers
+    // the bodies of that build, as the lists do).
+    let known = csr.start.len().saturating_sub(1);
+    // Walls take ids above every stone's; a mesh is `nstones`.
+    let gather = |body: usize, stone: u32, push: &mut dyn FnMut(u32)| {
+        if body >= known {
+            return;
         }
-    }
-    if !w.mesh_contacts.is_empty() {
-        for i in 0..w.bodies.len() {
-            if w.mesh_contacts.count_of(i) > 0 {
-                keys.push(key(s.of[i], nstones));
+        let (a, e) = (csr.start[body] as usize, csr.start[body + 1] as usize);
+        for &k in &csr.entries[a..e] {
+            let contact = (k >> 1) as usize;
+            if cs.state[contact].overlap > 0.0 {
+                let other = cs.pairs[contact][1 - (k & 1) as usize];
+                let b = s.of[other as usize];
+                if b != stone {
+                    push(b);
+                }
             }
         }
-    }
-    keys.sort_unstable();
-    keys.dedup();
-    let mut per_stone = vec![0u32; s.centre.len()];
-    for k in keys {
-        per_stone[(k >> 32) as usize] += 1;
-    }
-    s.of.iter().map(|&a| per_stone[a as usize]).collect()
+        let (a, e) = (
+            csr.wall_start[body] as usize,
+            csr.wall_start[body + 1] as usize,
+        );
+        for k in a..e {
+            if ws.state[k].overlap > 0.0 {
+                push(nstones + 1 + ws.pairs[k][1]);
+            }
+        }
+        if !ms.is_empty() && ms.count_of(body) > 0 {
+            push(nstones);
+        }
+    };
+    (0..nstones as usize)
+        .into_par_iter()
+        .with_min_len(min)
+        .map(|stone| {
+            let mut stack = [0u32; STACK];
+            let mut len = 0usize;
+            let mut heap: Vec<u32> = Vec::new();
+            let mut push = |v: u32| {
+                if len < STACK {
+                    stack[len] = v;
+                    len += 1;
+                } else {
+                    if heap.is_empty() {
+                        heap.extend_from_slice(&stack);
+                    }
+                    heap.push(v);
+                }
+            };
+            if stone < nc {
+                for slot in c.slots(stone) {
+                    gather(c.member[slot] as usize, stone as u32, &mut push);
+                }
+            } else if s.of[stone - nc] as usize == stone {
+                // a free sphere (a pebble's own stone number is unused)
+                gather(stone - nc, stone as u32, &mut push);
+            }
+            let found: &mut [u32] = if heap.is_empty() {
+                &mut stack[..len]
+            } else {
+                &mut heap
+            };
+            found.sort_unstable();
+            let mut distinct = 0u32;
+            for (k, v) in found.iter().enumerate() {
+                if k == 0 || *v != found[k - 1] {
+                    distinct += 1;
+                }
+            }
+            distinct
+        })
+        .collect_into_vec(per_stone);
+    s.of.par_iter()
+        .with_min_len(min)
+        .map(|&a| per_stone[a as usize])
+        .collect_into_vec(coord);
 }
 
-/// The bond work of the cycle ([`crate::bond::cycle`]), timed with the contacts.
+/// The bond work of the cycle ([`crate::bond::cycle`]), timed as [`super::Timings::bonds`].
 pub(super) fn bond_cycle(p: &Params, w: &mut World, advance: bool) -> Result<()> {
     if w.bonds.is_empty() && p.bonds.is_none() {
         return Ok(());
@@ -104,24 +180,190 @@ pub(super) fn bond_cycle(p: &Params, w: &mut World, advance: bool) -> Result<()>
         .bonds
         .as_ref()
         .is_some_and(|h| h.fixed_properties().is_none());
-    let stones = if wants_coordination { stones(w) } else { None };
-    let coord = match (&stones, wants_coordination) {
-        (Some(s), _) => stone_coordination(w, s),
-        (None, true) => coordination(w),
-        (None, false) => Vec::new(),
-    };
+    // The buffers are taken out of the bond set for the cycle and put back after it.
+    let mut scratch = std::mem::take(&mut w.bonds.cache.scratch);
+    let with_stones = wants_coordination && !w.clumps.is_empty();
+    if with_stones {
+        stones(w, &mut scratch.stones);
+        stone_coordination(
+            w,
+            &scratch.stones,
+            &mut scratch.per_stone,
+            &mut scratch.coord,
+        );
+    } else if wants_coordination {
+        coordination(w, &mut scratch.coord);
+    } else {
+        scratch.coord.clear();
+    }
     let (hooks, bodies, contacts, bonds) = (p.bonds.as_ref(), &w.bodies, &w.contacts, &mut w.bonds);
-    let st = stones.as_ref();
+    let st = with_stones.then_some(&scratch.stones);
+    let coord = &scratch.coord;
     let r = if w.periodic.is_periodic() {
         let dom = w.periodic;
         cycle::run(
-            &dom, hooks, bodies, contacts, bonds, &coord, st, &clock, advance,
+            &dom, hooks, bodies, contacts, bonds, coord, st, &clock, advance,
         )
     } else {
         cycle::run(
-            &Open, hooks, bodies, contacts, bonds, &coord, st, &clock, advance,
+            &Open, hooks, bodies, contacts, bonds, coord, st, &clock, advance,
         )
     };
-    w.timings.contacts += t0.elapsed();
+    w.bonds.cache.scratch = scratch;
+    w.timings.bonds += t0.elapsed();
     r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Stones, stone_coordination_with, stones};
+    use crate::bond::{BondProperties, ConstantBondModel, GapRule};
+    use crate::clump::{ClumpBuilder, ClumpTemplate};
+    use crate::{
+        BodyBuilder, ContactModel, LinearSpringDashpot, Material, MaterialTable, Params, PlaneWall,
+        WallKind, World, step,
+    };
+    use nalgebra::{Point3, Vector3};
+    use std::collections::BTreeSet;
+    use std::sync::Arc;
+
+    /// Three-pebble clumps and free spheres dropped into a box of five planes, settled
+    /// until most touch: many stone pairs, walls and several pebbles per stone.
+    fn bed() -> World {
+        let m = Material::new(1.0e6, 0.3, 2500.0)
+            .and_then(|m| m.with_restitution(0.3))
+            .unwrap();
+        let mut w = World::new(MaterialTable::new(vec![m]).unwrap());
+        let side = 0.012;
+        for (p, n) in [
+            (Point3::origin(), Vector3::z()),
+            (Point3::origin(), Vector3::x()),
+            (Point3::new(side, 0.0, 0.0), -Vector3::x()),
+            (Point3::origin(), Vector3::y()),
+            (Point3::new(0.0, side, 0.0), -Vector3::y()),
+        ] {
+            w.add_wall(WallKind::Plane(PlaneWall::new(p, n, 0).unwrap()))
+                .unwrap();
+        }
+        let t = ClumpTemplate::from_spheres(
+            &[
+                Point3::new(-0.0008, 0.0, 0.0),
+                Point3::new(0.0008, 0.0, 0.0),
+                Point3::new(0.0, 0.0008, 0.0),
+            ],
+            &[0.0007, 0.0007, 0.0006],
+        )
+        .unwrap();
+        let shape = w.add_clump_template(&t).unwrap();
+        for k in 0..60 {
+            let c = Point3::new(
+                0.0015 + 0.003 * (k % 4) as f64,
+                0.0015 + 0.003 * ((k / 4) % 4) as f64,
+                0.0015 + 0.0025 * (k / 16) as f64,
+            );
+            let v = Vector3::new(0.0, 0.0, -0.3);
+            if k % 3 == 0 {
+                w.add_body(BodyBuilder::sphere(0.0009).position(c).velocity(v))
+                    .unwrap();
+            } else {
+                w.add_clump(ClumpBuilder::new(shape).position(c).velocity(v))
+                    .unwrap();
+            }
+        }
+        let p = Params::new(
+            2.0e-6,
+            ContactModel::Linear(LinearSpringDashpot::hooke(1.0).unwrap()),
+        )
+        .unwrap()
+        .with_gravity(Vector3::new(0.0, 0.0, -9.81))
+        .unwrap();
+        // 40 ms: the bed has fallen (the top layer 12 mm at 0.3 m/s) and piled up
+        for _ in 0..20_000 {
+            step(&p, &mut w).unwrap();
+        }
+        w
+    }
+
+    /// The count of distinct touching neighbours of each stone, from the contact lists
+    /// directly (pairs of stone ids in a set), independent of the per-body index.
+    fn reference(w: &World, s: &Stones) -> Vec<u32> {
+        let nstones = s.centre.len() as u32;
+        let mut seen: BTreeSet<(u32, u32)> = BTreeSet::new();
+        let cs = &w.contacts;
+        for k in 0..cs.pairs.len() {
+            if cs.state[k].overlap > 0.0 {
+                let [i, j] = cs.pairs[k];
+                let (a, b) = (s.of[i as usize], s.of[j as usize]);
+                if a != b {
+                    seen.insert((a, b));
+                    seen.insert((b, a));
+                }
+            }
+        }
+        let ws = &w.wall_contacts;
+        for k in 0..ws.pairs.len() {
+            if ws.state[k].overlap > 0.0 {
+                let [i, wall] = ws.pairs[k];
+                seen.insert((s.of[i as usize], nstones + 1 + wall));
+            }
+        }
+        let mut per_stone = vec![0u32; nstones as usize];
+        for (a, _) in seen {
+            per_stone[a as usize] += 1;
+        }
+        s.of.iter().map(|&a| per_stone[a as usize]).collect()
+    }
+
+    #[test]
+    fn stone_coordination_counts_distinct_touching_stones_and_walls() {
+        let w = bed();
+        let mut s = Stones::default();
+        stones(&w, &mut s);
+        let expected = reference(&w, &s);
+        // not a trivial bed: of the 140 bodies, most touch something, and some stones
+        // touch three others or walls
+        assert!(
+            expected.iter().filter(|&&c| c > 0).count() > 70,
+            "{expected:?}"
+        );
+        assert!(expected.iter().any(|&c| c >= 3), "{expected:?}");
+        let (mut per_stone, mut coord) = (Vec::new(), Vec::new());
+        stone_coordination_with::<256>(&w, &s, &mut per_stone, &mut coord);
+        assert_eq!(coord, expected);
+        // two entries on the stack: every stone with more spills to the heap
+        stone_coordination_with::<2>(&w, &s, &mut per_stone, &mut coord);
+        assert_eq!(coord, expected);
+    }
+
+    #[test]
+    fn a_bond_cycle_reuses_its_buffers() {
+        let mut w = bed();
+        let bond = BondProperties {
+            normal_stiffness: 1.0e10,
+            shear_stiffness: 4.0e9,
+            radius: 3.0e-4,
+            tensile_strength: 1.0e9,
+            cohesion: 1.0e9,
+            friction_angle: 0.5,
+            moment_factor: 1.0,
+            normal_viscosity: 0.0,
+        };
+        let p = Params::new(
+            1.0e-7,
+            ContactModel::Linear(LinearSpringDashpot::hooke(1.0).unwrap()),
+        )
+        .unwrap()
+        .with_bonds(
+            Arc::new(ConstantBondModel::new(bond).unwrap()),
+            Arc::new(GapRule::new(1.0e-6).unwrap()),
+        );
+        w.bond_touching(&p).unwrap();
+        step(&p, &mut w).unwrap();
+        let scratch = &w.bonds.cache.scratch;
+        let ptrs = (scratch.coord.as_ptr(), scratch.stones.of.as_ptr());
+        assert_eq!(scratch.coord.len(), w.bodies.len());
+        step(&p, &mut w).unwrap();
+        let scratch = &w.bonds.cache.scratch;
+        assert_eq!((scratch.coord.as_ptr(), scratch.stones.of.as_ptr()), ptrs);
+    }
 }

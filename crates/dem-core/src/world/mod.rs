@@ -248,9 +248,17 @@ impl World {
         if !self.clumps.is_empty() {
             pairs = drop_internal(pairs, &b.owner);
         }
-        let stones = bonds::stones(self);
+        let stones = (!self.clumps.is_empty()).then(|| {
+            let mut s = cycle::Stones::default();
+            bonds::stones(self, &mut s);
+            s
+        });
         let coord = match &stones {
-            Some(s) => bonds::stone_coordination(self, s),
+            Some(s) => {
+                let (mut per_stone, mut coord) = (Vec::new(), Vec::new());
+                bonds::stone_coordination(self, s, &mut per_stone, &mut coord);
+                coord
+            }
             None => {
                 let mut c = cycle::coordination(b.len(), &self.contacts, &self.wall_contacts);
                 self.mesh_contacts.count_into(&mut c);

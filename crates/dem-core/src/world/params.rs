@@ -155,8 +155,11 @@ pub enum Warning {
 pub struct Timings {
     /// Neighbour search and contact-list rebuilds.
     pub search: Duration,
-    /// Contact forces.
+    /// Contact forces (body, wall and mesh contacts).
     pub contacts: Duration,
+    /// The bond stage: coordination numbers, bond updates, formation and re-gluing
+    /// ([`crate::bond`]'s cycle).
+    pub bonds: Duration,
     /// Force summation per body, damping, Verlet kicks and drift.
     pub integration: Duration,
 }

@@ -118,7 +118,7 @@ fn bits(world: &World) -> Vec<u64> {
 
 /// Times `timed` steps of `params` from a copy of `bed` on every thread count of `ctx`:
 /// rows `{what}_steps_per_s_threads_{t}` (`count` bodies × steps / s) and the time split
-/// (search, contacts, integration), and the final worlds in thread-count order.
+/// (search, contacts, bonds, integration), and the final worlds in thread-count order.
 pub(crate) fn time_on_threads(
     ctx: &Context,
     bed: &World,
@@ -152,6 +152,7 @@ pub(crate) fn time_on_threads(
         for (name, a, b) in [
             ("time_search", after.search, before.search),
             ("time_contacts", after.contacts, before.contacts),
+            ("time_bonds", after.bonds, before.bonds),
             ("time_integration", after.integration, before.integration),
         ] {
             rows.push(
