@@ -111,6 +111,20 @@ impl BudgetAlloc {
         true
     }
 
+    /// A fresh block of `size` bytes from `forward` (the system allocator) if the budget
+    /// takes it: null when refused, and the bytes given back when the system fails.
+    #[inline]
+    fn counted(size: usize, forward: impl FnOnce() -> *mut u8) -> *mut u8 {
+        if !Self::take(size) {
+            return std::ptr::null_mut();
+        }
+        let p = forward();
+        if p.is_null() {
+            Self::give(size);
+        }
+        p
+    }
+
     /// Gives `size` bytes back to the calling thread's budget.
     #[inline]
     fn give(size: usize) {
@@ -126,27 +140,13 @@ impl BudgetAlloc {
 // this thread's `const` cells.
 unsafe impl GlobalAlloc for BudgetAlloc {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if !Self::take(layout.size()) {
-            return std::ptr::null_mut();
-        }
         // SAFETY: the caller's layout contract is passed on unchanged.
-        let p = unsafe { System.alloc(layout) };
-        if p.is_null() {
-            Self::give(layout.size());
-        }
-        p
+        Self::counted(layout.size(), || unsafe { System.alloc(layout) })
     }
 
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        if !Self::take(layout.size()) {
-            return std::ptr::null_mut();
-        }
         // SAFETY: as for `alloc`.
-        let p = unsafe { System.alloc_zeroed(layout) };
-        if p.is_null() {
-            Self::give(layout.size());
-        }
-        p
+        Self::counted(layout.size(), || unsafe { System.alloc_zeroed(layout) })
     }
 
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
