@@ -253,7 +253,7 @@ fn allocation_limit_is_the_budget_for_the_input() {
 
 /// What the other thread's allocation did: 0 not yet, 1 granted, 2 refused.
 static OTHER_THREAD: AtomicU8 = AtomicU8::new(0);
-/// Set by the probe once it holds its whole budget.
+/// Set by the probe: 1 once it holds its whole budget, 2 if that was refused.
 static PROBE_AT_BUDGET: AtomicU8 = AtomicU8::new(0);
 
 /// While a target holds its whole budget, another thread still allocates: a
@@ -263,6 +263,7 @@ fn other_threads_allocate_while_a_target_holds_its_budget() {
     fn hold_the_budget(b: &[u8]) -> Result<Verdict, Finding> {
         let mut held: Vec<u8> = Vec::new();
         if held.try_reserve_exact(BUDGET.bytes(b.len())).is_err() {
+            PROBE_AT_BUDGET.store(2, Ordering::SeqCst);
             return Ok(Verdict::Refused("the budget itself was refused".into()));
         }
         PROBE_AT_BUDGET.store(1, Ordering::SeqCst);
@@ -280,7 +281,14 @@ fn other_threads_allocate_while_a_target_holds_its_budget() {
     OTHER_THREAD.store(0, Ordering::SeqCst);
     PROBE_AT_BUDGET.store(0, Ordering::SeqCst);
     let other = std::thread::spawn(|| {
-        while PROBE_AT_BUDGET.load(Ordering::SeqCst) == 0 {
+        let start = Instant::now();
+        while PROBE_AT_BUDGET.load(Ordering::SeqCst) != 1 {
+            if PROBE_AT_BUDGET.load(Ordering::SeqCst) == 2
+                || start.elapsed() > Duration::from_secs(20)
+            {
+                // the probe failed: its verdict says why
+                return true;
+            }
             std::thread::yield_now();
         }
         // a megabyte: more than anything left of the probe's budget
