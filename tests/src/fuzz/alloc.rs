@@ -16,7 +16,7 @@
 //!   the process now, plus the budget" instead moves with every other thread: when one
 //!   freed memory between the reading and the setting, a reservation one byte over
 //!   the budget was granted.
-//! - **State is thread-local and never dropped.** The three cells are `const`
+//! - **State is thread-local and never dropped.** The four cells are `const`
 //!   initialised and have no destructor, so reading them inside the allocator neither
 //!   allocates nor fails, also while a thread is being torn down.
 //!
