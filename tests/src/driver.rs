@@ -333,6 +333,11 @@ pub fn peak_rss_bytes() -> f64 {
     proc_kib("/proc/self/status", "VmHWM").unwrap_or(0.0) * 1024.0
 }
 
+/// Resident memory of this process now, in bytes (Linux `VmRSS`; 0 elsewhere).
+pub fn rss_bytes() -> f64 {
+    proc_kib("/proc/self/status", "VmRSS").unwrap_or(0.0) * 1024.0
+}
+
 /// The value of a `Key:   1234 kB` line of a Linux `/proc` file, in KiB.
 fn proc_kib(file: &str, key: &str) -> Option<f64> {
     std::fs::read_to_string(file).ok().and_then(|s| {

@@ -16,6 +16,7 @@
 pub mod bench;
 pub mod engine;
 pub mod peer;
+pub mod slab;
 
 use crate::case::{Case, CaseError, Context};
 use crate::record::Row;

@@ -153,7 +153,8 @@ pub enum Warning {
 /// Wall-clock time spent in each stage since the world was made (not saved).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Timings {
-    /// Neighbour search and contact-list rebuilds.
+    /// Neighbour search and contact-list rebuilds (the search, the list merge, the
+    /// per-body contact index and the critical-step check that follows every build).
     pub search: Duration,
     /// Contact forces (body, wall and mesh contacts).
     pub contacts: Duration,

@@ -21,6 +21,23 @@ pub(super) struct Verlet {
     pub(super) builds: u64,
     pub(super) stale: bool,
     pub(super) recompute: bool,
+    /// The body list's reach at its last build (skin + the bond rule's gap), m: a
+    /// change of the bond rule between steps rebuilds the list, so that formation sees
+    /// every pair within its gap. Not saved: after a load it is unknown (`None`), and the
+    /// first build sets it.
+    #[serde(skip)]
+    pub(super) reach: Option<f64>,
+}
+
+/// How far the body list reaches for `p`: the skin, plus the bond rule's gap (bond
+/// formation must see every pair within it), m.
+fn list_reach(p: &Params) -> f64 {
+    p.skin
+        + p.bonds
+            .as_ref()
+            .and_then(|h| h.rule().max_gap())
+            .unwrap_or(0.0)
+            .max(0.0)
 }
 
 /// Contact indices per body, in contact order: the fixed order of force summation.
@@ -33,7 +50,10 @@ pub(super) struct Csr {
 
 impl World {
     pub(super) fn needs_rebuild(&self, p: &Params) -> bool {
-        if self.verlet.stale || self.verlet.skin != p.skin {
+        if self.verlet.stale
+            || self.verlet.skin != p.skin
+            || self.verlet.reach.is_some_and(|r| r != list_reach(p))
+        {
             return true;
         }
         let half = 0.5 * p.skin;
@@ -53,13 +73,8 @@ impl World {
 
     pub(super) fn rebuild(&mut self, law: &dyn ContactLaw, p: &Params) -> Result<()> {
         let t0 = Instant::now();
+        let reach = list_reach(p);
         if self.periodic.is_periodic() {
-            let reach = p.skin
-                + p.bonds
-                    .as_ref()
-                    .and_then(|h| h.rule().max_gap())
-                    .unwrap_or(0.0)
-                    .max(0.0);
             periodic::check_scene(&self.periodic, &self.bodies.radius, reach, &p.gravity)?;
             let r_max = self.bodies.radius.iter().copied().fold(0.0, f64::max);
             periodic::check_walls(&self.periodic, &self.walls.walls, r_max + p.skin)?;
@@ -79,8 +94,6 @@ impl World {
         }
         let b = &self.bodies;
         // Bond formation sees every pair within its gap: the list reaches `g_s` further.
-        let bond_reach = p.bonds.as_ref().and_then(|h| h.rule().max_gap());
-        let reach = p.skin + bond_reach.unwrap_or(0.0).max(0.0);
         let mut pairs = if self.periodic.is_periodic() {
             search::periodic_body_pairs(&self.periodic, &b.position, &b.radius, &b.flags, reach)
         } else {
@@ -127,14 +140,16 @@ impl World {
         self.build_csr();
         self.verlet.reference.clone_from(&self.bodies.position);
         self.verlet.skin = p.skin;
+        self.verlet.reach = Some(reach);
         self.verlet.builds += 1;
         self.verlet.stale = false;
         self.verlet.recompute = false;
         for w in &mut self.walls.walls {
             w.mark_built();
         }
+        let critical = self.critical_timestep(p);
         self.timings.search += t0.elapsed();
-        if let Some((critical, limit)) = self.critical_timestep(p)
+        if let Some((critical, limit)) = critical
             && p.dt > critical
         {
             match p.policy {

@@ -96,6 +96,28 @@ fn pull_to_break(w: &mut World, p: &Params, v: f64, max: usize) -> (f64, Vector3
     panic!("the bond did not break in {max} steps");
 }
 
+/// Parameters that gain a bond rule between steps make the list reach the rule's gap
+/// at once: a pair 20 µm apart, listed first with a 1 µm skin and no bonds, bonds in
+/// the first step with `g_s = 50 µm` (before the list followed the rule, it bonded only
+/// once the bodies had moved half a skin, here never).
+#[test]
+fn a_bond_rule_added_between_steps_reaches_its_gap_in_the_next_step() {
+    let (_, bonded) = pair(5.0e-5);
+    let mut w = World::new(MaterialTable::new(vec![material(2500.0)]).unwrap());
+    for x in [0.0, 2.0 * R + 2.0e-5] {
+        w.add_body(BodyBuilder::sphere(R).position(Point3::new(x, 0.0, 0.0)))
+            .unwrap();
+    }
+    let model = ContactModel::Linear(LinearSpringDashpot::fixed(1.0e4, 1.0e4).unwrap());
+    let plain = Params::new(DT, model).unwrap().with_skin(1.0e-6).unwrap();
+    for _ in 0..3 {
+        step(&plain, &mut w).unwrap();
+    }
+    assert!(w.bonds().is_empty());
+    step(&bonded, &mut w).unwrap();
+    assert!(w.bonds().get(0, 1).is_some_and(|b| b.is_intact()));
+}
+
 #[test]
 fn a_bonded_pair_pulled_apart_breaks_at_tensile_strength_times_area() {
     let (mut w, p) = pair(1.0e-6);

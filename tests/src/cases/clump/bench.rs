@@ -31,7 +31,7 @@ const DT_FRACTION: f64 = 0.15;
 
 /// E = 5 MPa, ν = 0.3, e = 0.5, μ = 0.5, ρ = 2650 kg/m³ (the settle-30k material
 /// with an aggregate density).
-fn bed_material() -> Result<MaterialTable, CaseError> {
+pub(super) fn bed_material() -> Result<MaterialTable, CaseError> {
     let m = Material::new(5.0e6, 0.3, RHO)
         .and_then(|m| m.with_restitution(0.5))
         .and_then(|m| m.with_friction(0.5))
@@ -413,6 +413,11 @@ pub fn cases() -> Vec<Case> {
             "clump-fidelity",
             "1,000 clumps of one elongated shape (ellipsoid L x 0.5L x 0.35L, L = 8 mm) with 1, 2, 4, 8, 16 pebbles each, settled under gravity for 0.6 s in the same 41 mm column from the same seed: packing fraction (union volume / bed volume below the mean surface), clump coordination and cost per step against the 16-pebble result.",
             clump_fidelity,
+        ),
+        bench(
+            "clump-slab-250k",
+            "62,500 bonded four-pebble stones (250,000 pebbles, the clumps-4k shape on an interpenetrating lattice, bonded at every pebble pair of two stones within 0.4 mm, settled 500 steps) under a drum rolling at 1 m/s and sinking at 0.2 m/s: pebble-steps/s and bond updates/s on 1 and 2 threads, time split, bonds broken, re-glued and formed, identical bits across threads, resident memory per stone, per listed contact and per bond, and the peak.",
+            super::slab::clump_slab_250k,
         ),
     ]
 }

@@ -564,10 +564,6 @@ fn checkpoint_rows(
 /// 8 × 8 × 10 spheres, 1,500 steps; 4 × 4 × 4 clumps, 100 steps). Both forms must
 /// restore every position, velocity, spin and tangential spring bitwise.
 pub fn checkpoint_size_time(ctx: &Context) -> Result<Vec<Row>, CaseError> {
-    use dem_core::bond::{BondProperties, ConstantBondModel, GapRule};
-    use dem_core::clump::ClumpTemplate;
-    use dem_core::{Damping, LinearSpringDashpot};
-    use std::sync::Arc;
     let (nx, nz, settle, cx, cz, fall, runs) = if ctx.full() {
         (24, 52, 20_000, 50, 25, 500, 3)
     } else {
@@ -587,47 +583,11 @@ pub fn checkpoint_size_time(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     })??;
     let mut rows = checkpoint_rows("settle30k", &bed, &dir, runs)?;
     drop(bed);
-    // (b) The clump slab: the clumps-4k shape and material, bonded mortar-like.
-    let template = ClumpTemplate::ellipsoid(0.006, 0.003, 0.0021, 4).map_err(err("template"))?;
-    // Neighbours interpenetrate where their orientations point at each other, so that
-    // the state holds contacts and bonds throughout, as a compacted slab does.
-    let reach = 0.8 * template.bounding_radius();
-    let (slab, _) = crate::cases::clump::bench::clump_bed(&template, cx, cz, Some(reach), 0.0, 42)?;
-    let gap = 0.0004;
-    let mortar = BondProperties {
-        // k̄·Ā ≈ 790 N/m, of the order of the pebble contacts' stiffness.
-        normal_stiffness: 1.0e9,
-        shear_stiffness: 5.0e8,
-        radius: 0.5e-3,
-        tensile_strength: 1.0e6,
-        cohesion: 1.0e6,
-        friction_angle: 0.5,
-        moment_factor: 1.0,
-        normal_viscosity: 0.0,
-    };
-    let law = LinearSpringDashpot::hooke(1.0).map_err(err("law"))?;
-    let damping = Damping::new(0.3, 0.0).map_err(err("damping"))?;
-    let p = Params::new(1.0, ContactModel::Linear(law))
-        .and_then(|p| p.with_gravity(Vector3::new(0.0, 0.0, -9.81)))
-        .and_then(|p| p.with_skin(gap))
-        .map(|p| p.with_damping(damping).with_spatial_sort(8))
-        .map_err(err("params"))?;
-    let p = p.with_bonds(
-        Arc::new(ConstantBondModel::new(mortar).map_err(err("bond model"))?),
-        Arc::new(GapRule::new(gap).map_err(err("bond rule"))?),
-    );
-    let slab = on_threads(threads, || -> Result<World, CaseError> {
-        let mut w = slab;
-        // Bond the lattice first so that the step bound includes the bonds; more form
-        // as the bed falls together (the rule's gap).
-        w.bond_touching(&p).map_err(err("bonding"))?;
-        let dt = 0.15 * w.estimate_critical_timestep(&p);
-        let p = p.with_dt(dt).map_err(err("dt"))?;
-        for _ in 0..fall {
-            step(&p, &mut w).map_err(err("falling"))?;
-        }
-        Ok(w)
-    })??;
+    // (b) The clump slab of clump-slab-250k: the clumps-4k shape and material,
+    // bonded mortar-like, settled `fall` steps.
+    use crate::cases::clump::slab::{Lattice, MORTAR, bonded_clump_slab};
+    let lattice = Lattice::Interpenetrating { n: cx, nz: cz };
+    let (slab, ..) = bonded_clump_slab(lattice, MORTAR, fall, threads)?;
     rows.extend(checkpoint_rows("clumps250k", &slab, &dir, runs)?);
     rows.push(Row::measured("peak_rss", peak_rss_bytes(), "B"));
     Ok(rows)
