@@ -362,22 +362,6 @@ pub(crate) fn wrap_all(domain: &PeriodicDomain, positions: &mut [Vector3<f64>]) 
         .for_each(|x| domain.wrap(x));
 }
 
-/// Whether any body moved farther than `sqrt(limit2)` (m) from its reference position,
-/// measured through the minimum image: a body that wrapped moved by its drift, not by a
-/// period, and triggers no rebuild.
-pub(crate) fn moved_beyond(
-    domain: &PeriodicDomain,
-    positions: &[Vector3<f64>],
-    reference: &[Vector3<f64>],
-    limit2: f64,
-) -> bool {
-    positions
-        .par_iter()
-        .with_min_len(crate::split::len(crate::split::BODIES))
-        .zip(reference.par_iter())
-        .any(|(x, r)| domain.min_image(x - r).norm_squared() > limit2)
-}
-
 /// The checks of a periodic scene at every contact-list build: every period at least
 /// twice the cutoff `2R_max + reach` (m; `reach` = skin + bond formation gap), and no
 /// gravity along a periodic axis (the potential `−m g·x` would jump by `m g_k L_k`

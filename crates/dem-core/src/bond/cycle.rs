@@ -28,7 +28,7 @@
 //! fixed bond order of [`super::BondSet`], so results are bitwise identical for any
 //! number of threads.
 
-use super::set::{BondForce, BondSet, Cache, NO_BOND, strain_energy};
+use super::set::{BondForce, BondSet, Cache, NO_BOND, strain_energy_of};
 use super::{BondCounters, BondHooks, BondIncrement, BondQuery, FormationQuery, ParallelBond};
 use crate::body::BodySet;
 use crate::contact::ContactList;
@@ -74,15 +74,20 @@ pub(crate) struct Stones {
     pub radius: Vec<f64>,
 }
 
-/// Bond sites per bond: how many bonds join the same two stones.
+/// Bond sites per bond: how many bonds join the same two stones. The sort's keys are
+/// unique (they carry the bond index), so its parallel result is the serial one.
 fn shared_sites(index: &[[u32; 2]], stones: &Stones) -> Vec<u32> {
     let key = |k: usize| {
         let [i, j] = index[k];
         let (a, b) = (stones.of[i as usize], stones.of[j as usize]);
         (u64::from(a.min(b)) << 32) | u64::from(a.max(b))
     };
-    let mut keys: Vec<(u64, u32)> = (0..index.len()).map(|k| (key(k), k as u32)).collect();
-    keys.sort_unstable();
+    let mut keys: Vec<(u64, u32)> = (0..index.len())
+        .into_par_iter()
+        .with_min_len(crate::split::len(CHUNK))
+        .map(|k| (key(k), k as u32))
+        .collect();
+    keys.par_sort_unstable();
     let mut shared = vec![1u32; index.len()];
     let mut a = 0;
     while a < keys.len() {
@@ -98,15 +103,16 @@ fn shared_sites(index: &[[u32; 2]], stones: &Stones) -> Vec<u32> {
     shared
 }
 
-/// Rebuilds storage indices, the storage-key order, the per-body entries, the bond of
-/// each listed pair (and the bond sites per stone pair, with clumps). The lookups, the
-/// sort and the pair map run in parallel; the sort's keys are unique (one bond per
-/// pair), so its result does not depend on the thread count.
-fn refresh(
+/// Rebuilds storage indices, the storage-key order, the per-body entries and the bond
+/// of each listed pair, when the body storage or the list changed (a build) or the set
+/// did. The world calls it at every list build, so that the critical-step bound that
+/// follows the build reads the fresh index. The lookups, the sort and the pair map run
+/// in parallel; the sort's keys are unique (one bond per pair), so its result does not
+/// depend on the thread count.
+pub(crate) fn refresh(
     set: &mut BondSet,
     bodies: &BodySet,
     contacts: &ContactList,
-    stones: Option<&Stones>,
     clock: &Clock,
 ) -> Result<()> {
     if set.cache.valid
@@ -177,7 +183,6 @@ fn refresh(
     }
     let mut out = std::mem::take(&mut set.cache.out);
     out.resize(index.len(), BondForce::default());
-    let shared = stones.map_or_else(Vec::new, |s| shared_sites(&index, s));
     set.cache = Cache {
         valid: true,
         built_at: clock.builds,
@@ -187,7 +192,8 @@ fn refresh(
         start,
         entries,
         seen: std::mem::take(&mut set.cache.seen),
-        shared,
+        shared: std::mem::take(&mut set.cache.shared),
+        shared_valid: set.cache.shared_valid,
         pair_bond,
         offers: std::mem::take(&mut set.cache.offers),
         scratch: std::mem::take(&mut set.cache.scratch),
@@ -270,7 +276,13 @@ pub(crate) fn run<B: Branch>(
             .for_each(|o| *o = BondForce::default());
         return Ok(());
     };
-    refresh(set, bodies, contacts, stones, clock)?;
+    refresh(set, bodies, contacts, clock)?;
+    if let Some(s) = stones
+        && !set.cache.shared_valid
+    {
+        set.cache.shared = shared_sites(&set.cache.index, s);
+        set.cache.shared_valid = true;
+    }
     let fixed = hooks.fixed_properties().copied();
     if fixed.is_none() && coord.len() != bodies.len() {
         return Err(DemError::InvalidParameter {
@@ -349,7 +361,9 @@ pub(crate) fn run<B: Branch>(
                     frame_spin: 0.5 * (omega[i] + omega[j]).dot(&n) * h,
                     dt,
                 };
-                let before = props[o].map_or(0.0, |q| strain_energy(bond, &q));
+                // The state before the update, for the energy a break releases: kept
+                // (a copy), its energy computed only if the bond breaks.
+                let (prior, prior_props) = (*bond.state(), props[o]);
                 let outcome = match bond.update(&p, &inc) {
                     Ok(out) => out,
                     Err(e) => return (counters, fail(e.to_string())),
@@ -367,7 +381,7 @@ pub(crate) fn run<B: Branch>(
                 }
                 if outcome.broke.is_some() {
                     // The stored strain energy is released (to within one increment).
-                    diss[o] += before;
+                    diss[o] += prior_props.map_or(0.0, |q| strain_energy_of(&prior, &q));
                     armed[o] = false;
                 } else {
                     let [t_i, t_j] = l.torques(&n, g.a_i, g.a_j);
@@ -395,16 +409,7 @@ pub(crate) fn run<B: Branch>(
     if let Some((_, e)) = first {
         return Err(e);
     }
-    form(
-        branch,
-        hooks,
-        bodies,
-        contacts,
-        set,
-        stones,
-        clock,
-        &mut counters,
-    )?;
+    form(branch, hooks, bodies, contacts, set, clock, &mut counters)?;
     counters.intact = set.intact() as u64;
     set.last = counters;
     let intact = counters.intact;
@@ -445,7 +450,6 @@ fn form<B: Branch>(
     bodies: &BodySet,
     contacts: &ContactList,
     set: &mut BondSet,
-    stones: Option<&Stones>,
     clock: &Clock,
     counters: &mut BondCounters,
 ) -> Result<()> {
@@ -537,7 +541,7 @@ fn form<B: Branch>(
     counters.formed += fresh.len() as u64;
     set.insert_sorted(fresh);
     if !set.cache.valid {
-        refresh(set, bodies, contacts, stones, clock)?;
+        refresh(set, bodies, contacts, clock)?;
     }
     Ok(())
 }

@@ -113,6 +113,9 @@ pub(crate) struct Cache {
     pub seen: Vec<bool>,
     /// Bond sites between the same two stones, per bond (empty without clumps).
     pub shared: Vec<u32>,
+    /// Whether `shared` matches the set (it depends on the bonds and the stones, not on
+    /// the storage order, so list builds keep it; new bonds do not).
+    pub shared_valid: bool,
     /// The bond of each listed body pair (contact-list order), [`NO_BOND`] for none:
     /// formation reads it instead of searching the bonds for every pair every cycle.
     pub pair_bond: Vec<u32>,
@@ -268,6 +271,7 @@ impl BondSet {
         // This cycle's loads stay with their bonds; the rest is rebuilt.
         self.cache.out = out;
         self.cache.valid = false;
+        self.cache.shared_valid = false;
     }
 
     fn push(&mut self, k: [u64; 2], b: ParallelBond, p: Option<BondProperties>, a: bool, d: f64) {
@@ -311,57 +315,107 @@ impl BondSet {
     /// The larger row is added, which bounds the largest eigenvalue from above. Damping
     /// ratio of the
     /// normal dashpot `η̄_nĀ/(2√(k̄_nĀ m_eff))`.
+    ///
+    /// With the bond index current for the body storage of list build `builds` (the
+    /// world refreshes it at every build) the rows are gathered per body in parallel,
+    /// each body adding its bonds in bond order: the serial scatter's order, so the
+    /// same bits. Otherwise (a world just loaded) the bonds are found by id, serially.
     pub(crate) fn add_bounds(
         &self,
         bodies: &BodySet,
         mass_scale: f64,
+        builds: u64,
         bound: &mut [f64],
         zeta: &mut [f64],
         count: &mut [u32],
     ) {
-        let movable = |i: usize| !(bodies.flags[i].fixed || bodies.flags[i].ghost);
-        for (k, [a, b]) in self.ids.iter().enumerate() {
-            let (Some(p), true) = (self.props[k], self.bonds[k].is_intact()) else {
-                continue;
-            };
-            let (Some(i), Some(j)) = (bodies.index_of(*a), bodies.index_of(*b)) else {
-                continue;
-            };
-            let Ok(st) = ParallelBond::stiffnesses(&p) else {
-                continue;
-            };
-            let eta = p.normal_viscosity * st.normal / p.normal_stiffness;
-            let m = |x: usize| mass_scale * bodies.mass[x];
-            let inr = |x: usize| mass_scale * bodies.inertia[x];
-            let m_eff = match (movable(i), movable(j)) {
-                (true, false) => m(i),
-                (false, true) => m(j),
-                _ => m(i) * m(j) / (m(i) + m(j)),
-            };
-            let z = eta / (2.0 * (st.normal * m_eff).sqrt());
-            for (x, y) in [(i, j), (j, i)] {
-                let other = if movable(y) { 1.0 } else { 0.0 };
-                let (mx, my, ix, iy) = (m(x), m(y), inr(x), inr(y));
-                let (rx, ry) = (bodies.radius[x], bodies.radius[y]);
-                let trans = st.normal.max(st.shear) * (1.0 / mx + other / (mx * my).sqrt())
-                    + st.shear * (rx / (mx * ix).sqrt() + other * ry / (mx * iy).sqrt());
-                let rot = (st.bending.max(st.twist) + st.shear * rx * (rx + ry))
-                    * (1.0 / ix + other / (ix * iy).sqrt())
-                    + st.shear * rx * (1.0 / (ix * mx).sqrt() + other / (ix * my).sqrt());
-                bound[x] += trans.max(rot);
-                zeta[x] = zeta[x].max(z);
-                count[x] += 1;
+        use rayon::prelude::*;
+        let c = &self.cache;
+        let n = bodies.len();
+        if !(c.valid && c.built_at == builds && c.start.len() == n + 1) {
+            for (k, [a, b]) in self.ids.iter().enumerate() {
+                let (Some(i), Some(j)) = (bodies.index_of(*a), bodies.index_of(*b)) else {
+                    continue;
+                };
+                for (x, y) in [(i, j), (j, i)] {
+                    if let Some((row, z)) = self.bound_row(k, (i, j), (x, y), bodies, mass_scale) {
+                        bound[x] += row;
+                        zeta[x] = zeta[x].max(z);
+                        count[x] += 1;
+                    }
+                }
             }
+            return;
         }
+        bound
+            .par_iter_mut()
+            .zip(zeta.par_iter_mut())
+            .zip(count.par_iter_mut())
+            .with_min_len(crate::split::len(crate::split::BODIES))
+            .enumerate()
+            .for_each(|(x, ((bound, zeta), count))| {
+                for &e in &c.entries[c.start[x] as usize..c.start[x + 1] as usize] {
+                    let k = (e >> 1) as usize;
+                    let [i, j] = c.index[k].map(|v| v as usize);
+                    let y = if e & 1 == 0 { j } else { i };
+                    if let Some((row, z)) = self.bound_row(k, (i, j), (x, y), bodies, mass_scale) {
+                        *bound += row;
+                        *zeta = f64::max(*zeta, z);
+                        *count += 1;
+                    }
+                }
+            });
+    }
+
+    /// The row bond `k` (storage `(i, j)`) adds to body `x` (its partner `y`) and the
+    /// bond's damping ratio, per [`BondSet::add_bounds`]; `None` for a broken bond, one
+    /// never updated, or invalid properties.
+    #[inline]
+    fn bound_row(
+        &self,
+        k: usize,
+        (i, j): (usize, usize),
+        (x, y): (usize, usize),
+        bodies: &BodySet,
+        mass_scale: f64,
+    ) -> Option<(f64, f64)> {
+        let (Some(p), true) = (self.props[k], self.bonds[k].is_intact()) else {
+            return None;
+        };
+        let st = ParallelBond::stiffnesses(&p).ok()?;
+        let movable = |i: usize| !(bodies.flags[i].fixed || bodies.flags[i].ghost);
+        let eta = p.normal_viscosity * st.normal / p.normal_stiffness;
+        let m = |x: usize| mass_scale * bodies.mass[x];
+        let inr = |x: usize| mass_scale * bodies.inertia[x];
+        let m_eff = match (movable(i), movable(j)) {
+            (true, false) => m(i),
+            (false, true) => m(j),
+            _ => m(i) * m(j) / (m(i) + m(j)),
+        };
+        let z = eta / (2.0 * (st.normal * m_eff).sqrt());
+        let other = if movable(y) { 1.0 } else { 0.0 };
+        let (mx, my, ix, iy) = (m(x), m(y), inr(x), inr(y));
+        let (rx, ry) = (bodies.radius[x], bodies.radius[y]);
+        let trans = st.normal.max(st.shear) * (1.0 / mx + other / (mx * my).sqrt())
+            + st.shear * (rx / (mx * ix).sqrt() + other * ry / (mx * iy).sqrt());
+        let rot = (st.bending.max(st.twist) + st.shear * rx * (rx + ry))
+            * (1.0 / ix + other / (ix * iy).sqrt())
+            + st.shear * rx * (1.0 / (ix * mx).sqrt() + other / (ix * my).sqrt());
+        Some((trans.max(rot), z))
     }
 }
 
 /// Strain energy of bond `b` with properties `p`, J (0 if the geometry is invalid).
 pub(crate) fn strain_energy(b: &ParallelBond, p: &BondProperties) -> f64 {
+    strain_energy_of(b.state(), p)
+}
+
+/// Strain energy of a bond in state `s` with properties `p`, J (0 if the geometry is
+/// invalid).
+pub(crate) fn strain_energy_of(s: &super::BondState, p: &BondProperties) -> f64 {
     let Ok(st) = ParallelBond::stiffnesses(p) else {
         return 0.0;
     };
-    let s = b.state();
     let fnn = s.normal_force().tension();
     fnn * fnn / (2.0 * st.normal)
         + s.shear_force().norm_squared() / (2.0 * st.shear)

@@ -615,6 +615,7 @@ pub(crate) fn critical_timestep(
     contacts: &ContactList,
     wall_contacts: &ContactList,
     bonds: &BondSet,
+    builds: u64,
 ) -> Option<(f64, String)> {
     let b = bodies;
     let s = mass_scale;
@@ -641,7 +642,7 @@ pub(crate) fn critical_timestep(
         bound[i] += stiffness(wall_contacts, k) / (s * b.mass[i]);
         count[i] += 1;
     }
-    bonds.add_bounds(b, s, &mut bound, &mut zeta, &mut count);
+    bonds.add_bounds(b, s, builds, &mut bound, &mut zeta, &mut count);
     let mut best: Option<(f64, usize)> = None;
     for i in (0..n).filter(|&i| movable(i) && bound[i] > 0.0) {
         let z = zeta[i];

@@ -411,7 +411,8 @@ pub fn periodic_wall_pairs(
 }
 
 /// The pairs `probe(i, out)` pushes for every body `i` that is not a ghost, in parallel
-/// over the bodies; rayon's collect keeps body order, so the list is the serial loop's.
+/// over the bodies, one buffer per work item; the buffers are joined left to right, so
+/// the list is the serial loop's.
 fn per_owned_body(
     flags: &[BodyFlags],
     probe: impl Fn(usize, &mut Vec<[u32; 2]>) + Sync,
@@ -419,14 +420,19 @@ fn per_owned_body(
     (0..flags.len())
         .into_par_iter()
         .with_min_len(crate::split::len(crate::split::SEARCH))
-        .flat_map_iter(|i| {
-            let mut out = Vec::new();
+        .fold(Vec::new, |mut out, i| {
             if !flags[i].ghost {
                 probe(i, &mut out);
             }
             out
         })
-        .collect()
+        .reduce(Vec::new, |mut a, b| {
+            if a.is_empty() {
+                return b;
+            }
+            a.extend_from_slice(&b);
+            a
+        })
 }
 
 /// Every (body, mesh wall) candidate with the body's surface closer than `skin` to the

@@ -311,8 +311,15 @@ impl MeshContactSet {
         }
     }
 
-    /// The critical-step data of the candidates: `(body, constants, touching
-    /// features)` each.
+    /// The critical-step data of body `i`'s candidates: `(constants, touching
+    /// features)` each, in list order.
+    pub(crate) fn limits_of(&self, i: usize) -> impl Iterator<Item = (&Coefficients, usize)> {
+        let (a, e) = (self.start[i] as usize, self.start[i + 1] as usize);
+        self.pairs[a..e].iter().map(|p| (&p.coeff, p.entries.len()))
+    }
+
+    /// The critical-step data of every candidate: `(body, constants, touching
+    /// features)` each, in list order.
     pub(crate) fn limits(&self) -> impl Iterator<Item = (usize, &Coefficients, usize)> {
         self.pairs
             .iter()

@@ -335,9 +335,42 @@ mod tests {
         assert_eq!(coord, expected);
     }
 
+    /// The critical-step rows gathered per body in parallel (split into one-body work
+    /// items) have the bits of the serial scatter over the lists and the bonds, and
+    /// name the same body.
     #[test]
-    fn a_bond_cycle_reuses_its_buffers() {
+    fn the_gathered_step_bound_has_the_scattered_bits() {
         let mut w = bed();
+        let p = bonded_params();
+        w.bond_touching(&p).unwrap();
+        // Two steps: the bonds have properties, and a build has refreshed their index.
+        step(&p, &mut w).unwrap();
+        w.verlet.stale = true;
+        step(&p, &mut w).unwrap();
+        assert!(w.bonds.intact() > 20, "{} bonds", w.bonds.intact());
+        assert!(w.csr_is_current() && w.bonds.cache.valid);
+        crate::split::set_divisor(1 << 20);
+        let (mut bg, mut zg, mut cg) = w.contact_bounds_gathered();
+        let (mut bs, mut zs, mut cs) = w.contact_bounds_scattered();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!((bits(&bg), bits(&zg), &cg), (bits(&bs), bits(&zs), &cs));
+        let (b, s, builds) = (&w.bodies, w.mass_scale, w.verlet.builds);
+        w.bonds.add_bounds(b, s, builds, &mut bg, &mut zg, &mut cg);
+        let mut stale = w.bonds.clone();
+        stale.cache.valid = false;
+        stale.add_bounds(b, s, builds, &mut bs, &mut zs, &mut cs);
+        crate::split::set_divisor(1);
+        assert_eq!((bits(&bg), bits(&zg), &cg), (bits(&bs), bits(&zs), &cs));
+        // The bonds are in it (not a test of contacts alone).
+        assert!(cg.iter().sum::<u32>() > w.contacts.len() as u32 * 2);
+        let fresh = w.critical_timestep(&p).unwrap();
+        let mut loaded = w.clone();
+        loaded.csr = Default::default();
+        loaded.bonds.cache.valid = false;
+        assert_eq!(loaded.critical_timestep(&p).unwrap(), fresh);
+    }
+
+    fn bonded_params() -> Params {
         let bond = BondProperties {
             normal_stiffness: 1.0e10,
             shear_stiffness: 4.0e9,
@@ -348,7 +381,7 @@ mod tests {
             moment_factor: 1.0,
             normal_viscosity: 0.0,
         };
-        let p = Params::new(
+        Params::new(
             1.0e-7,
             ContactModel::Linear(LinearSpringDashpot::hooke(1.0).unwrap()),
         )
@@ -356,7 +389,13 @@ mod tests {
         .with_bonds(
             Arc::new(ConstantBondModel::new(bond).unwrap()),
             Arc::new(GapRule::new(1.0e-6).unwrap()),
-        );
+        )
+    }
+
+    #[test]
+    fn a_bond_cycle_reuses_its_buffers() {
+        let mut w = bed();
+        let p = bonded_params();
         w.bond_touching(&p).unwrap();
         step(&p, &mut w).unwrap();
         let scratch = &w.bonds.cache.scratch;

@@ -5,6 +5,7 @@ use crate::clump::motion as clump_motion;
 use crate::contact::ContactModel;
 use crate::contact::burgers_law;
 use crate::wall::{Wall, WallKind, WallMotion};
+use rayon::prelude::*;
 
 impl World {
     /// The critical step of the listed contacts and what sets it (`None` before the
@@ -25,6 +26,7 @@ impl World {
                 &self.contacts,
                 &self.wall_contacts,
                 &self.bonds,
+                self.verlet.builds,
             );
         }
         let law = params.model.law();
@@ -33,52 +35,32 @@ impl World {
         let s = self.mass_scale;
         if law.constant_stiffness() {
             let n = b.len();
-            let mut bound = vec![0.0f64; n];
-            let mut zeta = vec![0.0f64; n];
-            let mut count = vec![0u32; n];
-            let movable = |i: usize| !(b.flags[i].fixed || b.flags[i].ghost);
-            for (c, &[i, j]) in self.contacts.coeffs().zip(&self.contacts.pairs) {
-                let (i, j) = (i as usize, j as usize);
-                let (mi, mj) = (s * b.mass[i], s * b.mass[j]);
-                let m_eff = match (movable(i), movable(j)) {
-                    (true, false) => mi,
-                    (false, true) => mj,
-                    _ => mi * mj / (mi + mj),
-                };
-                let z = c.gn / (2.0 * (c.kn * m_eff).sqrt());
-                let cross = c.kn / (mi * mj).sqrt();
-                for (a, ma, other) in [(i, mi, movable(j)), (j, mj, movable(i))] {
-                    bound[a] += c.kn / ma + if other { cross } else { 0.0 };
-                    zeta[a] = zeta[a].max(z);
-                    count[a] += 1;
-                }
-            }
-            for (c, &[i, _]) in self.wall_contacts.coeffs().zip(&self.wall_contacts.pairs) {
-                let i = i as usize;
-                let mi = s * b.mass[i];
-                bound[i] += c.kn / mi;
-                zeta[i] = zeta[i].max(c.gn / (2.0 * (c.kn * mi).sqrt()));
-                count[i] += 1;
-            }
-            // A mesh candidate stiffens its sphere once per touching feature (once at
-            // least: it may touch by the next evaluation).
-            for (i, c, features) in self.mesh_contacts.limits() {
-                let mi = s * b.mass[i];
-                bound[i] += c.kn / mi * features.max(1) as f64;
-                zeta[i] = zeta[i].max(c.gn / (2.0 * (c.kn * mi).sqrt()));
-                count[i] += features.max(1) as u32;
-            }
+            let (mut bound, mut zeta, mut count) = if self.csr_is_current() {
+                self.contact_bounds_gathered()
+            } else {
+                self.contact_bounds_scattered()
+            };
             self.bonds
-                .add_bounds(b, s, &mut bound, &mut zeta, &mut count);
+                .add_bounds(b, s, self.verlet.builds, &mut bound, &mut zeta, &mut count);
             clump_motion::gather_bounds(&self.clumps, &mut bound, &mut zeta, &mut count);
-            let mut best: Option<(f64, usize)> = None;
-            for i in (0..n).filter(|&i| movable(i) && bound[i] > 0.0) {
-                let z = zeta[i];
-                let dt = 2.0 / bound[i].sqrt() * ((1.0 + z * z).sqrt() - z);
-                if best.is_none_or(|(d, _)| dt < d) {
-                    best = Some((dt, i));
-                }
-            }
+            let movable = |i: usize| !(b.flags[i].fixed || b.flags[i].ghost);
+            // The smallest step, the first body among equals (the serial scan's choice).
+            let best = (0..n)
+                .into_par_iter()
+                .with_min_len(crate::split::len(crate::split::BODIES))
+                .filter(|&i| movable(i) && bound[i] > 0.0)
+                .map(|i| {
+                    let z = zeta[i];
+                    (2.0 / bound[i].sqrt() * ((1.0 + z * z).sqrt() - z), i)
+                })
+                .reduce_with(|a, c| {
+                    if c.0 < a.0 || (c.0 == a.0 && c.1 < a.1) || a.0.is_nan() {
+                        c
+                    } else {
+                        a
+                    }
+                })
+                .filter(|(dt, _)| !dt.is_nan());
             let bodies = best.map(|(dt, i)| {
                 (
                     dt,
@@ -104,7 +86,7 @@ impl World {
             let n = b.len();
             let (mut bound, mut zeta, mut count) = (vec![0.0; n], vec![0.0; n], vec![0u32; n]);
             self.bonds
-                .add_bounds(b, s, &mut bound, &mut zeta, &mut count);
+                .add_bounds(b, s, self.verlet.builds, &mut bound, &mut zeta, &mut count);
             for i in (0..n).filter(|&i| bound[i] > 0.0) {
                 let z = zeta[i];
                 let dt = 2.0 / bound[i].sqrt() * ((1.0 + z * z).sqrt() - z);
@@ -195,6 +177,119 @@ impl World {
             }
         }
         best
+    }
+
+    /// Whether the per-body contact index matches the lists (it is rebuilt with them;
+    /// a world just loaded has none yet).
+    pub(super) fn csr_is_current(&self) -> bool {
+        let (n, c) = (self.bodies.len(), &self.csr);
+        c.start.len() == n + 1
+            && c.entries.len() == 2 * self.contacts.len()
+            && c.wall_start.len() == n + 1
+            && c.wall_start[n] as usize == self.wall_contacts.len()
+            && (self.mesh_contacts.is_empty() || self.mesh_contacts.start.len() == n + 1)
+    }
+
+    /// The contact rows of the linear bound (per body: `Σ k_c/m̃_i + k_c/√(m̃_i m̃_j)`
+    /// over its listed body contacts in list order, then its wall contacts, then its
+    /// mesh candidates), the largest damping ratio and the count, in parallel over the
+    /// bodies through the per-body index: each body adds its terms in the order of
+    /// [`World::contact_bounds_scattered`], so both give the same bits.
+    pub(super) fn contact_bounds_gathered(&self) -> (Vec<f64>, Vec<f64>, Vec<u32>) {
+        let (b, s, csr) = (&self.bodies, self.mass_scale, &self.csr);
+        let (cs, ws, ms) = (&self.contacts, &self.wall_contacts, &self.mesh_contacts);
+        let movable = |i: usize| !(b.flags[i].fixed || b.flags[i].ghost);
+        let n = b.len();
+        let mut bound = vec![0.0f64; n];
+        let mut zeta = vec![0.0f64; n];
+        let mut count = vec![0u32; n];
+        bound
+            .par_iter_mut()
+            .zip(zeta.par_iter_mut())
+            .zip(count.par_iter_mut())
+            .with_min_len(crate::split::len(crate::split::BODIES))
+            .enumerate()
+            .for_each(|(a, ((bound, zeta), count))| {
+                for &e in &csr.entries[csr.start[a] as usize..csr.start[a + 1] as usize] {
+                    let k = (e >> 1) as usize;
+                    let c = cs.coefficients(k);
+                    let [i, j] = cs.pairs[k].map(|v| v as usize);
+                    let (mi, mj) = (s * b.mass[i], s * b.mass[j]);
+                    let m_eff = match (movable(i), movable(j)) {
+                        (true, false) => mi,
+                        (false, true) => mj,
+                        _ => mi * mj / (mi + mj),
+                    };
+                    let z = c.gn / (2.0 * (c.kn * m_eff).sqrt());
+                    let cross = c.kn / (mi * mj).sqrt();
+                    let (ma, other) = if e & 1 == 0 {
+                        (mi, movable(j))
+                    } else {
+                        (mj, movable(i))
+                    };
+                    *bound += c.kn / ma + if other { cross } else { 0.0 };
+                    *zeta = f64::max(*zeta, z);
+                    *count += 1;
+                }
+                let ma = s * b.mass[a];
+                for k in csr.wall_start[a] as usize..csr.wall_start[a + 1] as usize {
+                    let c = ws.coefficients(k);
+                    *bound += c.kn / ma;
+                    *zeta = f64::max(*zeta, c.gn / (2.0 * (c.kn * ma).sqrt()));
+                    *count += 1;
+                }
+                if !ms.is_empty() {
+                    for (c, features) in ms.limits_of(a) {
+                        *bound += c.kn / ma * features.max(1) as f64;
+                        *zeta = f64::max(*zeta, c.gn / (2.0 * (c.kn * ma).sqrt()));
+                        *count += features.max(1) as u32;
+                    }
+                }
+            });
+        (bound, zeta, count)
+    }
+
+    /// [`World::contact_bounds_gathered`] by a serial scatter over the lists, for a
+    /// world whose per-body index is not built yet.
+    pub(super) fn contact_bounds_scattered(&self) -> (Vec<f64>, Vec<f64>, Vec<u32>) {
+        let (b, s) = (&self.bodies, self.mass_scale);
+        let n = b.len();
+        let mut bound = vec![0.0f64; n];
+        let mut zeta = vec![0.0f64; n];
+        let mut count = vec![0u32; n];
+        let movable = |i: usize| !(b.flags[i].fixed || b.flags[i].ghost);
+        for (c, &[i, j]) in self.contacts.coeffs().zip(&self.contacts.pairs) {
+            let (i, j) = (i as usize, j as usize);
+            let (mi, mj) = (s * b.mass[i], s * b.mass[j]);
+            let m_eff = match (movable(i), movable(j)) {
+                (true, false) => mi,
+                (false, true) => mj,
+                _ => mi * mj / (mi + mj),
+            };
+            let z = c.gn / (2.0 * (c.kn * m_eff).sqrt());
+            let cross = c.kn / (mi * mj).sqrt();
+            for (a, ma, other) in [(i, mi, movable(j)), (j, mj, movable(i))] {
+                bound[a] += c.kn / ma + if other { cross } else { 0.0 };
+                zeta[a] = zeta[a].max(z);
+                count[a] += 1;
+            }
+        }
+        for (c, &[i, _]) in self.wall_contacts.coeffs().zip(&self.wall_contacts.pairs) {
+            let i = i as usize;
+            let mi = s * b.mass[i];
+            bound[i] += c.kn / mi;
+            zeta[i] = zeta[i].max(c.gn / (2.0 * (c.kn * mi).sqrt()));
+            count[i] += 1;
+        }
+        // A mesh candidate stiffens its sphere once per touching feature (once at
+        // least: it may touch by the next evaluation).
+        for (i, c, features) in self.mesh_contacts.limits() {
+            let mi = s * b.mass[i];
+            bound[i] += c.kn / mi * features.max(1) as f64;
+            zeta[i] = zeta[i].max(c.gn / (2.0 * (c.kn * mi).sqrt()));
+            count[i] += features.max(1) as u32;
+        }
+        (bound, zeta, count)
     }
 
     /// An estimate of the critical step before any contact exists: every body against

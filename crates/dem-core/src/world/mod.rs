@@ -292,7 +292,8 @@ impl World {
     pub fn steps(&self) -> u64 {
         self.steps
     }
-    /// Number of contact-list builds so far.
+    /// Number of body-list builds so far (a wall that moved rebuilds the wall lists
+    /// alone, which this does not count).
     pub fn list_builds(&self) -> u64 {
         self.verlet.builds
     }

@@ -1,5 +1,6 @@
 //! The step pipeline: one function, read top to bottom.
 
+use super::rebuild::Rebuild;
 use super::{Epoch, Params, World};
 use super::{
     bonds::bond_cycle,
@@ -74,8 +75,10 @@ pub(super) fn step_with<L: ContactLaw>(law: &L, p: &Params, w: &mut World) -> Re
     w.time = w.epoch.time + (w.steps - w.epoch.step) as f64 * p.dt;
     let t1 = Instant::now();
     w.timings.integration += t1 - t0;
-    if w.needs_rebuild(p) {
-        w.rebuild(law, p)?;
+    match w.needs_rebuild(p) {
+        Rebuild::Everything => w.rebuild(law, p)?,
+        Rebuild::Walls => w.rebuild_walls(law, p)?,
+        Rebuild::Nothing => {}
     }
     contact_stage(law, p, w, true)?;
     bond_cycle(p, w, true)?;

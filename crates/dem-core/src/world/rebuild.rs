@@ -1,6 +1,7 @@
 //! The neighbour rebuild: Verlet skin test, contact-list build and merge (histories kept), mesh candidates, the per-body contact index, and the time-step check that follows every build.
 
 use super::{Params, Warning, World};
+use crate::bond::cycle;
 use crate::clump::set::drop_internal;
 use crate::contact::burgers_law::{self};
 use crate::contact::{ContactLaw, ContactList, ContactState, Interner};
@@ -48,27 +49,74 @@ pub(super) struct Csr {
     pub(super) wall_start: Vec<u32>,
 }
 
+/// What the Verlet test of a step asks for ([`World::needs_rebuild`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Rebuild {
+    /// The lists hold every pair that can touch this step.
+    Nothing,
+    /// Only the walls have moved more than half a skin since their list was built: the
+    /// wall and mesh lists are rebuilt ([`World::rebuild_walls`]), the body list stays.
+    Walls,
+    /// A body has moved more than half a skin, or the skin, the bond rule's reach or
+    /// the pair constants changed: everything is rebuilt ([`World::rebuild`]).
+    Everything,
+}
+
 impl World {
-    pub(super) fn needs_rebuild(&self, p: &Params) -> bool {
+    /// The Verlet test, after the drift of a step.
+    ///
+    /// **Invariant.** Every pair that can touch before the next rebuild is listed. The
+    /// body list, built with reach `skin (+ g_s)` at reference positions `x⁰`, holds
+    /// while every body stays within `skin/2` of `x⁰` (two bodies close by at most
+    /// `skin`). A wall list built at positions `x¹` with reach `skin + d`, `d` the
+    /// largest `|x¹ − x⁰|`, holds while the bodies stay within `skin/2` of `x⁰` and the
+    /// walls within `skin/2` of their pose at that build: a gap closes by at most
+    /// `|x − x¹| + skin/2 ≤ (skin/2 + d) + skin/2`. So a moving wall (the roller) needs
+    /// only its own list rebuilt, at the cost of a search over the walls, never the
+    /// body list's search, merge and bond index.
+    pub(super) fn needs_rebuild(&self, p: &Params) -> Rebuild {
         if self.verlet.stale
+            || self.verlet.recompute
             || self.verlet.skin != p.skin
             || self.verlet.reach.is_some_and(|r| r != list_reach(p))
         {
-            return true;
+            return Rebuild::Everything;
         }
         let half = 0.5 * p.skin;
+        if self.largest_move_squared(Some(half * half)) > half * half {
+            return Rebuild::Everything;
+        }
         if self.walls.walls.iter().any(|w| w.travel() > half) {
-            return true;
+            return Rebuild::Walls;
         }
-        let lim = half * half;
+        Rebuild::Nothing
+    }
+
+    /// The largest squared displacement of a body since the body list's build (minimum
+    /// image in a periodic domain), m²; with `stop_above`, any value above it as soon
+    /// as one is found (the Verlet test needs no more).
+    fn largest_move_squared(&self, stop_above: Option<f64>) -> f64 {
         let (pos, refp) = (&self.bodies.position, &self.verlet.reference);
-        if self.periodic.is_periodic() {
-            return periodic::moved_beyond(&self.periodic, pos, refp, lim);
+        let dom = &self.periodic;
+        let min = crate::split::len(crate::split::BODIES);
+        let moved = |(x, r): (&Vector3<f64>, &Vector3<f64>)| {
+            if dom.is_periodic() {
+                dom.min_image(x - r).norm_squared()
+            } else {
+                (x - r).norm_squared()
+            }
+        };
+        let it = pos.par_iter().with_min_len(min).zip(refp.par_iter());
+        match stop_above {
+            Some(limit) => {
+                if it.map(moved).any(|d| d > limit) {
+                    f64::INFINITY
+                } else {
+                    0.0
+                }
+            }
+            None => it.map(moved).reduce(|| 0.0, f64::max),
         }
-        pos.par_iter()
-            .with_min_len(crate::split::len(crate::split::BODIES))
-            .zip(refp.par_iter())
-            .any(|(x, r)| (x - r).norm_squared() > lim)
     }
 
     pub(super) fn rebuild(&mut self, law: &dyn ContactLaw, p: &Params) -> Result<()> {
@@ -122,9 +170,65 @@ impl World {
         }
         self.contacts = list;
         self.retired_dissipated += d;
+        self.merge_wall_list(law, wall_pairs, recompute);
+        self.rebuild_mesh_contacts(law, p.skin, recompute);
+        self.build_csr();
+        self.verlet.reference.clone_from(&self.bodies.position);
+        self.verlet.skin = p.skin;
+        self.verlet.reach = Some(reach);
+        self.verlet.builds += 1;
+        self.verlet.stale = false;
+        self.verlet.recompute = false;
+        for w in &mut self.walls.walls {
+            w.mark_built();
+        }
+        self.timings.search += t0.elapsed();
+        if !self.bonds.is_empty() {
+            // The bond index of the new storage order, read by the step check next and
+            // by the bond stage of this cycle (counted there).
+            let t1 = Instant::now();
+            let clock = self.bond_clock(p);
+            cycle::refresh(&mut self.bonds, &self.bodies, &self.contacts, &clock)?;
+            self.timings.bonds += t1.elapsed();
+        }
+        self.check_step(p)
+    }
+
+    /// Rebuilds the wall and mesh lists alone, with reach `skin + d` (`d` the largest
+    /// body displacement since the body list's build; [`World::needs_rebuild`] says
+    /// why that suffices), then checks the step as every build does.
+    pub(super) fn rebuild_walls(&mut self, law: &dyn ContactLaw, p: &Params) -> Result<()> {
+        let t0 = Instant::now();
+        let reach = p.skin + self.largest_move_squared(None).sqrt();
+        let b = &self.bodies;
+        if self.periodic.is_periodic() {
+            let r_max = b.radius.iter().copied().fold(0.0, f64::max);
+            periodic::check_walls(&self.periodic, &self.walls.walls, r_max + reach)?;
+        }
+        let wall_pairs = search::periodic_wall_pairs(
+            &self.periodic,
+            &b.position,
+            &b.radius,
+            &b.flags,
+            &self.walls.walls,
+            reach,
+        );
+        self.merge_wall_list(law, wall_pairs, false);
+        self.rebuild_mesh_contacts(law, reach, false);
+        self.csr.wall_start = wall_index(self.bodies.len(), &self.wall_contacts.pairs);
+        for w in &mut self.walls.walls {
+            w.mark_built();
+        }
+        self.timings.search += t0.elapsed();
+        self.check_step(p)
+    }
+
+    /// The wall pairs of a build merged into the wall list (histories kept).
+    fn merge_wall_list(&mut self, law: &dyn ContactLaw, pairs: Vec<[u32; 2]>, recompute: bool) {
+        let burgers = law.burgers().is_some();
         let mut old = std::mem::take(&mut self.wall_contacts);
         let carried = burgers.then(|| (old.pairs.clone(), std::mem::take(&mut old.burgers)));
-        let (mut list, d, w) = merge(old, wall_pairs, recompute, |[i, k]| {
+        let (mut list, d, w) = merge(old, pairs, recompute, |[i, k]| {
             let mut prop = self.pair_properties(i as usize, None);
             let mw = self.walls.walls[k as usize].material();
             prop.pair = *self.materials.pair(self.bodies.material(i as usize), mw);
@@ -136,17 +240,12 @@ impl World {
         self.wall_contacts = list;
         self.retired_dissipated += d;
         self.retired_wall_work += w;
-        self.rebuild_mesh_contacts(law, p, recompute);
-        self.build_csr();
-        self.verlet.reference.clone_from(&self.bodies.position);
-        self.verlet.skin = p.skin;
-        self.verlet.reach = Some(reach);
-        self.verlet.builds += 1;
-        self.verlet.stale = false;
-        self.verlet.recompute = false;
-        for w in &mut self.walls.walls {
-            w.mark_built();
-        }
+    }
+
+    /// The time-step check that follows every build: refuses (or warns of, once) a step
+    /// above the critical step of the listed contacts and bonds, by the policy of `p`.
+    fn check_step(&mut self, p: &Params) -> Result<()> {
+        let t0 = Instant::now();
         let critical = self.critical_timestep(p);
         self.timings.search += t0.elapsed();
         if let Some((critical, limit)) = critical
@@ -179,12 +278,12 @@ impl World {
         Ok(())
     }
 
-    /// The mesh candidates of this build ([`search::mesh_pairs`]) merged into the old
-    /// set (no work without mesh walls).
+    /// The mesh candidates within `skin` of this build ([`search::mesh_pairs`]) merged
+    /// into the old set (no work without mesh walls).
     pub(super) fn rebuild_mesh_contacts(
         &mut self,
         law: &dyn ContactLaw,
-        p: &Params,
+        skin: f64,
         recompute: bool,
     ) {
         if self.mesh_contacts.is_empty() && !self.walls.any_mesh() {
@@ -197,7 +296,7 @@ impl World {
             &b.radius,
             &b.flags,
             &self.walls.walls,
-            p.skin,
+            skin,
         );
         let old = std::mem::take(&mut self.mesh_contacts);
         let (mut set, d, w) = MeshContactSet::merge(old, pairs, recompute, |[i, k]| {
@@ -230,19 +329,24 @@ impl World {
             entries[fill[j as usize] as usize] = 2 * k as u32 + 1;
             fill[j as usize] += 1;
         }
-        let mut wall_start = vec![0u32; n + 1];
-        for &[i, _] in &self.wall_contacts.pairs {
-            wall_start[i as usize + 1] += 1;
-        }
-        for k in 0..n {
-            wall_start[k + 1] += wall_start[k];
-        }
         self.csr = Csr {
             start,
             entries,
-            wall_start,
+            wall_start: wall_index(n, &self.wall_contacts.pairs),
         };
     }
+}
+
+/// The start of each body's run in a wall list sorted by body (`n + 1` entries).
+fn wall_index(n: usize, pairs: &[[u32; 2]]) -> Vec<u32> {
+    let mut start = vec![0u32; n + 1];
+    for &[i, _] in pairs {
+        start[i as usize + 1] += 1;
+    }
+    for k in 0..n {
+        start[k + 1] += start[k];
+    }
+    start
 }
 
 /// Merges a fresh sorted pair list into the old one: kept pairs keep history and
@@ -309,8 +413,49 @@ pub(super) fn merge(
 
 #[cfg(test)]
 mod tests {
-    use super::merge;
+    use super::{Rebuild, merge};
     use crate::contact::{Coefficients, ContactList, ContactState};
+    use crate::{
+        BodyBuilder, ContactModel, LinearSpringDashpot, Material, MaterialTable, Params, PlaneWall,
+        WallKind, World, evaluate,
+    };
+    use nalgebra::{Point3, Vector3};
+
+    /// A wall list rebuilt alone must reach `skin + d`, `d` the bodies' displacement
+    /// since the body list's build (the invariant of `World::needs_rebuild`): a sphere
+    /// that has moved 0.45 skins away from a plane may turn back and close 0.95 skins
+    /// before the next build, and the plane 0.5 more, so a pair 1.2 skins apart must be
+    /// listed (a reach of one skin would leave it out).
+    #[test]
+    fn a_wall_list_rebuilt_alone_reaches_past_the_bodies_displacement() {
+        let (r, s, v) = (1.0e-3, 1.0e-3, 1.0);
+        let m = Material::new(1.0e7, 0.3, 2500.0).unwrap();
+        let mut w = World::new(MaterialTable::new(vec![m]).unwrap());
+        w.add_body(BodyBuilder::sphere(r).position(Point3::origin()))
+            .unwrap();
+        // Gap 1.35 s now; after the moves below, 1.35 + 0.45 − 0.6 = 1.2 s.
+        let plane = PlaneWall::new(Point3::new(r + 1.35 * s, 0.0, 0.0), -Vector3::x(), 0)
+            .unwrap()
+            .with_velocity(Vector3::new(-v, 0.0, 0.0))
+            .unwrap();
+        w.add_wall(WallKind::Plane(plane)).unwrap();
+        let law = LinearSpringDashpot::fixed(1.0e3, 1.0e3).unwrap();
+        let p = Params::new(1.0e-6, ContactModel::Linear(law))
+            .unwrap()
+            .with_skin(s)
+            .unwrap();
+        evaluate(&p, &mut w).unwrap();
+        assert_eq!(w.wall_contacts.len(), 0, "1.35 skins apart: not listed");
+        w.bodies.position[0].x -= 0.45 * s;
+        w.walls.advance(0.6 * s / v);
+        assert_eq!(w.needs_rebuild(&p), Rebuild::Walls);
+        w.rebuild_walls(p.model.law(), &p).unwrap();
+        assert_eq!(w.wall_contacts.pairs, vec![[0, 0]]);
+        assert_eq!(w.needs_rebuild(&p), Rebuild::Nothing);
+        // The sphere past half a skin from the body list's build: everything.
+        w.bodies.position[0].x -= 0.1 * s;
+        assert_eq!(w.needs_rebuild(&p), Rebuild::Everything);
+    }
 
     fn co(kn: f64) -> Coefficients {
         Coefficients {

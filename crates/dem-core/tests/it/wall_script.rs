@@ -452,3 +452,52 @@ fn a_damped_driven_wall_falls_at_its_terminal_speed_and_books_the_dissipation() 
         })
     ));
 }
+
+/// A drum rolling 40 mm over a row of fixed spheres (80 half-skins of travel) rebuilds
+/// its own list, not the body list: one body-list build in the whole run, and at every
+/// step the touching sphere–drum pairs are exactly those the geometry says (the distance
+/// from each centre to the drum's axis against `R + r`), so no contact is missed.
+#[test]
+fn a_rolling_drum_rebuilds_its_own_list_and_misses_no_contact() {
+    let (r, big, skin, v, dt) = (1.0e-3, 0.05, 5.0e-4, 1.0, 2.0e-6);
+    let mut w = World::new(steel());
+    for k in 0..25 {
+        w.add_body(
+            BodyBuilder::sphere(r)
+                .position(Point3::new(2.0 * r * k as f64, 0.0, r))
+                .fixed(true),
+        )
+        .unwrap();
+    }
+    // The drum's mantle 0.2 mm into the top of the row: it presses every sphere it passes.
+    let z = 2.0 * r + big - 2.0e-4;
+    let drum = CylinderWall::new(Point3::new(-0.005, 0.0, z), Vector3::y(), big, 0.01, 0)
+        .unwrap()
+        .with_velocity(Vector3::new(v, 0.0, 0.0))
+        .unwrap()
+        .with_spin(v / big)
+        .unwrap();
+    w.add_wall(WallKind::Cylinder(drum)).unwrap();
+    let p = params(dt, 0.0).with_skin(skin).unwrap();
+    let steps = (0.04 / (v * dt)) as usize;
+    let mut touched = 0;
+    for _ in 0..steps {
+        step(&p, &mut w).unwrap();
+        let c = w.walls().get(0).position();
+        let b = w.bodies();
+        let expected = (0..b.len())
+            .filter(|&i| {
+                let d = b.position(i).coords - c;
+                (d.x * d.x + d.z * d.z).sqrt() < big + r
+            })
+            .count();
+        assert_eq!(w.wall_contacts().touching(), expected, "step {}", w.steps());
+        touched += expected;
+    }
+    // the drum pressed spheres all the way (not a test of an empty list)
+    assert!(
+        touched > steps,
+        "{touched} touching pairs over {steps} steps"
+    );
+    assert_eq!(w.list_builds(), 1);
+}
