@@ -121,6 +121,10 @@ pub(crate) fn refresh(
     {
         return Ok(());
     }
+    if set.cache.retired_at.is_some_and(|b| b != clock.builds) {
+        set.retire_and_restore(bodies, contacts);
+    }
+    set.cache.retired_at = Some(clock.builds);
     let n = bodies.len();
     let per_item = crate::split::len(CHUNK);
     let mut index = std::mem::take(&mut set.cache.index);
@@ -197,6 +201,7 @@ pub(crate) fn refresh(
         pair_bond,
         offers: std::mem::take(&mut set.cache.offers),
         scratch: std::mem::take(&mut set.cache.scratch),
+        retired_at: set.cache.retired_at,
     };
     Ok(())
 }

@@ -308,6 +308,15 @@ impl ParallelBond {
         })
     }
 
+    /// A broken bond, as one that broke by `broke` with its frame at unit `normal` (its
+    /// state: zero in that frame); the engine restores a retired bond with it.
+    pub(crate) fn broken_in(normal: Vector3<f64>, broke: BondBreak) -> ParallelBond {
+        ParallelBond {
+            state: BondState::zero(normal),
+            broken: Some(broke),
+        }
+    }
+
     /// Whether the bond is intact.
     pub fn is_intact(&self) -> bool {
         self.broken.is_none()

@@ -9,7 +9,8 @@
 //! body `a`. Walls are never bonded.
 
 use super::{
-    BondCounters, BondFormationRule, BondModel, BondProperties, ConstantBondModel, ParallelBond,
+    BondBreak, BondCounters, BondFormationRule, BondModel, BondProperties, ConstantBondModel,
+    ParallelBond,
 };
 use crate::body::BodySet;
 use crate::error::Result;
@@ -125,6 +126,10 @@ pub(crate) struct Cache {
     /// The stage's per-cycle inputs (stones, coordination numbers), kept between
     /// cycles for the same reason; filled by the world's bond stage.
     pub scratch: Scratch,
+    /// The list build of the last retirement pass (`None` before the first refresh of
+    /// a run or of a loaded world: that refresh retires nothing, so a run resumed from
+    /// a checkpoint retires at the same builds as one never interrupted).
+    pub retired_at: Option<u64>,
 }
 
 /// The bond stage's per-cycle buffers ([`Cache::scratch`]).
@@ -138,10 +143,41 @@ pub(crate) struct Scratch {
     pub coord: Vec<u32>,
 }
 
+/// One bond to merge into the set ([`BondSet::insert_entries`]).
+struct Entry {
+    key: [u64; 2],
+    bond: ParallelBond,
+    props: Option<BondProperties>,
+    armed: bool,
+    dissipated: f64,
+}
+
 /// [`Cache::pair_bond`] of a listed pair without a bond.
 pub(crate) const NO_BOND: u32 = u32::MAX;
 
+/// A broken bond whose pair has left the contact list, kept as its key, the frame
+/// normal it broke in and how it broke: all a broken bond holds (its state is zero in
+/// that frame), so that it is restored bit for bit when its pair is listed again.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub(crate) struct Retired {
+    pub key: [u64; 2],
+    pub normal: Vector3<f64>,
+    pub broke: BondBreak,
+}
+
 /// Every bond of a run, intact or broken, with the step counters.
+///
+/// **Retired bonds.** At each list build a broken bond that is armed (its pair has been
+/// seen apart since it broke, so the rule would re-glue it at the next contact) and
+/// whose pair the new list does not hold is *retired*: removed from the bond arrays and
+/// kept as a record (its key, the frame normal it broke in and how it broke), its dissipated energy moved to the set's total. The
+/// bond loops, the per-body index and the critical-step bound then no longer walk the
+/// bonds of pairs that have come apart for good. When a retired pair is listed again
+/// (at a later build) it is restored as the broken, armed bond it was, before anything
+/// reads it, so the formation rule sees it as a pair bonded before and re-gluing counts
+/// it as such: a run with retirement makes the same bonds, forces and counters as one
+/// without. What is not kept: the properties of the bond's last update
+/// ([`BondSet::properties`] of a restored bond is `None` until it re-glues and updates).
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct BondSet {
     pub(crate) ids: Vec<[u64; 2]>,
@@ -155,19 +191,33 @@ pub struct BondSet {
     pub(crate) dissipated: Vec<f64>,
     pub(crate) last: BondCounters,
     pub(crate) total: BondCounters,
+    /// The retired bonds, sorted by key (no key is both here and in `ids`).
+    #[serde(default)]
+    pub(crate) retired: Vec<Retired>,
+    /// Energy dissipated and released by the retired bonds, J.
+    #[serde(default)]
+    pub(crate) retired_dissipated: f64,
     #[serde(skip)]
     pub(crate) cache: Cache,
 }
 
 impl BondSet {
-    /// Number of bonds, intact or broken.
+    /// Number of bonds held: the intact ones and the broken ones whose pair is still
+    /// listed (or was at the last list build); the retired ones are counted by
+    /// [`BondSet::retired`].
     pub fn len(&self) -> usize {
         self.ids.len()
     }
 
     /// Whether no pair was ever bonded.
     pub fn is_empty(&self) -> bool {
-        self.ids.is_empty()
+        self.ids.is_empty() && self.retired.is_empty()
+    }
+
+    /// Number of retired bonds: broken, their pairs apart beyond the contact list's
+    /// reach (the type's docs).
+    pub fn retired(&self) -> usize {
+        self.retired.len()
     }
 
     /// Number of intact bonds.
@@ -180,9 +230,9 @@ impl BondSet {
             .count()
     }
 
-    /// The bond between global ids `a` and `b` (either order), intact or broken. Its
-    /// normal points from the smaller id to the larger, and its forces are those on the
-    /// body of the smaller id.
+    /// The bond between global ids `a` and `b` (either order), intact or broken (`None`
+    /// for a retired one). Its normal points from the smaller id to the larger, and its
+    /// forces are those on the body of the smaller id.
     pub fn get(&self, a: u64, b: u64) -> Option<&ParallelBond> {
         let key = [a.min(b), a.max(b)];
         self.ids.binary_search(&key).ok().map(|k| &self.bonds[k])
@@ -222,15 +272,126 @@ impl BondSet {
 
     /// Energy dissipated by bond dashpots and released by breaking bonds, J.
     pub fn dissipated(&self) -> f64 {
-        self.dissipated.iter().sum()
+        self.dissipated.iter().sum::<f64>() + self.retired_dissipated
     }
 
-    /// Inserts new intact bonds (sorted, distinct keys, none present) with zero force.
-    pub(crate) fn insert_sorted(&mut self, mut fresh: Vec<([u64; 2], ParallelBond)>) {
+    /// Retires the broken, armed bonds whose pairs `contacts` (this build's list) does
+    /// not hold, and restores the retired ones whose pairs it holds (the type's docs).
+    /// Returns whether the set changed. In parallel over the bonds and the listed pairs;
+    /// the records are applied in key order, so the result does not depend on the
+    /// thread count.
+    pub(crate) fn retire_and_restore(
+        &mut self,
+        bodies: &BodySet,
+        contacts: &crate::contact::ContactList,
+    ) -> bool {
+        use rayon::prelude::*;
+        let min = crate::split::len(crate::split::BONDS);
+        let (ids, bonds, armed) = (&self.ids, &self.bonds, &self.armed);
+        let listed = |k: usize| match (bodies.index_of(ids[k][0]), bodies.index_of(ids[k][1])) {
+            (Some(i), Some(j)) => {
+                let key = [i.min(j) as u32, i.max(j) as u32];
+                contacts.pairs.binary_search(&key).is_ok()
+            }
+            // A bonded body not in the set: left for the index refresh to report.
+            _ => true,
+        };
+        let retiring: Vec<usize> = (0..ids.len())
+            .into_par_iter()
+            .with_min_len(min)
+            .filter(|&k| !bonds[k].is_intact() && armed[k] && !listed(k))
+            .collect();
+        let retired = &self.retired;
+        let mut restoring: Vec<usize> = if retired.is_empty() {
+            Vec::new()
+        } else {
+            contacts
+                .pairs
+                .par_iter()
+                .with_min_len(crate::split::len(crate::split::CONTACTS))
+                .filter_map(|&[i, j]| {
+                    let (a, b) = (bodies.id[i as usize], bodies.id[j as usize]);
+                    retired
+                        .binary_search_by_key(&[a.min(b), a.max(b)], |r| r.key)
+                        .ok()
+                })
+                .collect()
+        };
+        if retiring.is_empty() && restoring.is_empty() {
+            return false;
+        }
+        restoring.sort_unstable();
+        let back: Vec<Retired> = restoring.iter().map(|&r| self.retired[r]).collect();
+        let mut out = vec![false; self.retired.len()];
+        for &r in &restoring {
+            out[r] = true;
+        }
+        let mut gone = out.iter();
+        self.retired
+            .retain(|_| !gone.next().copied().unwrap_or(false));
+        let mut keep = vec![true; self.ids.len()];
+        for &k in &retiring {
+            keep[k] = false;
+            self.retired_dissipated += self.dissipated[k];
+            if let Some(broke) = self.bonds[k].broken() {
+                self.retired.push(Retired {
+                    key: self.ids[k],
+                    normal: self.bonds[k].state().frame_normal(),
+                    broke,
+                });
+            }
+        }
+        // Keys are unique: the sort's order is the only one.
+        self.retired.sort_unstable_by_key(|r| r.key);
+        fn retain_kept<T>(v: &mut Vec<T>, keep: &[bool]) {
+            let mut it = keep.iter();
+            v.retain(|_| it.next().copied().unwrap_or(true));
+        }
+        retain_kept(&mut self.ids, &keep);
+        retain_kept(&mut self.bonds, &keep);
+        retain_kept(&mut self.props, &keep);
+        retain_kept(&mut self.armed, &keep);
+        retain_kept(&mut self.dissipated, &keep);
+        self.cache.out.clear();
+        self.insert_entries(
+            back.into_iter()
+                .map(|r| Entry {
+                    key: r.key,
+                    bond: ParallelBond::broken_in(r.normal, r.broke),
+                    props: None,
+                    armed: true,
+                    dissipated: 0.0,
+                })
+                .collect(),
+        );
+        self.cache.valid = false;
+        self.cache.shared_valid = false;
+        true
+    }
+
+    /// Inserts new intact bonds (distinct keys, none present) with zero force.
+    pub(crate) fn insert_sorted(&mut self, fresh: Vec<([u64; 2], ParallelBond)>) {
+        self.insert_entries(
+            fresh
+                .into_iter()
+                .map(|(key, bond)| Entry {
+                    key,
+                    bond,
+                    props: None,
+                    armed: false,
+                    dissipated: 0.0,
+                })
+                .collect(),
+        );
+    }
+
+    /// Merges `fresh` (distinct keys, none present) into the key-sorted arrays; this
+    /// cycle's loads stay with their bonds, the rest of the cache is rebuilt.
+    fn insert_entries(&mut self, mut fresh: Vec<Entry>) {
         if fresh.is_empty() {
             return;
         }
-        fresh.sort_by_key(|e| e.0);
+        fresh.sort_by_key(|e| e.key);
         let n = self.ids.len() + fresh.len();
         let old_ids = std::mem::take(&mut self.ids);
         let old_bonds = std::mem::take(&mut self.bonds);
@@ -253,22 +414,21 @@ impl BondSet {
             .zip(old_armed)
             .zip(old_diss)
             .peekable();
-        for (key, bond) in fresh {
+        for e in fresh {
             while let Some(((((k, _), _), _), _)) = old.peek()
-                && *k < key
+                && *k < e.key
             {
                 let ((((k, b), p), a), d) = old.next().expect("peeked");
                 self.push(k, b, p, a, d);
                 out.push(old_out.next().unwrap_or_default());
             }
-            self.push(key, bond, None, false, 0.0);
+            self.push(e.key, e.bond, e.props, e.armed, e.dissipated);
             out.push(BondForce::default());
         }
         for ((((k, b), p), a), d) in old {
             self.push(k, b, p, a, d);
             out.push(old_out.next().unwrap_or_default());
         }
-        // This cycle's loads stay with their bonds; the rest is rebuilt.
         self.cache.out = out;
         self.cache.valid = false;
         self.cache.shared_valid = false;

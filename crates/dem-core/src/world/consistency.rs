@@ -121,6 +121,25 @@ impl World {
                 ));
             }
         }
+        if bonds.retired.windows(2).any(|w| w[0].key >= w[1].key) {
+            return Err("the retired bonds are not sorted by pair without repeats".into());
+        }
+        for r in &bonds.retired {
+            let [i, j] = r.key;
+            if !(seen.contains(&i) && seen.contains(&j)) || i == j {
+                return Err(format!(
+                    "a retired bond joins bodies {i} and {j}, not two bodies of the world"
+                ));
+            }
+            if bonds.ids.binary_search(&r.key).is_ok() {
+                return Err(format!("bodies {i} and {j} have a bond and a retired bond"));
+            }
+            if !(r.normal.iter().all(|c| c.is_finite()) && (r.normal.norm() - 1.0).abs() < 1e-6) {
+                return Err(format!(
+                    "the retired bond of bodies {i} and {j} has no unit normal"
+                ));
+            }
+        }
         let c = &self.clumps;
         let nc = c.id.len();
         for (what, len) in [

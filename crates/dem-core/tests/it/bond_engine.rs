@@ -8,7 +8,10 @@
 //! a test, so prescribed velocities stay prescribed.
 
 use crate::scenes::{bits, jittered_box, on_threads};
-use dem_core::bond::{BondModel, BondProperties, BondQuery, ConstantBondModel, GapRule};
+use dem_core::bond::{
+    BondFormationRule, BondModel, BondProperties, BondQuery, ConstantBondModel, FormationQuery,
+    GapRule,
+};
 use dem_core::io::checkpoint;
 use dem_core::na::{Point3, Vector3};
 use dem_core::{
@@ -229,6 +232,72 @@ fn a_broken_pair_pushed_back_within_the_gap_reglues_and_breaks_again_at_strength
         "{f2} vs {expected}"
     );
     assert_eq!(w.bonds().totals().broken_tension, 2);
+}
+
+/// The gap rule, remembering whether any pair it formed a bond for was bonded before.
+struct Recording(GapRule, std::sync::atomic::AtomicBool);
+
+impl BondFormationRule for Recording {
+    fn forms(&self, q: &FormationQuery) -> bool {
+        let forms = self.0.forms(q);
+        if forms && q.was_bonded {
+            self.1.store(true, Ordering::Relaxed);
+        }
+        forms
+    }
+
+    fn max_gap(&self) -> Option<f64> {
+        BondFormationRule::max_gap(&self.0)
+    }
+}
+
+/// A broken bond whose pair comes apart beyond the list's reach is retired at the next
+/// build (the set holds no bond, the dissipated energy stays in the account), and when
+/// the pair closes again it is restored before formation sees it: the rule is told the
+/// pair was bonded, and it counts as re-glued, not as a new bond.
+#[test]
+fn a_broken_bond_apart_beyond_the_list_is_retired_and_restored_when_its_pair_returns() {
+    let g_s = 1.0e-6;
+    let (mut w, p) = pair(g_s);
+    let rule = Arc::new(Recording(
+        GapRule::new(g_s).unwrap(),
+        std::sync::atomic::AtomicBool::new(false),
+    ));
+    let p = p.with_bonds(
+        Arc::new(ConstantBondModel::new(mortar()).unwrap()),
+        rule.clone(),
+    );
+    w.bond_touching(&p).unwrap();
+    pull_to_break(&mut w, &p, 1.0e-3, 20_000);
+    assert_eq!((w.bonds().len(), w.bonds().retired()), (1, 0));
+    let released = w.bonds().dissipated();
+    assert!(released > 0.0);
+    // It broke 10 µm open (σ̄_c/k̄_n); 10 µm further: beyond skin + g_s = 2 µm, with
+    // list builds on the way.
+    for _ in 0..10_000 {
+        step(&p, &mut w).unwrap();
+    }
+    assert_eq!((w.bonds().len(), w.bonds().retired()), (0, 1));
+    assert!(w.bonds().get(0, 1).is_none());
+    assert_eq!(w.bonds().dissipated(), released);
+    w.bodies_mut()
+        .set_velocity(1, Vector3::new(-1.0e-3, 0.0, 0.0))
+        .unwrap();
+    // 1 nm per step: about 20,000 steps back to g_s.
+    for _ in 0..30_000 {
+        step(&p, &mut w).unwrap();
+        if w.bonds().totals().reglued > 0 {
+            break;
+        }
+    }
+    let totals = w.bonds().totals();
+    assert_eq!((totals.reglued, totals.formed), (1, 0));
+    assert!(
+        rule.1.load(Ordering::Relaxed),
+        "the rule was not told of the old bond"
+    );
+    assert_eq!((w.bonds().len(), w.bonds().retired()), (1, 0));
+    assert!(w.bonds().get(0, 1).unwrap().is_intact());
 }
 
 /// A model counting its calls and returning constant properties.

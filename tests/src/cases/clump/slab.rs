@@ -157,7 +157,7 @@ fn aligned_slab(nx: usize, ny: usize, nz: usize) -> Result<(World, [f64; 2]), Ca
 }
 
 /// A slab of four-pebble stones (`ellipsoid(6, 3, 2.1 mm, 4)`, the clumps-4k shape)
-/// laid out as `lattice`, bonded by `bond` at every pebble pair of two stones within [`GAP`]
+/// laid out as `lattice`, bonded by `bond` at every pebble pair of two stones within 0.4 mm
 /// (overlapping pairs included), then `fall` steps under gravity (more pairs bond as
 /// the slab settles together), at 0.15 of the critical step after bonding; on
 /// `threads` threads. Returns the slab, its parameters (with the step), the box's `x`
@@ -246,8 +246,9 @@ fn body_bits(world: &World) -> Vec<u64> {
 }
 
 /// `clump-slab-250k`: the [`bonded_clump_slab`] of 50 × 50 × 25 stones on the dense
-/// [`Lattice::Aligned`] (62,500 stones, 250,000 pebbles), bonded by [`WEAK_MORTAR`],
-/// after 500 steps of settling, under the drum of [`add_drum`], then
+/// [`Lattice::Aligned`] (62,500 stones, 250,000 pebbles), bonded by mortar of 0.1 MPa
+/// strength, after 500 steps of settling, under a drum (radius 0.3 m, rolling at
+/// 1 m/s and sinking at 0.2 m/s from the top of the stones), then
 /// `timed` steps from that state on each thread count (quick: 4 × 4 × 4 stones, 20
 /// steps of settling, 10 timed). Rows: pebble-steps/s, bond updates/s (intact bonds
 /// at the start × steps / s), the time split, the bonds broken, re-glued and formed in
