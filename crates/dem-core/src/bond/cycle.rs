@@ -28,7 +28,7 @@
 //! fixed bond order of [`super::BondSet`], so results are bitwise identical for any
 //! number of threads.
 
-use super::set::{BondForce, BondSet, Cache, NO_BOND, strain_energy_of};
+use super::set::{BondForce, BondSet, Cache, Formed, NO_BOND, strain_energy_of};
 use super::{BondCounters, BondHooks, BondIncrement, BondQuery, FormationQuery, ParallelBond};
 use crate::body::BodySet;
 use crate::contact::ContactList;
@@ -436,8 +436,13 @@ pub(crate) enum Offer {
         forms: bool,
         normal: Vector3<f64>,
     },
-    /// The pair has never been bonded and the rule forms a bond: its key and normal.
-    New { key: [u64; 2], normal: Vector3<f64> },
+    /// The pair (listed as `contact`) has never been bonded and the rule forms a bond:
+    /// its key and normal.
+    New {
+        key: [u64; 2],
+        normal: Vector3<f64>,
+        contact: u32,
+    },
 }
 
 /// Listed pairs per parallel work item of formation.
@@ -469,9 +474,12 @@ fn form<B: Branch>(
         .par_chunks(per_item)
         .zip(pair_bond.par_chunks(per_item))
         .zip(offers.par_iter_mut())
-        .for_each(|((pairs, slots), buf)| {
+        .enumerate()
+        .for_each(|(chunk, ((pairs, slots), buf))| {
             buf.clear();
-            buf.extend(pairs.iter().zip(slots).filter_map(|(pair, &slot)| {
+            let first = chunk * per_item;
+            let listed = pairs.iter().zip(slots).enumerate();
+            buf.extend(listed.filter_map(|(o, (pair, &slot))| {
                 let (i, j) = (pair[0] as usize, pair[1] as usize);
                 let bonded = (slot != NO_BOND).then_some(slot);
                 if bonded.is_some_and(|k| bonds[k as usize].is_intact()) {
@@ -496,6 +504,7 @@ fn form<B: Branch>(
                     None if forms => Some(Offer::New {
                         key: [ida.min(idb), ida.max(idb)],
                         normal,
+                        contact: (first + o) as u32,
                     }),
                     None => None,
                 }
@@ -520,10 +529,19 @@ fn form<B: Branch>(
                     counters.record_reglue();
                 }
             }
-            Offer::New { key, normal } => {
+            Offer::New {
+                key,
+                normal,
+                contact,
+            } => {
                 let bond = ParallelBond::new(&normal)
                     .map_err(|e| bond_error(key, clock.step, e.to_string()))?;
-                fresh.push((key, bond));
+                fresh.push(Formed {
+                    key,
+                    bond,
+                    pair: contacts.pairs[contact as usize],
+                    contact,
+                });
             }
         }
     }
@@ -544,7 +562,7 @@ fn form<B: Branch>(
     set.cache.seen = seen;
     set.cache.offers = offers;
     counters.formed += fresh.len() as u64;
-    set.insert_sorted(fresh);
+    set.insert_formed(fresh);
     if !set.cache.valid {
         refresh(set, bodies, contacts, clock)?;
     }

@@ -143,6 +143,33 @@ pub(crate) struct Scratch {
     pub coord: Vec<u32>,
 }
 
+/// A bond formation made this cycle: its key, its (zero) state, and the storage pair
+/// and list slot of its pair.
+pub(crate) struct Formed {
+    pub key: [u64; 2],
+    pub bond: ParallelBond,
+    pub pair: [u32; 2],
+    pub contact: u32,
+}
+
+/// Inserts each `(position, value)` of `at` (sorted by position; equal positions keep
+/// their order) before the old element at that position, moving each old run once.
+fn insert_at<T: Copy>(v: &mut Vec<T>, at: &[(usize, T)]) {
+    let Some(&(_, fill)) = at.first() else {
+        return;
+    };
+    let old = v.len();
+    v.resize(old + at.len(), fill);
+    let (mut src_end, mut dst_end) = (old, old + at.len());
+    for &(p, x) in at.iter().rev() {
+        let run = src_end - p;
+        v.copy_within(p..src_end, dst_end - run);
+        dst_end -= run + 1;
+        v[dst_end] = x;
+        src_end = p;
+    }
+}
+
 /// One bond to merge into the set ([`BondSet::insert_entries`]).
 struct Entry {
     key: [u64; 2],
@@ -383,6 +410,151 @@ impl BondSet {
                 })
                 .collect(),
         );
+    }
+
+    /// Inserts the bonds formation made this cycle (distinct keys, none present), and
+    /// brings the cache up to date in place when it was current: the storage indices,
+    /// the storage-key order, the bond of each listed pair and the per-body entries of
+    /// the old bonds are renumbered (an old bond `k` moves to `k + s(k)`, `s(k)` the new
+    /// keys below its key) and the new ones merged in where a full refresh would put
+    /// them, so that the cycle does not redo the lookups, the sort and the pair search
+    /// of the whole set (`a_formation_cycle_keeps_the_cache_a_refresh_would_build`
+    /// checks the two agree). In parallel where the work grows with the set.
+    pub(crate) fn insert_formed(&mut self, mut fresh: Vec<Formed>) {
+        use rayon::prelude::*;
+        if fresh.is_empty() {
+            return;
+        }
+        fresh.sort_by_key(|f| f.key);
+        let c = &self.cache;
+        let current = c.valid
+            && c.index.len() == self.ids.len()
+            && c.order.len() == self.ids.len()
+            && c.entries.len() == 2 * self.ids.len()
+            && fresh
+                .iter()
+                .all(|f| (f.contact as usize) < c.pair_bond.len());
+        // Where each new key goes among the old ones, and its index in the new set.
+        let at: Vec<usize> = fresh
+            .iter()
+            .map(|f| self.ids.partition_point(|k| *k < f.key))
+            .collect();
+        let new_index: Vec<u32> = at
+            .iter()
+            .enumerate()
+            .map(|(e, &a)| (a + e) as u32)
+            .collect();
+        let pairs: Vec<[u32; 2]> = fresh.iter().map(|f| f.pair).collect();
+        let contacts: Vec<u32> = fresh.iter().map(|f| f.contact).collect();
+        let mut cache = std::mem::take(&mut self.cache);
+        // This cycle's loads go through insert_entries with their bonds.
+        self.cache.out = std::mem::take(&mut cache.out);
+        self.insert_entries(
+            fresh
+                .into_iter()
+                .map(|f| Entry {
+                    key: f.key,
+                    bond: f.bond,
+                    props: None,
+                    armed: false,
+                    dissipated: 0.0,
+                })
+                .collect(),
+        );
+        cache.out = std::mem::take(&mut self.cache.out);
+        cache.shared_valid = false;
+        if !current {
+            cache.valid = false;
+            self.cache = cache;
+            return;
+        }
+        let min = crate::split::len(crate::split::BONDS);
+        // Old bond k is now k + (new keys before it).
+        let renumber = |k: u32| k + at.partition_point(|&a| a <= k as usize) as u32;
+        // Storage indices: the old ones with the new ones inserted at their keys.
+        insert_at(
+            &mut cache.index,
+            &at.iter()
+                .zip(&pairs)
+                .map(|(&a, &p)| (a, p))
+                .collect::<Vec<_>>(),
+        );
+        // Storage-key order: renumbered, then the new bonds merged in by storage key.
+        let skey = |p: &[u32; 2]| (p[0].min(p[1]), p[0].max(p[1]));
+        cache
+            .order
+            .par_iter_mut()
+            .with_min_len(min)
+            .for_each(|o| *o = renumber(*o));
+        let index = &cache.index;
+        let mut into_order: Vec<(usize, (u32, u32), u32)> = new_index
+            .iter()
+            .zip(&pairs)
+            .map(|(&q, p)| {
+                let key = skey(p);
+                let pos = cache
+                    .order
+                    .partition_point(|&o| skey(&index[o as usize]) < key);
+                (pos, key, q)
+            })
+            .collect();
+        into_order.sort_unstable();
+        insert_at(
+            &mut cache.order,
+            &into_order
+                .iter()
+                .map(|&(pos, _, q)| (pos, q))
+                .collect::<Vec<_>>(),
+        );
+        // The bond of each listed pair.
+        cache
+            .pair_bond
+            .par_iter_mut()
+            .with_min_len(crate::split::len(crate::split::CONTACTS))
+            .for_each(|b| {
+                if *b != NO_BOND {
+                    *b = renumber(*b);
+                }
+            });
+        for (&c, &q) in contacts.iter().zip(&new_index) {
+            cache.pair_bond[c as usize] = q;
+        }
+        // Per-body entries: renumbered in place (the order within a body is kept), the
+        // new ones merged into their bodies' runs, and the starts moved up.
+        cache
+            .entries
+            .par_iter_mut()
+            .with_min_len(min)
+            .for_each(|v| *v = (renumber(*v >> 1) << 1) | (*v & 1));
+        let (start, entries) = (&cache.start, &cache.entries);
+        // (position, body, value): at a run's end and the next run's start the position
+        // is the same, and the body puts them in order.
+        let mut into_entries: Vec<(usize, usize, u32)> = new_index
+            .iter()
+            .zip(&pairs)
+            .flat_map(|(&q, &[i, j])| [(i as usize, 2 * q), (j as usize, 2 * q + 1)])
+            .map(|(body, v)| {
+                let (a, e) = (start[body] as usize, start[body + 1] as usize);
+                (a + entries[a..e].partition_point(|&x| x < v), body, v)
+            })
+            .collect();
+        into_entries.sort_unstable();
+        let mut bodies: Vec<usize> = into_entries.iter().map(|e| e.1).collect();
+        bodies.sort_unstable();
+        insert_at(
+            &mut cache.entries,
+            &into_entries
+                .iter()
+                .map(|&(pos, _, v)| (pos, v))
+                .collect::<Vec<_>>(),
+        );
+        cache
+            .start
+            .par_iter_mut()
+            .with_min_len(crate::split::len(crate::split::BODIES))
+            .enumerate()
+            .for_each(|(b, s)| *s += bodies.partition_point(|&x| x < b) as u32);
+        self.cache = cache;
     }
 
     /// Merges `fresh` (distinct keys, none present) into the key-sorted arrays; this

@@ -217,6 +217,7 @@ pub(super) fn bond_cycle(p: &Params, w: &mut World, advance: bool) -> Result<()>
 #[cfg(test)]
 mod tests {
     use super::{Stones, stone_coordination_with, stones};
+    use crate::bond::cycle;
     use crate::bond::{BondProperties, ConstantBondModel, GapRule};
     use crate::clump::{ClumpBuilder, ClumpTemplate};
     use crate::{
@@ -230,6 +231,11 @@ mod tests {
     /// Three-pebble clumps and free spheres dropped into a box of five planes, settled
     /// until most touch: many stone pairs, walls and several pebbles per stone.
     fn bed() -> World {
+        bed_after(20_000)
+    }
+
+    /// The bed of [`bed`] after `steps` steps of 2 µs of its fall.
+    fn bed_after(steps: usize) -> World {
         let m = Material::new(1.0e6, 0.3, 2500.0)
             .and_then(|m| m.with_restitution(0.3))
             .unwrap();
@@ -278,7 +284,7 @@ mod tests {
         .with_gravity(Vector3::new(0.0, 0.0, -9.81))
         .unwrap();
         // 40 ms: the bed has fallen (the top layer 12 mm at 0.3 m/s) and piled up
-        for _ in 0..20_000 {
+        for _ in 0..steps {
             step(&p, &mut w).unwrap();
         }
         w
@@ -368,6 +374,71 @@ mod tests {
         loaded.csr = Default::default();
         loaded.bonds.cache.valid = false;
         assert_eq!(loaded.critical_timestep(&p).unwrap(), fresh);
+    }
+
+    /// Bonds formed while a bed falls together, cycle after cycle: after each cycle the
+    /// cache kept in place by the insertion (storage indices, storage-key order, the
+    /// bond of each listed pair, per-body entries) equals the one a full refresh builds,
+    /// and the insertion took that path (the cache stayed valid) on many cycles.
+    #[test]
+    fn a_formation_cycle_keeps_the_cache_a_refresh_would_build() {
+        let mut w = bed_after(4_000);
+        let p = Params::new(
+            2.0e-6,
+            ContactModel::Linear(LinearSpringDashpot::hooke(1.0).unwrap()),
+        )
+        .unwrap()
+        .with_gravity(Vector3::new(0.0, 0.0, -9.81))
+        .unwrap()
+        // A skin ten times the gap: pairs listed at a build close to g_s between builds.
+        .with_skin(2.0e-4)
+        .unwrap()
+        .with_bonds(
+            Arc::new(
+                ConstantBondModel::new(BondProperties {
+                    normal_stiffness: 1.0e9,
+                    shear_stiffness: 4.0e8,
+                    radius: 3.0e-4,
+                    tensile_strength: 1.0e5,
+                    cohesion: 1.0e5,
+                    friction_angle: 0.5,
+                    moment_factor: 1.0,
+                    normal_viscosity: 0.0,
+                })
+                .unwrap(),
+            ),
+            Arc::new(GapRule::new(2.0e-5).unwrap()),
+        );
+        crate::split::set_divisor(1 << 20);
+        let mut kept = 0;
+        for _ in 0..3_000 {
+            let (builds, formed) = (w.verlet.builds, w.bonds.totals().formed);
+            step(&p, &mut w).unwrap();
+            if w.verlet.builds != builds || w.bonds.totals().formed == formed {
+                continue;
+            }
+            assert!(w.bonds.cache.valid, "the insertion dropped the cache");
+            kept += 1;
+            let mut fresh = w.bonds.clone();
+            fresh.cache.valid = false;
+            let clock = w.bond_clock(&p);
+            cycle::refresh(&mut fresh, &w.bodies, &w.contacts, &clock).unwrap();
+            let (a, b) = (&w.bonds.cache, &fresh.cache);
+            assert_eq!(a.index, b.index, "step {}", w.steps);
+            assert_eq!(a.order, b.order, "step {}", w.steps);
+            assert_eq!(a.pair_bond, b.pair_bond, "step {}", w.steps);
+            assert_eq!(
+                (&a.start, &a.entries),
+                (&b.start, &b.entries),
+                "step {}",
+                w.steps
+            );
+        }
+        crate::split::set_divisor(1);
+        assert!(
+            kept >= 10,
+            "bonds formed between builds in only {kept} cycles"
+        );
     }
 
     fn bonded_params() -> Params {

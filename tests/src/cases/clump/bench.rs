@@ -416,7 +416,7 @@ pub fn cases() -> Vec<Case> {
         ),
         bench(
             "clump-slab-250k",
-            "62,500 bonded four-pebble stones (250,000 pebbles, the clumps-4k shape on an interpenetrating lattice, bonded at every pebble pair of two stones within 0.4 mm, settled 500 steps) under a drum rolling at 1 m/s and sinking at 0.2 m/s: pebble-steps/s and bond updates/s on 1 and 2 threads, time split, bonds broken, re-glued and formed, identical bits across threads, resident memory per stone, per listed contact and per bond, and the peak.",
+            "62,500 bonded four-pebble stones (250,000 pebbles, the clumps-4k shape on a dense aligned lattice 0.1 mm apart, bonded at every pebble pair of two stones within 0.4 mm, settled 500 steps) under a drum rolling at 1 m/s and sinking at 2 m/s into the top layers: pebble-steps/s and bond updates/s on 1 and 2 threads, time split, bonds broken, re-glued and formed, identical bits across threads, resident memory per stone, per listed contact and per bond, and the peak.",
             super::slab::clump_slab_250k,
         ),
     ]

@@ -211,9 +211,9 @@ pub fn bonded_clump_slab(
 const DRUM_RADIUS: f64 = 0.3;
 
 /// Drum travel speed along `x`, m/s, and its sinking speed, m/s: it rolls without slip
-/// (`ω = v/R` about `+y`) while pressing into the top layer, so that bonds under it
-/// break and re-form during the timed steps.
-const DRUM_SPEED: (f64, f64) = (1.0, 0.2);
+/// (`ω = v/R` about `+y`) while pressing into the top layers (1.6 mm over the timed
+/// steps, three quarters of a stone), so that bonds under it break and pairs meet.
+const DRUM_SPEED: (f64, f64) = (1.0, 2.0);
 
 /// Adds the drum over the slab: axis `y`, the full width, its lowest line at the top
 /// of the stones at a quarter of the length, moving as [`DRUM_SPEED`]. Returns its
@@ -248,8 +248,8 @@ fn body_bits(world: &World) -> Vec<u64> {
 /// `clump-slab-250k`: the [`bonded_clump_slab`] of 50 × 50 × 25 stones on the dense
 /// [`Lattice::Aligned`] (62,500 stones, 250,000 pebbles), bonded by mortar of 0.1 MPa
 /// strength, after 500 steps of settling, under a drum (radius 0.3 m, rolling at
-/// 1 m/s and sinking at 0.2 m/s from the top of the stones), then
-/// `timed` steps from that state on each thread count (quick: 4 × 4 × 4 stones, 20
+/// 1 m/s and sinking at 2 m/s from the top of the stones), then `timed` steps at a
+/// step two thirds of the settling one from that state on each thread count (quick: 4 × 4 × 4 stones, 20
 /// steps of settling, 10 timed). Rows: pebble-steps/s, bond updates/s (intact bonds
 /// at the start × steps / s), the time split, the bonds broken, re-glued and formed in
 /// the timed steps, identical bits across thread counts, the resident memory per stone
@@ -265,6 +265,11 @@ pub fn clump_slab_250k(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let lattice = Lattice::Aligned { nx, ny, nz };
     let (mut slab, p, sides, memory, made) =
         bonded_clump_slab(lattice, WEAK_MORTAR, fall, threads)?;
+    // Under the drum a stone's pebbles list more contacts than in the settled slab
+    // (up to 44 per clump, measured), and the per-clump bound falls below 0.15 of the
+    // one-pebble estimate: 0.1 keeps the step under it.
+    let dt = p.dt() * (0.1 / 0.15);
+    let p = p.with_dt(dt).map_err(err("dt"))?;
     let drum = add_drum(&mut slab, sides)?;
     let stones = slab.clumps().len() as f64;
     let pebbles = slab.bodies().len() as f64;
