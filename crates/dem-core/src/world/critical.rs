@@ -215,13 +215,7 @@ impl World {
                     let c = cs.coefficients(k);
                     let [i, j] = cs.pairs[k].map(|v| v as usize);
                     let (mi, mj) = (s * b.mass[i], s * b.mass[j]);
-                    let m_eff = match (movable(i), movable(j)) {
-                        (true, false) => mi,
-                        (false, true) => mj,
-                        _ => mi * mj / (mi + mj),
-                    };
-                    let z = c.gn / (2.0 * (c.kn * m_eff).sqrt());
-                    let cross = c.kn / (mi * mj).sqrt();
+                    let (z, cross) = pair_terms(c, (mi, movable(i)), (mj, movable(j)));
                     let (ma, other) = if e & 1 == 0 {
                         (mi, movable(j))
                     } else {
@@ -261,13 +255,7 @@ impl World {
         for (c, &[i, j]) in self.contacts.coeffs().zip(&self.contacts.pairs) {
             let (i, j) = (i as usize, j as usize);
             let (mi, mj) = (s * b.mass[i], s * b.mass[j]);
-            let m_eff = match (movable(i), movable(j)) {
-                (true, false) => mi,
-                (false, true) => mj,
-                _ => mi * mj / (mi + mj),
-            };
-            let z = c.gn / (2.0 * (c.kn * m_eff).sqrt());
-            let cross = c.kn / (mi * mj).sqrt();
+            let (z, cross) = pair_terms(c, (mi, movable(i)), (mj, movable(j)));
             for (a, ma, other) in [(i, mi, movable(j)), (j, mj, movable(i))] {
                 bound[a] += c.kn / ma + if other { cross } else { 0.0 };
                 zeta[a] = zeta[a].max(z);
@@ -310,4 +298,24 @@ impl World {
         }
         dt
     }
+}
+
+/// The damping ratio `γ_n/(2√(k_n m_eff))` of a body contact and its cross term
+/// `k_n/√(m̃_i m̃_j)`, from the scaled masses and whether each body moves (`m_eff` is the
+/// moving body's mass when the other is held, else the reduced mass).
+#[inline]
+fn pair_terms(
+    c: &crate::contact::Coefficients,
+    (mi, move_i): (f64, bool),
+    (mj, move_j): (f64, bool),
+) -> (f64, f64) {
+    let m_eff = match (move_i, move_j) {
+        (true, false) => mi,
+        (false, true) => mj,
+        _ => mi * mj / (mi + mj),
+    };
+    (
+        c.gn / (2.0 * (c.kn * m_eff).sqrt()),
+        c.kn / (mi * mj).sqrt(),
+    )
 }

@@ -5,7 +5,7 @@
 
 use super::bench::clump_bed;
 use crate::case::{CaseError, Context};
-use crate::cases::dem::bench::on_threads;
+use crate::cases::dem::bench::{on_threads, time_split_rows};
 use crate::driver::{peak_rss_bytes, rss_bytes};
 use crate::record::Row;
 use dem_core::bond::{BondProperties, ConstantBondModel, GapRule};
@@ -340,17 +340,7 @@ pub fn clump_slab_250k(ctx: &Context) -> Result<Vec<Row>, CaseError> {
             )
             .with_threads(t),
         );
-        for (name, a, b) in [
-            ("time_search", after.search, before.search),
-            ("time_contacts", after.contacts, before.contacts),
-            ("time_bonds", after.bonds, before.bonds),
-            ("time_integration", after.integration, before.integration),
-        ] {
-            rows.push(
-                Row::measured(&format!("{name}_threads_{t}"), (a - b).as_secs_f64(), "s")
-                    .with_threads(t),
-            );
-        }
+        rows.extend(time_split_rows(t, &before, &after));
         for (name, a, b) in [
             (
                 "bonds_broken",

@@ -149,20 +149,30 @@ pub(crate) fn time_on_threads(
             )
             .with_threads(t),
         );
-        for (name, a, b) in [
-            ("time_search", after.search, before.search),
-            ("time_contacts", after.contacts, before.contacts),
-            ("time_bonds", after.bonds, before.bonds),
-            ("time_integration", after.integration, before.integration),
-        ] {
-            rows.push(
-                Row::measured(&format!("{name}_threads_{t}"), (a - b).as_secs_f64(), "s")
-                    .with_threads(t),
-            );
-        }
+        rows.extend(time_split_rows(t, &before, &after));
         finals.push(w);
     }
     Ok((rows, finals))
+}
+
+/// Rows `time_{search,contacts,bonds,integration}_threads_{t}`: the time of each stage
+/// between two readings of [`World::timings`], s.
+pub(crate) fn time_split_rows(
+    t: usize,
+    before: &dem_core::Timings,
+    after: &dem_core::Timings,
+) -> Vec<Row> {
+    [
+        ("time_search", after.search, before.search),
+        ("time_contacts", after.contacts, before.contacts),
+        ("time_bonds", after.bonds, before.bonds),
+        ("time_integration", after.integration, before.integration),
+    ]
+    .into_iter()
+    .map(|(name, a, b)| {
+        Row::measured(&format!("{name}_threads_{t}"), (a - b).as_secs_f64(), "s").with_threads(t)
+    })
+    .collect()
 }
 
 /// Settles `world` for `settle` steps on the largest thread count, then times `timed`
