@@ -108,6 +108,19 @@ pub enum EmError {
         /// The index (DOF, cell).
         index: usize,
     },
+    /// A direct solve was refused before factorising: the estimated sparse LU factor
+    /// ([`crate::solver::estimated_factor_bytes`]) exceeds the memory budget.
+    #[error(
+        "the sparse LU factor of {unknowns} unknowns would take about {estimated_bytes:.3e} bytes, over the budget of {budget_bytes:.3e}: use EmSolver::iterative() (3D) or raise the budget"
+    )]
+    FactorTooLarge {
+        /// Unknowns of the system.
+        unknowns: usize,
+        /// Estimated factor size, bytes.
+        estimated_bytes: f64,
+        /// The budget, bytes.
+        budget_bytes: f64,
+    },
     /// An error of the finite-element core (mesh, assembly, solver, i/o).
     #[error(transparent)]
     Fem(#[from] FemError),

@@ -11,6 +11,7 @@ mod error;
 pub mod material;
 pub mod problem;
 pub mod solution;
+pub mod solver;
 pub mod three_d;
 
 #[cfg(test)]
@@ -23,3 +24,4 @@ pub use fem_core::c64;
 pub use material::{MU0, Material};
 pub use problem::{EddyProblem, EddyProblemBuilder, Formulation};
 pub use solution::{CoilImpedance, EddySolution};
+pub use solver::EmSolver;

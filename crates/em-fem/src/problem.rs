@@ -30,17 +30,19 @@
 //! `y = z` in axisymmetric problems (an r–z drawing in the xz plane is mapped there by
 //! [`fem_core::gmsh`]).
 //!
-//! The complex system `(K + jωM_σ) a = f` is factorised once by sparse LU
-//! ([`fem_core::ComplexLu`]) and solved for each coil at unit current, then combined with
-//! the coil currents (linear superposition).
+//! The complex system `(K + jωM_σ) a = f` is solved for each coil at unit current, then
+//! combined with the coil currents (linear superposition): by sparse LU
+//! ([`fem_core::ComplexLu`]) factorised once, or in 3D by preconditioned COCG
+//! ([`crate::solver`]).
 
 use crate::coil::Coil;
 use crate::error::{EmError, EmWarning, Result, positive};
 use crate::material::Material;
 use crate::solution::EddySolution;
+use crate::solver::EmSolver;
 use fem_core::{
-    ComplexCscMatrix, ComplexLu, CscMatrix, Dim, EdgeSpace, FunctionSpace, Mesh, Order, assembly,
-    c64,
+    ComplexCscMatrix, ComplexLu, CscMatrix, Dim, EdgeSpace, FunctionSpace, HiptmairXu, Mesh, Order,
+    assembly, c64, cocg,
 };
 use std::collections::{BTreeMap, BTreeSet};
 use std::f64::consts::PI;
@@ -402,6 +404,8 @@ impl EddyProblemBuilder {
             warnings,
             edge: None,
             source_divergence: Vec::new(),
+            node_fixed: Vec::new(),
+            regularisation: 0.0,
         })
     }
 }
@@ -438,6 +442,11 @@ pub struct EddyProblem {
     pub(crate) edge: Option<Arc<EdgeSpace>>,
     /// Per coil, the relative divergence of the 3D source before and after projection.
     pub(crate) source_divergence: Vec<(f64, f64)>,
+    /// The nodes on the Dirichlet faces (3D; empty in 2D): left out of the iterative
+    /// solver's auxiliary spaces.
+    pub(crate) node_fixed: Vec<bool>,
+    /// The gauge regularisation `ε` (3D; 0 in 2D).
+    pub(crate) regularisation: f64,
 }
 
 impl EddyProblem {
@@ -483,45 +492,129 @@ impl EddyProblem {
             .map_or(self.space.n_dofs(), |e| e.n_dofs())
     }
 
-    /// Factorises `K + jωM_σ` once and solves for the Dirichlet data at zero current
-    /// and for each coil at unit current (homogeneous Dirichlet data), then combines
-    /// them with the coil drives ([`crate::Drive`]).
+    /// Solves with [`EmSolver::Auto`]: see [`EddyProblem::solve_with`].
     pub fn solve(&self) -> Result<EddySolution> {
-        let mut s = ComplexCscMatrix::from_parts(&self.k, &self.m)?;
-        let coupling = s.eliminate(&self.fixed);
-        let lu = ComplexLu::new(&s)?;
+        self.solve_with(EmSolver::Auto)
+    }
+
+    /// Solves for the Dirichlet data at zero current and for each coil at unit current
+    /// (homogeneous Dirichlet data), then combines them with the coil drives
+    /// ([`crate::Drive`]). The direct solver factorises `K + jωM_σ` once for all
+    /// right-hand sides; the iterative one builds its preconditioner once
+    /// ([`crate::solver`]).
+    ///
+    /// Errors, besides those of the solvers: [`EmError::FactorTooLarge`] before a direct
+    /// factorisation over its budget; [`EmError::InvalidParameter`] for the iterative
+    /// solver in 2D, with a zero regularisation, or with `rtol`, `max_iter` or a budget
+    /// out of range.
+    pub fn solve_with(&self, solver: EmSolver) -> Result<EddySolution> {
+        let solver = match solver {
+            EmSolver::Auto if self.edge.is_some() => EmSolver::iterative(),
+            EmSolver::Auto => EmSolver::direct(),
+            s => s,
+        };
         let nd = self.n_dofs();
         let zero = c64::new(0.0, 0.0);
-        let background = if self.values.iter().any(|v| *v != zero) {
-            let mut cg = vec![zero; nd];
-            coupling.mul_vec(&self.values, &mut cg);
-            let b: Vec<c64> = (0..nd)
-                .map(|i| {
-                    if self.fixed[i] {
-                        self.values[i]
-                    } else {
-                        -cg[i]
-                    }
-                })
-                .collect();
-            Some(checked(lu.solve(&b)?)?)
-        } else {
-            None
-        };
-        let mut unit = Vec::with_capacity(self.rhs.len());
-        for f in &self.rhs {
-            let b: Vec<c64> = (0..nd)
-                .map(|i| {
-                    if self.fixed[i] {
-                        zero
-                    } else {
-                        c64::new(f[i], 0.0)
-                    }
-                })
-                .collect();
-            unit.push(checked(lu.solve(&b)?)?);
+        let loads: Vec<Vec<c64>> = self
+            .rhs
+            .iter()
+            .map(|f| {
+                (0..nd)
+                    .map(|i| {
+                        if self.fixed[i] {
+                            zero
+                        } else {
+                            c64::new(f[i], 0.0)
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut s = ComplexCscMatrix::from_parts(&self.k, &self.m)?;
+        let coupling = s.eliminate(&self.fixed);
+        match solver {
+            EmSolver::Direct { memory_budget } => {
+                if !(memory_budget.is_finite() && memory_budget > 0.0) {
+                    return Err(EmError::InvalidParameter {
+                        field: "memory_budget",
+                        value: memory_budget,
+                        reason: "must be finite and > 0 bytes",
+                    });
+                }
+                let estimated = crate::solver::estimated_factor_bytes(&self.k)?;
+                if estimated > memory_budget {
+                    return Err(EmError::FactorTooLarge {
+                        unknowns: nd,
+                        estimated_bytes: estimated,
+                        budget_bytes: memory_budget,
+                    });
+                }
+                let lu = ComplexLu::new(&s)?;
+                let background = if self.values.iter().any(|v| *v != zero) {
+                    let mut cg = vec![zero; nd];
+                    coupling.mul_vec(&self.values, &mut cg);
+                    let b: Vec<c64> = (0..nd)
+                        .map(|i| {
+                            if self.fixed[i] {
+                                self.values[i]
+                            } else {
+                                -cg[i]
+                            }
+                        })
+                        .collect();
+                    Some(checked(lu.solve(&b)?)?)
+                } else {
+                    None
+                };
+                let unit = loads
+                    .iter()
+                    .map(|b| checked(lu.solve(b)?))
+                    .collect::<Result<Vec<_>>>()?;
+                EddySolution::new(self, background, unit)
+            }
+            EmSolver::Iterative {
+                rtol,
+                max_iter,
+                cycle,
+            } => {
+                let Some(edge) = self.edge.as_ref() else {
+                    return Err(EmError::InvalidParameter {
+                        field: "solver",
+                        value: f64::NAN,
+                        reason: "the iterative solver is for the 3D formulation; 2D solves are direct",
+                    });
+                };
+                if self.regularisation <= 0.0 {
+                    return Err(EmError::InvalidParameter {
+                        field: "regularisation",
+                        value: self.regularisation,
+                        reason: "the iterative 3D solver needs a gauge regularisation > 0 (its auxiliary gradient space is singular in the air otherwise); use EmSolver::direct()",
+                    });
+                }
+                // the 3D Dirichlet data are zero (checked at build): no background
+                let mut abs = self.k.lin_comb(1.0, 1.0, &self.m).ok_or(EmError::Fem(
+                    fem_core::FemError::LengthMismatch {
+                        what: "ω·M_σ (same pattern as K)",
+                        expected: self.k.nnz(),
+                        got: self.m.nnz(),
+                    },
+                ))?;
+                abs.eliminate(&self.fixed);
+                let hx = HiptmairXu::new(edge, &abs, &self.node_fixed, cycle)?;
+                let mut unit = Vec::with_capacity(loads.len());
+                let mut iterations = Vec::with_capacity(loads.len());
+                for b in &loads {
+                    let mut x = vec![zero; nd];
+                    let info = cocg(&s, &hx, b, &mut x, rtol, max_iter)?;
+                    iterations.push(info.iterations);
+                    unit.push(checked(x)?);
+                }
+                let mut sol = EddySolution::new(self, None, unit)?;
+                sol.set_iterations(iterations);
+                Ok(sol)
+            }
+            EmSolver::Auto => unreachable!("Auto is resolved above"),
         }
-        EddySolution::new(self, background, unit)
     }
 }
 

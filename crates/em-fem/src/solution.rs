@@ -61,6 +61,7 @@ pub struct EddySolution {
     edge: Option<Arc<EdgeSpace>>,
     cell_source: Vec<Option<(usize, Vector3<f64>)>>,
     source_divergence: Vec<(f64, f64)>,
+    iterations: Vec<usize>,
 }
 
 /// The edge-element potential and its curl at reference point `xi` of cell `c` (3D).
@@ -180,6 +181,7 @@ impl EddySolution {
             cell_source: source_directions(p),
             edge: p.edge.clone(),
             source_divergence: p.source_divergence.clone(),
+            iterations: Vec::new(),
         })
     }
 
@@ -203,6 +205,14 @@ impl EddySolution {
     /// projection ([`crate::EddyProblem::source_divergence`]); empty in 2D.
     pub fn source_divergence(&self) -> &[(f64, f64)] {
         &self.source_divergence
+    }
+    /// The iterative solver's COCG iterations, one per coil ([`crate::solver`]); empty
+    /// after a direct solve.
+    pub fn iterations(&self) -> &[usize] {
+        &self.iterations
+    }
+    pub(crate) fn set_iterations(&mut self, iterations: Vec<usize>) {
+        self.iterations = iterations;
     }
     /// DOF values of the potential phasor `A` (peak): Wb/m at the nodes (2D), or the
     /// edge moments `∫_e A·t ds`, Wb (3D).

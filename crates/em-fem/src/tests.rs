@@ -607,3 +607,180 @@ fn three_d_bad_input_gets_named_errors() {
         .unwrap_err();
     assert!(matches!(e, EmError::UnknownRegion { region: 77 }), "{e}");
 }
+
+#[test]
+fn three_d_iterative_and_direct_solves_agree() {
+    // the slab's skin depth at 70 kHz and σ = 1e4 S/m is 19 mm, about the slab's
+    // thickness: both the curl–curl and the eddy-current terms matter
+    let mesh = frame_mesh(0.015);
+    let p = frame_builder(1.0e4, 70e3).build(mesh).unwrap();
+    let direct = p.solve_with(EmSolver::direct()).unwrap();
+    assert!(direct.iterations().is_empty());
+    for cycle in [
+        fem_core::hiptmair_xu::Cycle::Multiplicative,
+        fem_core::hiptmair_xu::Cycle::Additive,
+    ] {
+        let it = p
+            .solve_with(EmSolver::Iterative {
+                rtol: 1e-10,
+                max_iter: 500,
+                cycle,
+            })
+            .unwrap();
+        let n = it.iterations()[0];
+        // measured 80 (multiplicative) and 348 (additive) on this graded mesh with a
+        // conductivity contrast of 10⁹ between slab and air gauge; 1.5× margin
+        let limit = match cycle {
+            fem_core::hiptmair_xu::Cycle::Multiplicative => 120,
+            _ => 520,
+        };
+        assert!(n > 0 && n < limit, "{cycle:?}: {n} iterations");
+        // a relative residual of 1e-10 against a condition number below 10⁶ on the
+        // divergence-free part: the potential to 1e-4, the quadratic power and
+        // impedance to 1e-6
+        let (a, b) = (it.potential(), direct.potential());
+        let num: f64 = a.iter().zip(b).map(|(x, y)| (x - y).norm_sqr()).sum();
+        let den: f64 = b.iter().map(|y| y.norm_sqr()).sum();
+        assert!(
+            (num / den).sqrt() < 1e-4,
+            "{cycle:?}: potential {:e}",
+            (num / den).sqrt()
+        );
+        let (pi, pd) = (it.total_power(), direct.total_power());
+        assert!((pi - pd).abs() < 1e-6 * pd, "{cycle:?}: power {pi} vs {pd}");
+        let (zi, zd) = (it.impedance(0).z, direct.impedance(0).z);
+        assert!(
+            (zi - zd).norm() < 1e-6 * zd.norm(),
+            "{cycle:?}: Z {zi} vs {zd}"
+        );
+    }
+}
+
+#[test]
+fn solver_choices_are_validated_and_an_oversized_factor_is_refused_by_name() {
+    let p = frame_builder(1.0e4, 70e3).build(frame_mesh(0.02)).unwrap();
+    let estimated = solver::estimated_factor_bytes(&p.k).unwrap();
+    // the factor holds at least the matrix's lower triangle twice (L and U): a lower
+    // bound that any correct estimate exceeds
+    assert!(estimated >= p.k.nnz() as f64 * 24.0, "{estimated}");
+    match p.solve_with(EmSolver::Direct {
+        memory_budget: 0.5 * estimated,
+    }) {
+        Err(EmError::FactorTooLarge {
+            unknowns,
+            estimated_bytes,
+            budget_bytes,
+        }) => {
+            assert_eq!(unknowns, p.n_dofs());
+            assert_eq!(estimated_bytes, estimated);
+            assert_eq!(budget_bytes, 0.5 * estimated);
+        }
+        other => panic!("expected FactorTooLarge, got {other:?}"),
+    }
+    // at the estimate itself the solve proceeds
+    assert!(
+        p.solve_with(EmSolver::Direct {
+            memory_budget: estimated
+        })
+        .is_ok()
+    );
+    let e = p
+        .solve_with(EmSolver::Direct {
+            memory_budget: f64::NAN,
+        })
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            EmError::InvalidParameter {
+                field: "memory_budget",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    // iterative: 2D refused, zero regularisation refused, a bad tolerance named
+    let e = pair_builder(1.0, 70e3)
+        .build(pair_mesh(0.02))
+        .unwrap()
+        .solve_with(EmSolver::iterative())
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            EmError::InvalidParameter {
+                field: "solver",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = frame_builder(1.0e4, 70e3)
+        .regularisation(0.0)
+        .build(frame_mesh(0.02))
+        .unwrap()
+        .solve_with(EmSolver::iterative())
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            EmError::InvalidParameter {
+                field: "regularisation",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = p
+        .solve_with(EmSolver::Iterative {
+            rtol: 2.0,
+            max_iter: 10,
+            cycle: Default::default(),
+        })
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            EmError::Fem(fem_core::FemError::InvalidParameter { field: "rtol", .. })
+        ),
+        "{e}"
+    );
+    // too few iterations: the limit is reported with the residual reached
+    let e = p
+        .solve_with(EmSolver::Iterative {
+            rtol: 1e-12,
+            max_iter: 2,
+            cycle: Default::default(),
+        })
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            EmError::Fem(fem_core::FemError::NotConverged { iterations: 2, .. })
+        ),
+        "{e}"
+    );
+}
+
+#[test]
+fn three_d_iterative_solve_has_the_same_bits_on_one_and_two_threads() {
+    // 0.012 m spacing: over 16,384 edges, four of the 4,096-entry chunks of the
+    // reductions, so the parallel sums and products really split
+    let p = frame_builder(1.0e4, 70e3).build(frame_mesh(0.012)).unwrap();
+    assert!(p.n_dofs() > 4 * 4096, "{}", p.n_dofs());
+    let run = |t: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .unwrap()
+            .install(|| p.solve_with(EmSolver::iterative()).unwrap())
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.iterations(), b.iterations());
+    assert!(
+        a.potential()
+            .iter()
+            .zip(b.potential())
+            .all(|(x, y)| x.re.to_bits() == y.re.to_bits() && x.im.to_bits() == y.im.to_bits())
+    );
+}

@@ -206,6 +206,8 @@ pub(crate) fn assemble(s: Setup) -> Result<EddyProblem> {
         warnings: s.warnings,
         edge: Some(edge),
         source_divergence: divergence,
+        node_fixed,
+        regularisation: eps,
     })
 }
 

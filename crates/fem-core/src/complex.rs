@@ -53,6 +53,16 @@ impl ComplexCscMatrix {
     pub fn values(&self) -> &[c64] {
         &self.values
     }
+    /// The diagonal entries (zero where not stored).
+    pub fn diagonal(&self) -> Vec<c64> {
+        (0..self.n)
+            .map(|j| {
+                (self.col_ptr[j]..self.col_ptr[j + 1])
+                    .find(|&k| self.row_idx[k] == j)
+                    .map_or(c64::new(0.0, 0.0), |k| self.values[k])
+            })
+            .collect()
+    }
     /// `y = A x`.
     pub fn mul_vec(&self, x: &[c64], y: &mut [c64]) {
         y.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
@@ -61,6 +71,19 @@ impl ComplexCscMatrix {
                 y[self.row_idx[k]] += self.values[k] * xj;
             }
         }
+    }
+    /// `y = A x` for a complex-symmetric `A` (`Aᵀ = A`, so row `i` is column `i`), as
+    /// `K + jωM` with symmetric `K`, `M` is: parallel over rows, each a sum in column
+    /// order, so identical for any thread count.
+    pub fn mul_vec_sym(&self, x: &[c64], y: &mut [c64]) {
+        use rayon::prelude::*;
+        y.par_iter_mut().enumerate().for_each(|(i, yi)| {
+            let mut s = c64::new(0.0, 0.0);
+            for k in self.col_ptr[i]..self.col_ptr[i + 1] {
+                s += self.values[k] * x[self.row_idx[k]];
+            }
+            *yi = s;
+        });
     }
     /// Symmetric elimination of the DOFs marked in `fixed` (rows and columns of the
     /// identity); returns the removed couplings for lifting `b ← b − C g`, as

@@ -8,6 +8,7 @@
 
 pub mod assembly;
 pub mod cell_field;
+pub mod cocg;
 pub mod complex;
 pub mod dofmap;
 pub mod edge_space;
@@ -16,6 +17,7 @@ mod error;
 pub mod field;
 pub mod generate;
 pub mod gmsh;
+pub mod hiptmair_xu;
 pub mod locate;
 pub mod mesh;
 pub mod moving_points;
@@ -28,6 +30,7 @@ pub mod topology;
 pub mod vtk;
 
 pub use cell_field::{CellField, Embedding};
+pub use cocg::{ComplexJacobi, ComplexPreconditioner, cocg};
 pub use complex::{ComplexCscMatrix, ComplexLu, c64};
 pub use dofmap::DofMap;
 pub use edge_space::{EdgeCellValues, EdgeSpace};
@@ -39,6 +42,7 @@ pub use field::{
 pub use generate::{
     Grading, axis_segments, cuboid, cuboid_from_axes, cuboid_graded, rectangle, rectangle_from_axes,
 };
+pub use hiptmair_xu::HiptmairXu;
 pub use locate::{FeFunction, Location, Locator, PointCache, Walk};
 pub use mesh::{Dim, Mesh};
 pub use moving_points::{LocatedField, MovingPoints, WalkStats};

@@ -303,6 +303,64 @@ impl LinearSolver {
         Ok(info)
     }
 
+    /// Solves `A X = B` in place for the `k = x.len() / n` columns of the column-major
+    /// block `x` (`B` on entry, `X` on return). The direct solvers sweep their factor once
+    /// for all columns (the memory traffic of one solve); CG solves the columns one by one
+    /// from zero.
+    ///
+    /// Errors: [`FemError::LengthMismatch`] when `x.len()` is not a multiple of `n`;
+    /// [`FemError::NonFinite`] for a non-finite entry of `B` or `X` (with its index in
+    /// the block); CG's errors.
+    pub fn solve_columns_in_place(&self, x: &mut [f64]) -> Result<()> {
+        let n = self.n;
+        if n == 0 || !x.len().is_multiple_of(n) {
+            return Err(FemError::LengthMismatch {
+                what: "right-hand-side block (a multiple of n)",
+                expected: n,
+                got: x.len(),
+            });
+        }
+        let k = x.len() / n;
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return Err(FemError::NonFinite {
+                what: "right-hand side",
+                index: i,
+                value: x[i],
+            });
+        }
+        match &self.inner {
+            Inner::Cholesky { symbolic, values } => {
+                let rhs = MatMut::from_column_major_slice_mut(x, n, k);
+                let req = symbolic.solve_in_place_scratch::<f64>(k, self.par);
+                let mut mem = MemBuffer::new(req);
+                LltRef::new(symbolic, values).solve_in_place_with_conj(
+                    Conj::No,
+                    rhs,
+                    self.par,
+                    MemStack::new(&mut mem),
+                );
+            }
+            Inner::Lu(lu) => {
+                lu.solve_in_place(MatMut::from_column_major_slice_mut(x, n, k));
+            }
+            Inner::Cg { .. } => {
+                for col in x.chunks_mut(n) {
+                    let b = col.to_vec();
+                    col.iter_mut().for_each(|v| *v = 0.0);
+                    self.solve_into(&b, col)?;
+                }
+            }
+        }
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return Err(FemError::NonFinite {
+                what: "solution",
+                index: i,
+                value: x[i],
+            });
+        }
+        Ok(())
+    }
+
     /// Solves `A x = b` from a zero initial guess.
     pub fn solve(&self, b: &[f64]) -> Result<Vec<f64>> {
         let mut x = vec![0.0; self.n];
