@@ -492,6 +492,13 @@ impl EddyProblem {
             .map_or(self.space.n_dofs(), |e| e.n_dofs())
     }
 
+    /// The estimated size of a direct solve's LU factor, bytes
+    /// ([`crate::solver::estimated_factor_bytes`]): what [`EmSolver::Direct`] checks
+    /// against its budget.
+    pub fn estimated_factor_bytes(&self) -> Result<f64> {
+        crate::solver::estimated_factor_bytes(&self.k)
+    }
+
     /// Solves with [`EmSolver::Auto`]: see [`EddyProblem::solve_with`].
     pub fn solve(&self) -> Result<EddySolution> {
         self.solve_with(EmSolver::Auto)

@@ -9,7 +9,7 @@
 //!   that of `L` and `U = Lᵀ` with the same ordering; 16 bytes per complex value and 8
 //!   per index) and refused by [`crate::EmError::FactorTooLarge`] above a memory budget
 //!   ([`DEFAULT_MEMORY_BUDGET`] unless given).
-//! - **Iterative** (3D only): COCG ([`fem_core::cocg`]), the conjugate gradient method
+//! - **Iterative** (3D only): COCG ([`fem_core::cocg()`]), the conjugate gradient method
 //!   of complex-symmetric matrices, preconditioned by the Hiptmair–Xu auxiliary-space
 //!   preconditioner ([`fem_core::HiptmairXu`]) built from the real SPD matrix
 //!   `K_ν + M_reg + ωM_σ`. It needs the gauge regularisation to be positive (the

@@ -35,10 +35,13 @@
 //! algebraic multigrid in their place would scale further; none is in the crate.)
 //!
 //! For the complex-symmetric eddy-current matrix `K_ν + M_reg + jωM_σ`, `B` is built from
-//! the real SPD `K_ν + M_reg + ωM_σ` and applied to the real and imaginary parts: the
-//! eigenvalues of `B A` then stay in a bounded region of the right half-plane for any
-//! `ω` (the preconditioned spectrum of `K + jM` by `K + M` lies in the disc of radius ½
-//! around ½ + j½ scaled by the auxiliary bound), which [`crate::cocg`] needs.
+//! the real SPD `Â = K_ν + M_reg + ωM_σ` and applied to the real and imaginary parts. The
+//! eigenvalues of `Â⁻¹A` for `A = K + jM`, `Â = K + M` (`K`, `M` symmetric positive
+//! semi-definite) are the generalised Rayleigh quotients `(k + jm)/(k + m) = (1 − t) + jt`,
+//! `t ∈ [0, 1]`: the segment from 1 to j, so `|λ| ≥ 1/√2` for any `ω` (Axelsson & Kucherov
+//! 2000, Numer. Linear Algebra Appl. 7:197). `B` is spectrally equivalent to `Â⁻¹`, so the
+//! spectrum of `BA` stays in a bounded region of the right half-plane away from 0, which
+//! [`crate::cocg()`] needs.
 
 use crate::complex::c64;
 use crate::edge_space::EdgeSpace;
@@ -164,15 +167,18 @@ impl Transfer {
 
 /// How the smoother and the auxiliary corrections are combined (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
 pub enum Cycle {
-    /// `B = D⁻¹ + Σ_s P_s A_s⁻¹ P_sᵀ`: one residual, every correction from it.
-    #[default]
+    /// `B = D⁻¹ + Σ_s P_s A_s⁻¹ P_sᵀ` with the `ℓ¹` Jacobi `D`: one residual, every
+    /// correction from it; parallel, but about five times the multiplicative cycle's
+    /// iterations on graded meshes with a large coefficient contrast.
     Additive,
     /// The symmetric sequence: a forward Gauss–Seidel sweep, then `G`, `Π_x`, `Π_y`,
     /// `Π_z`, `Π_y`, `Π_x`, `G`, then a backward sweep, each correcting the residual its
     /// predecessors left (Hiptmair & Xu 2007 §7; hypre AMS's multiplicative cycles):
     /// fewer iterations, seven more products with `A` and two serial sweeps per
-    /// application.
+    /// application. The default.
+    #[default]
     Multiplicative,
 }
 

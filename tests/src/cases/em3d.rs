@@ -37,9 +37,16 @@ pub fn cases() -> Vec<Case> {
         v(
             "em-fem",
             "em-axi-vs-3d",
-            "Circular coil (r 40–60 mm, 20 mm tall) 10 mm over a 10 mm plate (σ = 1e4 S/m, 70 kHz): axisymmetric A_phi (P1) against 3D A* on Nédélec tetrahedra (quarter model extruded from a polar mesh, same r–z grid lines): Joule power and R within 3 %, L within 5 %.",
+            "Circular coil (r 40–60 mm, 20 mm tall) 10 mm over a 10 mm plate (σ = 1e4 S/m, 70 kHz): axisymmetric A_phi (P1) against 3D A* on Nédélec tetrahedra (quarter model extruded from a polar mesh, same r–z grid lines): Joule power, R and L within 3 % (L within 5 % at the quick size).",
             axi_vs_3d,
         ),
+        Case {
+            name: "em-solve-3d",
+            krate: "em-fem",
+            kind: Kind::Bench,
+            summary: "A rectangular frame coil over an 80 mm lift (σ = 1e4 S/m, 70 kHz; skin depth 19 mm), quarter model on graded tetrahedra, at growing sizes: build time, COCG + Hiptmair-Xu solve time on 1 and 2 threads, iterations, and the sparse LU's time and power where its factor fits (the iterative power to 1e-6 of it); the relative-residual knob against LU; peak memory; the 10^5-edge target (under 30 s).",
+            run: bench_solve_3d,
+        },
     ]
 }
 
@@ -322,7 +329,8 @@ impl AxiCase {
 /// A Joule power (W) and an impedance (Ω).
 type PowerZ = (f64, c64);
 
-fn axi_and_3d(c: &AxiCase, h: f64, m: usize) -> Result<(PowerZ, PowerZ, usize), CaseError> {
+/// The radial and vertical grid lines of the coil-over-plate scene at spacing `h`.
+fn axi_axes(c: &AxiCase, h: f64) -> Result<(Vec<f64>, Vec<f64>), CaseError> {
     let big = 0.25;
     let rs = generate::axis_segments(
         &[0.0, c.r1, c.r2, big],
@@ -337,6 +345,22 @@ fn axi_and_3d(c: &AxiCase, h: f64, m: usize) -> Result<(PowerZ, PowerZ, usize), 
         1.3,
     )
     .map_err(ferr("z axis"))?;
+    Ok((rs, zs))
+}
+
+/// The 3D problem of the scene on the quarter cylinder of `m` sectors per quarter turn.
+fn problem_3d(c: &AxiCase, h: f64, m: usize) -> Result<em_fem::EddyProblem, CaseError> {
+    let (rs, zs) = axi_axes(c, h)?;
+    let mut mesh = quarter_cylinder(&rs, m, &zs)?;
+    mesh.retag_regions(|p, _| c.region(p.x.hypot(p.y), p.z));
+    c.builder(Formulation::ThreeD)?
+        .dirichlet(1, c64::new(0.0, 0.0))
+        .build(Arc::new(mesh))
+        .map_err(eerr("3D build"))
+}
+
+fn axi_and_3d(c: &AxiCase, h: f64, m: usize) -> Result<(PowerZ, PowerZ, usize), CaseError> {
+    let (rs, zs) = axi_axes(c, h)?;
     // axisymmetric on the r–z grid
     let mut axi_mesh = generate::rectangle_from_axes(&rs, &zs).map_err(ferr("r-z mesh"))?;
     axi_mesh.retag_regions(|p, _| c.region(p.x, p.y));
@@ -349,13 +373,7 @@ fn axi_and_3d(c: &AxiCase, h: f64, m: usize) -> Result<(PowerZ, PowerZ, usize), 
         .and_then(|p| p.solve())
         .map_err(eerr("axisymmetric solve"))?;
     // 3D on the quarter cylinder with the same radial and vertical grid lines
-    let mut mesh = quarter_cylinder(&rs, m, &zs)?;
-    mesh.retag_regions(|p, _| c.region(p.x.hypot(p.y), p.z));
-    let p3 = c
-        .builder(Formulation::ThreeD)?
-        .dirichlet(1, c64::new(0.0, 0.0))
-        .build(Arc::new(mesh))
-        .map_err(eerr("3D build"))?;
+    let p3 = problem_3d(c, h, m)?;
     let n3 = p3.n_dofs();
     let s3 = p3.solve().map_err(eerr("3D solve"))?;
     Ok((
@@ -375,23 +393,242 @@ fn axi_vs_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         sigma: 1.0e4,
         f: 70e3,
     };
-    // sizes bounded by the complex LU's memory in 3D (18k edges: 7 s; 45k edges needed
-    // over 11 GB on this machine)
-    let (h, m) = if ctx.full() { (0.015, 10) } else { (0.02, 8) };
+    // the 3D solve is iterative (COCG + Hiptmair–Xu): 62k edges at full size in about
+    // 15 s; by LU, 45k edges needed over 11 GB on this machine
+    let (h, m) = if ctx.full() { (0.01, 16) } else { (0.02, 8) };
     let ((pa, za), (p3, z3), n3) = axi_and_3d(&c, h, m)?;
     let w = 2.0 * PI * c.f;
     // the brief's bound for the power, and the same for R = 2P/I²: two discretisations
     // of one problem (P1 nodal r–z against lowest-order edge elements on chords of the
-    // circle). The self-inductance is dominated by the coil's own field, resolved by only
-    // one to two elements across the winding at these sizes: the axisymmetric L alone
-    // moves by 3.5 % from h = 20 to 15 mm, so L is held to 5 %, not 3 %.
+    // circle). The self-inductance is dominated by the coil's own field, resolved across
+    // the winding by two elements at h = 10 mm (full: +1.9 %, held to the brief's 3 %)
+    // and by one at the quick size's 20 mm, where the axisymmetric L alone moves by 3.5 %
+    // from h = 20 to 15 mm: the quick run holds L to 5 %.
+    let l_tol = if ctx.full() { 0.03 } else { 0.05 };
     Ok(vec![
         Row::relative("joule_power", p3, pa, 0.03, "W"),
         Row::relative("resistance", z3.re, za.re, 0.03, "Ohm"),
-        Row::relative("inductance", z3.im / w, za.im / w, 0.05, "H"),
+        Row::relative("inductance", z3.im / w, za.im / w, l_tol, "H"),
         Row::measured("reference_power_axisymmetric", pa, "W"),
         Row::measured("edges_3d", n3 as f64, "1"),
     ])
+}
+
+// ---- em-solve-3d -------------------------------------------------------------------
+
+/// The largest system the bench solves by LU too (38k edges took 43 s and about 2 GB).
+const DIRECT_MAX_EDGES: usize = 40_000;
+
+/// The bench's scene: a quarter model (x, y ≥ 0; every face, the symmetry planes
+/// included, has n × A = 0) of a rectangular single-turn frame coil (opening 80 × 120 mm,
+/// bars 20 mm wide and 10 mm tall, 10 mm above the surface) over an 80 mm lift of
+/// σ = 1e4 S/m at 70 kHz (skin depth 19 mm: the curl–curl and eddy terms both matter,
+/// the hardest regime for the preconditioner), in a 0.6 × 0.6 × 0.4 m box; graded
+/// Cartesian tetrahedra with spacing `h` near the coil and the lift's top.
+fn frame_over_lift(h: f64) -> Result<em_fem::EddyProblem, CaseError> {
+    const LIFT: u32 = 2;
+    let g = 1.5;
+    let axis = |bars: [f64; 2]| {
+        generate::axis_segments(
+            &[0.0, bars[0], bars[1], 0.15, 0.3],
+            &[(h, h), (h, h), (h, 2.0 * h), (2.0 * h, 8.0 * h)],
+            g,
+        )
+        .map_err(ferr("axis"))
+    };
+    let (xs, ys) = (axis([0.04, 0.06])?, axis([0.06, 0.08])?);
+    let zs = generate::axis_segments(
+        &[-0.2, -0.08, -0.02, 0.0, 0.01, 0.02, 0.2],
+        &[
+            (8.0 * h, 2.0 * h),
+            (2.0 * h, h),
+            (h, h),
+            (h, h),
+            (h, h),
+            (h, 8.0 * h),
+        ],
+        g,
+    )
+    .map_err(ferr("z axis"))?;
+    let mut mesh = generate::cuboid_from_axes(&xs, &ys, &zs).map_err(ferr("mesh"))?;
+    mesh.retag_regions(|c, _| {
+        let in_frame = c.x < 0.06 && c.y < 0.08 && (c.x > 0.04 || c.y > 0.06);
+        if (-0.08..0.0).contains(&c.z) && c.x < 0.15 && c.y < 0.15 {
+            LIFT
+        } else if (0.01..0.02).contains(&c.z) && in_frame {
+            COIL
+        } else {
+            AIR
+        }
+    });
+    let coil = Coil::new(
+        "frame",
+        &[(COIL, 1.0)],
+        1.0,
+        Drive::Current(c64::new(1.0, 0.0)),
+    )
+    .and_then(|c| {
+        c.with_path(CoilPath::Rectangular {
+            center: Point3::origin(),
+            half_x: 0.04,
+            half_y: 0.06,
+            width: 0.02,
+            z1: 0.01,
+            z2: 0.02,
+        })
+    })
+    .map_err(eerr("coil"))?;
+    let mut b = EddyProblemBuilder::new(Formulation::ThreeD)
+        .frequency(70e3)
+        .material(AIR, Material::air())
+        .material(LIFT, Material::new(1.0e4, 1.0).map_err(eerr("lift"))?)
+        .coil(coil);
+    for tag in 1..=6 {
+        b = b.dirichlet(tag, c64::new(0.0, 0.0));
+    }
+    b.build(Arc::new(mesh)).map_err(eerr("3D build"))
+}
+
+fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    use em_fem::EmSolver;
+    use fem_core::hiptmair_xu::Cycle;
+    use std::time::Instant;
+    // spacings near the coil: about 2.7× more edges per step
+    let sizes: &[f64] = if ctx.full() {
+        &[0.02, 0.014, 0.01, 0.0065]
+    } else {
+        &[0.03]
+    };
+    let mut rows = Vec::new();
+    let mut target = None;
+    let mut knob = None;
+    let mut direct = Vec::new();
+    for (i, &h) in sizes.iter().enumerate() {
+        let t0 = Instant::now();
+        let p = frame_over_lift(h)?;
+        let build = t0.elapsed().as_secs_f64();
+        let n = p.n_dofs();
+        rows.push(Row::measured(&format!("edges_{i}"), n as f64, "1"));
+        rows.push(Row::measured(&format!("time_build_{i}"), build, "s"));
+        let mut power_it = f64::NAN;
+        for &t in &ctx.threads {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .map_err(|e| CaseError::from_err("thread pool", e))?;
+            let t0 = Instant::now();
+            let s = pool
+                .install(|| p.solve_with(EmSolver::iterative()))
+                .map_err(eerr("iterative solve"))?;
+            let dt = t0.elapsed().as_secs_f64();
+            rows.push(Row::measured(&format!("time_iterative_{i}"), dt, "s").with_threads(t));
+            if t == ctx.threads[0] {
+                rows.push(Row::measured(
+                    &format!("iterations_{i}"),
+                    s.iterations()[0] as f64,
+                    "1",
+                ));
+                power_it = s.total_power();
+                rows.push(Row::measured(
+                    &format!("power_iterative_{i}"),
+                    power_it,
+                    "W",
+                ));
+            }
+            if n >= 100_000 {
+                target = Some(target.map_or(dt, |x: f64| x.min(dt)));
+            }
+        }
+        let estimate = p.estimated_factor_bytes().map_err(eerr("LU estimate"))?;
+        rows.push(Row::measured(&format!("lu_estimate_{i}"), estimate, "B"));
+        rows.push(Row::measured(
+            &format!("peak_rss_after_iterative_{i}"),
+            crate::driver::peak_rss_bytes(),
+            "B",
+        ));
+        if n <= DIRECT_MAX_EDGES {
+            direct.push((i, p, power_it));
+        }
+    }
+    // LU after every iterative solve, so that the peak memory above is the iterative
+    // solver's own
+    for (i, p, power_it) in direct {
+        let t0 = Instant::now();
+        let d = p
+            .solve_with(EmSolver::direct())
+            .map_err(eerr("direct solve"))?;
+        rows.push(Row::measured(
+            &format!("time_direct_{i}"),
+            t0.elapsed().as_secs_f64(),
+            "s",
+        ));
+        rows.push(Row::measured(
+            &format!("peak_rss_after_direct_{i}"),
+            crate::driver::peak_rss_bytes(),
+            "B",
+        ));
+        let pd = d.total_power();
+        // the default relative residual 1e-8 holds the quadratic power to 1e-6
+        rows.push(Row::relative(
+            &format!("power_iterative_vs_direct_{i}"),
+            power_it,
+            pd,
+            1e-6,
+            "W",
+        ));
+        knob = Some((p, pd));
+    }
+    // the knobs at the largest size LU solved: the relative residual against time and
+    // the power's error, and the additive cycle
+    if let Some((p, pd)) = knob {
+        for rtol in [1e-4, 1e-6, 1e-8, 1e-10] {
+            let t0 = Instant::now();
+            let s = p
+                .solve_with(EmSolver::Iterative {
+                    rtol,
+                    max_iter: 2000,
+                    cycle: Cycle::Multiplicative,
+                })
+                .map_err(eerr("knob solve"))?;
+            let dt = t0.elapsed().as_secs_f64();
+            let tag = format!("{rtol:.0e}");
+            rows.push(Row::measured(&format!("knob_time_rtol_{tag}"), dt, "s"));
+            rows.push(Row::measured(
+                &format!("knob_power_error_rtol_{tag}"),
+                ((s.total_power() - pd) / pd).abs(),
+                "1",
+            ));
+        }
+        let t0 = Instant::now();
+        let s = p
+            .solve_with(EmSolver::Iterative {
+                rtol: em_fem::solver::DEFAULT_RTOL,
+                max_iter: 2000,
+                cycle: Cycle::Additive,
+            })
+            .map_err(eerr("additive solve"))?;
+        rows.push(Row::measured(
+            "knob_time_additive_cycle",
+            t0.elapsed().as_secs_f64(),
+            "s",
+        ));
+        rows.push(Row::measured(
+            "knob_iterations_additive_cycle",
+            s.iterations()[0] as f64,
+            "1",
+        ));
+    }
+    if let Some(t) = target {
+        // the brief's target for a 3D solve at 10⁵ edges on this 2-core machine
+        rows.push(Row::range(
+            "time_iterative_at_1e5_edges",
+            t,
+            None,
+            Some(30.0),
+            "s",
+        ));
+    }
+    Ok(rows)
 }
 
 #[cfg(test)]
