@@ -269,15 +269,7 @@ impl LinearSolver {
         let info = match &self.inner {
             Inner::Cholesky { symbolic, values } => {
                 x.copy_from_slice(b);
-                let rhs = MatMut::from_column_major_slice_mut(x, self.n, 1);
-                let req = symbolic.solve_in_place_scratch::<f64>(1, self.par);
-                let mut mem = MemBuffer::new(req);
-                LltRef::new(symbolic, values).solve_in_place_with_conj(
-                    Conj::No,
-                    rhs,
-                    self.par,
-                    MemStack::new(&mut mem),
-                );
+                llt_solve_in_place(symbolic, values, x, self.n, self.par);
                 SolveInfo::default()
             }
             Inner::Lu(lu) => {
@@ -330,15 +322,7 @@ impl LinearSolver {
         }
         match &self.inner {
             Inner::Cholesky { symbolic, values } => {
-                let rhs = MatMut::from_column_major_slice_mut(x, n, k);
-                let req = symbolic.solve_in_place_scratch::<f64>(k, self.par);
-                let mut mem = MemBuffer::new(req);
-                LltRef::new(symbolic, values).solve_in_place_with_conj(
-                    Conj::No,
-                    rhs,
-                    self.par,
-                    MemStack::new(&mut mem),
-                );
+                llt_solve_in_place(symbolic, values, x, n, self.par);
             }
             Inner::Lu(lu) => {
                 lu.solve_in_place(MatMut::from_column_major_slice_mut(x, n, k));
@@ -367,6 +351,26 @@ impl LinearSolver {
         self.solve_into(b, &mut x)?;
         Ok(x)
     }
+}
+
+/// Solves `L Lᵀ X = B` in place for the columns of the column-major block `x` (`n` rows).
+fn llt_solve_in_place(
+    symbolic: &SymbolicCholesky<usize>,
+    values: &[f64],
+    x: &mut [f64],
+    n: usize,
+    par: Par,
+) {
+    let k = x.len() / n;
+    let rhs = MatMut::from_column_major_slice_mut(x, n, k);
+    let req = symbolic.solve_in_place_scratch::<f64>(k, par);
+    let mut mem = MemBuffer::new(req);
+    LltRef::new(symbolic, values).solve_in_place_with_conj(
+        Conj::No,
+        rhs,
+        par,
+        MemStack::new(&mut mem),
+    );
 }
 
 fn jacobi(a: &CscMatrix) -> Result<Vec<f64>> {
@@ -714,6 +718,52 @@ mod tests {
         let mut r = vec![0.0; n];
         a.mul_vec_sym(&x, &mut r);
         assert!(r.iter().zip(&b).all(|(p, q)| (p - q).abs() < 1e-12 * 50.0));
+    }
+
+    #[test]
+    fn a_block_of_columns_solves_as_its_columns_do_one_by_one() {
+        let (a, b) = system(Order::P1);
+        let n = b.len();
+        // three different right-hand sides: b, b scaled by the row index, and −b
+        let cols: Vec<Vec<f64>> = vec![
+            b.clone(),
+            b.iter()
+                .enumerate()
+                .map(|(i, v)| v * (1.0 + i as f64))
+                .collect(),
+            b.iter().map(|v| -v).collect(),
+        ];
+        for kind in [
+            SolverKind::Cholesky,
+            SolverKind::Lu,
+            SolverKind::Cg {
+                preconditioner: Preconditioner::Ic0,
+                rtol: 1e-10,
+                max_iter: 500,
+            },
+        ] {
+            let s = LinearSolver::new(&a, SolverOptions { kind, threads: 1 }).unwrap();
+            let mut block: Vec<f64> = cols.concat();
+            s.solve_columns_in_place(&mut block).unwrap();
+            for (c, col) in cols.iter().enumerate() {
+                let one = s.solve(col).unwrap();
+                // the same factor and the same operations per column: a multi-column
+                // sweep may order its floating-point work differently, so 1e-12
+                for i in 0..n {
+                    let x = block[c * n + i];
+                    assert!(
+                        (x - one[i]).abs() <= 1e-12 * one[i].abs().max(1e-12),
+                        "{kind:?}, column {c}, row {i}: {x} vs {}",
+                        one[i]
+                    );
+                }
+            }
+            let mut bad = vec![0.0; n + 1];
+            assert!(matches!(
+                s.solve_columns_in_place(&mut bad),
+                Err(FemError::LengthMismatch { .. })
+            ));
+        }
     }
 
     #[test]
