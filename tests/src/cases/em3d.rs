@@ -416,7 +416,8 @@ fn axi_vs_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
 
 // ---- em-solve-3d -------------------------------------------------------------------
 
-/// The largest system the bench solves by LU too (38k edges took 43 s and about 2 GB).
+/// The largest system the bench solves by LU too (32,680 edges: 25 s, the process peak
+/// 2.16 GB in the record of this bench).
 const DIRECT_MAX_EDGES: usize = 40_000;
 
 /// The bench's scene: a quarter model (x, y ≥ 0; every face, the symmetry planes
