@@ -1,8 +1,8 @@
 //! Workspace automation, run as `cargo xtask <task>` (alias in `.cargo/config.toml`).
 //!
 //! - `cargo xtask ci`: the exact list of checks `.ci/run` runs: rustfmt, clippy with
-//!   `-D warnings`, the README's test command (`cargo test --workspace`), the docs
-//!   with `-D warnings`, the public-API snapshot, `cargo package` and `cargo publish
+//!   `-D warnings`, the docs with `-D warnings`, the public-API snapshot, the README's
+//!   test command (`cargo test --workspace`), `cargo package` and `cargo publish
 //!   --dry-run` of every publishable crate. One list, so local and CI checks cannot drift.
 //! - `cargo xtask verify [CASE|PREFIX…] [--quick]`: every verification case (or the named
 //!   ones) in release mode; one JSON record per case in `target/verify/`, and
@@ -49,12 +49,16 @@ const CI_STEPS: &[Step] = &[
         ],
         &[],
     ),
-    ("tests", &["test", "--workspace"], &[]),
+    // The docs right after clippy, before any pruning: rustdoc reads the dependencies'
+    // metadata that clippy's check build has just made (in a fresh target directory:
+    // 132 s after clippy; the docs step of a CI run that had pruned clippy's outputs
+    // first took 292 s).
     (
         "docs",
         &["doc", "--workspace", "--no-deps"],
         &[("RUSTDOCFLAGS", DOC_FLAGS)],
     ),
+    ("tests", &["test", "--workspace"], &[]),
     // Every publishable crate packaged and built from its .crate alone, siblings resolved
     // from the packages made in the same run (cargo's local overlay of the workspace),
     // then the publish itself rehearsed in dependency order, without building the same
@@ -174,15 +178,16 @@ fn ci(root: &Path) -> Result<(), u8> {
 }
 
 /// The steps after which `.ci/run` deletes the build outputs in `<target>/debug`: no
-/// later step reuses them. Clippy's metadata, the test build and the docs' metadata are
-/// each built for one step only (clippy's driver, the test profile, rustdoc's check all
-/// hash differently), and `cargo package` verifies every crate from its archive with a
-/// fresh dependency build of its own. Kept, they add up: a full CI run grew the target
-/// directory to 3.3 GB (1.7 GB after the tests, 3.3 GB after the package step), more than
-/// the CI machine had free once (`No space left on device` in the package step). Pruned,
-/// the largest step sets the peak: 1.95 GB, the test build. `<target>/doc` (read by
-/// the API check) and `<target>/package` (read by the publish rehearsal) stay.
-const PRUNED_AFTER: &[&str] = &["clippy", "tests", "docs"];
+/// later step reuses them. Clippy's check build is kept for the docs step, which reuses
+/// its dependencies' metadata; the test build (the test profile) and the docs' and
+/// clippy's outputs are each needed by no later step, and `cargo package` verifies every
+/// crate from its archive with a fresh dependency build of its own. Kept, they add up: a
+/// full CI run grew the target directory to 3.3 GB (1.7 GB after the tests, 3.3 GB after
+/// the package step), more than the CI machine had free once (`No space left on device`
+/// in the package step). Pruned, the largest step sets the peak: 1.95 GB, the test
+/// build. `<target>/doc` (read by the API check) and `<target>/package` (read by the
+/// publish rehearsal) stay.
+const PRUNED_AFTER: &[&str] = &["docs", "tests"];
 
 /// True on the CI machine (`CI` set to anything but `false` or empty, as `.ci/run` is
 /// invoked): only there are build outputs pruned between steps. A developer's local
@@ -464,8 +469,24 @@ fn run(mut cmd: Command, label: &str) -> Result<(), u8> {
 
 #[cfg(test)]
 mod tests {
-    use super::{df_available_kib, remove_unpacked_members, tree_bytes};
+    use super::{CI_STEPS, PRUNED_AFTER, df_available_kib, remove_unpacked_members, tree_bytes};
     use std::path::PathBuf;
+
+    /// Every pruned step is a step, and nothing is pruned between clippy and the docs,
+    /// which reuse clippy's dependency metadata.
+    #[test]
+    fn pruning_names_steps_and_keeps_clippy_for_the_docs() {
+        let labels: Vec<&str> = CI_STEPS.iter().map(|s| s.0).collect();
+        for p in PRUNED_AFTER {
+            assert!(labels.contains(p), "{p} is not a CI step");
+        }
+        let clippy = labels.iter().position(|l| *l == "clippy").unwrap();
+        let docs = labels.iter().position(|l| *l == "docs").unwrap();
+        assert!(clippy < docs);
+        for l in &labels[clippy..docs] {
+            assert!(!PRUNED_AFTER.contains(l), "{l} is pruned before the docs");
+        }
+    }
 
     /// POSIX `df -Pk` output: the fourth field of the second line, in KiB.
     #[test]

@@ -41,8 +41,8 @@ use crate::material::Material;
 use crate::solution::EddySolution;
 use crate::solver::EmSolver;
 use fem_core::{
-    ComplexCscMatrix, ComplexLu, CscMatrix, Dim, EdgeSpace, FunctionSpace, HiptmairXu, Mesh, Order,
-    assembly, c64, cocg,
+    ComplexCscMatrix, ComplexLu, ComplexSymmetricLdlt, CscMatrix, Dim, EdgeSpace, FunctionSpace,
+    HiptmairXu, Mesh, Order, assembly, c64, cocg,
 };
 use std::collections::{BTreeMap, BTreeSet};
 use std::f64::consts::PI;
@@ -496,7 +496,12 @@ impl EddyProblem {
     /// ([`crate::solver::estimated_factor_bytes`]): what [`EmSolver::Direct`] checks
     /// against its budget.
     pub fn estimated_factor_bytes(&self) -> Result<f64> {
-        crate::solver::estimated_factor_bytes(&self.k)
+        if self.edge.is_some() {
+            crate::solver::estimated_factor_bytes(&self.k)
+        } else {
+            let s = ComplexCscMatrix::from_parts(&self.k, &self.m)?;
+            Ok(ComplexSymmetricLdlt::analyse(&s)?.factor_bytes())
+        }
     }
 
     /// Solves with [`EmSolver::Auto`]: see [`EddyProblem::solve_with`].
@@ -540,7 +545,7 @@ impl EddyProblem {
         let mut s = ComplexCscMatrix::from_parts(&self.k, &self.m)?;
         let coupling = s.eliminate(&self.fixed);
         match solver {
-            EmSolver::Direct { memory_budget } => {
+            EmSolver::Direct { memory_budget } | EmSolver::Lu { memory_budget } => {
                 if !(memory_budget.is_finite() && memory_budget > 0.0) {
                     return Err(EmError::InvalidParameter {
                         field: "memory_budget",
@@ -548,35 +553,31 @@ impl EddyProblem {
                         reason: "must be finite and > 0 bytes",
                     });
                 }
-                let estimated = crate::solver::estimated_factor_bytes(&self.k)?;
-                if estimated > memory_budget {
-                    return Err(EmError::FactorTooLarge {
-                        unknowns: nd,
-                        estimated_bytes: estimated,
-                        budget_bytes: memory_budget,
-                    });
-                }
-                let lu = ComplexLu::new(&s)?;
-                let background = if self.values.iter().any(|v| *v != zero) {
+                let factor = if matches!(solver, EmSolver::Lu { .. }) {
+                    DirectFactor::lu(&s, &self.k, memory_budget)?
+                } else {
+                    DirectFactor::new(&s, &self.k, self.edge.is_some(), memory_budget)?
+                };
+                let mut rhs = Vec::with_capacity(loads.len() + 1);
+                let lifted = self.values.iter().any(|v| *v != zero);
+                if lifted {
                     let mut cg = vec![zero; nd];
                     coupling.mul_vec(&self.values, &mut cg);
-                    let b: Vec<c64> = (0..nd)
-                        .map(|i| {
-                            if self.fixed[i] {
-                                self.values[i]
-                            } else {
-                                -cg[i]
-                            }
-                        })
-                        .collect();
-                    Some(checked(lu.solve(&b)?)?)
-                } else {
-                    None
-                };
-                let unit = loads
-                    .iter()
-                    .map(|b| checked(lu.solve(b)?))
-                    .collect::<Result<Vec<_>>>()?;
+                    rhs.push(
+                        (0..nd)
+                            .map(|i| {
+                                if self.fixed[i] {
+                                    self.values[i]
+                                } else {
+                                    -cg[i]
+                                }
+                            })
+                            .collect(),
+                    );
+                }
+                rhs.extend(loads);
+                let mut unit = factor.solve_all(&s, &self.k, memory_budget, &rhs)?;
+                let background = lifted.then(|| unit.remove(0));
                 EddySolution::new(self, background, unit)
             }
             EmSolver::Iterative {
@@ -625,6 +626,91 @@ impl EddyProblem {
     }
 }
 
+/// The direct factorisation of a solve: in 2D the `LDLᵀ` of the real-equivalent form
+/// ([`ComplexSymmetricLdlt`]: the real part `K` is positive definite once the Dirichlet
+/// nodes are eliminated), handing the system to the LU when that factorisation reports
+/// its assumptions broken (a zero pivot, or a residual that will not come down: no
+/// Dirichlet boundary, say); in 3D the LU (the curl–curl part is singular in the
+/// conductors, where only `jωσM` holds the gradients).
+enum DirectFactor {
+    Ldlt(ComplexSymmetricLdlt),
+    Lu(ComplexLu),
+}
+
+/// [`EmError::FactorTooLarge`] when `estimated > budget` (bytes).
+fn within_budget(estimated: f64, unknowns: usize, budget: f64) -> Result<()> {
+    if estimated > budget {
+        return Err(EmError::FactorTooLarge {
+            unknowns,
+            estimated_bytes: estimated,
+            budget_bytes: budget,
+        });
+    }
+    Ok(())
+}
+
+/// Whether `e` is a factorisation's report that its method does not apply.
+fn not_applicable(e: &EmError) -> bool {
+    matches!(e, EmError::Fem(fem_core::FemError::Factorization { .. }))
+}
+
+impl DirectFactor {
+    /// Estimates the factor's size against `budget` (bytes), then factorises `s`
+    /// (`pattern` is its real part, for the LU's estimate).
+    fn new(s: &ComplexCscMatrix, pattern: &CscMatrix, three_d: bool, budget: f64) -> Result<Self> {
+        if !three_d {
+            let analysis = ComplexSymmetricLdlt::analyse(s)?;
+            within_budget(analysis.factor_bytes(), s.n(), budget)?;
+            match analysis.factorise(s) {
+                Ok(f) => return Ok(DirectFactor::Ldlt(f)),
+                Err(e) => {
+                    let e = EmError::from(e);
+                    if !not_applicable(&e) {
+                        return Err(e);
+                    }
+                }
+            }
+        }
+        Self::lu(s, pattern, budget)
+    }
+
+    fn lu(s: &ComplexCscMatrix, pattern: &CscMatrix, budget: f64) -> Result<Self> {
+        within_budget(
+            crate::solver::estimated_factor_bytes(pattern)?,
+            s.n(),
+            budget,
+        )?;
+        Ok(DirectFactor::Lu(ComplexLu::new(s)?))
+    }
+
+    /// Solves every right-hand side of `rhs`, each checked finite; an `LDLᵀ` whose
+    /// residual will not come down hands all of them to the LU of `s`.
+    fn solve_all(
+        &self,
+        s: &ComplexCscMatrix,
+        pattern: &CscMatrix,
+        budget: f64,
+        rhs: &[Vec<c64>],
+    ) -> Result<Vec<Vec<c64>>> {
+        let run = |f: &DirectFactor| -> Result<Vec<Vec<c64>>> {
+            rhs.iter()
+                .map(|b| {
+                    checked(match f {
+                        DirectFactor::Ldlt(f) => f.solve(b)?,
+                        DirectFactor::Lu(f) => f.solve(b)?,
+                    })
+                })
+                .collect()
+        };
+        match (self, run(self)) {
+            (DirectFactor::Ldlt(_), Err(e)) if not_applicable(&e) => {
+                run(&Self::lu(s, pattern, budget)?)
+            }
+            (_, r) => r,
+        }
+    }
+}
+
 fn checked(x: Vec<c64>) -> Result<Vec<c64>> {
     if let Some(i) = x
         .iter()
@@ -636,4 +722,35 @@ fn checked(x: Vec<c64>) -> Result<Vec<c64>> {
         });
     }
     Ok(x)
+}
+
+#[cfg(test)]
+mod direct_tests {
+    use super::*;
+
+    /// A matrix outside the `LDLᵀ`'s assumption (zero diagonal, pairs of unit
+    /// couplings: a zero pivot in every symmetric ordering) goes to the LU, which solves
+    /// it.
+    #[test]
+    fn a_zero_pivot_hands_the_system_to_the_lu() {
+        // the pattern of two P1 triangles on the unit square: nodes 0–1 and 2–3 coupled
+        let mesh =
+            Arc::new(fem_core::generate::rectangle([0.0; 2], [1.0; 2], [1, 1], None).unwrap());
+        let space = FunctionSpace::new(mesh, Order::P1);
+        let mut re = assembly::pattern(&space);
+        let im = re.zeros_like();
+        for (i, j) in [(0, 1), (1, 0), (2, 3), (3, 2)] {
+            let k = re.position(i, j).unwrap();
+            re.values_mut()[k] = 1.0;
+        }
+        let s = ComplexCscMatrix::from_parts(&re, &im).unwrap();
+        let f = DirectFactor::new(&s, &re, false, 1e9).unwrap();
+        assert!(matches!(f, DirectFactor::Lu(_)));
+        let b: Vec<c64> = (1..=4).map(|v| c64::new(v as f64, 0.0)).collect();
+        let x = f.solve_all(&s, &re, 1e9, &[b]).unwrap();
+        // the swap of 0–1 and of 2–3 is its own inverse
+        for (xi, want) in x[0].iter().zip([2.0, 1.0, 4.0, 3.0]) {
+            assert!((xi - c64::new(want, 0.0)).norm() < 1e-15, "{xi}");
+        }
+    }
 }

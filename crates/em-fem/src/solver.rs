@@ -1,14 +1,18 @@
 //! How [`crate::EddyProblem::solve_with`] solves the complex system `(K + jωM_σ) a = f`:
 //! [`EmSolver`].
 //!
-//! - **Direct** (sparse LU, [`fem_core::ComplexLu`]): exact to round-off, the choice in
-//!   2D, where factors stay small (10⁵ P1 unknowns in about a second). In 3D the factor
-//!   of the Nédélec system grows like `n^{4/3}` or faster and ran to over 11 GB at about
-//!   45,000 edges, so before factorising, the factor is estimated from the symbolic
-//!   Cholesky analysis of the pattern (the fill of LU with partial pivoting is at least
-//!   that of `L` and `U = Lᵀ` with the same ordering; 16 bytes per complex value and 8
-//!   per index) and refused by [`crate::EmError::FactorTooLarge`] above a memory budget
-//!   ([`DEFAULT_MEMORY_BUDGET`] unless given).
+//! - **Direct**: exact to round-off, the choice in 2D. In 2D the `LDLᵀ` of the
+//!   real-equivalent quasi-definite form ([`fem_core::ComplexSymmetricLdlt`]: 10⁵ P2
+//!   unknowns in about 2 s, 3.5× faster than the LU), handing the system to the LU if
+//!   its assumption (`K` positive definite) fails; in 3D the sparse LU
+//!   ([`fem_core::ComplexLu`]). Before factorising, the factor's size is estimated and
+//!   refused by [`crate::EmError::FactorTooLarge`] above a memory budget
+//!   ([`DEFAULT_MEMORY_BUDGET`] unless given): in 2D exactly, from the `LDLᵀ`'s symbolic
+//!   analysis; in 3D, where the factor of the Nédélec system grows like `n^{4/3}` or
+//!   faster (0.78 GB estimated at 32,680 edges, about twice that measured), from the
+//!   symbolic Cholesky analysis of the pattern (the fill of LU with partial pivoting is
+//!   at least that of `L` and `U = Lᵀ` with the same ordering; 16 bytes per complex
+//!   value and 8 per index).
 //! - **Iterative** (3D only): COCG ([`fem_core::cocg()`]), the conjugate gradient method
 //!   of complex-symmetric matrices, preconditioned by the Hiptmair–Xu auxiliary-space
 //!   preconditioner ([`fem_core::HiptmairXu`]) built from the real SPD matrix
@@ -41,9 +45,18 @@ pub enum EmSolver {
     /// Direct in 2D; iterative ([`EmSolver::iterative`]'s defaults) in 3D.
     #[default]
     Auto,
-    /// Sparse LU, refused before factorising when its estimated size exceeds
+    /// A direct factorisation (`LDLᵀ` of the real-equivalent form in 2D, LU in 3D; see
+    /// the module docs), refused before factorising when its estimated size exceeds
     /// `memory_budget` bytes.
     Direct {
+        /// Largest admissible factor, bytes (> 0).
+        memory_budget: f64,
+    },
+    /// The sparse LU ([`fem_core::ComplexLu`]) in 2D too: what the 2D `LDLᵀ` hands a
+    /// system to when its assumption fails, and its reference in the benchmarks. Refused
+    /// like [`EmSolver::Direct`] above `memory_budget` bytes (the LU's lower-bound
+    /// estimate).
+    Lu {
         /// Largest admissible factor, bytes (> 0).
         memory_budget: f64,
     },
@@ -62,6 +75,12 @@ impl EmSolver {
     /// The direct solver with [`DEFAULT_MEMORY_BUDGET`].
     pub fn direct() -> EmSolver {
         EmSolver::Direct {
+            memory_budget: DEFAULT_MEMORY_BUDGET,
+        }
+    }
+    /// The sparse LU with [`DEFAULT_MEMORY_BUDGET`].
+    pub fn lu() -> EmSolver {
+        EmSolver::Lu {
             memory_budget: DEFAULT_MEMORY_BUDGET,
         }
     }

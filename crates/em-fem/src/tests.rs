@@ -784,3 +784,41 @@ fn three_d_iterative_solve_has_the_same_bits_on_one_and_two_threads() {
             .all(|(x, y)| x.re.to_bits() == y.re.to_bits() && x.im.to_bits() == y.im.to_bits())
     );
 }
+
+#[test]
+fn two_d_ldlt_agrees_with_the_lu_and_budgets_by_its_own_size() {
+    // the pair over its plate: the LDLᵀ of the real-equivalent form against the LU
+    let p = pair_builder(3.5e7, 5e3).build(pair_mesh(2e-3)).unwrap();
+    let ldlt = p.solve_with(EmSolver::direct()).unwrap();
+    let lu = p.solve_with(EmSolver::lu()).unwrap();
+    let (zl, zu) = (ldlt.impedance(0).z, lu.impedance(0).z);
+    // two direct solves of the same system, each with a relative residual under 1e-10:
+    // the power and impedance (quadratic and linear in the potential) agree to 1e-9
+    assert!((zl - zu).norm() < 1e-9 * zu.norm(), "{zl} vs {zu}");
+    let (pl, pu) = (ldlt.total_power(), lu.total_power());
+    assert!((pl - pu).abs() < 1e-9 * pu, "{pl} vs {pu}");
+    // the budget check uses the LDLᵀ's own size in 2D, and the LU's estimate for the LU
+    let est = p.estimated_factor_bytes().unwrap();
+    let lu_est = solver::estimated_factor_bytes(&p.k).unwrap();
+    for (solver, bytes) in [
+        (
+            EmSolver::Direct {
+                memory_budget: 0.5 * est,
+            },
+            est,
+        ),
+        (
+            EmSolver::Lu {
+                memory_budget: 0.5 * lu_est,
+            },
+            lu_est,
+        ),
+    ] {
+        match p.solve_with(solver) {
+            Err(EmError::FactorTooLarge {
+                estimated_bytes, ..
+            }) => assert_eq!(estimated_bytes, bytes),
+            other => panic!("expected FactorTooLarge, got {other:?}"),
+        }
+    }
+}

@@ -31,7 +31,7 @@ pub mod vtk;
 
 pub use cell_field::{CellField, Embedding};
 pub use cocg::{ComplexJacobi, ComplexPreconditioner, cocg};
-pub use complex::{ComplexCscMatrix, ComplexLu, c64};
+pub use complex::{ComplexCscMatrix, ComplexLdltAnalysis, ComplexLu, ComplexSymmetricLdlt, c64};
 pub use dofmap::DofMap;
 pub use edge_space::{EdgeCellValues, EdgeSpace};
 pub use element::{Lagrange, Order, ReferenceElement, VectorElement};

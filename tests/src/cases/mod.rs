@@ -7,6 +7,7 @@ pub mod cooling;
 pub mod coupling;
 pub mod dem;
 pub mod em;
+pub mod em2d;
 pub mod em3d;
 pub mod heat;
 pub mod mortar;
