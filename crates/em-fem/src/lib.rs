@@ -21,6 +21,7 @@ pub use calibrate::{Calibration, calibrate_current, scaled_heat};
 pub use coil::{Coil, CoilPath, Drive};
 pub use error::{EmError, EmWarning, Result};
 pub use fem_core::c64;
+pub use fem_core::vtk::VtuEncoding;
 pub use material::{MU0, Material};
 pub use problem::{EddyProblem, EddyProblemBuilder, Formulation};
 pub use solution::{CoilImpedance, EddySolution};

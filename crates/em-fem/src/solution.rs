@@ -21,7 +21,7 @@ use crate::coil::Drive;
 use crate::error::{EmError, EmWarning, Result};
 use crate::problem::{EddyProblem, Formulation};
 use fem_core::quadrature::cell_rule;
-use fem_core::vtk::{VtuData, write_vtu_data};
+use fem_core::vtk::{VtuData, VtuEncoding, write_vtu_data_encoded};
 use fem_core::{
     CellField, EdgeSpace, Embedding, FunctionSpace, Locator, Moving, ReferenceElement, Trajectory,
     VectorElement, c64,
@@ -424,12 +424,20 @@ impl EddySolution {
             .collect()
     }
 
-    /// Writes a `.vtu` with `|A|`, `Re A`, `Im A` on the nodes and `q`, `|B|`, `B_re`,
-    /// `B_im`, `J_re`, `J_im` on the cells (the in-plane components of B in the first
-    /// two slots; J out of plane in the third).
+    /// Writes a `.vtu` (ASCII) with `|A|`, `Re A`, `Im A` on the nodes and `q`, `|B|`,
+    /// `B_re`, `B_im`, `J_re`, `J_im` on the cells (the in-plane components of B in the
+    /// first two slots; J out of plane in the third); in 3D the cell data of
+    /// [`EddySolution::write_vtk_encoded`].
     pub fn write_vtk(&self, path: &Path) -> Result<()> {
+        self.write_vtk_encoded(path, VtuEncoding::Ascii)
+    }
+
+    /// [`EddySolution::write_vtk`] in `encoding` ([`VtuEncoding::Base64`]: inline
+    /// binary, lossless, about half the ASCII size). In 3D: cell data `q`, `|B|`, and
+    /// the vectors `B`, `J`, `A` (real and imaginary parts) at the cell centroids.
+    pub fn write_vtk_encoded(&self, path: &Path, encoding: VtuEncoding) -> Result<()> {
         if self.edge.is_some() {
-            return self.write_vtk_3d(path);
+            return self.write_vtk_3d(path, encoding);
         }
         let mesh = self.space.mesh();
         let nn = mesh.n_nodes();
@@ -454,7 +462,7 @@ impl EddySolution {
             ("J_re", &j_re[..]),
             ("J_im", &j_im[..]),
         ];
-        write_vtu_data(
+        write_vtu_data_encoded(
             path,
             mesh,
             &VtuData {
@@ -463,6 +471,7 @@ impl EddySolution {
                 point_vectors: &[],
                 cell_vectors: &cv,
             },
+            encoding,
         )?;
         Ok(())
     }
@@ -471,7 +480,7 @@ impl EddySolution {
 impl EddySolution {
     /// 3D: cell data `q`, `|B|`, and the vectors `B`, `J`, `A` (real and imaginary parts)
     /// at the cell centroids.
-    fn write_vtk_3d(&self, path: &Path) -> Result<()> {
+    fn write_vtk_3d(&self, path: &Path, encoding: VtuEncoding) -> Result<()> {
         let mesh = self.space.mesh();
         let split = |v: &[[c64; 3]]| -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
             (
@@ -496,7 +505,7 @@ impl EddySolution {
             ("A_re", &a_re[..]),
             ("A_im", &a_im[..]),
         ];
-        write_vtu_data(
+        write_vtu_data_encoded(
             path,
             mesh,
             &VtuData {
@@ -505,6 +514,7 @@ impl EddySolution {
                 point_vectors: &[],
                 cell_vectors: &cv,
             },
+            encoding,
         )?;
         Ok(())
     }

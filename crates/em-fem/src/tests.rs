@@ -439,8 +439,26 @@ fn three_d_poynting_holds_and_the_source_is_divergence_free() {
     assert!(s.joule_density().iter().all(|q| q.is_finite() && *q >= 0.0));
     // B from the VTK-ready cell vectors; the file is written
     assert_eq!(s.b_vectors().len(), p.space().mesh().n_cells());
-    s.write_vtk(&std::env::temp_dir().join("em-fem-3d-test.vtu"))
+    let dir = std::env::temp_dir();
+    let (ascii, binary) = (
+        dir.join("em-fem-3d-test.vtu"),
+        dir.join("em-fem-3d-test-b64.vtu"),
+    );
+    s.write_vtk(&ascii).unwrap();
+    s.write_vtk_encoded(&binary, crate::VtuEncoding::Base64)
         .unwrap();
+    // the same arrays, inline binary: the header names its 8-byte counts, and the file is
+    // smaller (17 significant digits per f64 in ASCII against 10.7 base64 characters)
+    let (a, b) = (
+        std::fs::read_to_string(&ascii).unwrap(),
+        std::fs::read_to_string(&binary).unwrap(),
+    );
+    assert!(b.contains("header_type=\"UInt64\"") && !b.contains("format=\"ascii\""));
+    assert_eq!(
+        a.matches("<DataArray").count(),
+        b.matches("<DataArray").count()
+    );
+    assert!(b.len() < a.len(), "{} vs {}", b.len(), a.len());
 }
 
 #[test]

@@ -3,6 +3,7 @@
 //!
 //! - the plane wave into a conducting half-space (skin depth, surface power);
 //! - the field of a long straight wire (Ampère / Biot–Savart);
+//! - a go/return pair over a plate in the perfect-conductor limit (the method of images);
 //! - a long cylinder in a long solenoid (Bessel-function closed form, Lupi 2017 ch. 6);
 //! - a circular coil over a conducting half-space and over a plate (the Dodd & Deeds
 //!   1968 integrals, evaluated with a quadrature whose convergence the case reports).
@@ -37,6 +38,11 @@ pub fn cases() -> Vec<Case> {
             "em-wire-biot-savart",
             "Long straight wire (1 A, planar, polygonal cross-section on a polar mesh, A = 0 on a far circle): |B| at 2a…R/2 against μ0 I/(2πρ), P2, within 0.5 %.",
             wire_biot_savart,
+        ),
+        v(
+            "em-pair-pec-limit",
+            "Go/return pair of 10 x 10 mm conductors 10 mm over a copper plate at 10 MHz (skin depth 21 um, planar, P2): B in the air at 2 x 25 probes against the method of images (the pair and its opposite image, Biot-Savart integrals over the sections by Gauss-Legendre, with their convergence) within 0.5 %; the same pair over a plate of 1/1000 the conductivity (skin depth 0.66 mm) differs from the images by more than 1 %.",
+            pair_pec_limit,
         ),
         v(
             "em-cylinder-in-solenoid",
@@ -368,6 +374,181 @@ fn wire_biot_savart(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         ));
     }
     Ok(rows)
+}
+
+// ---- em-pair-pec-limit ---------------------------------------------------------------
+
+/// The pair of `pair_pec_limit`: side of the square sections, centre spacing, gap to the
+/// plate, plate thickness, m.
+const PEC_B: f64 = 0.010;
+const PEC_S: f64 = 0.040;
+const PEC_GAP: f64 = 0.010;
+const PEC_T: f64 = 0.010;
+
+/// `B = (B_x, B_y)` (T) at `p` of a uniform current `i` (A) over the square section of
+/// side `PEC_B` centred at `c`, by Biot–Savart in 2D, `B = (μ₀J/2π) ∫ ẑ×(p − q)/|p − q|² dq`,
+/// with an `n × n` Gauss–Legendre rule (`p` outside the section: a smooth integrand).
+fn square_b(p: [f64; 2], c: [f64; 2], i: f64, rule: &Gauss) -> [f64; 2] {
+    let j = i / (PEC_B * PEC_B);
+    let h = PEC_B / 2.0;
+    let mut b = [0.0; 2];
+    for (qx, wx) in rule.on(c[0] - h, c[0] + h) {
+        for (qy, wy) in rule.on(c[1] - h, c[1] + h) {
+            let (dx, dy) = (p[0] - qx, p[1] - qy);
+            let r2 = dx * dx + dy * dy;
+            // ẑ × (dx, dy) = (−dy, dx)
+            b[0] += wx * wy * (-dy) / r2;
+            b[1] += wx * wy * dx / r2;
+        }
+    }
+    let k = MU0 * j / (2.0 * PI);
+    [k * b[0], k * b[1]]
+}
+
+/// The image solution over a perfect conductor filling `y < 0`: the pair (+1 A at
+/// `x = −s/2`, −1 A at `+s/2`, centres at height `gap + b/2`) and its image, the opposite
+/// currents mirrored in `y = 0`, so that `B_y = 0` on the surface.
+fn pec_images_b(p: [f64; 2], rule: &Gauss) -> [f64; 2] {
+    let yc = PEC_GAP + PEC_B / 2.0;
+    let mut b = [0.0; 2];
+    for (x, y, i) in [
+        (-PEC_S / 2.0, yc, 1.0),
+        (PEC_S / 2.0, yc, -1.0),
+        (-PEC_S / 2.0, -yc, -1.0),
+        (PEC_S / 2.0, -yc, 1.0),
+    ] {
+        let bi = square_b(p, [x, y], i, rule);
+        b[0] += bi[0];
+        b[1] += bi[1];
+    }
+    b
+}
+
+/// The FE pair over a plate of conductivity `sigma` at `f`: `(x, y)` probes → `B`.
+fn pair_over_plate(sigma: f64, f: f64, h: f64, h_surf: f64) -> Result<EddySolution, CaseError> {
+    let far = 1.0;
+    let half = PEC_S / 2.0;
+    let right = generate::axis_segments(
+        &[0.0, half - PEC_B / 2.0, half + PEC_B / 2.0, 0.1, far],
+        &[(h, h), (h, h), (h, h), (h, 0.05)],
+        1.15,
+    )
+    .map_err(ferr("x axis"))?;
+    let mut xs: Vec<f64> = right.iter().rev().map(|x| -x).collect();
+    xs.extend_from_slice(&right[1..]);
+    // into the plate from its surface: h_surf, growing by 1.2 (4 cells per skin depth at
+    // the surface); above it, in the air, from h/10 to h over the gap and the pair
+    let down = generate::axis_segments(&[0.0, PEC_T, far], &[(h_surf, h), (h, 0.05)], 1.2)
+        .map_err(ferr("y axis below"))?;
+    let up = generate::axis_segments(
+        &[0.0, PEC_GAP, PEC_GAP + PEC_B, 0.1, far],
+        &[(h / 10.0, h), (h, h), (h, h), (h, 0.05)],
+        1.15,
+    )
+    .map_err(ferr("y axis above"))?;
+    let mut ys: Vec<f64> = down.iter().rev().map(|y| -y).collect();
+    ys.extend_from_slice(&up[1..]);
+    let mut mesh = generate::rectangle_from_axes(&xs, &ys).map_err(ferr("mesh"))?;
+    let band = PEC_GAP..PEC_GAP + PEC_B;
+    mesh.retag_regions(|c, _| {
+        if c.y < 0.0 && c.y > -PEC_T {
+            2
+        } else if band.contains(&c.y) && (c.x + half).abs() < PEC_B / 2.0 {
+            3
+        } else if band.contains(&c.y) && (c.x - half).abs() < PEC_B / 2.0 {
+            4
+        } else {
+            1
+        }
+    });
+    let mut b = EddyProblemBuilder::new(Formulation::Planar)
+        .order(Order::P2)
+        .frequency(f)
+        .material(1, Material::air())
+        .material(2, Material::new(sigma, 1.0).map_err(eerr("plate"))?)
+        .coil(
+            Coil::new(
+                "pair",
+                &[(3, 1.0), (4, -1.0)],
+                1.0,
+                Drive::Current(c64::new(1.0, 0.0)),
+            )
+            .map_err(eerr("coil"))?,
+        );
+    for tag in [
+        generate::XMIN,
+        generate::XMAX,
+        generate::YMIN,
+        generate::YMAX,
+    ] {
+        b = b.dirichlet(tag, zero());
+    }
+    b.build(Arc::new(mesh))
+        .and_then(|p| p.solve())
+        .map_err(eerr("pair solve"))
+}
+
+/// Relative L2 distance of the FE `B` from the image solution over the probes.
+fn pec_distance(sol: &EddySolution, probes: &[[f64; 2]], rule: &Gauss) -> Result<f64, CaseError> {
+    let (mut num, mut den) = (0.0, 0.0);
+    for p in probes {
+        let b = sol
+            .b_at(&Point3::new(p[0], p[1], 0.0))
+            .ok_or_else(|| CaseError(format!("probe {p:?} outside the mesh")))?;
+        let r = pec_images_b(*p, rule);
+        num += (b[0] - r[0]).norm_sqr() + (b[1] - r[1]).norm_sqr();
+        den += r[0] * r[0] + r[1] * r[1];
+    }
+    Ok((num / den).sqrt())
+}
+
+fn pair_pec_limit(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let (sigma, f) = (5.8e7, 10.0e6);
+    let delta = (2.0 / (2.0 * PI * f * MU0 * sigma)).sqrt();
+    let h = if ctx.full() { 1.0e-3 } else { 2.0e-3 };
+    // probes in the air: a line through the gap (5 mm over the plate) and one 20 mm
+    // over the pair, across both conductors and beyond
+    let probes: Vec<[f64; 2]> = (0..25)
+        .flat_map(|k| {
+            let x = -0.06 + 0.005 * k as f64;
+            [[x, PEC_GAP / 2.0], [x, PEC_GAP + PEC_B + 0.02]]
+        })
+        .collect();
+    let (fine, coarse) = (Gauss::new(32), Gauss::new(16));
+    let sol = pair_over_plate(sigma, f, h, delta / 4.0)?;
+    let err = pec_distance(&sol, &probes, &fine)?;
+    // far from the limit (skin depth 32× larger, 0.67 mm, against the 15 mm height): the
+    // images no longer hold, so the check above can tell the limit from its absence
+    let weak = pair_over_plate(sigma * 1e-3, f, h, delta * 32.0 / 4.0)?;
+    let err_weak = pec_distance(&weak, &probes, &fine)?;
+    // the reference's own convergence: 16 against 32 Gauss points per direction
+    let (mut dq, mut nq) = (0.0f64, 0.0f64);
+    for p in &probes {
+        let (a, b) = (pec_images_b(*p, &fine), pec_images_b(*p, &coarse));
+        dq += (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
+        nq += a[0] * a[0] + a[1] * a[1];
+    }
+    Ok(vec![
+        // the finite skin depth moves the effective image plane by about δ/2 (11 µm) into
+        // the plate: B changes by about δ/2d = 0.07 % at d = 15 mm; with the far boundary
+        // at 1 m and the P2 error the total was 0.12 % at h = 1 mm and 0.36 % at the quick
+        // size, 2 mm: 0.5 % bounds both
+        Row::absolute("b_rel_l2_error_vs_images", err, 0.0, 0.005, "1"),
+        // the plate of σ/1000 (δ/d = 4.5 %: the images miss by about δ/2d = 2 %) must
+        // miss them by more than twice the bound above: the case tells the limit from
+        // its absence
+        Row::range("b_rel_l2_error_weak_plate", err_weak, Some(0.01), None, "1"),
+        // the reference quadrature changes by under 1e-8 from 16 to 32 points: far below
+        // the FE tolerance
+        Row::range(
+            "reference_quadrature_convergence",
+            (dq / nq).sqrt(),
+            None,
+            Some(1e-8),
+            "1",
+        ),
+        Row::measured("skin_depth", delta, "m"),
+    ])
 }
 
 // ---- em-cylinder-in-solenoid ---------------------------------------------------------

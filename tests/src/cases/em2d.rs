@@ -10,7 +10,7 @@
 //! or mean radius 0.1 m (axisymmetric); 70 kHz, so the skin depth in the lift is
 //! √(2/ωμ₀σ) = 19 mm; `A = 0` on the far boundary, 1 m away. Every mesh is a graded
 //! grid of right triangles: spacing `h` over the coil and the lift under it, growing by
-//! 1.15 per cell outwards.
+//! 1.15 per cell outwards to at most 4h.
 //!
 //! The peer: GetDP 3.2 (Geuzaine, Dular et al.) reads the same mesh, written here in
 //! Gmsh's MSH 2.2 format, and a `.pro` written here with the same weak form
@@ -69,9 +69,10 @@ const SIGMA: f64 = 1.0e4;
 /// Frequency, Hz.
 const FREQ: f64 = 70.0e3;
 /// The largest cell far from the coil, as a multiple of the fine spacing `h`: the whole
-/// mesh refines with `h` (far cells of 50 mm at h = 4 mm), so that the error against the
-/// finest run falls with `h` instead of stalling on a fixed far field.
-const FAR_CELLS: f64 = 12.5;
+/// mesh refines with `h`. With 12.5 the P1 power stalled 3.5e-4 under the P2 limit from
+/// h = 2 to 0.7 mm (0.0246027 W/m at both; the lift's graded cells beyond the coil
+/// dominate its error); with 4, P1 at 0.7 mm comes within 5e-6 of P2.
+const FAR_CELLS: f64 = 4.0;
 /// Cell growth away from the fine zone.
 const GROWTH: f64 = 1.15;
 
@@ -432,17 +433,18 @@ fn timed_solves(
 
 /// The largest P1 size whose P2 run (4× the unknowns) is still made; above it the finest
 /// P2 run is the reference.
-const P2_MAX_P1_UNKNOWNS: usize = 90_000;
+const P2_MAX_P1_UNKNOWNS: usize = 120_000;
 
 /// The largest size the LU runs at beside the `LDLᵀ` (its COLAMD fill grows faster).
 const LU_MAX_UNKNOWNS: usize = 150_000;
 
 fn bench_solve_2d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
-    // spacing over the coil and the lift under it (and, ×12.5, far from it)
+    // spacing over the coil and the lift under it (and, ×4, far from it): about twice
+    // the unknowns per step
     let sizes: &[f64] = if ctx.full() {
-        &[4e-3, 2e-3, 1e-3, 0.7e-3]
+        &[6e-3, 4e-3, 2.8e-3, 2e-3, 1.4e-3]
     } else {
-        &[8e-3]
+        &[12e-3]
     };
     let mut rows = Vec::new();
     let mut peers = ctx.peers;
@@ -518,6 +520,25 @@ fn bench_solve_2d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                     unit,
                 ));
                 p2.push((i, r2.power));
+                if r2.unknowns <= LU_MAX_UNKNOWNS {
+                    let power_lu = timed_solves(
+                        &mut rows,
+                        &format!("{tag}_p2_lu_{i}"),
+                        form,
+                        &mesh,
+                        Order::P2,
+                        EmSolver::lu(),
+                        &[1],
+                    )?
+                    .power;
+                    rows.push(Row::relative(
+                        &format!("power_{tag}_p2_ldlt_vs_lu_{i}"),
+                        r2.power,
+                        power_lu,
+                        1e-9,
+                        unit,
+                    ));
+                }
             }
             rows.push(Row::measured(
                 &format!("peak_rss_after_{tag}_{i}"),
