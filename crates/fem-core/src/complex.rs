@@ -28,7 +28,7 @@
 //!   reported, never solved inaccurately.
 //!
 //! For large 3D systems an iterative method belongs in the solver that needs it
-//! ([`crate::cocg`]).
+//! ([`mod@crate::cocg`]).
 
 use crate::error::{FemError, Result};
 use crate::sparse::CscMatrix;
