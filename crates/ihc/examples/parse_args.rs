@@ -29,6 +29,10 @@ fn describe(args: &[String]) -> String {
                 "scene: print default {}, check {:?}",
                 a.print_default, a.check
             ),
+            Command::Calibrate(a) => format!(
+                "calibrate: scene {:?}, rise {:?} K, speed {:?} m/s, json {}",
+                a.scene, a.rise, a.speed, a.json
+            ),
             Command::Mortar(a) => format!(
                 "mortar: {} to {} °C by {} °C, out {}",
                 a.from,
@@ -51,6 +55,7 @@ fn main() {
             "run scenes/paper.toml --case 2 --out out-paper",
             "pack --print-default",
             "mortar --from 20 --to 140 --step 40",
+            "calibrate --rise 30",
             "run --max-cycles ten",
         ]
         .iter()

@@ -42,6 +42,30 @@ pub enum Command {
     Pack(PackArgs),
     /// Tabulate and plot the mortar laws (Zhou et al. 2018, eqs. 2-8 and 12) over temperature.
     Mortar(MortarArgs),
+    /// Calibrate the coil current to a target surface temperature rise (paper §3.1): one
+    /// eddy-current solve of the scene's coils at 1 A over its lift, then the current
+    /// whose Joule heat (q ∝ I²) gives the rise; prints the current, the coil's R and L
+    /// per metre, the power and the rise at the bottom of the lift.
+    Calibrate(CalibrateArgs),
+}
+
+/// Arguments of `ihc calibrate`.
+#[derive(Debug, clap::Args)]
+pub struct CalibrateArgs {
+    /// A scene file (TOML; see `ihc scene --print-default`): its `[induction]` coil,
+    /// lift thickness and roller speed. Without it, the embedded default scene.
+    pub scene: Option<PathBuf>,
+    /// Target surface rise behind the coil, K (> 0). Without it, the induction rise of
+    /// every case of the scene that has one (the paper: +30 K from 60 °C, +22 K from
+    /// 120 °C).
+    #[arg(long, allow_negative_numbers = true)]
+    pub rise: Option<f64>,
+    /// Coil speed, m/s (> 0). Without it, the scene's roller speed (1 m/s).
+    #[arg(long, allow_negative_numbers = true)]
+    pub speed: Option<f64>,
+    /// Print JSON (one record per target) instead of a table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Arguments of `ihc mortar`.

@@ -10,10 +10,14 @@
 //! summary ([`specimen_pack`]); `ihc pack --print-default` prints the default packing
 //! scene, `ihc pack SCENE --check` validates one.
 //!
+//! `ihc calibrate [SCENE.toml] [--rise K] [--speed M_PER_S] [--json]` fixes the coil
+//! current that gives a target surface rise ([`calibration`]).
+//!
 //! `ihc mortar [--from -10 --to 160 --step 10] [--out DIR]` tabulates the mortar laws of
 //! Zhou et al. (2018) over temperature and writes `mortar.csv` and `mortar.png`. A bad
 //! argument gets a one-line error and exit code 2; an I/O failure exit code 1.
 
+mod calibration;
 mod compaction;
 mod compaction_plot;
 mod findings;
@@ -46,7 +50,47 @@ fn main() -> ExitCode {
         cli::Command::Run(args) => run(&args),
         cli::Command::Scene(args) => scene(&args),
         cli::Command::Pack(args) => pack(&args),
+        cli::Command::Calibrate(args) => calibrate(&args),
     }
+}
+
+fn calibrate(args: &cli::CalibrateArgs) -> ExitCode {
+    let scene = match &args.scene {
+        None => coupling::Scene::default(),
+        Some(p) => match std::fs::read_to_string(p)
+            .map_err(|e| e.to_string())
+            .and_then(|t| coupling::Scene::from_toml(&t).map_err(|e| e.to_string()))
+        {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("error: {}: {e}", p.display());
+                return ExitCode::from(2);
+            }
+        },
+    };
+    let rows = match calibration::calibrate(&scene, args.rise, args.speed) {
+        Ok(r) => r,
+        Err(calibration::CalibrationFailure::Usage(msg)) => {
+            eprintln!("error: {msg}");
+            return ExitCode::from(2);
+        }
+        Err(calibration::CalibrationFailure::Solve(e)) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    if args.json {
+        match serde_json::to_string_pretty(&rows) {
+            Ok(t) => println!("{t}"),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(1);
+            }
+        }
+    } else {
+        print!("{}", calibration::table(&rows));
+    }
+    ExitCode::SUCCESS
 }
 
 fn pack(args: &cli::PackArgs) -> ExitCode {

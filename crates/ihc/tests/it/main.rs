@@ -54,6 +54,40 @@ fn bad_arguments_exit_2_with_one_line() {
     }
 }
 
+#[test]
+fn calibrate_prints_the_current_of_a_target_rise_and_refuses_a_bad_one() {
+    let o = ihc().args(["calibrate", "--rise", "30"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.starts_with("target") && stdout.contains("--rise"),
+        "{stdout}"
+    );
+    assert_eq!(stdout.lines().count(), 2, "{stdout}");
+    let o = ihc().args(["calibrate", "--json"]).output().unwrap();
+    assert!(o.status.success());
+    let rows: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let currents: Vec<f64> = rows
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["current"].as_f64().unwrap())
+        .collect();
+    // the default scene's two induction cases, +30 K and +22 K: I ∝ √rise
+    assert_eq!(currents.len(), 2);
+    assert!((currents[0] / currents[1] - (30.0f64 / 22.0).sqrt()).abs() < 1e-9);
+    for args in [
+        &["calibrate", "--rise", "-5"][..],
+        &["calibrate", "--speed", "0"][..],
+    ] {
+        let o = ihc().args(args).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("error:"), "{args:?}: {err}");
+    }
+}
+
 /// A scene small enough for a test: a 5 × 4 × 4 cm slab (about 200 stones), short
 /// packing, one pass at 20× speed, four records.
 const TINY: &str = r#"
