@@ -140,6 +140,21 @@ impl ComplexCscMatrix {
         }
         coupling
     }
+    /// [`FemError::NonFinite`] naming the first stored entry that is not finite.
+    fn check_finite(&self) -> Result<()> {
+        match self
+            .values
+            .iter()
+            .position(|v| !(v.re.is_finite() && v.im.is_finite()))
+        {
+            Some(i) => Err(FemError::NonFinite {
+                what: "complex matrix entry",
+                index: i,
+                value: f64::NAN,
+            }),
+            None => Ok(()),
+        }
+    }
     fn as_faer(&self) -> SparseColMatRef<'_, usize, c64> {
         let sym = SymbolicSparseColMatRef::new_checked(
             self.n,
@@ -167,17 +182,7 @@ impl std::fmt::Debug for ComplexLu {
 impl ComplexLu {
     /// Factorises `a`.
     pub fn new(a: &ComplexCscMatrix) -> Result<ComplexLu> {
-        if let Some(i) = a
-            .values
-            .iter()
-            .position(|v| !(v.re.is_finite() && v.im.is_finite()))
-        {
-            return Err(FemError::NonFinite {
-                what: "complex matrix entry",
-                index: i,
-                value: f64::NAN,
-            });
-        }
+        a.check_finite()?;
         let lu = a.as_faer().sp_lu().map_err(|e| FemError::Factorization {
             solver: "lu",
             reason: format!("{e:?}"),
@@ -440,17 +445,7 @@ impl ComplexLdltAnalysis {
                 got: a.n,
             });
         }
-        if let Some(i) = a
-            .values
-            .iter()
-            .position(|v| !(v.re.is_finite() && v.im.is_finite()))
-        {
-            return Err(FemError::NonFinite {
-                what: "complex matrix entry",
-                index: i,
-                value: f64::NAN,
-            });
-        }
+        a.check_finite()?;
         let (col_ptr, rows, vals) = real_equivalent_lower(a);
         let m = 2 * a.n;
         let sym = SymbolicSparseColMatRef::new_checked(m, m, &col_ptr, None, &rows);
