@@ -3,7 +3,7 @@
 //!
 //! - **Direct**: exact to round-off, the choice in 2D. In 2D the `LDLᵀ` of the
 //!   real-equivalent quasi-definite form ([`fem_core::ComplexSymmetricLdlt`]: 1.2·10⁵
-//!   P2 unknowns in 2 s, 2.9× faster than the LU; 1.1·10⁵ P1 in 1.65 s), handing the system to the LU if
+//!   P2 unknowns in 2.1 s, 2.7× faster than the LU; 1.1·10⁵ P1 in 1.6 s), handing the system to the LU if
 //!   its assumption (`K` positive definite) fails; in 3D the sparse LU
 //!   ([`fem_core::ComplexLu`]). Before factorising, the factor's size is estimated and
 //!   refused by [`crate::EmError::FactorTooLarge`] above a memory budget

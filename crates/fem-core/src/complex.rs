@@ -35,7 +35,6 @@ use crate::sparse::CscMatrix;
 pub use faer::c64;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
-use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::cholesky::{
     LdltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
 };
@@ -167,9 +166,13 @@ impl ComplexCscMatrix {
     }
 }
 
-/// A sparse LU factorisation of a complex matrix.
+/// A sparse LU factorisation of a complex matrix, on one thread: faer's threaded
+/// kernels change the bits of the factors with the thread count (measured: a 58,081-unknown
+/// system solved on one and on two threads differed), and a scene must give the same bits
+/// on any thread count.
 pub struct ComplexLu {
-    lu: faer::sparse::linalg::solvers::Lu<usize, c64>,
+    symbolic: faer::sparse::linalg::lu::SymbolicLu<usize>,
+    numeric: faer::sparse::linalg::lu::NumericLu<usize, c64>,
     n: usize,
 }
 
@@ -183,11 +186,33 @@ impl ComplexLu {
     /// Factorises `a`.
     pub fn new(a: &ComplexCscMatrix) -> Result<ComplexLu> {
         a.check_finite()?;
-        let lu = a.as_faer().sp_lu().map_err(|e| FemError::Factorization {
+        let lu_error = |e: String| FemError::Factorization {
             solver: "lu",
-            reason: format!("{e:?}"),
-        })?;
-        Ok(ComplexLu { lu, n: a.n })
+            reason: e,
+        };
+        let symbolic = faer::sparse::linalg::lu::factorize_symbolic_lu(
+            a.as_faer().symbolic(),
+            Default::default(),
+        )
+        .map_err(|e| lu_error(format!("{e:?}")))?;
+        let mut numeric = faer::sparse::linalg::lu::NumericLu::new();
+        let req = symbolic.factorize_numeric_lu_scratch::<c64>(Par::Seq, Default::default());
+        let mut mem = MemBuffer::try_new(req)
+            .map_err(|e| lu_error(format!("out of memory for the workspace: {e:?}")))?;
+        symbolic
+            .factorize_numeric_lu(
+                &mut numeric,
+                a.as_faer(),
+                Par::Seq,
+                MemStack::new(&mut mem),
+                Default::default(),
+            )
+            .map_err(|e| lu_error(format!("{e:?}")))?;
+        Ok(ComplexLu {
+            symbolic,
+            numeric,
+            n: a.n,
+        })
     }
     /// Solves `A x = b`.
     pub fn solve(&self, b: &[c64]) -> Result<Vec<c64>> {
@@ -199,8 +224,15 @@ impl ComplexLu {
             });
         }
         let mut x = b.to_vec();
-        self.lu
-            .solve_in_place(MatMut::from_column_major_slice_mut(&mut x, self.n, 1));
+        let req = self.symbolic.solve_in_place_scratch::<c64>(1, Par::Seq);
+        let mut mem = MemBuffer::new(req);
+        faer::sparse::linalg::lu::LuRef::new_unchecked(&self.symbolic, &self.numeric)
+            .solve_in_place_with_conj(
+                Conj::No,
+                MatMut::from_column_major_slice_mut(&mut x, self.n, 1),
+                Par::Seq,
+                MemStack::new(&mut mem),
+            );
         if let Some(i) = x
             .iter()
             .position(|v| !(v.re.is_finite() && v.im.is_finite()))
@@ -298,11 +330,6 @@ fn real_equivalent_lower(a: &ComplexCscMatrix) -> (Vec<usize>, Vec<usize>, Vec<f
     (col_ptr, rows, vals)
 }
 
-fn par_here() -> Par {
-    let t = rayon::current_num_threads();
-    if t <= 1 { Par::Seq } else { Par::rayon(t) }
-}
-
 fn ldlt_error(reason: String) -> FemError {
     FemError::Factorization {
         solver: "complex-symmetric ldlt",
@@ -350,7 +377,7 @@ impl ComplexSymmetricLdlt {
         Ok(ComplexLdltAnalysis { symbolic, n })
     }
 
-    /// Analyses and factorises `a` (on the threads of the current rayon pool).
+    /// Analyses and factorises `a` (on one thread: see [`ComplexLu`]).
     pub fn new(a: &ComplexCscMatrix) -> Result<ComplexSymmetricLdlt> {
         Self::analyse(a)?.factorise(a)
     }
@@ -436,7 +463,7 @@ impl ComplexLdltAnalysis {
         8.0 * self.symbolic.len_val() as f64
     }
     /// The numeric factorisation of `a` (the matrix analysed, or one with its pattern),
-    /// on the threads of the current rayon pool.
+    /// on one thread (see [`ComplexLu`]).
     pub fn factorise(self, a: &ComplexCscMatrix) -> Result<ComplexSymmetricLdlt> {
         if a.n != self.n {
             return Err(FemError::LengthMismatch {
@@ -450,7 +477,10 @@ impl ComplexLdltAnalysis {
         let m = 2 * a.n;
         let sym = SymbolicSparseColMatRef::new_checked(m, m, &col_ptr, None, &rows);
         let mat = SparseColMatRef::new(sym, &vals);
-        let par = par_here();
+        // one thread: faer's threaded kernels change the factor's bits with the thread
+        // count (the same-bits test below fails with them), and the 2D fronts are too
+        // small for them to gain much (1.2× at 58k unknowns)
+        let par = Par::Seq;
         let mut values = vec![0.0; self.symbolic.len_val()];
         let req = self
             .symbolic
@@ -601,10 +631,11 @@ mod tests {
     }
 
     #[test]
-    fn symmetric_ldlt_gives_the_same_bits_on_one_and_two_threads() {
-        // 48 × 48 P2 cells: 9,409 unknowns, 18,818 real, supernodes of hundreds of
-        // columns near the root, where faer's dense kernels split across threads
-        let (a, rhs) = shifted_system(48, 50.0);
+    fn symmetric_ldlt_and_lu_give_the_same_bits_on_one_and_two_threads() {
+        // 120 × 120 P2 cells: 58,081 unknowns, 116,162 real. At this size the second
+        // thread makes the factorisation 1.2× faster (0.72 s against 0.58 s in release,
+        // measured when this test was written): faer's dense kernels do split the work
+        let (a, rhs) = shifted_system(120, 50.0);
         let run = |t: usize| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(t)
@@ -612,11 +643,20 @@ mod tests {
                 .unwrap()
                 .install(|| ComplexSymmetricLdlt::new(&a).unwrap().solve(&rhs).unwrap())
         };
-        let (x1, x2) = (run(1), run(2));
-        assert!(
-            x1.iter()
-                .zip(&x2)
+        let same = |x: &[c64], y: &[c64]| {
+            x.iter()
+                .zip(y)
                 .all(|(p, q)| p.re.to_bits() == q.re.to_bits() && p.im.to_bits() == q.im.to_bits())
-        );
+        };
+        assert!(same(&run(1), &run(2)));
+        // the LU too (with faer's default, threaded kernels both differed at this size)
+        let lu = |t: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .unwrap()
+                .install(|| ComplexLu::new(&a).unwrap().solve(&rhs).unwrap())
+        };
+        assert!(same(&lu(1), &lu(2)));
     }
 }
