@@ -416,8 +416,8 @@ fn axi_vs_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
 
 // ---- em-solve-3d -------------------------------------------------------------------
 
-/// The largest system the bench solves by LU too (32,680 edges: 25 s, the process peak
-/// 2.16 GB in the record of this bench).
+/// The largest system the bench solves by LU too (32,680 edges: 42 s on one thread, the
+/// process peak 2.03 GB in the record of this bench).
 const DIRECT_MAX_EDGES: usize = 40_000;
 
 /// The bench's scene: a quarter model (x, y ≥ 0; every face, the symmetry planes
