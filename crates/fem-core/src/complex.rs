@@ -530,16 +530,8 @@ mod tests {
         let a = ComplexCscMatrix::from_parts(&m.lin_comb(1.0, 1.0, &k).unwrap(), &im).unwrap();
         let rhs: Vec<c64> = b.iter().map(|&v| c64::new(v, v)).collect();
         let x = ComplexLu::new(&a).unwrap().solve(&rhs).unwrap();
-        let mut r = vec![c64::new(0.0, 0.0); x.len()];
-        a.mul_vec(&x, &mut r);
-        let res: f64 = r
-            .iter()
-            .zip(&rhs)
-            .map(|(p, q)| (p - q).norm_sqr())
-            .sum::<f64>()
-            .sqrt();
-        let bn: f64 = rhs.iter().map(|q| q.norm_sqr()).sum::<f64>().sqrt();
-        assert!(res < 1e-12 * bn, "relative residual {}", res / bn);
+        let res = relative_residual(&a, &x, &rhs);
+        assert!(res < 1e-12, "relative residual {res}");
         // with a zero imaginary part, the complex LU equals the real Cholesky solution
         let real = m.lin_comb(1.0, 1.0, &k).unwrap();
         let a0 = ComplexCscMatrix::from_parts(&real, &real.zeros_like()).unwrap();
@@ -561,6 +553,19 @@ mod tests {
             )
             .is_err()
         );
+    }
+
+    /// `‖b − A x‖ / ‖b‖`, by the plain (unsymmetric) product.
+    fn relative_residual(a: &ComplexCscMatrix, x: &[c64], b: &[c64]) -> f64 {
+        let mut r = vec![c64::new(0.0, 0.0); a.n()];
+        a.mul_vec(x, &mut r);
+        let res: f64 = r
+            .iter()
+            .zip(b)
+            .map(|(p, q)| (p - q).norm_sqr())
+            .sum::<f64>()
+            .sqrt();
+        res / b.iter().map(|q| q.norm_sqr()).sum::<f64>().sqrt()
     }
 
     /// `K + M` (SPD) plus `j·w·M` on P2 triangles of an `m × m` unit square, and the
@@ -589,16 +594,8 @@ mod tests {
             assert!((p - q).norm() < 1e-12 * scale, "{p} vs {q}");
         }
         // the residual the solve promises
-        let mut r = vec![c64::new(0.0, 0.0); a.n()];
-        a.mul_vec(&ldlt, &mut r);
-        let res: f64 = r
-            .iter()
-            .zip(&rhs)
-            .map(|(p, q)| (p - q).norm_sqr())
-            .sum::<f64>()
-            .sqrt();
-        let bn: f64 = rhs.iter().map(|q| q.norm_sqr()).sum::<f64>().sqrt();
-        assert!(res <= LDLT_RESIDUAL_TOLERANCE * bn, "{}", res / bn);
+        let res = relative_residual(&a, &ldlt, &rhs);
+        assert!(res <= LDLT_RESIDUAL_TOLERANCE, "{res}");
         // the analysis alone says the factor's size; the real-equivalent form has
         // 2n columns, so at least the 2n diagonal entries and the 2×2 blocks' n
         let an = ComplexSymmetricLdlt::analyse(&a).unwrap();
