@@ -25,6 +25,11 @@ use dem_core::step;
 use mortar_model::{AirVoidFit, AirVoidLaw};
 use serde::{Deserialize, Serialize};
 
+/// Verlet skin of the compression, as a multiple of the smallest pebble radius: a fifth,
+/// short enough that the listed contacts' critical step stays above the step of a
+/// specimen compressed by the lid (the run refuses a step above it).
+const CALIBRATION_SKIN: f64 = 0.2;
+
 /// Options of the compression.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -114,7 +119,7 @@ pub fn calibrate(
             lid_speed: 0.0,
         },
     )?;
-    let dt = run_params(&probe, &options.dem, options.gravity)?.dt();
+    let dt = run_params(&probe, &options.dem, options.gravity, CALIBRATION_SKIN)?.dt();
     let total_steps = (options.records * options.steps_per_record) as f64;
     let speed = options.strain * h0 / (total_steps * dt);
     let mut world = specimen.world(
@@ -127,7 +132,8 @@ pub fn calibrate(
             lid_speed: speed,
         },
     )?;
-    let params = run_params(&world, &options.dem, options.gravity)?.with_dt(dt)?;
+    let params =
+        run_params(&world, &options.dem, options.gravity, CALIBRATION_SKIN)?.with_dt(dt)?;
     let vol = specimen.mix.volumetrics()?;
     let [l, w, _] = specimen.box_size;
     let v_stone = specimen.stone_volume();

@@ -10,7 +10,8 @@
 //!    `S` (50 in the paper).
 //! 3. `N` times (10 in the paper) all stones grow by `S^(1/N)` about their centres and
 //!    the DEM relaxes the overlaps: elastic contacts without friction or bonds,
-//!    local damping, no gravity, for at most `relax_steps` steps (the last stage up to
+//!    local damping and a light global viscous damping (below), no gravity, for at
+//!    most `relax_steps` steps (the last stage up to
 //!    ten times longer while its overlaps still fall by 5 % per 500 steps), stopping once the
 //!    mean overlap of the touching contacts is below `overlap_tolerance` of the
 //!    smaller radius and the kinetic energy has fallen below `10⁻³` of its peak in the
@@ -18,6 +19,30 @@
 //!    so each growth rebuilds the world from the poses at the new size, at rest.
 //! 4. At full size, with friction and gravity on, the specimen settles in the closed
 //!    box for `settle_steps` steps.
+//!
+//! **Why the growth is damped globally, and the skin.** A growth by `50^(1/10) ≈ 1.48`
+//! leaves every touching pair overlapping by up to half a radius. Local damping acts
+//! only while a force does (Cundall & Strack 1979; the `|F|`-proportional damping of
+//! PFC), so a stone thrown out of an overlap keeps its speed in free flight, and with
+//! a skin of a fifth of the smallest pebble every body-list build was followed by
+//! another at the next step (measured on an 8 × 8 × 8 cm slab of 4-pebble clumps:
+//! 1,501 builds in 1,501 steps of stages 7–9, the search 80 % of the packing's time).
+//! During the growth stages but the last, a global viscous damping `c = κ/Δt`
+//! (`growth_damping` = κ; free motion decays by `e` in `1/κ` steps, 100 by default,
+//! against a contact period of about `2π/(0.3·2) ≈ 10` steps, so contacts stay
+//! underdamped: damping ratio `κ/(2·0.6) ≈ 0.01`) stops the flights, and the skin is
+//! `skin` times the smallest pebble radius (0.5 by default). Those stages leave an
+//! intermediate packing that the next growth overlaps again, so only their end state
+//! matters. The last growth, to full size, relaxes with local damping alone: with the
+//! viscous term there the kinetic-energy test of a 6 × 6 × 5 cm sphere slab fired
+//! before a few stones had left the walls (one 11 % of its radius into the floor after
+//! settling, against 0.6 % without), because viscous damping takes the energy that
+//! would carry them out. Settling under gravity is undamped but for local damping too.
+//! Measured on the 8 × 8 × 8 cm slab of 4-pebble clumps (2 threads): 96 s with
+//! neither, 23 s with both. The step is
+//! `dt_fraction` of the critical step of one contact, lowered during a stage to 0.9 of
+//! the listed contacts' bound (`dem_core::World::critical_timestep`) wherever a body
+//! gathers so many listed neighbours that the bound falls below it.
 //!
 //! The box holds exactly the solids of the initial air voids `n_i`, so a packing
 //! whose overlaps are relaxed stands at `n_i` in the box. If the last growth cannot
@@ -32,7 +57,9 @@ use crate::slab::{Slab, StoneBudget};
 use crate::specimen::{DemSettings, Specimen, StoneGeometry, Walls};
 use crate::stones::draw_stones;
 use dem_core::na::{Point3, Quaternion, UnitQuaternion, Vector3};
-use dem_core::{ContactModel, Damping, LinearSpringDashpot, Params, World, step};
+use dem_core::{
+    ContactModel, Damping, LinearSpringDashpot, Params, TimeStepPolicy, World, evaluate, step,
+};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -56,13 +83,20 @@ pub struct PackOptions {
     pub friction: f64,
     /// Gravity while settling, m/s² (downwards).
     pub gravity: f64,
+    /// Global viscous damping of the growth stages, as `κ` of the rate `c = κ/Δt`
+    /// (free motion decays by `e` in `1/κ` steps; module docs); 0 turns it off.
+    pub growth_damping: f64,
+    /// Verlet skin as a multiple of the smallest pebble (or sphere) radius at the
+    /// stage's scale: larger means fewer body-list builds and longer lists.
+    pub skin: f64,
     /// Contact settings.
     pub dem: DemSettings,
 }
 
 impl Default for PackOptions {
     /// The paper's `S = 50` in 10 stages, at most 1500 relaxation steps per stage, 4000
-    /// settling steps, tolerance 1 %, friction 0.5, g = 9.81 m/s².
+    /// settling steps, tolerance 1 %, friction 0.5, g = 9.81 m/s², growth damping
+    /// `κ = 0.01`, skin half the smallest pebble radius.
     fn default() -> Self {
         PackOptions {
             shrink: 50.0,
@@ -72,6 +106,8 @@ impl Default for PackOptions {
             overlap_tolerance: 0.01,
             friction: 0.5,
             gravity: 9.81,
+            growth_damping: 0.01,
+            skin: 0.5,
             dem: DemSettings::default(),
         }
     }
@@ -103,6 +139,10 @@ impl PackOptions {
                 reason: "must be finite and ≥ 0",
             });
         }
+        // κ ≥ 0.5 would damp free motion by more than half its speed per step.
+        crate::error::fraction("pack.growth_damping", self.growth_damping, 0.0, 0.5)?;
+        // A skin of several radii makes every list a near-O(N²) neighbourhood.
+        crate::error::fraction("pack.skin", self.skin, 1e-3, 4.0)?;
         self.dem.validate()
     }
 }
@@ -141,18 +181,42 @@ pub struct Packed {
     pub steps: u64,
 }
 
-/// Parameters of a run on `world`: linear `hooke` contacts, local damping, time step the
-/// fraction `dem.dt_fraction` of the critical one.
-pub fn run_params(world: &World, dem: &DemSettings, gravity: f64) -> Result<Params> {
+/// Parameters of a run on `world`: linear `hooke` contacts, local damping, a Verlet
+/// skin of `skin` times the smallest radius, time step the fraction `dem.dt_fraction`
+/// of the critical one of a single contact
+/// ([`dem_core::World::estimate_critical_timestep`]).
+pub fn run_params(world: &World, dem: &DemSettings, gravity: f64, skin: f64) -> Result<Params> {
     let law = LinearSpringDashpot::hooke(dem.characteristic_velocity)?;
     let p = Params::new(1.0, ContactModel::Linear(law))?
         .with_gravity(Vector3::new(0.0, 0.0, -gravity))?
         .with_damping(Damping::new(dem.local_damping, 0.0)?);
     let radii = world.bodies().radii();
     let r_min = radii.iter().cloned().fold(f64::INFINITY, f64::min);
-    let p = p.with_skin(if r_min.is_finite() { 0.2 * r_min } else { 0.0 })?;
+    let p = p.with_skin(if r_min.is_finite() { skin * r_min } else { 0.0 })?;
     let dt = dem.dt_fraction * world.estimate_critical_timestep(&p);
     Ok(p.with_dt(positive("pack.dt", dt)?)?)
+}
+
+/// Share of the listed contacts' critical step ([`World::critical_timestep`]) that a
+/// packing step may take: the bound is Gershgorin's over every listed pair (touching or
+/// within the skin), an upper bound of the highest frequency, so 0.9 of it is stable.
+const LISTED_STEP_SHARE: f64 = 0.9;
+
+/// `params` with its step lowered to [`LISTED_STEP_SHARE`] of the listed contacts'
+/// bound when it exceeds that, after forcing the lists of `world` current.
+///
+/// The packing's worlds run with [`TimeStepPolicy::Warn`]: a build between two of
+/// these checks may list a neighbourhood whose bound falls below the step; the warning
+/// is recorded and the next check lowers the step.
+fn guard_step(params: Params, world: &mut World) -> Result<Params> {
+    evaluate(&params, world)?;
+    match world.critical_timestep(&params) {
+        Some((critical, _)) if params.dt() > LISTED_STEP_SHARE * critical => {
+            let dt = positive("pack.dt", LISTED_STEP_SHARE * critical)?;
+            Ok(params.with_dt(dt)?)
+        }
+        _ => Ok(params),
+    }
 }
 
 /// Touching contacts and their mean overlap over the smaller radius.
@@ -238,7 +302,20 @@ pub fn pack(
     for stage in 1..=n {
         let scale = options.shrink.powf(-((n - stage) as f64) / n as f64);
         let mut world = specimen.world(&geometry, &options.dem, 0.0, scale, lid)?;
-        let params = run_params(&world, &options.dem, 0.0)?;
+        let params = run_params(&world, &options.dem, 0.0, options.skin)?;
+        // The last growth reaches full size and relaxes undamped but for local damping.
+        let kappa = if stage < n {
+            options.growth_damping
+        } else {
+            0.0
+        };
+        let damping = Damping::new(options.dem.local_damping, kappa / params.dt())?;
+        let mut params = guard_step(
+            params
+                .with_damping(damping)
+                .with_policy(TimeStepPolicy::Warn),
+            &mut world,
+        )?;
         let mut mean = 0.0;
         let mut k = 0;
         let check = 100;
@@ -256,6 +333,7 @@ pub fn pack(
                 step(&params, &mut world)?;
             }
             k += check;
+            params = guard_step(params, &mut world)?;
             let (touching, m) = overlap_state(&world);
             mean = m;
             let ke = kinetic(&world, &params);
@@ -300,7 +378,8 @@ pub fn pack(
     }
     // Settle at full size under gravity, with friction, in the closed box.
     let mut world = specimen.world(&geometry, &options.dem, options.friction, 1.0, lid)?;
-    let params = run_params(&world, &options.dem, options.gravity)?;
+    let params = run_params(&world, &options.dem, options.gravity, options.skin)?;
+    let mut params = guard_step(params.with_policy(TimeStepPolicy::Warn), &mut world)?;
     let mut k = 0;
     while k < options.settle_steps {
         let m = 100.min(options.settle_steps - k);
@@ -308,6 +387,7 @@ pub fn pack(
             step(&params, &mut world)?;
         }
         k += m;
+        params = guard_step(params, &mut world)?;
         let (touching, mo) = overlap_state(&world);
         progress(&PackProgress {
             stage: n + 1,
@@ -323,7 +403,8 @@ pub fn pack(
     Ok(Packed {
         specimen,
         world,
-        params,
+        // A run continued from the settled world refuses a step above the critical one.
+        params: params.with_policy(TimeStepPolicy::Refuse),
         geometry,
         stage_overlap,
         steps,

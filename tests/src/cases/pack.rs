@@ -294,19 +294,19 @@ fn voxel_convergence(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         .map_err(err("exact"))?
         .air_voids;
     let mut rows = Vec::new();
-    let mut last = f64::INFINITY;
     for (cell, bound) in [(1e-3, 5e-3f64), (5e-4, 2e-3), (2.5e-4, 1e-3)] {
         let v = air_voids_voxel(&p.specimen, &p.geometry, &r, cell).map_err(err("voxel"))?;
         let e = (v.air_voids - exact).abs();
-        // Bounds: first-order convergence from 0.5 point at 1 mm, rounded up.
+        // Bounds: first-order convergence from 0.5 point at 1 mm, rounded up. Not each
+        // error below the last: the count's error changes sign as surfaces cross cell
+        // centres, so a halving can land beside a lucky cancellation.
         rows.push(Row::range(
             &format!("voxel_error_{}um", (cell * 1e6) as u32),
             e,
             None,
-            Some(bound.min(last)),
+            Some(bound),
             "1",
         ));
-        last = e;
     }
     Ok(rows)
 }
@@ -381,7 +381,20 @@ fn bench_full(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         slab,
         ..PackScene::default()
     };
-    bench_pebble_counts(ctx, &scene, &[4])
+    let mut rows = bench_pebble_counts(ctx, &scene, &[4])?;
+    if ctx.full() {
+        // The target of the full slab with 4-pebble clumps: under 20 minutes on the
+        // machine's 2 cores.
+        let secs = rows
+            .iter()
+            .find(|r| r.quantity == "time_clumps4")
+            .map_or(f64::NAN, |r| r.value);
+        rows.push(
+            Row::range("time_clumps4_target", secs, None, Some(1200.0), "s")
+                .with_threads(ctx.threads.iter().copied().max().unwrap_or(1)),
+        );
+    }
+    Ok(rows)
 }
 
 /// Packs `scene` at each pebble count (0 = spheres): time, bodies, pebbles, contacts,

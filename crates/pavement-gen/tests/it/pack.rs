@@ -42,7 +42,11 @@ fn spheres_pack_to_the_initial_air_voids_inside_the_box() {
     for (st, o) in s.stones.iter().zip(&s.origin) {
         let r = 0.5 * st.size;
         for (x, top) in [(o.x, l), (o.y, w), (o.z, h)] {
-            assert!(x > 0.99 * r && x < top - 0.99 * r, "stone at {o:?}, r {r}");
+            assert!(
+                x > 0.99 * r && x < top - 0.99 * r,
+                "stone at {o:?}, r {r}, box {:?}",
+                s.box_size
+            );
         }
     }
     // Every stone sieved back into the class it was drawn for.
@@ -79,8 +83,11 @@ fn voxel_air_voids_converge_to_the_exact_value_for_spheres() {
             "cell {cell:.1e}: voxel {:.5} exact {exact:.5} error {err:.2e} estimate {:.2e}",
             v.air_voids, v.error
         );
-        // Each halving of the cell shrinks the error (first order or better).
-        assert!(err < last);
+        // First order: within 0.5 point at 1 mm, scaled with the cell (`5 h`; the
+        // `pack-voxel-convergence` case rounds the same line). Not each halving below the last: the
+        // count's error changes sign as surfaces cross cell centres, and one packing
+        // gave 5.6e-5 at 0.5 mm (a cancellation), then 1.1e-4 at 0.25 mm.
+        assert!(err <= 5.0 * cell, "{err} at {cell}");
         // The stated estimate bounds the error (it is the change from the cell 2h).
         assert!(err <= 2.0 * v.error + 1e-4);
         last = err;
@@ -173,7 +180,7 @@ fn a_clump_counts_stones_not_pebbles() {
             },
         )
         .unwrap();
-    let params = pavement_gen::pack::run_params(&world, &Default::default(), 0.0).unwrap();
+    let params = pavement_gen::pack::run_params(&world, &Default::default(), 0.0, 0.2).unwrap();
     dem_core::step(&params, &mut world).unwrap();
     let pebble_contacts = (0..world.contacts().len())
         .filter(|&k| world.contacts().state(k).overlap > 0.0)
