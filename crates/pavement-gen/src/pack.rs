@@ -38,8 +38,10 @@
 //! before a few stones had left the walls (one 11 % of its radius into the floor after
 //! settling, against 0.6 % without), because viscous damping takes the energy that
 //! would carry them out. Settling under gravity is undamped but for local damping too.
-//! Measured on the 8 × 8 × 8 cm slab of 4-pebble clumps (2 threads): 96 s with
-//! neither, 23 s with both. The step is
+//! Measured with `ihc pack` on an 8 × 8 × 8 cm slab of 4-pebble clumps (2 threads,
+//! packing, voxel measurement and output): 171 s with `growth_damping = 0` and
+//! `skin = 0.2`, 49 s with the defaults (10,700 and 7,500 steps; air voids of the box
+//! 25.28 % and 25.29 %). The step is
 //! `dt_fraction` of the critical step of one contact, lowered during a stage to 0.9 of
 //! the listed contacts' bound (`dem_core::World::critical_timestep`) wherever a body
 //! gathers so many listed neighbours that the bound falls below it.
@@ -203,7 +205,9 @@ pub fn run_params(world: &World, dem: &DemSettings, gravity: f64, skin: f64) -> 
 const LISTED_STEP_SHARE: f64 = 0.9;
 
 /// `params` with its step lowered to [`LISTED_STEP_SHARE`] of the listed contacts'
-/// bound when it exceeds that, after forcing the lists of `world` current.
+/// bound when it exceeds the bound, after forcing the lists of `world` current. A step
+/// at or below the bound is kept, so a packing that never crowds that far runs with the
+/// steps (and gives the bits) of a fixed `dt_fraction`.
 ///
 /// The packing's worlds run with [`TimeStepPolicy::Warn`]: a build between two of
 /// these checks may list a neighbourhood whose bound falls below the step; the warning
@@ -211,7 +215,7 @@ const LISTED_STEP_SHARE: f64 = 0.9;
 fn guard_step(params: Params, world: &mut World) -> Result<Params> {
     evaluate(&params, world)?;
     match world.critical_timestep(&params) {
-        Some((critical, _)) if params.dt() > LISTED_STEP_SHARE * critical => {
+        Some((critical, _)) if params.dt() > critical => {
             let dt = positive("pack.dt", LISTED_STEP_SHARE * critical)?;
             Ok(params.with_dt(dt)?)
         }
