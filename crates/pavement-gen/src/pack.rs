@@ -26,7 +26,8 @@
 //! PFC), so a stone thrown out of an overlap keeps its speed in free flight, and with
 //! a skin of a fifth of the smallest pebble every body-list build was followed by
 //! another at the next step (measured on an 8 × 8 × 8 cm slab of 4-pebble clumps:
-//! 1,501 builds in 1,501 steps of stages 7–9, the search 80 % of the packing's time).
+//! 1,501 builds in each of stages 7–9, 1,500 steps each, the search 80 % of the packing's
+//! time; timed by a probe of `pack` outside the repository).
 //! During the growth stages but the last, a global viscous damping `c = κ/Δt`
 //! (`growth_damping` = κ; free motion decays by `e` in `1/κ` steps, 100 by default,
 //! against a contact period of about `2π/(0.3·2) ≈ 10` steps, so contacts stay
@@ -36,7 +37,7 @@
 //! matters. The last growth, to full size, relaxes with local damping alone: with the
 //! viscous term there the kinetic-energy test of a 6 × 6 × 5 cm sphere slab fired
 //! before a few stones had left the walls (one 11 % of its radius into the floor after
-//! settling, against 0.6 % without), because viscous damping takes the energy that
+//! settling, against 0.6 % without, printed by a temporary line in its test), because viscous damping takes the energy that
 //! would carry them out. Settling under gravity is undamped but for local damping too.
 //! Measured with `ihc pack` on an 8 × 8 × 8 cm slab of 4-pebble clumps (2 threads,
 //! packing, voxel measurement and output): 171 s with `growth_damping = 0` and
