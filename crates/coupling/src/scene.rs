@@ -80,13 +80,15 @@ impl Default for SpecimenScene {
             seed: 1,
             // The packing of the figures in docs/reproduction.md and
             // docs/speed-accuracy-compaction.md: no growth damping and a skin of a
-            // fifth of the smallest radius (pavement-gen's cheaper defaults would change
-            // every bit of the specimen, and this sphere slab packs in seconds anyway).
+            // fifth of the smallest radius, stones in the order drawn (pavement-gen's
+            // cheaper defaults would change every bit of the specimen, and this sphere
+            // slab packs in seconds anyway).
             pack: PackOptions {
                 relax_steps: 800,
                 settle_steps: 2500,
                 growth_damping: 0.0,
                 skin: 0.2,
+                spatial_order: false,
                 ..PackOptions::default()
             },
         }

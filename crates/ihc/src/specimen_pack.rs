@@ -62,14 +62,22 @@ pub fn run(request: &PackRequest) -> Result<PackReport, PackFailure> {
         request.quiet,
         "pack [{bar:24}] stage {pos}/{len}, {elapsed} elapsed  {msg}",
     );
-    let mut progress = String::from("stage,step,scale,overlaps,mean_overlap,kinetic_energy_J\n");
+    let mut progress =
+        String::from("stage,step,scale,overlaps,mean_overlap,kinetic_energy_J,list_builds,dt_s\n");
     let t = Instant::now();
     let packed = scene
         .pack(&mut |p| {
             let _ = writeln!(
                 progress,
-                "{},{},{:e},{},{:e},{:e}",
-                p.stage, p.step, p.scale, p.overlaps, p.mean_overlap, p.kinetic_energy
+                "{},{},{:e},{},{:e},{:e},{},{:e}",
+                p.stage,
+                p.step,
+                p.scale,
+                p.overlaps,
+                p.mean_overlap,
+                p.kinetic_energy,
+                p.list_builds,
+                p.dt
             );
             pb.set_position(p.stage as u64);
             let what = if p.stage as u64 == stages {

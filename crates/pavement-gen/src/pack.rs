@@ -47,6 +47,13 @@
 //! the listed contacts' bound (`dem_core::World::critical_timestep`) wherever a body
 //! gathers so many listed neighbours that the bound falls below it.
 //!
+//! **Spatial order.** With `spatial_order` (the default) the stones are stored in
+//! Morton order of their positions ([`Specimen::sort_spatially`]) before each stage's
+//! world is built, so the pebbles of a clump, and the two bodies of most listed pairs,
+//! sit close in memory; the order of the drawing is random in space, and at the full
+//! slab's 573,000 pebbles the bodies no longer fit the last-level cache. A packed
+//! specimen's stones are in that order.
+//!
 //! The box holds exactly the solids of the initial air voids `n_i`, so a packing
 //! whose overlaps are relaxed stands at `n_i` in the box. If the last growth cannot
 //! relax its overlaps (the target is denser than the stones can pack), packing stops
@@ -92,6 +99,10 @@ pub struct PackOptions {
     /// Verlet skin as a multiple of the smallest pebble (or sphere) radius at the
     /// stage's scale: larger means fewer body-list builds and longer lists.
     pub skin: f64,
+    /// Store the stones in Morton order of their positions
+    /// ([`Specimen::sort_spatially`]) before each stage's world is built, so that
+    /// neighbours sit close in memory; `false` keeps the order of the drawing.
+    pub spatial_order: bool,
     /// Contact settings.
     pub dem: DemSettings,
 }
@@ -99,7 +110,7 @@ pub struct PackOptions {
 impl Default for PackOptions {
     /// The paper's `S = 50` in 10 stages, at most 1500 relaxation steps per stage, 4000
     /// settling steps, tolerance 1 %, friction 0.5, g = 9.81 m/s², growth damping
-    /// `κ = 0.01`, skin half the smallest pebble radius.
+    /// `κ = 0.01`, skin half the smallest pebble radius, stones in spatial order.
     fn default() -> Self {
         PackOptions {
             shrink: 50.0,
@@ -111,6 +122,7 @@ impl Default for PackOptions {
             gravity: 9.81,
             growth_damping: 0.01,
             skin: 0.5,
+            spatial_order: true,
             dem: DemSettings::default(),
         }
     }
@@ -165,6 +177,12 @@ pub struct PackProgress {
     pub mean_overlap: f64,
     /// Kinetic energy, J.
     pub kinetic_energy: f64,
+    /// Neighbour-list builds in this stage so far
+    /// ([`dem_core::World::list_builds`]): the cost that `skin` trades against the
+    /// length of the lists.
+    pub list_builds: u64,
+    /// The time step, s (lowered by the step guard where the listed contacts crowd).
+    pub dt: f64,
 }
 
 /// What the packing made.
@@ -306,6 +324,9 @@ pub fn pack(
     let mut last_relaxed: Option<f64> = None;
     for stage in 1..=n {
         let scale = options.shrink.powf(-((n - stage) as f64) / n as f64);
+        if options.spatial_order {
+            specimen.sort_spatially();
+        }
         let mut world = specimen.world(&geometry, &options.dem, 0.0, scale, lid)?;
         let params = run_params(&world, &options.dem, 0.0, options.skin)?;
         // The last growth reaches full size and relaxes undamped but for local damping.
@@ -350,6 +371,8 @@ pub fn pack(
                 overlaps: touching,
                 mean_overlap: m,
                 kinetic_energy: ke,
+                list_builds: world.list_builds(),
+                dt: params.dt(),
             });
             // Relaxed: nothing touches, or the overlaps are small and the motion died
             // down (free stones keep their velocity: no force, no local damping).
@@ -382,6 +405,9 @@ pub fn pack(
         specimen.read_poses(&world, scale);
     }
     // Settle at full size under gravity, with friction, in the closed box.
+    if options.spatial_order {
+        specimen.sort_spatially();
+    }
     let mut world = specimen.world(&geometry, &options.dem, options.friction, 1.0, lid)?;
     let params = run_params(&world, &options.dem, options.gravity, options.skin)?;
     let mut params = guard_step(params.with_policy(TimeStepPolicy::Warn), &mut world)?;
@@ -401,6 +427,8 @@ pub fn pack(
             overlaps: touching,
             mean_overlap: mo,
             kinetic_energy: kinetic(&world, &params),
+            list_builds: world.list_builds(),
+            dt: params.dt(),
         });
     }
     steps += k as u64;

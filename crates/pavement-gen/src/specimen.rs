@@ -175,6 +175,23 @@ pub struct Walls {
 }
 
 impl Specimen {
+    /// Permutes the stones, with their poses, into the Morton (Z-order) order of their
+    /// pose origins in the box (2²¹ cells per side, origins outside the box clamped to
+    /// it; ties keep their order), so that stones near in space sit near in a world's
+    /// storage: a clump's pebbles are stored together, and a contact pair's two bodies
+    /// lie close in memory when the world is built from the stones in this order
+    /// (Morton 1966; the atom sorting of LAMMPS, `atom_modify sort`). Deterministic:
+    /// the order depends only on the poses.
+    pub fn sort_spatially(&mut self) {
+        let order = morton_order(&self.origin, self.box_size);
+        if order.iter().enumerate().all(|(k, &i)| k == i) {
+            return;
+        }
+        self.stones = order.iter().map(|&i| self.stones[i]).collect();
+        self.origin = order.iter().map(|&i| self.origin[i]).collect();
+        self.orientation = order.iter().map(|&i| self.orientation[i]).collect();
+    }
+
     /// Total true stone volume, m³.
     pub fn stone_volume(&self) -> f64 {
         self.stones.iter().map(|s| s.volume).sum()
@@ -247,4 +264,35 @@ impl Specimen {
             }
         }
     }
+}
+
+/// Indices of `points` in Morton order of their cells (2²¹ per side of the box
+/// `size`, corner at the origin), ties by index.
+fn morton_order(points: &[Point3<f64>], size: [f64; 3]) -> Vec<usize> {
+    const CELLS: f64 = (1u64 << 21) as f64;
+    // Spreads the low 21 bits of `v` to every third bit (bit k to bit 3k).
+    fn spread(v: u64) -> u64 {
+        let mut x = v & 0x1f_ffff;
+        x = (x | x << 32) & 0x001f_0000_0000_ffff;
+        x = (x | x << 16) & 0x001f_0000_ff00_00ff;
+        x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
+        x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
+        (x | x << 2) & 0x1249_2492_4924_9249
+    }
+    let cell = |x: f64, l: f64| -> u64 {
+        // A NaN origin maps to cell 0 (`as` saturates); the world refuses it later.
+        ((x / l) * CELLS).clamp(0.0, CELLS - 1.0) as u64
+    };
+    let mut keyed: Vec<(u64, usize)> = points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let key = spread(cell(p.x, size[0]))
+                | spread(cell(p.y, size[1])) << 1
+                | spread(cell(p.z, size[2])) << 2;
+            (key, i)
+        })
+        .collect();
+    keyed.sort_unstable();
+    keyed.into_iter().map(|(_, i)| i).collect()
 }

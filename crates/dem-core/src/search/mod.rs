@@ -14,6 +14,17 @@
 //! its smaller body (or the lower index within a class), so small bodies never scan
 //! the fine grid for big partners and big bodies never see many small cells.
 //!
+//! A class spread thinly over a large box (the shrunken stones at the start of a
+//! shrink-and-grow packing: contact cells outnumber the members by 10³–10⁵) takes the
+//! coarser cell of about one member per cell of its bounding box instead, and stays a
+//! dense array; only a class whose members would crowd such coarse cells (a cluster
+//! and a stray body) is hashed. Any cell at least `2R_max,class + s` finds every
+//! partner, and the list is sorted, so the cell size changes the cost, never the list.
+//! Measured on a 20 × 20 × 8 cm PA 0/16 packing of 4-pebble clumps (92,512 pebbles,
+//! 8,200 steps, 2 threads, one session): 163 s hashed, 96 s coarse, with the stones in
+//! spatial order (150 s coarse in the order of the drawing); the same contact count at
+//! the end, as the list does not depend on the cell.
+//!
 //! Ghost bodies (copies of bodies owned by another subdomain) are searched like the
 //! others, but ghost–ghost pairs are not listed.
 //!
@@ -42,11 +53,19 @@ const MAX_CLASSES: usize = 16;
 /// 16.7 ms, one sample each).
 const DENSE_CELLS: usize = 1 << 16;
 
+/// Most members one cell of a coarsened grid may hold ([`Grid::build`]): a uniform
+/// random set at one member per cell has a fullest cell of about 9 members among
+/// 10⁶ cells (Poisson tail: `10⁶ e⁻¹/9! ≈ 1`), and the four pebbles of a shrunken
+/// clump share one cell, so 32 flags a set that is clustered, not sparse.
+const MAX_COARSE_OCCUPANCY: u32 = 32;
+
 /// A cell grid over the members of one size class: dense (an array of every cell of
-/// the members' bounding box) when that box holds at most `max(4N + 64, 2¹⁶)` cells, hashed
-/// (only the occupied cells, in a hash map) when it would hold more, so that one body
-/// far from the others (escaped through a gap, thrown out by an explosion) costs one
-/// occupied cell instead of coarsening every cell towards an `O(N²)` search.
+/// the members' bounding box) when that box holds at most `max(4N + 64, 2¹⁶)` cells of
+/// the contact size, or of a coarser size at about one member per cell when the
+/// members are spread thinly over the box; hashed (only the occupied cells, in a hash
+/// map) when they are clustered, so that one body far from the others (escaped
+/// through a gap, thrown out by an explosion) costs one occupied cell instead of
+/// coarsening every cell towards an `O(N²)` search.
 struct Grid {
     origin: Vector3<f64>,
     inv_cell: f64,
@@ -68,6 +87,10 @@ fn hash_key(c: [i64; 3]) -> u64 {
 }
 
 impl Grid {
+    /// The grid of `members` for partners within `2r_max + skin`: dense at that cell
+    /// when its bounding box holds at most `max(4N + 64, 2¹⁶)` cells; else dense at the
+    /// coarser cell of about one member per cell over the box, when no cell then holds
+    /// more than [`MAX_COARSE_OCCUPANCY`] members; else hashed at the contact cell.
     fn build(members: &[u32], pos: &[Vector3<f64>], r_max: f64, skin: f64) -> Grid {
         let mut lo = Vector3::repeat(f64::INFINITY);
         let mut hi = Vector3::repeat(f64::NEG_INFINITY);
@@ -78,12 +101,51 @@ impl Grid {
         }
         let cell = 2.0 * r_max + skin;
         let extent = hi - lo;
+        // Keep a large dense grid no larger than a few cells per member.
+        let limit = (4 * members.len() + 64).max(DENSE_CELLS);
+        if let Some(g) = Grid::dense(members, pos, lo, extent, cell, r_max, limit, u32::MAX) {
+            return g;
+        }
+        // Too many contact-sized cells: the members are sparse (small bodies spread over
+        // a large box, as the shrunken stones of a packing are) or clustered (one body
+        // far from the others). Any cell at least the contact cell finds every partner
+        // (the query covers the cells the reach overlaps), so a sparse set takes the
+        // cell of one member per cell of its box and stays dense: 27 hash lookups per
+        // query and grid cost more than a few more distance tests. A clustered set
+        // would crowd its cluster into a few coarse cells, and is hashed instead.
+        let volume: f64 = extent.iter().map(|e| e.max(cell)).product();
+        let coarse = (volume / members.len() as f64).cbrt().max(cell);
+        Grid::dense(
+            members,
+            pos,
+            lo,
+            extent,
+            coarse,
+            r_max,
+            limit,
+            MAX_COARSE_OCCUPANCY,
+        )
+        .unwrap_or_else(|| Grid::hashed(members, pos, lo, 1.0 / cell, r_max))
+    }
+
+    /// The dense grid of cell `cell` over the box `lo + [0, extent]`, or `None` when it
+    /// would have more than `limit` cells or a cell would hold more than `max_occupancy`
+    /// members.
+    #[allow(clippy::too_many_arguments)]
+    fn dense(
+        members: &[u32],
+        pos: &[Vector3<f64>],
+        lo: Vector3<f64>,
+        extent: Vector3<f64>,
+        cell: f64,
+        r_max: f64,
+        limit: usize,
+        max_occupancy: u32,
+    ) -> Option<Grid> {
         let dims = [0, 1, 2].map(|k| ((extent[k] / cell).floor() as usize).saturating_add(1));
         let inv_cell = 1.0 / cell;
-        // Keep a large dense grid no larger than a few cells per member.
-        let limit = (4 * members.len() + 64).max(DENSE_CELLS) as f64;
-        if dims[0] as f64 * dims[1] as f64 * dims[2] as f64 > limit {
-            return Grid::hashed(members, pos, lo, inv_cell, r_max);
+        if dims[0] as f64 * dims[1] as f64 * dims[2] as f64 > limit as f64 {
+            return None;
         }
         let ncell = dims[0] * dims[1] * dims[2];
         let mut start = vec![0u32; ncell + 1];
@@ -95,6 +157,9 @@ impl Grid {
         for &c in &cells {
             start[c + 1] += 1;
         }
+        if start.iter().any(|&k| k > max_occupancy) {
+            return None;
+        }
         for k in 0..ncell {
             start[k + 1] += start[k];
         }
@@ -104,7 +169,7 @@ impl Grid {
             items[fill[c] as usize] = m;
             fill[c] += 1;
         }
-        Grid {
+        Some(Grid {
             origin: lo,
             inv_cell,
             dims,
@@ -112,7 +177,7 @@ impl Grid {
             items,
             r_max,
             cells: None,
-        }
+        })
     }
 
     /// The hashed form: members sorted by cell key (ties in member order), one map
@@ -221,29 +286,23 @@ pub fn body_pairs(
     let grids: Vec<Option<Grid>> = (0..MAX_CLASSES)
         .map(|c| (!members[c].is_empty()).then(|| Grid::build(&members[c], pos, r_max[c], skin)))
         .collect();
-    let mut pairs: Vec<[u32; 2]> = (0..n)
-        .into_par_iter()
-        .with_min_len(crate::split::len(crate::split::SEARCH))
-        .flat_map_iter(|i| {
-            let mut out = Vec::new();
-            let a = class[i] as usize;
-            let (xi, ri, gi) = (pos[i], radius[i], flags[i].ghost);
-            for (b, grid) in grids.iter().enumerate().skip(a) {
-                let Some(grid) = grid else { continue };
-                grid.for_each_near(&xi, ri + grid.r_max + skin, |j| {
-                    let j = j as usize;
-                    if (b == a && j <= i) || (gi && flags[j].ghost) {
-                        return;
-                    }
-                    let cut = ri + radius[j] + skin;
-                    if (pos[j] - xi).norm_squared() < cut * cut {
-                        out.push([i.min(j) as u32, i.max(j) as u32]);
-                    }
-                });
-            }
-            out
-        })
-        .collect();
+    let mut pairs = per_body(n, |i, out| {
+        let a = class[i] as usize;
+        let (xi, ri, gi) = (pos[i], radius[i], flags[i].ghost);
+        for (b, grid) in grids.iter().enumerate().skip(a) {
+            let Some(grid) = grid else { continue };
+            grid.for_each_near(&xi, ri + grid.r_max + skin, |j| {
+                let j = j as usize;
+                if (b == a && j <= i) || (gi && flags[j].ghost) {
+                    return;
+                }
+                let cut = ri + radius[j] + skin;
+                if (pos[j] - xi).norm_squared() < cut * cut {
+                    out.push([i.min(j) as u32, i.max(j) as u32]);
+                }
+            });
+        }
+    });
     pairs.par_sort_unstable();
     pairs
 }
@@ -345,30 +404,24 @@ pub fn periodic_body_pairs(
             (!all.is_empty()).then(|| Grid::build(&all, &grid_pos, r_max[c], skin))
         })
         .collect();
-    let mut pairs: Vec<[u32; 2]> = (0..n)
-        .into_par_iter()
-        .with_min_len(crate::split::len(crate::split::SEARCH))
-        .flat_map_iter(|i| {
-            let mut out = Vec::new();
-            let a = class[i] as usize;
-            let (xi, ri, gi) = (pos[i], radius[i], flags[i].ghost);
-            let gxi = grid_pos[i];
-            for (b, grid) in grids.iter().enumerate().skip(a) {
-                let Some(grid) = grid else { continue };
-                grid.for_each_near(&gxi, ri + grid.r_max + skin + margin, |g| {
-                    let j = origin[g as usize] as usize;
-                    if j == i || (b == a && j < i) || (gi && flags[j].ghost) {
-                        return;
-                    }
-                    let cut = ri + radius[j] + skin;
-                    if domain.min_image(pos[j] - xi).norm_squared() < cut * cut {
-                        out.push([i.min(j) as u32, i.max(j) as u32]);
-                    }
-                });
-            }
-            out
-        })
-        .collect();
+    let mut pairs = per_body(n, |i, out| {
+        let a = class[i] as usize;
+        let (xi, ri, gi) = (pos[i], radius[i], flags[i].ghost);
+        let gxi = grid_pos[i];
+        for (b, grid) in grids.iter().enumerate().skip(a) {
+            let Some(grid) = grid else { continue };
+            grid.for_each_near(&gxi, ri + grid.r_max + skin + margin, |g| {
+                let j = origin[g as usize] as usize;
+                if j == i || (b == a && j < i) || (gi && flags[j].ghost) {
+                    return;
+                }
+                let cut = ri + radius[j] + skin;
+                if domain.min_image(pos[j] - xi).norm_squared() < cut * cut {
+                    out.push([i.min(j) as u32, i.max(j) as u32]);
+                }
+            });
+        }
+    });
     pairs.par_sort_unstable();
     // Periods shorter than the limit may show a partner twice (itself and an image).
     pairs.dedup();
@@ -410,20 +463,28 @@ pub fn periodic_wall_pairs(
     })
 }
 
-/// The pairs `probe(i, out)` pushes for every body `i` that is not a ghost, in parallel
-/// over the bodies, one buffer per work item; the buffers are joined left to right, so
-/// the list is the serial loop's.
+/// The pairs `probe(i, out)` pushes for every body `i` that is not a ghost (see
+/// [`per_body`]).
 fn per_owned_body(
     flags: &[BodyFlags],
     probe: impl Fn(usize, &mut Vec<[u32; 2]>) + Sync,
 ) -> Vec<[u32; 2]> {
-    (0..flags.len())
+    per_body(flags.len(), |i, out| {
+        if !flags[i].ghost {
+            probe(i, out);
+        }
+    })
+}
+
+/// The pairs `probe(i, out)` pushes for every body `i < n`, in parallel over the
+/// bodies, one buffer per work item (no allocation per body); the buffers are joined
+/// left to right, so the list is the serial loop's.
+fn per_body(n: usize, probe: impl Fn(usize, &mut Vec<[u32; 2]>) + Sync) -> Vec<[u32; 2]> {
+    (0..n)
         .into_par_iter()
         .with_min_len(crate::split::len(crate::split::SEARCH))
         .fold(Vec::new, |mut out, i| {
-            if !flags[i].ghost {
-                probe(i, &mut out);
-            }
+            probe(i, &mut out);
             out
         })
         .reduce(Vec::new, |mut a, b| {
@@ -638,6 +699,51 @@ mod tests {
         grid.for_each_near(&pos[0], 0.6, |_| visits += 1);
         // Density 2000/8000 per unit volume, 27 cells of 0.6³: about 1.5 expected.
         assert!(visits < 30, "{visits} members visited");
+    }
+
+    #[test]
+    fn a_sparse_set_takes_a_coarse_dense_grid_and_finds_every_pair() {
+        // 3,000 small bodies (r = 0.05) spread over a 100 × 100 × 20 box, as shrunken
+        // stones are: contact cells of 0.2 would number 2.5·10⁷, far above the dense
+        // limit, and were hashed (27 lookups per query). The coarse cell of one member
+        // per cell is (2·10⁵/3000)^(1/3) = 4.05.
+        let mut s: u64 = 99;
+        let mut next = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut pos: Vec<Vector3<f64>> = (0..3000)
+            .map(|_| Vector3::new(next() * 100.0, next() * 100.0, next() * 20.0))
+            .collect();
+        // 40 touching pairs (centre distance at most √(0.08² + 0.04²) = 0.089 < 0.1),
+        // some across cell faces of the coarse grid (asserted), so a query that
+        // missed a neighbouring cell would lose them.
+        for k in 0..40 {
+            let p = pos[k];
+            pos.push(p + Vector3::new(0.08, 0.02 * (k % 3) as f64, 0.0));
+        }
+        let radius = vec![0.05; pos.len()];
+        let flags = vec![BodyFlags::default(); pos.len()];
+        let members: Vec<u32> = (0..pos.len() as u32).collect();
+        let grid = Grid::build(&members, &pos, 0.05, 0.1);
+        assert!(grid.cells.is_none(), "a sparse set must stay dense");
+        let cell = 1.0 / grid.inv_cell;
+        // Coarse cell: ((100·100·20)/3040)^(1/3) with the extents a little under the
+        // box's (the members' bounding box), so within 1 % of 4.03.
+        assert!((cell - 4.03).abs() < 0.05, "cell {cell}");
+        let cell_of = |p: &Vector3<f64>| ((p - grid.origin) * grid.inv_cell).map(|c| c as i64);
+        let straddling = (0..40)
+            .filter(|&k| cell_of(&pos[k]) != cell_of(&pos[3000 + k]))
+            .count();
+        assert!(straddling >= 1, "no pair across a cell face");
+        for skin in [0.0, 0.1] {
+            let got = body_pairs(&pos, &radius, &flags, skin);
+            let want = brute(&pos, &radius, skin);
+            assert!(want.len() >= 40, "{} pairs", want.len());
+            assert_eq!(got, want, "skin {skin}");
+        }
     }
 
     #[test]

@@ -238,3 +238,48 @@ fn same_specimen_bits_on_one_and_two_threads() {
     }
     assert_eq!(a.specimen, b.specimen);
 }
+
+#[test]
+fn spatial_sort_puts_the_stones_in_morton_order_with_their_poses() {
+    // Eight stones at the centres of the eight octants of the box, stored in reverse
+    // Morton order, each with its own size and rotation: the sort must give the
+    // octants in Morton order (x the lowest bit, then y, then z) and carry every
+    // stone's size and pose with it.
+    let mix = MixDesign::pa_0_16();
+    let b = [0.2, 0.1, 0.08];
+    let octant = |k: usize| {
+        Point3::new(
+            b[0] * (0.25 + 0.5 * (k & 1) as f64),
+            b[1] * (0.25 + 0.5 * ((k >> 1) & 1) as f64),
+            b[2] * (0.25 + 0.5 * ((k >> 2) & 1) as f64),
+        )
+    };
+    let order: Vec<usize> = (0..8).rev().collect();
+    let stone = |k: usize| pavement_gen::Stone {
+        class: 1,
+        shape: (k % 5) as u32,
+        size: 0.005 + 1e-4 * k as f64,
+        volume: 1e-7 * (1 + k) as f64,
+    };
+    let rotation = |k: usize| UnitQuaternion::from_euler_angles(0.1 * k as f64, 0.2, 0.0);
+    let mut spec = Specimen {
+        mix,
+        slab: Slab::paper(),
+        model: StoneModel::Spheres,
+        seed: 0,
+        box_size: b,
+        stones: order.iter().map(|&k| stone(k)).collect(),
+        origin: order.iter().map(|&k| octant(k)).collect(),
+        orientation: order.iter().map(|&k| rotation(k)).collect(),
+    };
+    spec.sort_spatially();
+    for k in 0..8 {
+        assert_eq!(spec.origin[k], octant(k), "octant {k}");
+        assert_eq!(spec.stones[k], stone(k), "stone {k}");
+        assert_eq!(spec.orientation[k], rotation(k), "rotation {k}");
+    }
+    // Sorted once, sorting again changes nothing.
+    let again = spec.clone();
+    spec.sort_spatially();
+    assert_eq!(spec, again);
+}
