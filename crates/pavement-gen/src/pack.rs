@@ -52,7 +52,11 @@
 //! world is built, so the pebbles of a clump, and the two bodies of most listed pairs,
 //! sit close in memory; the order of the drawing is random in space, and at the full
 //! slab's 573,000 pebbles the bodies no longer fit the last-level cache. A packed
-//! specimen's stones are in that order.
+//! specimen's stones are in that order. Measured on a 20 × 20 × 8 cm slab of 4-pebble
+//! clumps (92,512 pebbles, 8,200 steps, 2 threads): 96 s sorted, 150 s in the
+//! drawing's order; the full 50 × 50 × 8 cm slab packs in 891 s
+//! (`cargo xtask bench pack-pa016-full`; 3,168 s before this order and dem-core's
+//! dense grids for sparse size classes).
 //!
 //! The box holds exactly the solids of the initial air voids `n_i`, so a packing
 //! whose overlaps are relaxed stands at `n_i` in the box. If the last growth cannot

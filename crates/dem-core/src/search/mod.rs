@@ -21,7 +21,7 @@
 //! and a stray body) is hashed. Any cell at least `2R_max,class + s` finds every
 //! partner, and the list is sorted, so the cell size changes the cost, never the list.
 //! Measured on a 20 × 20 × 8 cm PA 0/16 packing of 4-pebble clumps (92,512 pebbles,
-//! 8,200 steps, 2 threads, one session): 163 s hashed, 96 s coarse, with the stones in
+//! 8,200 steps, 2 threads, timed one after the other): 163 s hashed, 96 s coarse, with the stones in
 //! spatial order (150 s coarse in the order of the drawing); the same contact count at
 //! the end, as the list does not depend on the cell.
 //!
@@ -550,6 +550,17 @@ pub fn periodic_mesh_pairs(
 mod tests {
     use super::*;
 
+    /// Uniform numbers in [0, 1) from a 64-bit LCG (Knuth's MMIX constants), seeded.
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut s = seed;
+        move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     fn brute(pos: &[Vector3<f64>], radius: &[f64], skin: f64) -> Vec<[u32; 2]> {
         let mut v = Vec::new();
         for i in 0..pos.len() {
@@ -569,13 +580,7 @@ mod tests {
         // the grid must list exactly the pairs an O(N²) scan lists.
         let mut pos = Vec::new();
         let mut radius = Vec::new();
-        let mut s: u64 = 12345;
-        let mut next = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(12345);
         for _ in 0..600 {
             pos.push(Vector3::new(next() * 80.0, next() * 80.0, next() * 80.0));
             let u = next();
@@ -611,13 +616,7 @@ mod tests {
         // The polydisperse scatter of the open test (radii 1 to 11.2), positions drawn
         // over a range wider than the box (unwrapped input), in a box periodic in x,
         // in y, and in both; the list must be the O(N²) minimum-image scan's.
-        let mut s: u64 = 987654321;
-        let mut next = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(987654321);
         let mut pos = Vec::new();
         let mut radius = Vec::new();
         for _ in 0..700 {
@@ -674,13 +673,7 @@ mod tests {
         // force's, and a body of the bed still visits only the members of the cells
         // around it. The old grid coarsened its cells to keep 4N + 64 of them over the
         // whole span, putting the entire bed into one cell (2,000 visits per query).
-        let mut s: u64 = 4242;
-        let mut next = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(4242);
         let mut pos: Vec<Vector3<f64>> = (0..2000)
             .map(|_| Vector3::new(next() * 20.0, next() * 20.0, next() * 20.0))
             .collect();
@@ -707,13 +700,7 @@ mod tests {
         // stones are: contact cells of 0.2 would number 2.5·10⁷, far above the dense
         // limit, and were hashed (27 lookups per query). The coarse cell of one member
         // per cell is (2·10⁵/3000)^(1/3) = 4.05.
-        let mut s: u64 = 99;
-        let mut next = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(99);
         let mut pos: Vec<Vector3<f64>> = (0..3000)
             .map(|_| Vector3::new(next() * 100.0, next() * 100.0, next() * 20.0))
             .collect();
