@@ -734,6 +734,43 @@ mod tests {
     }
 
     #[test]
+    fn a_sparse_periodic_set_on_coarse_grids_finds_the_minimum_image_pairs() {
+        // 2,000 small bodies (r = 0.05) in a 60 × 60 × 10 box periodic in x and y:
+        // contact cells of 0.2 would number 4.5·10⁶, so the grids (bodies and their
+        // images near the faces) take the coarse cell. Pairs touching through the
+        // faces and through the corner must come out as the O(N²) scan gives them.
+        let mut next = uniform(2024);
+        let mut pos: Vec<Vector3<f64>> = (0..2000)
+            .map(|_| Vector3::new(next() * 60.0, next() * 60.0, next() * 10.0))
+            .collect();
+        pos.extend([
+            Vector3::new(0.02, 30.0, 5.0),
+            Vector3::new(59.95, 30.0, 5.0),
+            Vector3::new(20.0, 0.03, 2.0),
+            Vector3::new(20.0, 59.96, 2.0),
+            Vector3::new(0.01, 0.01, 8.0),
+            Vector3::new(59.98, 59.97, 8.0),
+        ]);
+        let radius = vec![0.05; pos.len()];
+        let flags = vec![BodyFlags::default(); pos.len()];
+        let d = PeriodicDomain::open()
+            .with_x(0.0, 60.0)
+            .unwrap()
+            .with_y(0.0, 60.0)
+            .unwrap();
+        let members: Vec<u32> = (0..pos.len() as u32).collect();
+        assert!(Grid::build(&members, &pos, 0.05, 0.1).cells.is_none());
+        for skin in [0.0, 0.1] {
+            let got = periodic_body_pairs(&d, &pos, &radius, &flags, skin);
+            assert_eq!(got, brute_periodic(&d, &pos, &radius, skin), "skin {skin}");
+            // Minimum-image distances 0.07, 0.07 and √(0.03² + 0.04²) = 0.05 < 0.1.
+            for pair in [[2000, 2001], [2002, 2003], [2004, 2005]] {
+                assert!(got.contains(&pair), "{pair:?} at skin {skin}");
+            }
+        }
+    }
+
+    #[test]
     fn ghost_pairs_are_skipped() {
         let pos = vec![
             Vector3::new(0.0, 0.0, 0.0),
