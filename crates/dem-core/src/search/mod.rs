@@ -21,9 +21,10 @@
 //! and a stray body) is hashed. Any cell at least `2R_max,class + s` finds every
 //! partner, and the list is sorted, so the cell size changes the cost, never the list.
 //! Measured on a 20 × 20 × 8 cm PA 0/16 packing of 4-pebble clumps (92,512 pebbles,
-//! 8,200 steps, 2 threads, timed one after the other): 163 s hashed, 96 s coarse, with the stones in
-//! spatial order (150 s coarse in the order of the drawing); the same contact count at
-//! the end, as the list does not depend on the cell.
+//! 8,200 steps, 2 threads, timed one after the other by a program calling
+//! `pavement_gen::pack`): 163 s hashed, 96 s coarse, with the stones in spatial order
+//! (150 s coarse in the order of the drawing); the same contact count at the end, as
+//! the list does not depend on the cell.
 //!
 //! Ghost bodies (copies of bodies owned by another subdomain) are searched like the
 //! others, but ghost–ghost pairs are not listed.
@@ -550,6 +551,14 @@ pub fn periodic_mesh_pairs(
 mod tests {
     use super::*;
 
+    /// `n` points uniform in the box `[0, size]` from [`uniform`]`(seed)`.
+    fn points_in_box(seed: u64, n: usize, size: [f64; 3]) -> Vec<Vector3<f64>> {
+        let mut next = uniform(seed);
+        (0..n)
+            .map(|_| Vector3::new(next() * size[0], next() * size[1], next() * size[2]))
+            .collect()
+    }
+
     /// Uniform numbers in [0, 1) from a 64-bit LCG (Knuth's MMIX constants), seeded.
     fn uniform(seed: u64) -> impl FnMut() -> f64 {
         let mut s = seed;
@@ -673,10 +682,7 @@ mod tests {
         // force's, and a body of the bed still visits only the members of the cells
         // around it. The old grid coarsened its cells to keep 4N + 64 of them over the
         // whole span, putting the entire bed into one cell (2,000 visits per query).
-        let mut next = uniform(4242);
-        let mut pos: Vec<Vector3<f64>> = (0..2000)
-            .map(|_| Vector3::new(next() * 20.0, next() * 20.0, next() * 20.0))
-            .collect();
+        let mut pos = points_in_box(4242, 2000, [20.0; 3]);
         pos.push(Vector3::new(1.0e6, -3.0e5, 2.0e5));
         // A partner of the stray body, touching it: an escaped pair must still be found.
         pos.push(Vector3::new(1.0e6 + 0.3, -3.0e5, 2.0e5));
@@ -700,10 +706,7 @@ mod tests {
         // stones are: contact cells of 0.2 would number 2.5·10⁷, far above the dense
         // limit, and were hashed (27 lookups per query). The coarse cell of one member
         // per cell is (2·10⁵/3000)^(1/3) = 4.05.
-        let mut next = uniform(99);
-        let mut pos: Vec<Vector3<f64>> = (0..3000)
-            .map(|_| Vector3::new(next() * 100.0, next() * 100.0, next() * 20.0))
-            .collect();
+        let mut pos = points_in_box(99, 3000, [100.0, 100.0, 20.0]);
         // 40 touching pairs (centre distance at most √(0.08² + 0.04²) = 0.089 < 0.1),
         // some across cell faces of the coarse grid (asserted), so a query that
         // missed a neighbouring cell would lose them.
@@ -739,10 +742,7 @@ mod tests {
         // contact cells of 0.2 would number 4.5·10⁶, so the grids (bodies and their
         // images near the faces) take the coarse cell. Pairs touching through the
         // faces and through the corner must come out as the O(N²) scan gives them.
-        let mut next = uniform(2024);
-        let mut pos: Vec<Vector3<f64>> = (0..2000)
-            .map(|_| Vector3::new(next() * 60.0, next() * 60.0, next() * 10.0))
-            .collect();
+        let mut pos = points_in_box(2024, 2000, [60.0, 60.0, 10.0]);
         pos.extend([
             Vector3::new(0.02, 30.0, 5.0),
             Vector3::new(59.95, 30.0, 5.0),
