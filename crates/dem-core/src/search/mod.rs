@@ -26,6 +26,14 @@
 //! (150 s coarse in the order of the drawing); the same contact count at the end, as
 //! the list does not depend on the cell.
 //!
+//! Each grid keeps its members' positions and radii beside them in cell order, so a
+//! query streams its candidates instead of gathering them from the body set, whose
+//! storage order need not follow space; the pair list is sorted as 64-bit keys. On
+//! the settled 20,000-sphere PA 0/16 bed (`settle-pa016-spheres`, storage in creation
+//! order), the two took [`body_pairs`] from 14.0 to 12.0 ms on one thread (medians of
+//! 21 calls, three runs each, old and new alternating, by a program outside the
+//! repository), with the same 56,435 pairs.
+//!
 //! Ghost bodies (copies of bodies owned by another subdomain) are searched like the
 //! others, but ghost–ghost pairs are not listed.
 //!
@@ -73,6 +81,11 @@ struct Grid {
     dims: [usize; 3],
     start: Vec<u32>,
     items: Vec<u32>,
+    /// What the distance test reads of each of `items`, in the same order: the
+    /// member's position and radius `[x, y, z, R]` (m). A query then streams the
+    /// cells' candidates from one array instead of gathering them from the body set
+    /// in storage order, which need not follow space.
+    points: Vec<[f64; 4]>,
     r_max: f64,
     /// Occupied cells of a hashed grid: key → range of `items`; `None` when dense.
     cells: Option<FastMap<u64, (u32, u32)>>,
@@ -92,7 +105,21 @@ impl Grid {
     /// when its bounding box holds at most `max(4N + 64, 2¹⁶)` cells; else dense at the
     /// coarser cell of about one member per cell over the box, when no cell then holds
     /// more than [`MAX_COARSE_OCCUPANCY`] members; else hashed at the contact cell.
-    fn build(members: &[u32], pos: &[Vector3<f64>], r_max: f64, skin: f64) -> Grid {
+    /// `point(m)` is what the distance test reads of member `m` ([`Grid::points`]).
+    fn build(
+        members: &[u32],
+        pos: &[Vector3<f64>],
+        r_max: f64,
+        skin: f64,
+        point: impl Fn(u32) -> [f64; 4],
+    ) -> Grid {
+        let mut grid = Grid::cells_of(members, pos, r_max, skin);
+        grid.points = grid.items.iter().map(|&m| point(m)).collect();
+        grid
+    }
+
+    /// The cells and their members of [`Grid::build`], without the points.
+    fn cells_of(members: &[u32], pos: &[Vector3<f64>], r_max: f64, skin: f64) -> Grid {
         let mut lo = Vector3::repeat(f64::INFINITY);
         let mut hi = Vector3::repeat(f64::NEG_INFINITY);
         for &m in members {
@@ -176,6 +203,7 @@ impl Grid {
             dims,
             start,
             items,
+            points: Vec::new(),
             r_max,
             cells: None,
         })
@@ -215,15 +243,16 @@ impl Grid {
             dims: [HASH_AXIS as usize; 3],
             start: Vec::new(),
             items: keyed.into_iter().map(|(_, m)| m).collect(),
+            points: Vec::new(),
             r_max,
             cells: Some(cells),
         }
     }
 
-    /// Calls `f(j)` for every member in the cells overlapping the cube of half-width
-    /// `reach` around `p`.
+    /// Calls `f(j, point_j)` for every member `j` in the cells overlapping the cube of
+    /// half-width `reach` around `p` (`point_j` from [`Grid::points`]).
     #[inline]
-    fn for_each_near(&self, p: &Vector3<f64>, reach: f64, mut f: impl FnMut(u32)) {
+    fn for_each_near(&self, p: &Vector3<f64>, reach: f64, mut f: impl FnMut(u32, &[f64; 4])) {
         let mut lo = [0usize; 3];
         let mut hi = [0usize; 3];
         for k in 0..3 {
@@ -245,8 +274,9 @@ impl Grid {
                     for x in lo[0]..=hi[0] {
                         if let Some(&(s, e)) = cells.get(&hash_key([x as i64, y as i64, z as i64]))
                         {
-                            for &j in &self.items[s as usize..e as usize] {
-                                f(j);
+                            let (s, e) = (s as usize, e as usize);
+                            for (&j, q) in self.items[s..e].iter().zip(&self.points[s..e]) {
+                                f(j, q);
                             }
                         }
                     }
@@ -259,8 +289,8 @@ impl Grid {
                 let row = (z * self.dims[1] + y) * self.dims[0];
                 let s = self.start[row + lo[0]] as usize;
                 let e = self.start[row + hi[0] + 1] as usize;
-                for &j in &self.items[s..e] {
-                    f(j);
+                for (&j, q) in self.items[s..e].iter().zip(&self.points[s..e]) {
+                    f(j, q);
                 }
             }
         }
@@ -285,27 +315,48 @@ pub fn body_pairs(
         r_max,
     } = classes(radius);
     let grids: Vec<Option<Grid>> = (0..MAX_CLASSES)
-        .map(|c| (!members[c].is_empty()).then(|| Grid::build(&members[c], pos, r_max[c], skin)))
+        .map(|c| {
+            (!members[c].is_empty()).then(|| {
+                Grid::build(&members[c], pos, r_max[c], skin, |m| {
+                    let (x, r) = (pos[m as usize], radius[m as usize]);
+                    [x.x, x.y, x.z, r]
+                })
+            })
+        })
         .collect();
     let mut pairs = per_body(n, |i, out| {
         let a = class[i] as usize;
         let (xi, ri, gi) = (pos[i], radius[i], flags[i].ghost);
         for (b, grid) in grids.iter().enumerate().skip(a) {
             let Some(grid) = grid else { continue };
-            grid.for_each_near(&xi, ri + grid.r_max + skin, |j| {
+            grid.for_each_near(&xi, ri + grid.r_max + skin, |j, q| {
                 let j = j as usize;
                 if (b == a && j <= i) || (gi && flags[j].ghost) {
                     return;
                 }
-                let cut = ri + radius[j] + skin;
-                if (pos[j] - xi).norm_squared() < cut * cut {
+                let cut = ri + q[3] + skin;
+                if (Vector3::new(q[0], q[1], q[2]) - xi).norm_squared() < cut * cut {
                     out.push([i.min(j) as u32, i.max(j) as u32]);
                 }
             });
         }
     });
-    pairs.par_sort_unstable();
+    sort_pairs(&mut pairs);
     pairs
+}
+
+/// Sorts `pairs` in lexicographic order, as the key `i·2³² + j`: one integer compare
+/// instead of two (the sort of the 56,000 pairs of the settled PA 0/16 bed was a
+/// sixth of its search as `[u32; 2]`, sampled).
+fn sort_pairs(pairs: &mut [[u32; 2]]) {
+    let mut keys: Vec<u64> = pairs
+        .iter()
+        .map(|&[i, j]| (u64::from(i) << 32) | u64::from(j))
+        .collect();
+    keys.par_sort_unstable();
+    for (p, k) in pairs.iter_mut().zip(&keys) {
+        *p = [(k >> 32) as u32, *k as u32];
+    }
 }
 
 /// Size classes of radius ratio 2: the class of each body, the members and the largest
@@ -402,7 +453,15 @@ pub fn periodic_body_pairs(
         .map(|c| {
             let mut all = members[c].clone();
             all.extend_from_slice(&image_members[c]);
-            (!all.is_empty()).then(|| Grid::build(&all, &grid_pos, r_max[c], skin))
+            (!all.is_empty()).then(|| {
+                // The test reads the body's own (unwrapped) position, as the
+                // minimum-image scan does.
+                Grid::build(&all, &grid_pos, r_max[c], skin, |g| {
+                    let j = origin[g as usize] as usize;
+                    let (x, r) = (pos[j], radius[j]);
+                    [x.x, x.y, x.z, r]
+                })
+            })
         })
         .collect();
     let mut pairs = per_body(n, |i, out| {
@@ -411,19 +470,23 @@ pub fn periodic_body_pairs(
         let gxi = grid_pos[i];
         for (b, grid) in grids.iter().enumerate().skip(a) {
             let Some(grid) = grid else { continue };
-            grid.for_each_near(&gxi, ri + grid.r_max + skin + margin, |g| {
+            grid.for_each_near(&gxi, ri + grid.r_max + skin + margin, |g, q| {
                 let j = origin[g as usize] as usize;
                 if j == i || (b == a && j < i) || (gi && flags[j].ghost) {
                     return;
                 }
-                let cut = ri + radius[j] + skin;
-                if domain.min_image(pos[j] - xi).norm_squared() < cut * cut {
+                let cut = ri + q[3] + skin;
+                if domain
+                    .min_image(Vector3::new(q[0], q[1], q[2]) - xi)
+                    .norm_squared()
+                    < cut * cut
+                {
                     out.push([i.min(j) as u32, i.max(j) as u32]);
                 }
             });
         }
     });
-    pairs.par_sort_unstable();
+    sort_pairs(&mut pairs);
     // Periods shorter than the limit may show a partner twice (itself and an image).
     pairs.dedup();
     pairs
@@ -692,10 +755,13 @@ mod tests {
         assert_eq!(got, brute(&pos, &radius, 0.1));
         assert!(got.contains(&[2000, 2001]));
         let members: Vec<u32> = (0..pos.len() as u32).collect();
-        let grid = Grid::build(&members, &pos, 0.25, 0.1);
+        let grid = Grid::build(&members, &pos, 0.25, 0.1, |m| {
+            let x = pos[m as usize];
+            [x.x, x.y, x.z, 0.25]
+        });
         assert!(grid.cells.is_some(), "a span of 10⁶ cells must be hashed");
         let mut visits = 0;
-        grid.for_each_near(&pos[0], 0.6, |_| visits += 1);
+        grid.for_each_near(&pos[0], 0.6, |_, _| visits += 1);
         // Density 2000/8000 per unit volume, 27 cells of 0.6³: about 1.5 expected.
         assert!(visits < 30, "{visits} members visited");
     }
@@ -717,7 +783,7 @@ mod tests {
         let radius = vec![0.05; pos.len()];
         let flags = vec![BodyFlags::default(); pos.len()];
         let members: Vec<u32> = (0..pos.len() as u32).collect();
-        let grid = Grid::build(&members, &pos, 0.05, 0.1);
+        let grid = Grid::cells_of(&members, &pos, 0.05, 0.1);
         assert!(grid.cells.is_none(), "a sparse set must stay dense");
         let cell = 1.0 / grid.inv_cell;
         // Coarse cell: ((100·100·20)/3040)^(1/3) with the extents a little under the
@@ -759,7 +825,7 @@ mod tests {
             .with_y(0.0, 60.0)
             .unwrap();
         let members: Vec<u32> = (0..pos.len() as u32).collect();
-        assert!(Grid::build(&members, &pos, 0.05, 0.1).cells.is_none());
+        assert!(Grid::cells_of(&members, &pos, 0.05, 0.1).cells.is_none());
         for skin in [0.0, 0.1] {
             let got = periodic_body_pairs(&d, &pos, &radius, &flags, skin);
             assert_eq!(got, brute_periodic(&d, &pos, &radius, skin), "skin {skin}");
