@@ -192,6 +192,47 @@ pub(crate) struct Retired {
     pub broke: BondBreak,
 }
 
+/// The indices of the `retired` records whose pairs `contacts` lists, in no set order.
+/// `by_records`: each record looks its two bodies up by id and its pair up in the
+/// (sorted) list, `O(R log P)`; else each listed pair looks its ids up in the records
+/// (sorted by key), `O(P log R)`. Both give the same set; the caller walks the shorter
+/// list, so a few retired bonds do not cost a pass over every listed pair at each build.
+pub(crate) fn restorable(
+    retired: &[Retired],
+    bodies: &BodySet,
+    contacts: &crate::contact::ContactList,
+    by_records: bool,
+) -> Vec<usize> {
+    use rayon::prelude::*;
+    if retired.is_empty() || contacts.pairs.is_empty() {
+        return Vec::new();
+    }
+    if by_records {
+        return retired
+            .par_iter()
+            .with_min_len(crate::split::len(crate::split::BONDS))
+            .enumerate()
+            .filter_map(|(r, rec)| {
+                let i = bodies.index_of(rec.key[0])?;
+                let j = bodies.index_of(rec.key[1])?;
+                let pair = [i.min(j) as u32, i.max(j) as u32];
+                contacts.pairs.binary_search(&pair).ok().map(|_| r)
+            })
+            .collect();
+    }
+    contacts
+        .pairs
+        .par_iter()
+        .with_min_len(crate::split::len(crate::split::CONTACTS))
+        .filter_map(|&[i, j]| {
+            let (a, b) = (bodies.id[i as usize], bodies.id[j as usize]);
+            retired
+                .binary_search_by_key(&[a.min(b), a.max(b)], |r| r.key)
+                .ok()
+        })
+        .collect()
+}
+
 /// Every bond of a run, intact or broken, with the step counters.
 ///
 /// **Retired bonds.** At each list build a broken bond that is armed (its pair has been
@@ -304,7 +345,8 @@ impl BondSet {
 
     /// Retires the broken, armed bonds whose pairs `contacts` (this build's list) does
     /// not hold, and restores the retired ones whose pairs it holds (the type's docs).
-    /// Returns whether the set changed. In parallel over the bonds and the listed pairs;
+    /// Returns whether the set changed. In parallel over the bonds, and over the shorter
+    /// of the retired records and the listed pairs ([`restorable`]);
     /// the records are applied in key order, so the result does not depend on the
     /// thread count.
     pub(crate) fn retire_and_restore(
@@ -328,22 +370,8 @@ impl BondSet {
             .with_min_len(min)
             .filter(|&k| !bonds[k].is_intact() && armed[k] && !listed(k))
             .collect();
-        let retired = &self.retired;
-        let mut restoring: Vec<usize> = if retired.is_empty() {
-            Vec::new()
-        } else {
-            contacts
-                .pairs
-                .par_iter()
-                .with_min_len(crate::split::len(crate::split::CONTACTS))
-                .filter_map(|&[i, j]| {
-                    let (a, b) = (bodies.id[i as usize], bodies.id[j as usize]);
-                    retired
-                        .binary_search_by_key(&[a.min(b), a.max(b)], |r| r.key)
-                        .ok()
-                })
-                .collect()
-        };
+        let by_records = self.retired.len() < contacts.pairs.len();
+        let mut restoring = restorable(&self.retired, bodies, contacts, by_records);
         if retiring.is_empty() && restoring.is_empty() {
             return false;
         }
@@ -753,4 +781,93 @@ pub(crate) fn strain_energy_of(s: &super::BondState, p: &BondProperties) -> f64 
         + s.shear_force().norm_squared() / (2.0 * st.shear)
         + s.twist_moment() * s.twist_moment() / (2.0 * st.twist)
         + s.bending_moment().norm_squared() / (2.0 * st.bending)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Retired, restorable};
+    use crate::bond::BondBreak;
+    use crate::contact::{Coefficients, ContactList, ContactState};
+    use crate::{BodyBuilder, Material, MaterialTable, World};
+    use nalgebra::{Point3, Vector3};
+
+    /// The two restore scans find the same records: 400 bodies whose ids are not their
+    /// indices (id `10_000 + 37·k mod 400`), a list of 1,200 pairs, and 300 records
+    /// keyed by ids, a third of them listed (in either id order of their bodies), the
+    /// others not listed or naming a body that is not in the set. Each scan is checked
+    /// against the records built to be found, with the work split into one-item pieces
+    /// as well, so that a scan that drops or duplicates a record or mixes ids and
+    /// indices fails.
+    #[test]
+    fn both_restore_scans_find_the_listed_records() {
+        let m = Material::new(1.0e6, 0.3, 2500.0).unwrap();
+        let mut w = World::new(MaterialTable::new(vec![m]).unwrap());
+        let n = 400u64;
+        let id = |k: u64| 10_000 + (37 * k) % n;
+        for k in 0..n {
+            let x = Point3::new(0.01 * k as f64, 0.0, 0.0);
+            w.add_body(BodyBuilder::sphere(0.001).position(x).id(id(k)))
+                .unwrap();
+        }
+        let b = w.bodies();
+        let mut pairs: Vec<[u32; 2]> = (0..n as u32)
+            .flat_map(|i| [1, 2, 5].map(|d| [i, (i + d) % n as u32]))
+            .map(|[i, j]| [i.min(j), i.max(j)])
+            .collect();
+        pairs.sort_unstable();
+        pairs.dedup();
+        let p = pairs.len();
+        let contacts = ContactList::from_ids(
+            pairs.clone(),
+            vec![0; p],
+            vec![Coefficients::default()],
+            vec![ContactState::default(); p],
+        );
+        let key = |i: u32, j: u32| {
+            let (a, c) = (b.id(i as usize), b.id(j as usize));
+            [a.min(c), a.max(c)]
+        };
+        let mut records: Vec<([u64; 2], bool)> = Vec::new();
+        for r in 0..300u32 {
+            let (i, j) = (r % n as u32, (r * 7 + 3) % n as u32);
+            if i == j {
+                continue;
+            }
+            let listed = pairs.binary_search(&[i.min(j), i.max(j)]).is_ok();
+            records.push((key(i, j), listed));
+            if r % 3 == 0 {
+                // One of the listed pairs, keyed with its ids in either order.
+                let [a, c] = pairs[(r as usize * 5) % p];
+                records.push((key(a, c), true));
+            }
+            if r % 10 == 0 {
+                records.push(([99_999, 100_000 + u64::from(r)], false));
+            }
+        }
+        records.sort_by_key(|r| r.0);
+        records.dedup_by_key(|r| r.0);
+        let retired: Vec<Retired> = records
+            .iter()
+            .map(|&(key, _)| Retired {
+                key,
+                normal: Vector3::z(),
+                broke: BondBreak::Tension,
+            })
+            .collect();
+        let want: Vec<usize> = (0..records.len()).filter(|&r| records[r].1).collect();
+        assert!(
+            want.len() > 80 && want.len() < records.len() - 80,
+            "{}",
+            want.len()
+        );
+        for divisor in [1, 1 << 20] {
+            crate::split::set_divisor(divisor);
+            for by_records in [true, false] {
+                let mut got = restorable(&retired, b, &contacts, by_records);
+                got.sort_unstable();
+                assert_eq!(got, want, "by_records {by_records}, divisor {divisor}");
+            }
+            crate::split::set_divisor(1);
+        }
+    }
 }
