@@ -12,6 +12,7 @@ pub fn cases() -> Vec<Case> {
     all.extend(cases::sampling::cases());
     all.extend(cases::em::cases());
     all.extend(cases::em3d::cases());
+    all.extend(cases::team7::cases());
     all.extend(cases::em2d::cases());
     all.extend(cases::dem::cases());
     all.extend(cases::bond::cases());

@@ -24,9 +24,10 @@ use fem_core::c64;
 use nalgebra::{Point3, Vector3};
 
 /// The winding path of a 3D coil: where its current flows and across which section.
-/// Both windings have a vertical axis through `center`; seen from +z the current runs
+/// Every winding has a vertical axis through `center`; seen from +z the current runs
 /// counter-clockwise for direction `+1`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum CoilPath {
     /// A circular winding of rectangular cross-section: `r1 < ρ < r2`, `z1 < z < z2`
     /// (ρ the distance from the axis), `t = φ̂`, `S = (r2 − r1)(z2 − z1)`.
@@ -52,6 +53,30 @@ pub enum CoilPath {
         half_x: f64,
         /// Half the opening along y, m (> 0).
         half_y: f64,
+        /// Width of the bars, m (> 0).
+        width: f64,
+        /// Bottom of the winding, m.
+        z1: f64,
+        /// Top of the winding, m (> z1).
+        z2: f64,
+    },
+    /// A racetrack: a rectangular frame whose corners are quarter annuli (the TEAM 7
+    /// coil; Fujiwara & Nakata 1990). The inner opening is `|x − cx| < half_x`,
+    /// `|y − cy| < half_y` with its corners rounded to `radius`; the bars are `width`
+    /// wide, so the outer corners have the radius `radius + width`, and they lie between
+    /// `z1` and `z2`; `S = width·(z2 − z1)`. In the straight bars `t` is the bar's
+    /// direction; in a corner it is the azimuthal `φ̂` about the corner's centre
+    /// `(cx ± (half_x − radius), cy ± (half_y − radius))`: uniform, divergence-free, and
+    /// tangential to every wall, including across the joins.
+    Racetrack {
+        /// Centre of the opening, m (its z is ignored).
+        center: Point3<f64>,
+        /// Half the opening along x, m (≥ radius).
+        half_x: f64,
+        /// Half the opening along y, m (≥ radius).
+        half_y: f64,
+        /// Radius of the opening's corners, m (> 0).
+        radius: f64,
         /// Width of the bars, m (> 0).
         width: f64,
         /// Bottom of the winding, m.
@@ -105,6 +130,31 @@ impl CoilPath {
                     "rectangular path half_x = {half_x}, half_y = {half_y}, width = {width}, z1 = {z1}, z2 = {z2}: needs positive sizes, z1 < z2, finite"
                 ),
             ),
+            CoilPath::Racetrack {
+                center,
+                half_x,
+                half_y,
+                radius,
+                width,
+                z1,
+                z2,
+            } => (
+                center.coords.iter().all(|v| v.is_finite())
+                    && radius.is_finite()
+                    && radius > 0.0
+                    && half_x.is_finite()
+                    && half_x >= radius
+                    && half_y.is_finite()
+                    && half_y >= radius
+                    && width.is_finite()
+                    && width > 0.0
+                    && z1.is_finite()
+                    && z2.is_finite()
+                    && z2 > z1,
+                format!(
+                    "racetrack path half_x = {half_x}, half_y = {half_y}, radius = {radius}, width = {width}, z1 = {z1}, z2 = {z2}: needs 0 < radius <= half_x, half_y, width > 0, z1 < z2, finite"
+                ),
+            ),
         };
         if ok { Ok(()) } else { Err(what) }
     }
@@ -112,7 +162,163 @@ impl CoilPath {
     pub fn cross_section(&self) -> f64 {
         match *self {
             CoilPath::Circular { r1, r2, z1, z2, .. } => (r2 - r1) * (z2 - z1),
-            CoilPath::Rectangular { width, z1, z2, .. } => width * (z2 - z1),
+            CoilPath::Rectangular { width, z1, z2, .. }
+            | CoilPath::Racetrack { width, z1, z2, .. } => width * (z2 - z1),
+        }
+    }
+    /// The winding's volume, m³ (its plan area times `z2 − z1`; a rounded rectangle of
+    /// half sides `a`, `b` and corner radius `r` has the area `4ab − (4 − π)r²`).
+    pub fn volume(&self) -> f64 {
+        use std::f64::consts::PI;
+        match *self {
+            CoilPath::Circular { r1, r2, z1, z2, .. } => PI * (r2 * r2 - r1 * r1) * (z2 - z1),
+            CoilPath::Rectangular {
+                half_x,
+                half_y,
+                width,
+                z1,
+                z2,
+                ..
+            } => {
+                let (a, b) = (half_x + width, half_y + width);
+                4.0 * (a * b - half_x * half_y) * (z2 - z1)
+            }
+            CoilPath::Racetrack {
+                half_x,
+                half_y,
+                radius,
+                width,
+                z1,
+                z2,
+                ..
+            } => {
+                let rounded = |a: f64, b: f64, r: f64| 4.0 * a * b - (4.0 - PI) * r * r;
+                let outer = rounded(half_x + width, half_y + width, radius + width);
+                (outer - rounded(half_x, half_y, radius)) * (z2 - z1)
+            }
+        }
+    }
+    /// The axis-aligned box `(lo, hi)` that holds the winding, m.
+    pub fn bounding_box(&self) -> (Point3<f64>, Point3<f64>) {
+        let (c, ax, ay, z1, z2) = match *self {
+            CoilPath::Circular {
+                center, r2, z1, z2, ..
+            } => (center, r2, r2, z1, z2),
+            CoilPath::Rectangular {
+                center,
+                half_x,
+                half_y,
+                width,
+                z1,
+                z2,
+            }
+            | CoilPath::Racetrack {
+                center,
+                half_x,
+                half_y,
+                width,
+                z1,
+                z2,
+                ..
+            } => (center, half_x + width, half_y + width, z1, z2),
+        };
+        (
+            Point3::new(c.x - ax, c.y - ay, z1),
+            Point3::new(c.x + ax, c.y + ay, z2),
+        )
+    }
+    /// A signed distance to the winding's walls, m: negative inside (exactly minus the
+    /// distance to the nearest wall), positive outside and there never more than the
+    /// true distance (exact except near the concave edges of the opening), so that a
+    /// ball of radius `ρ` about `x` lies wholly outside when the value exceeds `ρ` and
+    /// wholly inside when it is below `−ρ`. Built from the exact distances of the
+    /// plan's shapes (annulus, box, rounded box: `|max(q, 0)| + min(max(q_x, q_y), 0)
+    /// − r` with `q = (|u| − a + r, |v| − b + r)`), their intersection as the maximum,
+    /// and the extrusion between `z1` and `z2`.
+    pub fn signed_distance(&self, x: &Point3<f64>) -> f64 {
+        // a box of half sides a, b with corners rounded to r (r = 0: sharp)
+        let rounded = |u: f64, v: f64, a: f64, b: f64, r: f64| {
+            let (qx, qy) = (u.abs() - a + r, v.abs() - b + r);
+            qx.max(0.0).hypot(qy.max(0.0)) + qx.max(qy).min(0.0) - r
+        };
+        let (lo, hi) = self.bounding_box();
+        let plan = match *self {
+            CoilPath::Circular { center, r1, r2, .. } => {
+                let rho = (x.x - center.x).hypot(x.y - center.y);
+                (r1 - rho).max(rho - r2)
+            }
+            CoilPath::Rectangular {
+                center,
+                half_x,
+                half_y,
+                width,
+                ..
+            } => {
+                let (u, v) = (x.x - center.x, x.y - center.y);
+                let outer = rounded(u, v, half_x + width, half_y + width, 0.0);
+                outer.max(-rounded(u, v, half_x, half_y, 0.0))
+            }
+            CoilPath::Racetrack {
+                center,
+                half_x,
+                half_y,
+                radius,
+                width,
+                ..
+            } => {
+                let (u, v) = (x.x - center.x, x.y - center.y);
+                let outer = rounded(u, v, half_x + width, half_y + width, radius + width);
+                outer.max(-rounded(u, v, half_x, half_y, radius))
+            }
+        };
+        let dz = (lo.z - x.z).max(x.z - hi.z);
+        if plan <= 0.0 && dz <= 0.0 {
+            plan.max(dz)
+        } else {
+            plan.max(0.0).hypot(dz.max(0.0))
+        }
+    }
+    /// Whether `x` lies inside the winding (walls included), where the coil's current
+    /// flows.
+    pub fn contains(&self, x: &Point3<f64>) -> bool {
+        let (lo, hi) = self.bounding_box();
+        if x.z < lo.z || x.z > hi.z {
+            return false;
+        }
+        match *self {
+            CoilPath::Circular { center, r1, r2, .. } => {
+                let rho = (x.x - center.x).hypot(x.y - center.y);
+                (r1..=r2).contains(&rho)
+            }
+            CoilPath::Rectangular {
+                center,
+                half_x,
+                half_y,
+                width,
+                ..
+            } => {
+                let (u, v) = ((x.x - center.x).abs(), (x.y - center.y).abs());
+                u <= half_x + width && v <= half_y + width && (u >= half_x || v >= half_y)
+            }
+            CoilPath::Racetrack {
+                center,
+                half_x,
+                half_y,
+                radius,
+                width,
+                ..
+            } => {
+                let (u, v) = ((x.x - center.x).abs(), (x.y - center.y).abs());
+                let (a, b) = (half_x - radius, half_y - radius);
+                if u <= a {
+                    (half_y..=half_y + width).contains(&v)
+                } else if v <= b {
+                    (half_x..=half_x + width).contains(&u)
+                } else {
+                    let rho = (u - a).hypot(v - b);
+                    (radius..=radius + width).contains(&rho)
+                }
+            }
         }
     }
     /// The unit current direction `t(x)` at `x` (for direction +1).
@@ -142,6 +348,26 @@ impl CoilPath {
                     Vector3::new(if v < 0.0 { 1.0 } else { -1.0 }, 0.0, 0.0)
                 } else {
                     Vector3::new(0.0, if u > 0.0 { 1.0 } else { -1.0 }, 0.0)
+                }
+            }
+            CoilPath::Racetrack {
+                center,
+                half_x,
+                half_y,
+                radius,
+                ..
+            } => {
+                let (u, v) = (x.x - center.x, x.y - center.y);
+                let (a, b) = (half_x - radius, half_y - radius);
+                if u.abs() <= a {
+                    Vector3::new(if v < 0.0 { 1.0 } else { -1.0 }, 0.0, 0.0)
+                } else if v.abs() <= b {
+                    Vector3::new(0.0, if u > 0.0 { 1.0 } else { -1.0 }, 0.0)
+                } else {
+                    // φ̂ about the corner's centre
+                    let (du, dv) = (u - a.copysign(u), v - b.copysign(v));
+                    let rho = du.hypot(dv);
+                    Vector3::new(-dv / rho, du / rho, 0.0)
                 }
             }
         }
@@ -178,7 +404,9 @@ impl Coil {
             reason,
         };
         if sections.is_empty() {
-            return Err(bad("has no sections".into()));
+            return Err(bad(
+                "has no sections (a 3D winding that is not meshed: Coil::unmeshed)".into(),
+            ));
         }
         for (i, &(r, d)) in sections.iter().enumerate() {
             if d != 1.0 && d != -1.0 {
@@ -190,13 +418,7 @@ impl Coil {
                 return Err(bad(format!("region {r} is listed twice")));
             }
         }
-        if !(turns.is_finite() && turns > 0.0) {
-            return Err(bad(format!("turns = {turns} must be finite and > 0")));
-        }
-        let (Drive::Current(v) | Drive::Voltage(v)) = drive;
-        if !(v.re.is_finite() && v.im.is_finite()) {
-            return Err(bad("drive amplitude is not finite".into()));
-        }
+        check_turns_and_drive(name, turns, drive)?;
         Ok(Coil {
             name: name.to_owned(),
             sections: sections.to_vec(),
@@ -205,6 +427,33 @@ impl Coil {
             resistance: 0.0,
             path: None,
         })
+    }
+    /// A 3D coil whose winding is *not* a region of the mesh: its current density
+    /// `J = (N I/S) t(x)` inside the winding of `path` ([`CoilPath::contains`]) and zero
+    /// outside is integrated against the edge basis on every cell the winding crosses,
+    /// by the adaptive subdivided rule of [`crate::three_d::WINDING_MAX_LEVEL`]. The
+    /// Galerkin solution sees the current only through that load, so the coil needs no
+    /// conforming mesh (it can be moved or reshaped on the same mesh) at the cost of
+    /// the rule's error where the winding's walls cut cells, measured in the TEAM 7
+    /// case (`em-team7`). The cells it crosses must be non-conducting (air); the
+    /// direction is the path's (counter-clockwise from +z; reverse it with a negative
+    /// current).
+    pub fn unmeshed(name: &str, path: CoilPath, turns: f64, drive: Drive) -> Result<Coil> {
+        check_turns_and_drive(name, turns, drive)?;
+        Coil {
+            name: name.to_owned(),
+            sections: Vec::new(),
+            turns,
+            drive,
+            resistance: 0.0,
+            path: None,
+        }
+        .with_path(path)
+    }
+    /// Whether the winding is integrated over the cells it crosses ([`Coil::unmeshed`])
+    /// rather than carried by mesh regions.
+    pub fn is_unmeshed(&self) -> bool {
+        self.sections.is_empty()
     }
     /// The same coil with a winding resistance `r` ≥ 0 (Ω; Ω/m in 2D planar) added to
     /// its self-impedance (a stranded coil has no eddy loss of its own in the model).
@@ -236,7 +485,7 @@ impl Coil {
     pub fn name(&self) -> &str {
         &self.name
     }
-    /// The sections `(region, direction)`.
+    /// The sections `(region, direction)` (none for [`Coil::unmeshed`]).
     pub fn sections(&self) -> &[(u32, f64)] {
         &self.sections
     }
@@ -248,6 +497,21 @@ impl Coil {
     pub fn drive(&self) -> Drive {
         self.drive
     }
+}
+
+fn check_turns_and_drive(name: &str, turns: f64, drive: Drive) -> Result<()> {
+    let bad = |reason: String| EmError::InvalidCoil {
+        coil: name.to_owned(),
+        reason,
+    };
+    if !(turns.is_finite() && turns > 0.0) {
+        return Err(bad(format!("turns = {turns} must be finite and > 0")));
+    }
+    let (Drive::Current(v) | Drive::Voltage(v)) = drive;
+    if !(v.re.is_finite() && v.im.is_finite()) {
+        return Err(bad("drive amplitude is not finite".into()));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

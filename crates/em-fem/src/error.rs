@@ -145,6 +145,14 @@ pub enum EmWarning {
         /// The smallest cell size (longest edge) in the region, m.
         element_size: f64,
     },
+    /// The mesh holds less than 99 % of an unmeshed winding's volume
+    /// ([`crate::Coil::unmeshed`]): part of its current is missing from the source.
+    WindingOutsideMesh {
+        /// The coil's name.
+        coil: String,
+        /// The fraction of the winding's volume inside the mesh.
+        fraction: f64,
+    },
 }
 
 impl std::fmt::Display for EmWarning {
@@ -158,6 +166,11 @@ impl std::fmt::Display for EmWarning {
                 f,
                 "skin depth unresolved in region {region}: δ = {skin_depth:.3e} m, smallest element {element_size:.3e} m ({:.0}× δ)",
                 element_size / skin_depth
+            ),
+            EmWarning::WindingOutsideMesh { coil, fraction } => write!(
+                f,
+                "coil `{coil}`: the mesh holds only {:.2} % of the unmeshed winding's volume",
+                100.0 * fraction
             ),
         }
     }

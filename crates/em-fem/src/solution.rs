@@ -529,7 +529,8 @@ fn centroid(d: usize) -> [f64; 3] {
     }
 }
 
-/// Per cell, the coil and its nominal source per ampere `±(N/S) t(centroid)` (3D).
+/// Per cell, the coil and its nominal source per ampere `±(N/S) t(centroid)` (3D; for
+/// an unmeshed winding, the cells whose centroid it contains).
 fn source_directions(p: &EddyProblem) -> Vec<Option<(usize, Vector3<f64>)>> {
     let mesh = p.space.mesh();
     if p.edge.is_none() {
@@ -537,15 +538,22 @@ fn source_directions(p: &EddyProblem) -> Vec<Option<(usize, Vector3<f64>)>> {
     }
     (0..mesh.n_cells())
         .map(|c| {
-            let (k, j) = p.cell_coil[c]?;
-            let path = p.coils[k].path?;
             let v = mesh.cell(c);
             let g = Point3::from(
                 v.iter()
                     .fold(Vector3::zeros(), |s, &n| s + mesh.nodes()[n].coords)
                     / v.len() as f64,
             );
-            Some((k, path.direction(&g) * j))
+            if let Some((k, j)) = p.cell_coil[c] {
+                let path = p.coils[k].path?;
+                return Some((k, path.direction(&g) * j));
+            }
+            p.coils.iter().enumerate().find_map(|(k, coil)| {
+                let path = coil
+                    .path
+                    .filter(|path| coil.is_unmeshed() && path.contains(&g))?;
+                Some((k, path.direction(&g) * (coil.turns / path.cross_section())))
+            })
         })
         .collect()
 }

@@ -840,3 +840,224 @@ fn two_d_ldlt_agrees_with_the_lu_and_budgets_by_its_own_size() {
         }
     }
 }
+
+// ---- unmeshed windings ---------------------------------------------------------------
+
+/// A box of uniform cubes of side `h` around the origin, air everywhere, with a slab of
+/// σ = 1e4 S/m below z = −0.04 (region `SLAB`); every face gets n × A = 0.
+fn winding_box(h: f64) -> Arc<Mesh> {
+    let n = |a: f64, b: f64| ((b - a) / h).round() as usize;
+    let mut m = generate::cuboid(
+        [-0.15, -0.15, -0.1],
+        [0.15, 0.15, 0.125],
+        [n(-0.15, 0.15), n(-0.15, 0.15), n(-0.1, 0.125)],
+        None,
+    )
+    .unwrap();
+    m.retag_regions(|c, _| if c.z < -0.04 { SLAB } else { AIR });
+    Arc::new(m)
+}
+
+fn winding_builder(path: CoilPath) -> Result<EddyProblemBuilder> {
+    let coil = Coil::unmeshed("w", path, 1.0, one())?;
+    let mut b = EddyProblemBuilder::new(Formulation::ThreeD)
+        .frequency(1e3)
+        .material(AIR, Material::air())
+        .material(SLAB, Material::new(1.0e4, 1.0).unwrap())
+        .coil(coil);
+    for tag in 1..=6 {
+        b = b.dirichlet(tag, c64::new(0.0, 0.0));
+    }
+    Ok(b)
+}
+
+fn racetrack() -> CoilPath {
+    // walls and ends off the grid planes of `winding_box`, so the subdivided rule works
+    CoilPath::Racetrack {
+        center: Point3::new(0.01, -0.005, 0.0),
+        half_x: 0.05,
+        half_y: 0.03,
+        radius: 0.02,
+        width: 0.015,
+        z1: 0.003,
+        z2: 0.021,
+    }
+}
+
+/// `½ ∫ (x × J)_z dV` per ampere-turn (m²: the winding's magnetic moment per A, the
+/// enclosed area of a thin loop), in closed form: with `t` the path's direction,
+/// `S = w·(z2 − z1)` and the plan integral `P = ∫ (x × t)_z dA`, `M = P/(2w)`.
+/// Racetrack (straight half-lengths `a = half_x − r`, `b = half_y − r`): the bars give
+/// `2a((h_y + w)² − h_y²) + 2b((h_x + w)² − h_x²)`, each quarter-annulus corner
+/// `(a + b)((r + w)² − r²)/2 + (π/2)((r + w)³ − r³)/3`; a circle `2π(r₂³ − r₁³)/3`.
+fn moment(path: &CoilPath) -> f64 {
+    use std::f64::consts::PI;
+    match *path {
+        CoilPath::Racetrack {
+            half_x,
+            half_y,
+            radius: r,
+            width: w,
+            ..
+        } => {
+            let (a, b) = (half_x - r, half_y - r);
+            let bars = 2.0 * a * ((half_y + w).powi(2) - half_y.powi(2))
+                + 2.0 * b * ((half_x + w).powi(2) - half_x.powi(2));
+            let corner = (a + b) * ((r + w).powi(2) - r * r) / 2.0
+                + PI / 2.0 * ((r + w).powi(3) - r.powi(3)) / 3.0;
+            (bars + 4.0 * corner) / (2.0 * w)
+        }
+        CoilPath::Circular { r1, r2, .. } => {
+            2.0 * PI * (r2.powi(3) - r1.powi(3)) / 3.0 / (2.0 * (r2 - r1))
+        }
+        _ => unreachable!("the tests use racetracks and circles"),
+    }
+}
+
+#[test]
+fn an_unmeshed_winding_has_the_moment_and_volume_of_its_path() {
+    // The lowest-order edge element reproduces v = ½ ẑ × (x − c) exactly, so the
+    // interpolant's DOFs against the load give ∫ J·v = ½ ∫ (x × J)_z, the moment: the
+    // closed form above, up to the subdivided rule's error on the cells the walls cut.
+    // The projection keeps it (v is divergence-free and φ vanishes on the box), and
+    // leaves a discretely divergence-free load.
+    let mesh = winding_box(0.0125);
+    let circle = CoilPath::Circular {
+        center: Point3::new(-0.012, 0.007, 0.0),
+        r1: 0.031,
+        r2: 0.052,
+        z1: 0.004,
+        z2: 0.017,
+    };
+    for path in [racetrack(), circle] {
+        let p = winding_builder(path).unwrap().build(mesh.clone()).unwrap();
+        assert!(p.warnings().is_empty(), "{:?}", p.warnings());
+        let edge = p.edge_space().unwrap();
+        let c = match path {
+            CoilPath::Racetrack { center, .. } | CoilPath::Circular { center, .. } => center,
+            _ => unreachable!(),
+        };
+        let v = edge.interpolate(|x| nalgebra::Vector3::new(-(x.y - c.y), x.x - c.x, 0.0) * 0.5);
+        let m: f64 = v.iter().zip(&p.rhs[0]).map(|(a, b)| a * b).sum();
+        let exact = moment(&path);
+        // the adaptive rule resolves plane walls exactly and the rims (where two walls
+        // meet) and curved walls to second order in the leaves' size h/32: measured
+        // 4e-4 of the volume here, falling about fourfold per level; 1e-3 still fails a
+        // winding with one wall moved by 1 % of its width (about 5e-3 of the volume)
+        let tol = 1e-3;
+        assert!(
+            (m - exact).abs() < tol * exact,
+            "{path:?}: moment {m} vs {exact}"
+        );
+        assert!(
+            p.source_divergence()[0].1 < 1e-12,
+            "{:?}",
+            p.source_divergence()
+        );
+    }
+}
+
+#[test]
+fn an_unmeshed_winding_is_refused_in_a_conductor_and_outside_the_mesh() {
+    let mesh = winding_box(0.0125);
+    let at = |z1: f64, cx: f64| CoilPath::Circular {
+        center: Point3::new(cx, 0.0, 0.0),
+        r1: 0.02,
+        r2: 0.04,
+        z1,
+        z2: z1 + 0.01,
+    };
+    // reaching into the slab (z < −0.04)
+    let e = winding_builder(at(-0.045, 0.0))
+        .unwrap()
+        .build(mesh.clone())
+        .unwrap_err();
+    assert!(e.to_string().contains("conducts"), "{e}");
+    // wholly outside the box
+    let e = winding_builder(at(0.0, 0.5))
+        .unwrap()
+        .build(mesh.clone())
+        .unwrap_err();
+    assert!(e.to_string().contains("outside the mesh"), "{e}");
+    // centred on the face x = 0.15: half of it is in the mesh, and the warning says so
+    let p = winding_builder(at(0.0, 0.15))
+        .unwrap()
+        .build(mesh.clone())
+        .unwrap();
+    match p.warnings() {
+        [EmWarning::WindingOutsideMesh { coil, fraction }] => {
+            assert_eq!(coil, "w");
+            // the same rule's error as for a whole winding (4e-4; see above)
+            assert!((fraction - 0.5).abs() < 1e-3, "{fraction}");
+        }
+        w => panic!("expected one WindingOutsideMesh warning, got {w:?}"),
+    }
+    // 2D has no winding paths
+    let e = EddyProblemBuilder::new(Formulation::Planar)
+        .frequency(1e3)
+        .material(AIR, Material::air())
+        .coil(Coil::unmeshed("w", at(0.0, 0.0), 1.0, one()).unwrap())
+        .dirichlet(1, c64::new(0.0, 0.0))
+        .build(pair_mesh(0.02))
+        .unwrap_err();
+    assert!(e.to_string().contains("3D"), "{e}");
+}
+
+#[test]
+fn the_racetrack_current_is_continuous_tangential_and_inside_its_walls() {
+    let p = racetrack();
+    let (cx, cy) = (0.01, -0.005);
+    let (hx, hy, r, w) = (0.05, 0.03, 0.02, 0.015);
+    let (a, b) = (hx - r, hy - r);
+    // mid-height of the winding (0.003–0.021): the arcs are nearer than its ends
+    let z = 0.012;
+    // across the joins of bars and corners the direction is continuous
+    for (u, v) in [(a, hy + w / 2.0), (hx + w / 2.0, b), (-a, -hy - w / 2.0)] {
+        let (u, v): (f64, f64) = (u, v);
+        let e = 1e-9;
+        let before = p.direction(&Point3::new(cx + u - e * u.signum(), cy + v, z));
+        let after = p.direction(&Point3::new(cx + u + e * u.signum(), cy + v, z));
+        assert!((before - after).norm() < 1e-6, "join at ({u}, {v})");
+    }
+    // in a corner it is azimuthal about the corner's centre: tangential to both arcs
+    for k in 0..=8 {
+        let th = std::f64::consts::FRAC_PI_2 * k as f64 / 8.0;
+        let e = 1e-9;
+        for (rho, inside) in [
+            (r - e, false),
+            (r + e, true),
+            (r + w / 2.0, true),
+            (r + w - e, true),
+            (r + w + e, false),
+        ] {
+            let x = Point3::new(cx + a + rho * th.cos(), cy + b + rho * th.sin(), z);
+            let n = nalgebra::Vector3::new(th.cos(), th.sin(), 0.0);
+            let t = p.direction(&x);
+            assert!(t.dot(&n).abs() < 1e-12 && (t.norm() - 1.0).abs() < 1e-12);
+            assert_eq!(p.contains(&x), inside, "rho = {rho} at {th} rad");
+            // the distance to the nearer arc
+            let d = (r - rho).max(rho - r - w);
+            assert!((p.signed_distance(&x) - d).abs() < 1e-12, "rho = {rho}");
+        }
+    }
+    // counter-clockwise from +z: +x along the bottom bar, +y along the right bar
+    assert_eq!(p.direction(&Point3::new(cx, cy - hy - w / 2.0, z)).x, 1.0);
+    assert_eq!(p.direction(&Point3::new(cx + hx + w / 2.0, cy, z)).y, 1.0);
+    // the signed distance: −w/2 mid-bar, the height above the top, the gap to the
+    // opening's wall, and 1-Lipschitz along a line through the winding
+    let mid = Point3::new(cx, cy + hy + w / 2.0, z);
+    assert!((p.signed_distance(&mid) + w / 2.0).abs() < 1e-12);
+    assert!((p.signed_distance(&Point3::new(cx, cy + hy + w / 2.0, 0.031)) - 0.01).abs() < 1e-12);
+    assert!((p.signed_distance(&Point3::new(cx, cy, z)) - hy).abs() < 1e-12);
+    let line = |s: f64| Point3::new(cx - 0.1 + 0.2 * s, cy - 0.07 + 0.13 * s, 0.0 + 0.03 * s);
+    let ds = 1e-3;
+    for k in 0..1000 {
+        let (x, y) = (line(k as f64 * ds), line((k + 1) as f64 * ds));
+        let (fx, fy) = (p.signed_distance(&x), p.signed_distance(&y));
+        assert!(
+            (fx - fy).abs() <= (x - y).norm() * (1.0 + 1e-12),
+            "at step {k}"
+        );
+        assert_eq!(fx <= 0.0, p.contains(&x), "at step {k}");
+    }
+}

@@ -14,4 +14,5 @@ pub mod mortar;
 pub mod pack;
 pub mod periodic;
 pub mod sampling;
+pub mod team7;
 pub mod wall;
