@@ -86,6 +86,24 @@ pub enum CoilPath {
     },
 }
 
+/// A winding's plan (see [`CoilPath::plan`]).
+enum Plan {
+    /// `r1 ≤ ρ ≤ r2` about `center`.
+    Annulus {
+        center: Point3<f64>,
+        r1: f64,
+        r2: f64,
+    },
+    /// A frame of bars `width` wide round the opening of half sides `half`, whose
+    /// inner and outer corners are rounded to `radii` (0: sharp).
+    Frame {
+        center: Point3<f64>,
+        half: [f64; 2],
+        radii: [f64; 2],
+        width: f64,
+    },
+}
+
 impl CoilPath {
     fn check(&self) -> std::result::Result<(), String> {
         let (ok, what) = match *self {
@@ -170,57 +188,80 @@ impl CoilPath {
     /// half sides `a`, `b` and corner radius `r` has the area `4ab − (4 − π)r²`).
     pub fn volume(&self) -> f64 {
         use std::f64::consts::PI;
+        let (plan, z1, z2) = self.plan();
+        let area = match plan {
+            Plan::Annulus { r1, r2, .. } => PI * (r2 * r2 - r1 * r1),
+            Plan::Frame {
+                half: [a, b],
+                radii: [r_in, r_out],
+                width: w,
+                ..
+            } => {
+                let rounded = |a: f64, b: f64, r: f64| 4.0 * a * b - (4.0 - PI) * r * r;
+                rounded(a + w, b + w, r_out) - rounded(a, b, r_in)
+            }
+        };
+        area * (z2 - z1)
+    }
+    /// The plan of the winding and its z range: the one place that unpacks the
+    /// variants for the geometric queries below.
+    fn plan(&self) -> (Plan, f64, f64) {
         match *self {
-            CoilPath::Circular { r1, r2, z1, z2, .. } => PI * (r2 * r2 - r1 * r1) * (z2 - z1),
+            CoilPath::Circular {
+                center,
+                r1,
+                r2,
+                z1,
+                z2,
+            } => (Plan::Annulus { center, r1, r2 }, z1, z2),
             CoilPath::Rectangular {
+                center,
                 half_x,
                 half_y,
                 width,
                 z1,
                 z2,
-                ..
-            } => {
-                let (a, b) = (half_x + width, half_y + width);
-                4.0 * (a * b - half_x * half_y) * (z2 - z1)
-            }
+            } => (
+                Plan::Frame {
+                    center,
+                    half: [half_x, half_y],
+                    radii: [0.0, 0.0],
+                    width,
+                },
+                z1,
+                z2,
+            ),
             CoilPath::Racetrack {
+                center,
                 half_x,
                 half_y,
                 radius,
                 width,
                 z1,
                 z2,
-                ..
-            } => {
-                let rounded = |a: f64, b: f64, r: f64| 4.0 * a * b - (4.0 - PI) * r * r;
-                let outer = rounded(half_x + width, half_y + width, radius + width);
-                (outer - rounded(half_x, half_y, radius)) * (z2 - z1)
-            }
+            } => (
+                Plan::Frame {
+                    center,
+                    half: [half_x, half_y],
+                    radii: [radius, radius + width],
+                    width,
+                },
+                z1,
+                z2,
+            ),
         }
     }
     /// The axis-aligned box `(lo, hi)` that holds the winding, m.
     pub fn bounding_box(&self) -> (Point3<f64>, Point3<f64>) {
-        let (c, ax, ay, z1, z2) = match *self {
-            CoilPath::Circular {
-                center, r2, z1, z2, ..
-            } => (center, r2, r2, z1, z2),
-            CoilPath::Rectangular {
+        let (plan, z1, z2) = self.plan();
+        let (c, ax, ay) = match plan {
+            Plan::Annulus { center, r2, .. } => (center, r2, r2),
+            Plan::Frame {
                 center,
-                half_x,
-                half_y,
+                half,
                 width,
-                z1,
-                z2,
-            }
-            | CoilPath::Racetrack {
-                center,
-                half_x,
-                half_y,
-                width,
-                z1,
-                z2,
                 ..
-            } => (center, half_x + width, half_y + width, z1, z2),
+            } => (center, half[0] + width, half[1] + width),
         };
         (
             Point3::new(c.x - ax, c.y - ay, z1),
@@ -241,37 +282,24 @@ impl CoilPath {
             let (qx, qy) = (u.abs() - a + r, v.abs() - b + r);
             qx.max(0.0).hypot(qy.max(0.0)) + qx.max(qy).min(0.0) - r
         };
-        let (lo, hi) = self.bounding_box();
-        let plan = match *self {
-            CoilPath::Circular { center, r1, r2, .. } => {
+        let (plan, z1, z2) = self.plan();
+        let plan = match plan {
+            Plan::Annulus { center, r1, r2 } => {
                 let rho = (x.x - center.x).hypot(x.y - center.y);
                 (r1 - rho).max(rho - r2)
             }
-            CoilPath::Rectangular {
+            Plan::Frame {
                 center,
-                half_x,
-                half_y,
+                half: [a, b],
+                radii: [r_in, r_out],
                 width,
-                ..
             } => {
                 let (u, v) = (x.x - center.x, x.y - center.y);
-                let outer = rounded(u, v, half_x + width, half_y + width, 0.0);
-                outer.max(-rounded(u, v, half_x, half_y, 0.0))
-            }
-            CoilPath::Racetrack {
-                center,
-                half_x,
-                half_y,
-                radius,
-                width,
-                ..
-            } => {
-                let (u, v) = (x.x - center.x, x.y - center.y);
-                let outer = rounded(u, v, half_x + width, half_y + width, radius + width);
-                outer.max(-rounded(u, v, half_x, half_y, radius))
+                let outer = rounded(u, v, a + width, b + width, r_out);
+                outer.max(-rounded(u, v, a, b, r_in))
             }
         };
-        let dz = (lo.z - x.z).max(x.z - hi.z);
+        let dz = (z1 - x.z).max(x.z - z2);
         if plan <= 0.0 && dz <= 0.0 {
             plan.max(dz)
         } else {
@@ -281,45 +309,7 @@ impl CoilPath {
     /// Whether `x` lies inside the winding (walls included), where the coil's current
     /// flows.
     pub fn contains(&self, x: &Point3<f64>) -> bool {
-        let (lo, hi) = self.bounding_box();
-        if x.z < lo.z || x.z > hi.z {
-            return false;
-        }
-        match *self {
-            CoilPath::Circular { center, r1, r2, .. } => {
-                let rho = (x.x - center.x).hypot(x.y - center.y);
-                (r1..=r2).contains(&rho)
-            }
-            CoilPath::Rectangular {
-                center,
-                half_x,
-                half_y,
-                width,
-                ..
-            } => {
-                let (u, v) = ((x.x - center.x).abs(), (x.y - center.y).abs());
-                u <= half_x + width && v <= half_y + width && (u >= half_x || v >= half_y)
-            }
-            CoilPath::Racetrack {
-                center,
-                half_x,
-                half_y,
-                radius,
-                width,
-                ..
-            } => {
-                let (u, v) = ((x.x - center.x).abs(), (x.y - center.y).abs());
-                let (a, b) = (half_x - radius, half_y - radius);
-                if u <= a {
-                    (half_y..=half_y + width).contains(&v)
-                } else if v <= b {
-                    (half_x..=half_x + width).contains(&u)
-                } else {
-                    let rho = (u - a).hypot(v - b);
-                    (radius..=radius + width).contains(&rho)
-                }
-            }
-        }
+        self.signed_distance(x) <= 0.0
     }
     /// The unit current direction `t(x)` at `x` (for direction +1).
     pub fn direction(&self, x: &Point3<f64>) -> Vector3<f64> {

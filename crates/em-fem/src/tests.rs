@@ -907,10 +907,21 @@ fn moment(path: &CoilPath) -> f64 {
                 + PI / 2.0 * ((r + w).powi(3) - r.powi(3)) / 3.0;
             (bars + 4.0 * corner) / (2.0 * w)
         }
+        CoilPath::Rectangular {
+            half_x: a,
+            half_y: b,
+            width: w,
+            ..
+        } => {
+            // the bars span the opening's sides; each corner square is split by the
+            // mitre into a horizontal (t = ∓x̂, (x × t)_z = |y|) and a vertical half
+            let bars = 2.0 * a * ((b + w).powi(2) - b * b) + 2.0 * b * ((a + w).powi(2) - a * a);
+            let corner = w * w / 2.0 * (a + b) + 2.0 * w.powi(3) / 3.0;
+            (bars + 4.0 * corner) / (2.0 * w)
+        }
         CoilPath::Circular { r1, r2, .. } => {
             2.0 * PI * (r2.powi(3) - r1.powi(3)) / 3.0 / (2.0 * (r2 - r1))
         }
-        _ => unreachable!("the tests use racetracks and circles"),
     }
 }
 
@@ -929,13 +940,22 @@ fn an_unmeshed_winding_has_the_moment_and_volume_of_its_path() {
         z1: 0.004,
         z2: 0.017,
     };
-    for path in [racetrack(), circle] {
+    let frame = CoilPath::Rectangular {
+        center: Point3::new(0.004, -0.009, 0.0),
+        half_x: 0.043,
+        half_y: 0.027,
+        width: 0.016,
+        z1: 0.002,
+        z2: 0.019,
+    };
+    for path in [racetrack(), circle, frame] {
         let p = winding_builder(path).unwrap().build(mesh.clone()).unwrap();
         assert!(p.warnings().is_empty(), "{:?}", p.warnings());
         let edge = p.edge_space().unwrap();
         let c = match path {
-            CoilPath::Racetrack { center, .. } | CoilPath::Circular { center, .. } => center,
-            _ => unreachable!(),
+            CoilPath::Racetrack { center, .. }
+            | CoilPath::Circular { center, .. }
+            | CoilPath::Rectangular { center, .. } => center,
         };
         let v = edge.interpolate(|x| nalgebra::Vector3::new(-(x.y - c.y), x.x - c.x, 0.0) * 0.5);
         let m: f64 = v.iter().zip(&p.rhs[0]).map(|(a, b)| a * b).sum();
