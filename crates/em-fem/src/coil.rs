@@ -106,75 +106,51 @@ enum Plan {
 
 impl CoilPath {
     fn check(&self) -> std::result::Result<(), String> {
-        let (ok, what) = match *self {
-            CoilPath::Circular {
-                center,
-                r1,
-                r2,
-                z1,
-                z2,
-            } => (
-                center.coords.iter().all(|v| v.is_finite())
-                    && r1.is_finite()
-                    && r1 > 0.0
-                    && r2.is_finite()
-                    && r2 > r1
-                    && z1.is_finite()
-                    && z2.is_finite()
-                    && z2 > z1,
+        let (plan, z1, z2) = self.plan();
+        let z_ok = z1.is_finite() && z2.is_finite() && z2 > z1;
+        let finite = |c: &Point3<f64>| c.coords.iter().all(|v| v.is_finite());
+        let (ok, what) = match plan {
+            Plan::Annulus { center, r1, r2 } => (
+                finite(&center) && r1.is_finite() && r1 > 0.0 && r2.is_finite() && r2 > r1,
                 format!(
                     "circular path r1 = {r1}, r2 = {r2}, z1 = {z1}, z2 = {z2}: needs 0 < r1 < r2, z1 < z2, finite"
                 ),
             ),
-            CoilPath::Rectangular {
+            Plan::Frame {
                 center,
-                half_x,
-                half_y,
+                half: [half_x, half_y],
+                radii: [radius, _],
                 width,
-                z1,
-                z2,
-            } => (
-                center.coords.iter().all(|v| v.is_finite())
+            } => {
+                let sizes = finite(&center)
                     && half_x.is_finite()
                     && half_x > 0.0
                     && half_y.is_finite()
                     && half_y > 0.0
                     && width.is_finite()
-                    && width > 0.0
-                    && z1.is_finite()
-                    && z2.is_finite()
-                    && z2 > z1,
-                format!(
-                    "rectangular path half_x = {half_x}, half_y = {half_y}, width = {width}, z1 = {z1}, z2 = {z2}: needs positive sizes, z1 < z2, finite"
-                ),
-            ),
-            CoilPath::Racetrack {
-                center,
-                half_x,
-                half_y,
-                radius,
-                width,
-                z1,
-                z2,
-            } => (
-                center.coords.iter().all(|v| v.is_finite())
-                    && radius.is_finite()
-                    && radius > 0.0
-                    && half_x.is_finite()
-                    && half_x >= radius
-                    && half_y.is_finite()
-                    && half_y >= radius
-                    && width.is_finite()
-                    && width > 0.0
-                    && z1.is_finite()
-                    && z2.is_finite()
-                    && z2 > z1,
-                format!(
-                    "racetrack path half_x = {half_x}, half_y = {half_y}, radius = {radius}, width = {width}, z1 = {z1}, z2 = {z2}: needs 0 < radius <= half_x, half_y, width > 0, z1 < z2, finite"
-                ),
-            ),
+                    && width > 0.0;
+                if matches!(self, CoilPath::Racetrack { .. }) {
+                    (
+                        sizes
+                            && radius.is_finite()
+                            && radius > 0.0
+                            && half_x >= radius
+                            && half_y >= radius,
+                        format!(
+                            "racetrack path half_x = {half_x}, half_y = {half_y}, radius = {radius}, width = {width}, z1 = {z1}, z2 = {z2}: needs 0 < radius <= half_x, half_y, width > 0, z1 < z2, finite"
+                        ),
+                    )
+                } else {
+                    (
+                        sizes,
+                        format!(
+                            "rectangular path half_x = {half_x}, half_y = {half_y}, width = {width}, z1 = {z1}, z2 = {z2}: needs positive sizes, z1 < z2, finite"
+                        ),
+                    )
+                }
+            }
         };
-        if ok { Ok(()) } else { Err(what) }
+        if ok && z_ok { Ok(()) } else { Err(what) }
     }
     /// The winding cross-section `S`, m².
     pub fn cross_section(&self) -> f64 {

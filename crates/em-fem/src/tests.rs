@@ -961,9 +961,9 @@ fn an_unmeshed_winding_has_the_moment_and_volume_of_its_path() {
         let m: f64 = v.iter().zip(&p.rhs[0]).map(|(a, b)| a * b).sum();
         let exact = moment(&path);
         // the adaptive rule resolves plane walls exactly and the rims (where two walls
-        // meet) and curved walls to second order in the leaves' size h/32: measured
-        // 4e-4 of the volume here, falling about fourfold per level; 1e-3 still fails a
-        // winding with one wall moved by 1 % of its width (about 5e-3 of the volume)
+        // meet) and curved walls to second order in the leaves' size h/32; 1e-3 still
+        // fails a winding with one wall moved by 1 % of its width (about 5e-3 of the
+        // volume) or a frame with rounded outer corners (4 % of its volume)
         let tol = 1e-3;
         assert!(
             (m - exact).abs() < tol * exact,
@@ -1007,7 +1007,7 @@ fn an_unmeshed_winding_is_refused_in_a_conductor_and_outside_the_mesh() {
     match p.warnings() {
         [EmWarning::WindingOutsideMesh { coil, fraction }] => {
             assert_eq!(coil, "w");
-            // the same rule's error as for a whole winding (4e-4; see above)
+            // the same rule, held to the same 1e-3 as a whole winding (see above)
             assert!((fraction - 0.5).abs() < 1e-3, "{fraction}");
         }
         w => panic!("expected one WindingOutsideMesh warning, got {w:?}"),

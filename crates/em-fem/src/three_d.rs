@@ -224,9 +224,9 @@ pub(crate) fn assemble(s: Setup) -> Result<EddyProblem> {
 /// `WINDING_MAX_LEVEL` levels. There the rule is weighted by the share of the leaf where
 /// the linear interpolant of the signed distance is negative, which is exact for a
 /// plane wall and second order in the leaf's size for the rims and curved walls: the
-/// winding's volume is captured to 4·10⁻⁴ on 12.5 mm cells (unit test
-/// `an_unmeshed_winding_has_the_moment_and_volume_of_its_path`), the error falling
-/// about fourfold per level. The captured volume is checked
+/// moment and volume of a winding on 12.5 mm cells are held to 10⁻³ by the unit test
+/// `an_unmeshed_winding_has_the_moment_and_volume_of_its_path`. The captured volume is
+/// checked
 /// ([`crate::EmWarning::WindingOutsideMesh`]).
 pub const WINDING_MAX_LEVEL: u32 = 5;
 

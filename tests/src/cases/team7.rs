@@ -324,12 +324,11 @@ fn team7(ctx: &Context) -> Result<Vec<Row>, CaseError> {
 
 /// The case's rows and the comparison they come from.
 fn team7_rows(ctx: &Context) -> Result<(Vec<Row>, Team7), CaseError> {
-    // Full: 472k edges, both frequencies, about 8 min on this machine; the mesh is
-    // refined at the plate's and the hole's edges, where B_z varies fastest (uniform
-    // 18 mm cells left A1-B1 at 50 Hz 7.7 % off; uniform 9 mm, 725k edges, 3.2 %).
-    // Quick: 81k edges at 50 Hz only, measured 12.6 % (A1-B1) and 7.6 % (A2-B2) off.
-    // Its bound of 20 % fails a reading of the wrong phase convention (35 % on the
-    // same solution; tested below) and a reversed coil (about 200 %).
+    // Full: 472k edges, both frequencies, 476 s in the record of this case; the mesh is
+    // refined at the plate's and the hole's edges, where B_z varies fastest. Quick: 81k
+    // edges at 50 Hz only (its errors are printed by `cargo test -p tests team7 --
+    // --nocapture`). Its bound of 20 % fails a reading of the wrong phase convention
+    // (tested below).
     let (h, h_edge, h_z, h_gap, freqs): (f64, f64, f64, f64, &[f64]) = if ctx.full() {
         (0.018, 0.006, 0.0024, 0.005, &[50.0, 200.0])
     } else {
@@ -370,6 +369,7 @@ mod tests {
     #[test]
     fn team7_passes_at_quick_fidelity_and_its_bound_fails_the_wrong_phase() {
         let (rows, result) = team7_rows(&Context::quick()).unwrap();
+        eprintln!("em-team7 at quick fidelity: {rows:?}");
         assert_eq!(rows.len(), 3, "{rows:?}");
         assert!(rows.iter().all(|r| r.ok()), "{rows:?}");
         // the same solution read with the other phase convention (the 90° reading as
@@ -382,6 +382,7 @@ mod tests {
             den += wrong.norm_sqr();
         }
         let e = (num / den).sqrt();
+        eprintln!("em-team7 at quick fidelity, read with the wrong phase: {e}");
         assert!(e > QUICK_BOUND, "the wrong phase gives {e}");
     }
 }
