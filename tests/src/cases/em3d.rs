@@ -420,14 +420,26 @@ fn axi_vs_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
 /// process peak 2.03 GB in the record of this bench).
 const DIRECT_MAX_EDGES: usize = 40_000;
 
-/// The bench's scene: a quarter model (x, y ≥ 0; every face, the symmetry planes
-/// included, has n × A = 0) of a rectangular single-turn frame coil (opening 80 × 120 mm,
-/// bars 20 mm wide and 10 mm tall, 10 mm above the surface) over an 80 mm lift of
-/// σ = 1e4 S/m at 70 kHz (skin depth 19 mm: the curl–curl and eddy terms both matter,
-/// the hardest regime for the preconditioner), in a 0.6 × 0.6 × 0.4 m box; graded
-/// Cartesian tetrahedra with spacing `h` near the coil and the lift's top.
-fn frame_over_lift(h: f64) -> Result<em_fem::EddyProblem, CaseError> {
-    const LIFT: u32 = 2;
+/// The bench's frame coil: opening 80 × 120 mm, bars 20 mm wide and 10 mm tall, 10 mm
+/// above the surface.
+const FRAME: CoilPath = CoilPath::Rectangular {
+    center: Point3::new(0.0, 0.0, 0.0),
+    half_x: 0.04,
+    half_y: 0.06,
+    width: 0.02,
+    z1: 0.01,
+    z2: 0.02,
+};
+/// The lift's conductivity in the bench's scene, S/m.
+const FRAME_LIFT_SIGMA: f64 = 1.0e4;
+/// The lift's region tag in the bench's scene.
+const FRAME_LIFT: u32 = 2;
+
+/// The bench's mesh: a quarter model (x, y ≥ 0) of [`FRAME`] over an 80 mm lift, in a
+/// 0.3 × 0.3 × 0.4 m box; graded Cartesian tetrahedra with spacing `h` near the coil
+/// and the lift's top (the bars' grid lines are the mitred corners' too, so every corner
+/// cell lies on one side of the mitre).
+fn frame_mesh(h: f64) -> Result<Mesh, CaseError> {
     let g = 1.5;
     let axis = |bars: [f64; 2]| {
         generate::axis_segments(
@@ -455,39 +467,184 @@ fn frame_over_lift(h: f64) -> Result<em_fem::EddyProblem, CaseError> {
     mesh.retag_regions(|c, _| {
         let in_frame = c.x < 0.06 && c.y < 0.08 && (c.x > 0.04 || c.y > 0.06);
         if (-0.08..0.0).contains(&c.z) && c.x < 0.15 && c.y < 0.15 {
-            LIFT
+            FRAME_LIFT
         } else if (0.01..0.02).contains(&c.z) && in_frame {
             COIL
         } else {
             AIR
         }
     });
+    Ok(mesh)
+}
+
+/// The bench's scene: [`FRAME`] at 1 A over the lift of σ = 1e4 S/m at 70 kHz (skin
+/// depth 19 mm: the curl–curl and eddy terms both matter, the hardest regime for the
+/// preconditioner) on [`frame_mesh`]; every face, the symmetry planes included, has
+/// n × A = 0.
+fn frame_over_lift(mesh: Arc<Mesh>) -> Result<em_fem::EddyProblem, CaseError> {
     let coil = Coil::new(
         "frame",
         &[(COIL, 1.0)],
         1.0,
         Drive::Current(c64::new(1.0, 0.0)),
     )
-    .and_then(|c| {
-        c.with_path(CoilPath::Rectangular {
-            center: Point3::origin(),
-            half_x: 0.04,
-            half_y: 0.06,
-            width: 0.02,
-            z1: 0.01,
-            z2: 0.02,
-        })
-    })
+    .and_then(|c| c.with_path(FRAME))
     .map_err(eerr("coil"))?;
     let mut b = EddyProblemBuilder::new(Formulation::ThreeD)
         .frequency(70e3)
         .material(AIR, Material::air())
-        .material(LIFT, Material::new(1.0e4, 1.0).map_err(eerr("lift"))?)
+        .material(
+            FRAME_LIFT,
+            Material::new(FRAME_LIFT_SIGMA, 1.0).map_err(eerr("lift"))?,
+        )
         .coil(coil);
     for tag in 1..=6 {
         b = b.dirichlet(tag, c64::new(0.0, 0.0));
     }
-    b.build(Arc::new(mesh)).map_err(eerr("3D build"))
+    b.build(mesh).map_err(eerr("3D build"))
+}
+
+/// What the FEniCSx peer reports for one mesh.
+struct DolfinxRun {
+    edges: f64,
+    power: f64,
+    /// Mesh built to power, s.
+    total: f64,
+    assemble: f64,
+    solve: f64,
+}
+
+/// The complex build of PETSc that Debian's `python3-dolfinx-complex` runs on.
+const PETSC_COMPLEX: &str = "/usr/lib/petscdir/petsc3.18/x86_64-linux-gnu-complex";
+
+/// Writes the input of `tests/peers/dolfinx_eddy3d.py` to `dir`: the bench's `mesh`,
+/// with the cell data of [`frame_over_lift`]: ν₀
+/// everywhere (μ_r = 1), σ, the gauge coefficient `ε ν₀/ℓ²` in the non-conducting
+/// cells (em-fem's default ε and its `ℓ`, the bounding box's diagonal), and the unit
+/// current's density `J⁰ = t(x)/S` in the coil's cells (`t` the path's direction at the
+/// cell's centroid, constant on each cell of this mesh). Or says why it could not.
+fn write_dolfinx_input(mesh: &Mesh, dir: &std::path::Path) -> Result<(), String> {
+    if !std::path::Path::new(PETSC_COMPLEX).exists() {
+        return Err(format!(
+            "no complex PETSc at {PETSC_COMPLEX} (apt-get install python3-dolfinx-complex)"
+        ));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| format!("scratch {}: {e}", dir.display()))?;
+    let write = |name: &str, values: &mut dyn Iterator<Item = [u8; 8]>| {
+        let bytes: Vec<u8> = values.flatten().collect();
+        std::fs::write(dir.join(name), bytes).map_err(|e| format!("{name}: {e}"))
+    };
+    write(
+        "nodes.f64",
+        &mut mesh
+            .nodes()
+            .iter()
+            .flat_map(|p| [p.x, p.y, p.z])
+            .map(f64::to_le_bytes),
+    )?;
+    write(
+        "cells.i64",
+        &mut (0..mesh.n_cells())
+            .flat_map(|c| mesh.cell(c).iter().map(|&n| (n as i64).to_le_bytes())),
+    )?;
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for p in mesh.nodes() {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let diag2: f64 = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum();
+    let nu0 = 1.0 / em_fem::MU0;
+    let gauge = em_fem::three_d::DEFAULT_REGULARISATION * nu0 / diag2;
+    let sigma = |r: u32| {
+        if r == FRAME_LIFT {
+            FRAME_LIFT_SIGMA
+        } else {
+            0.0
+        }
+    };
+    let regions = mesh.regions();
+    write("nu.f64", &mut regions.iter().map(|_| nu0.to_le_bytes()))?;
+    write(
+        "sigma.f64",
+        &mut regions.iter().map(|&r| sigma(r).to_le_bytes()),
+    )?;
+    write(
+        "gauge.f64",
+        &mut regions
+            .iter()
+            .map(|&r| if sigma(r) == 0.0 { gauge } else { 0.0 }.to_le_bytes()),
+    )?;
+    let density = 1.0 / FRAME.cross_section();
+    write(
+        "j0.f64",
+        &mut (0..mesh.n_cells()).flat_map(|c| {
+            let j = if regions[c] == COIL {
+                let centroid = mesh
+                    .cell(c)
+                    .iter()
+                    .fold(Vector3::zeros(), |s, &n| s + mesh.nodes()[n].coords)
+                    / 4.0;
+                FRAME.direction(&Point3::from(centroid)) * density
+            } else {
+                Vector3::zeros()
+            };
+            [j.x, j.y, j.z].map(f64::to_le_bytes)
+        }),
+    )?;
+    std::fs::write(dir.join("params.json"), "{\"frequency\": 70000.0}").map_err(|e| e.to_string())
+}
+
+/// Runs the FEniCSx peer (DOLFINx 0.5 with the complex PETSc, MUMPS LU) on the input in
+/// `dir` with `processes` MPI processes of one thread each. Or says why it could not.
+fn run_dolfinx(dir: &std::path::Path, processes: usize) -> Result<DolfinxRun, String> {
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("peers/dolfinx_eddy3d.py");
+    let mut cmd = if processes > 1 {
+        let mut c = std::process::Command::new("mpirun");
+        c.args([
+            "--allow-run-as-root",
+            "-np",
+            &processes.to_string(),
+            "/usr/bin/python3",
+        ]);
+        c
+    } else {
+        std::process::Command::new("/usr/bin/python3")
+    };
+    let out = cmd
+        .arg(&script)
+        .arg(dir)
+        .env("PETSC_DIR", PETSC_COMPLEX)
+        .env("OMP_NUM_THREADS", "1")
+        .output()
+        .map_err(|e| format!("the peer's interpreter: {e}"))?;
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        return Err(format!(
+            "the peer failed: {}",
+            err.lines().rev().take(6).collect::<Vec<_>>().join(" | ")
+        ));
+    }
+    let line = stdout.lines().last().unwrap_or_default();
+    let v: serde_json::Value =
+        serde_json::from_str(line).map_err(|e| format!("peer output {line:?}: {e}"))?;
+    let get = |k: &str| {
+        v.get(k)
+            .and_then(serde_json::Value::as_f64)
+            .ok_or_else(|| format!("peer output has no {k}: {line}"))
+    };
+    if get("reason")? <= 0.0 {
+        return Err(format!("the peer's solver did not converge: {line}"));
+    }
+    Ok(DolfinxRun {
+        edges: get("edges")?,
+        power: get("power")?,
+        total: get("time_total")?,
+        assemble: get("time_assemble")?,
+        solve: get("time_solve")?,
+    })
 }
 
 fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
@@ -504,14 +661,17 @@ fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let mut target = None;
     let mut knob = None;
     let mut direct = Vec::new();
+    let mut peers = ctx.peers;
     for (i, &h) in sizes.iter().enumerate() {
         let t0 = Instant::now();
-        let p = frame_over_lift(h)?;
+        let mesh = Arc::new(frame_mesh(h)?);
+        let p = frame_over_lift(mesh.clone())?;
         let build = t0.elapsed().as_secs_f64();
         let n = p.n_dofs();
         rows.push(Row::measured(&format!("edges_{i}"), n as f64, "1"));
         rows.push(Row::measured(&format!("time_build_{i}"), build, "s"));
         let mut power_it = f64::NAN;
+        let mut one_thread = f64::NAN;
         for &t in &ctx.threads {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(t)
@@ -523,6 +683,9 @@ fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                 .map_err(eerr("iterative solve"))?;
             let dt = t0.elapsed().as_secs_f64();
             rows.push(Row::measured(&format!("time_iterative_{i}"), dt, "s").with_threads(t));
+            if t == 1 {
+                one_thread = dt;
+            }
             if t == ctx.threads[0] {
                 rows.push(Row::measured(
                     &format!("iterations_{i}"),
@@ -538,6 +701,64 @@ fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
             }
             if n >= 100_000 {
                 target = Some(target.map_or(dt, |x: f64| x.min(dt)));
+            }
+        }
+        if peers {
+            let dir = ctx.scratch.join("em-solve-3d-dolfinx");
+            let runs = write_dolfinx_input(&mesh, &dir).and_then(|()| {
+                ctx.threads
+                    .iter()
+                    .map(|&t| run_dolfinx(&dir, t).map(|r| (t, r)))
+                    .collect::<Result<Vec<_>, String>>()
+            });
+            match runs {
+                Ok(runs) => {
+                    for (t, run) in runs {
+                        let row = |q: &str, v: f64, unit: &str| {
+                            Row::measured(&format!("{q}_{i}"), v, unit).with_threads(t)
+                        };
+                        rows.push(row("peer_dolfinx_time", run.total, "s"));
+                        rows.push(row("peer_dolfinx_assemble_time", run.assemble, "s"));
+                        rows.push(row("peer_dolfinx_solve_time", run.solve, "s"));
+                        if t != ctx.threads[0] {
+                            continue;
+                        }
+                        rows.push(Row::measured(
+                            &format!("peer_dolfinx_edges_{i}"),
+                            run.edges,
+                            "1",
+                        ));
+                        rows.push(Row::measured(
+                            &format!("peer_dolfinx_power_{i}"),
+                            run.power,
+                            "W",
+                        ));
+                        // the same discrete problem (mesh, forms, source, gauge, boundary):
+                        // only our iterative residual (1e-8, the power to 1e-6 of LU's)
+                        // and the peer's direct solve separate the powers
+                        rows.push(Row::relative(
+                            &format!("power_vs_dolfinx_{i}"),
+                            power_it,
+                            run.power,
+                            1e-5,
+                            "W",
+                        ));
+                        if t == 1 {
+                            // the peer's mesh-to-power time against ours (build and
+                            // solve), one process against one thread
+                            rows.push(Row::measured(
+                                &format!("speedup_over_dolfinx_{i}"),
+                                run.total / (build + one_thread),
+                                "1",
+                            ));
+                        }
+                    }
+                }
+                Err(why) => {
+                    eprintln!("em-solve-3d: FEniCSx not run: {why}");
+                    rows.push(Row::measured("peer_dolfinx_unavailable", 1.0, "1"));
+                    peers = false;
+                }
             }
         }
         let estimate = p.estimated_factor_bytes().map_err(eerr("LU estimate"))?;
