@@ -15,8 +15,9 @@ The Joule power is P = 1/2 omega^2 int sigma |A|^2 (peak phasors).
 Input directory (written by the benchmark, little-endian):
   nodes.f64 (n x 3), cells.i64 (m x 4), nu.f64, sigma.f64, gauge.f64 (m each),
   j0.f64 (m x 3), params.json {"frequency": Hz}.
-Output: one JSON line on stdout with the unknowns, the Joule power and the wall times
-(mesh built to power; assembly; factorisation and solve), one process.
+Output: one JSON line on stdout with the unknowns, the Joule power, the wall times
+(mesh built to power; assembly; factorisation and solve) and the peak resident memory
+summed over the processes (one or more: `mpirun -np N`).
 
 Run it with Debian's interpreter and the complex PETSc:
   PETSC_DIR=/usr/lib/petscdir/petsc3.18/x86_64-linux-gnu-complex /usr/bin/python3 \
@@ -24,6 +25,7 @@ Run it with Debian's interpreter and the complex PETSc:
 """
 
 import json
+import resource
 import sys
 import time
 
@@ -152,6 +154,10 @@ def solve(frequency, x, cells, per_cell, j0):
         "time_assemble": t2 - t1,
         "time_solve": t3 - t2,
         "reason": ksp.getConvergedReason(),
+        # the processes' peak resident sets, summed (Linux reports KiB)
+        "peak_rss": msh.comm.allreduce(
+            1024.0 * resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, op=MPI.SUM
+        ),
     }
 
 

@@ -44,7 +44,7 @@ pub fn cases() -> Vec<Case> {
             name: "em-solve-3d",
             krate: "em-fem",
             kind: Kind::Bench,
-            summary: "A rectangular frame coil over an 80 mm lift (σ = 1e4 S/m, 70 kHz; skin depth 19 mm), quarter model on graded tetrahedra, at growing sizes: build time, COCG + Hiptmair-Xu solve time on 1 and 2 threads, iterations, and the sparse LU's time and power where its factor fits (the iterative power to 1e-6 of it); the relative-residual knob against LU; peak memory; the 10^5-edge target (under 30 s).",
+            summary: "A rectangular frame coil over an 80 mm lift (σ = 1e4 S/m, 70 kHz; skin depth 19 mm), quarter model on graded tetrahedra, at growing sizes: build time, COCG + Hiptmair-Xu solve time on 1 and 2 threads, iterations, and the sparse LU's time and power where its factor fits (the iterative power to 1e-6 of it); the relative-residual knob against LU; peak memory; the 10^5-edge target (under 30 s); FEniCSx (DOLFINx 0.5, N1curl, MUMPS) on the same mesh and cell data as the peer, 1 and 2 processes, its power checked against ours (1e-5).",
             run: bench_solve_3d,
         },
     ]
@@ -512,6 +512,8 @@ struct DolfinxRun {
     total: f64,
     assemble: f64,
     solve: f64,
+    /// Peak resident memory summed over the peer's processes, B.
+    peak_rss: f64,
 }
 
 /// The complex build of PETSc that Debian's `python3-dolfinx-complex` runs on.
@@ -644,6 +646,7 @@ fn run_dolfinx(dir: &std::path::Path, processes: usize) -> Result<DolfinxRun, St
         total: get("time_total")?,
         assemble: get("time_assemble")?,
         solve: get("time_solve")?,
+        peak_rss: get("peak_rss")?,
     })
 }
 
@@ -720,6 +723,7 @@ fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                         rows.push(row("peer_dolfinx_time", run.total, "s"));
                         rows.push(row("peer_dolfinx_assemble_time", run.assemble, "s"));
                         rows.push(row("peer_dolfinx_solve_time", run.solve, "s"));
+                        rows.push(row("peer_dolfinx_peak_rss", run.peak_rss, "B"));
                         if t != ctx.threads[0] {
                             continue;
                         }
