@@ -22,10 +22,25 @@
 //!   mortar volume of eq. (9) and the pair's total stiffness `k̄Ā` and strength `σ̄_cĀ`
 //!   are those of one stone-level bond, while the spread of the sites resists bending.
 //!   Between spheres `m = 1`.
+//!
+//! **The law at each bond is remembered** ([`dem_core::bond::BondMemo`]). The law's
+//! terms that depend on `(T, n_c)` alone (`E*`, `σ̄_c`, `c`, `φ`, `ζ`: three
+//! exponentials and a sine and cosine) are kept at the bond with the `T` and `n_c`
+//! they were evaluated at; the next cycle reuses them while `n_c` is the same and
+//! `|T − T_kept| ≤ δT`, and evaluates the law afresh otherwise (the terms that depend on
+//! the geometry, `K = E*/L` and `r_c ∝ R̄/√m`, are formed every cycle). With
+//! `δT = 0` (`MortarScene::temperature_tolerance`) a term is reused only at the
+//! identical temperature, so every bond gets the same bits as a fresh evaluation and
+//! the saving is where the field is uniform (no coil, or ahead of it). With `δT > 0` the
+//! properties are those of a temperature within `δT` of the bond's: `E*` is then within
+//! a relative `α·δT` of its value (`α = 0.135 /°C` in eq. 2: 1.35·10⁻³ at
+//! `δT = 0.01 K`). The kept temperature is the one the law was evaluated at, so the
+//! error never accumulates beyond `δT`. The memo is saved in checkpoints, so a resumed
+//! run is bit for bit the uninterrupted one at any `δT`.
 
 use crate::error::Result;
 use crate::temperature::TemperatureField;
-use dem_core::bond::{BondModel, BondProperties, BondQuery};
+use dem_core::bond::{BondMemo, BondModel, BondProperties, BondQuery};
 use dem_core::{DemError, Result as DemResult};
 use mortar_model::MortarLaw;
 use std::sync::Arc;
@@ -38,6 +53,7 @@ pub struct MortarBonds {
     field: Arc<TemperatureField>,
     modulus_floor: f64,
     moment_factor: f64,
+    tolerance: f64,
 }
 
 impl std::fmt::Debug for MortarBonds {
@@ -45,18 +61,42 @@ impl std::fmt::Debug for MortarBonds {
         f.debug_struct("MortarBonds")
             .field("modulus_floor", &self.modulus_floor)
             .field("moment_factor", &self.moment_factor)
+            .field("temperature_tolerance", &self.tolerance)
             .finish_non_exhaustive()
     }
 }
 
+/// The terms of the law that depend on `(T, n_c)` alone (module docs): what a bond's
+/// memo keeps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LawTerms {
+    /// `E* = max(E*(T), E_floor)`, Pa.
+    modulus: f64,
+    /// `σ̄_c = min(σ_c, ε̄_r·E*)`, Pa.
+    strength: f64,
+    /// Mohr–Coulomb cohesion `c`, Pa.
+    cohesion: f64,
+    /// `φ = γ_nc·φ_t`, rad.
+    friction_angle: f64,
+    /// `ζ = ε(n_c)·ζ0`.
+    radius_ratio: f64,
+}
+
+/// The memo tag of [`MortarBonds`]: slots `[T, n_c, E*, σ̄_c, c, φ, ζ]`.
+const MEMO_TAG: u32 = 0x4d4f_5254; // "MORT"
+
 impl MortarBonds {
     /// Bonds following `law` at the temperatures of `field`, with the modulus floored at
-    /// `modulus_floor` (Pa, ≥ 0) and moment factor `moment_factor` (in [0, 1]).
+    /// `modulus_floor` (Pa, ≥ 0), moment factor `moment_factor` (in [0, 1]), and the
+    /// law re-evaluated at a bond when its temperature has moved by more than
+    /// `temperature_tolerance` (K, ≥ 0 and finite; 0: only an identical temperature reuses
+    /// the law; module docs).
     pub fn new(
         law: Arc<dyn MortarLaw>,
         field: Arc<TemperatureField>,
         modulus_floor: f64,
         moment_factor: f64,
+        temperature_tolerance: f64,
     ) -> Result<MortarBonds> {
         crate::error::non_negative("mortar.modulus_floor", modulus_floor)?;
         crate::error::in_range(
@@ -66,11 +106,13 @@ impl MortarBonds {
             1.0,
             "must be in [0, 1]",
         )?;
+        crate::error::non_negative("mortar.temperature_tolerance", temperature_tolerance)?;
         Ok(MortarBonds {
             law,
             field,
             modulus_floor,
             moment_factor,
+            tolerance: temperature_tolerance,
         })
     }
 
@@ -79,9 +121,13 @@ impl MortarBonds {
         &self.field
     }
 
-    /// The bond properties at temperature `t_c` (°C) for `query` (module docs).
-    pub fn properties_at(&self, t_c: f64, query: &BondQuery) -> DemResult<BondProperties> {
-        let n_c = 0.5 * f64::from(query.coordination[0] + query.coordination[1]);
+    /// The temperature tolerance `δT` of the law's reuse at a bond, K (module docs).
+    pub fn temperature_tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// The law's terms at `(t_c, n_c)` (module docs).
+    fn terms(&self, t_c: f64, n_c: f64) -> DemResult<LawTerms> {
         let s = self
             .law
             .state(t_c, n_c)
@@ -91,20 +137,83 @@ impl MortarBonds {
                 reason: leak_reason(e),
             })?;
         let e = s.modulus.max(self.modulus_floor);
-        let k = e / query.bond_length;
-        let strength = s.tensile_strength.min(s.critical_strain * e);
+        Ok(LawTerms {
+            modulus: e,
+            strength: s.tensile_strength.min(s.critical_strain * e),
+            cohesion: s.cohesion,
+            friction_angle: s.friction_angle,
+            radius_ratio: s.radius_ratio,
+        })
+    }
+
+    /// The bond properties of `terms` for the geometry of `query`.
+    fn assemble(&self, t: &LawTerms, query: &BondQuery) -> BondProperties {
+        let k = t.modulus / query.bond_length;
         let r_bar = query.equivalent_radius[0].min(query.equivalent_radius[1]);
-        let radius = s.radius_ratio * r_bar / f64::from(query.shared.max(1)).sqrt();
-        Ok(BondProperties {
+        let radius = match query.shared {
+            // √1 = 1 exactly: the same bits without the root (spheres, most stone pairs)
+            0 | 1 => t.radius_ratio * r_bar,
+            m => t.radius_ratio * r_bar / f64::from(m).sqrt(),
+        };
+        BondProperties {
             normal_stiffness: k,
             shear_stiffness: k,
             radius,
-            tensile_strength: strength,
-            cohesion: s.cohesion,
-            friction_angle: s.friction_angle,
+            tensile_strength: t.strength,
+            cohesion: t.cohesion,
+            friction_angle: t.friction_angle,
             moment_factor: self.moment_factor,
             normal_viscosity: 0.0,
-        })
+        }
+    }
+
+    /// The stones' mean coordination `n_c = ½(n_i + n_j)` of `query`.
+    fn coordination(query: &BondQuery) -> f64 {
+        0.5 * f64::from(query.coordination[0] + query.coordination[1])
+    }
+
+    /// The bond properties at temperature `t_c` (°C) for `query` (module docs).
+    pub fn properties_at(&self, t_c: f64, query: &BondQuery) -> DemResult<BondProperties> {
+        let terms = self.terms(t_c, Self::coordination(query))?;
+        Ok(self.assemble(&terms, query))
+    }
+
+    /// The bond properties at temperature `t_c` for `query`, reusing the law's terms kept
+    /// in `memo` when they were evaluated at the same `n_c` and within the tolerance of
+    /// `t_c`, and keeping fresh ones otherwise (module docs).
+    pub fn properties_at_memo(
+        &self,
+        t_c: f64,
+        query: &BondQuery,
+        memo: &mut BondMemo,
+    ) -> DemResult<BondProperties> {
+        let n_c = Self::coordination(query);
+        let m = &memo.slots;
+        let terms = if memo.tag == MEMO_TAG && m[1] == n_c && (t_c - m[0]).abs() <= self.tolerance {
+            LawTerms {
+                modulus: m[2],
+                strength: m[3],
+                cohesion: m[4],
+                friction_angle: m[5],
+                radius_ratio: m[6],
+            }
+        } else {
+            let t = self.terms(t_c, n_c)?;
+            *memo = BondMemo {
+                tag: MEMO_TAG,
+                slots: [
+                    t_c,
+                    n_c,
+                    t.modulus,
+                    t.strength,
+                    t.cohesion,
+                    t.friction_angle,
+                    t.radius_ratio,
+                ],
+            };
+            t
+        };
+        Ok(self.assemble(&terms, query))
     }
 }
 
@@ -120,6 +229,11 @@ impl BondModel for MortarBonds {
         let t = self.field.at(&query.contact_point, query.time);
         self.properties_at(t, query)
     }
+
+    fn properties_memo(&self, query: &BondQuery, memo: &mut BondMemo) -> DemResult<BondProperties> {
+        let t = self.field.at(&query.contact_point, query.time);
+        self.properties_at_memo(t, query, memo)
+    }
 }
 
 #[cfg(test)]
@@ -132,7 +246,7 @@ mod tests {
     fn a_bond_at_a_known_temperature_gets_the_mortar_law_directly() {
         let law = Arc::new(PaperLaw::paper());
         let field = Arc::new(TemperatureField::Uniform { t0: 60.0 });
-        let m = MortarBonds::new(law.clone(), field, 0.0, 1.0).unwrap();
+        let m = MortarBonds::new(law.clone(), field, 0.0, 1.0, 0.0).unwrap();
         let q = BondQuery {
             contact_point: Point3::new(0.0, 0.0, 0.0),
             bond_length: 0.012,
@@ -159,6 +273,49 @@ mod tests {
         assert!((two.radius - r / 2f64.sqrt()).abs() < 1e-15);
     }
 
+    fn query(coordination: [u32; 2], bond_length: f64) -> BondQuery {
+        BondQuery {
+            contact_point: Point3::origin(),
+            bond_length,
+            coordination,
+            equivalent_radius: [0.004, 0.006],
+            shared: 1,
+            time: 0.0,
+        }
+    }
+
+    #[test]
+    fn the_memo_reuses_the_law_within_the_tolerance_and_only_there() {
+        let law = Arc::new(PaperLaw::paper());
+        let field = Arc::new(TemperatureField::Uniform { t0: 60.0 });
+        let exact = MortarBonds::new(law.clone(), field.clone(), 0.0, 1.0, 0.0).unwrap();
+        let loose = MortarBonds::new(law, field, 0.0, 1.0, 0.1).unwrap();
+        let (mut m0, mut m1) = (BondMemo::EMPTY, BondMemo::EMPTY);
+        // a bond warming by 0.03 K per cycle, its length and coordination changing
+        let mut t = 60.0;
+        let mut kept = t;
+        for cycle in 0..40 {
+            let q = query([4 + cycle / 20, 6], 0.012 * (1.0 + 1e-4 * cycle as f64));
+            // δT = 0: the same bits as the law evaluated afresh, every cycle
+            let fresh = exact.properties_at(t, &q).unwrap();
+            assert_eq!(exact.properties_at_memo(t, &q, &mut m0).unwrap(), fresh);
+            // δT = 0.1 K: the law of the kept temperature until T moves past it, or until
+            // n_c changes; the geometry's terms are always the current ones
+            let got = loose.properties_at_memo(t, &q, &mut m1).unwrap();
+            let n_c_changed = cycle == 20;
+            if (t - kept).abs() > 0.1 || n_c_changed {
+                kept = t;
+            }
+            assert_eq!(got, loose.properties_at(kept, &q).unwrap(), "cycle {cycle}");
+            // E* within α·δT (α = 0.135 /°C, eq. 2) of the bond's own
+            let e = |p: &BondProperties| p.normal_stiffness * q.bond_length;
+            assert!((e(&got) / e(&fresh) - 1.0).abs() <= 0.135 * 0.1 * 1.0001);
+            t += 0.03;
+        }
+        // the memo holds the temperature the law was last evaluated at
+        assert_eq!(m1.slots[0], kept);
+    }
+
     #[test]
     fn the_floor_lifts_the_modulus_and_the_strain_limited_strength() {
         let law = Arc::new(PaperLaw::paper());
@@ -171,7 +328,7 @@ mod tests {
             shared: 1,
             time: 0.0,
         };
-        let bare = MortarBonds::new(law.clone(), field.clone(), 0.0, 1.0)
+        let bare = MortarBonds::new(law.clone(), field.clone(), 0.0, 1.0, 0.0)
             .unwrap()
             .properties(&q)
             .unwrap();
@@ -179,7 +336,7 @@ mod tests {
         let e = 13664.0e6 * (-0.135f64 * 142.0).exp();
         assert!((bare.normal_stiffness * 0.01 - e).abs() < 1e-9 * e);
         assert!((60.0..70.0).contains(&e));
-        let floored = MortarBonds::new(law.clone(), field, 1.0e4, 1.0)
+        let floored = MortarBonds::new(law.clone(), field, 1.0e4, 1.0, 0.0)
             .unwrap()
             .properties(&q)
             .unwrap();

@@ -269,6 +269,7 @@ fn params_for(
         field,
         scene.mortar.modulus_floor,
         scene.mortar.moment_factor,
+        scene.mortar.temperature_tolerance,
     )?;
     let radii = world.bodies().radii();
     let r_min = radii.iter().cloned().fold(f64::INFINITY, f64::min);

@@ -185,6 +185,11 @@ pub struct MortarScene {
     /// Friction coefficient of the stone contacts (not given by the paper; 0.5 is the
     /// usual figure for crushed aggregate, e.g. Chen 2011 and the research notes).
     pub contact_friction: f64,
+    /// Temperature tolerance `δT` of the mortar law's reuse at a bond, K (≥ 0): a bond
+    /// keeps the law's terms of the temperature they were evaluated at until its
+    /// temperature moves by more than `δT` ([`crate::bond_law`]; 0: only at the
+    /// identical temperature, the same bits as evaluating the law every cycle).
+    pub temperature_tolerance: f64,
 }
 
 impl Default for MortarScene {
@@ -196,6 +201,7 @@ impl Default for MortarScene {
             reglue_gap: 0.0,
             moment_factor: 1.0,
             contact_friction: 0.5,
+            temperature_tolerance: 0.0,
         }
     }
 }
@@ -558,6 +564,7 @@ impl Scene {
         let m = &self.mortar;
         m.law.validate()?;
         non_negative("mortar.modulus_floor", m.modulus_floor)?;
+        non_negative("mortar.temperature_tolerance", m.temperature_tolerance)?;
         in_range(
             "mortar.reglue_gap",
             m.reglue_gap,

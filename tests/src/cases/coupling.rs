@@ -8,7 +8,7 @@ use crate::case::{Case, CaseError, Context};
 use crate::cases::dem::bench::on_threads;
 use crate::record::Row;
 use coupling::induction::RiseTable;
-use coupling::run::{CaseRun, pack_specimen};
+use coupling::run::{CaseRun, mortar_law, pack_specimen};
 use coupling::{CaseScene, MortarBonds, PassSchedule, Scene, TemperatureField};
 use dem_core::bond::{BondHooks, GapRule};
 use dem_core::na::Point3;
@@ -58,7 +58,7 @@ pub fn cases() -> Vec<Case> {
         Case::bench(
             KRATE,
             "coupling-overhead",
-            "Cost of the per-cycle bond update (temperature at every bond, mortar law) against fixed bond properties on a bonded lattice of 9,600 spheres (quick: 432), 1 and 2 threads: time per cycle and the share of the cycle.",
+            "Cost of the per-cycle bond update (temperature at every bond, mortar law) against fixed bond properties on a bonded lattice of 9,600 spheres (quick: 432), 1 and 2 threads: time per cycle and the share of the cycle, for the law evaluated exactly, reused within 0.01 and 0.1 K, and under a uniform field (wall-clock medians over interleaved blocks; on one thread also the share of CPU time).",
             overhead,
         ),
         Case::bench(
@@ -111,7 +111,8 @@ fn bond_temperature(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         surface: 0.0,
     });
     let law: Arc<dyn MortarLaw> = Arc::new(PaperLaw::paper());
-    let bonds = MortarBonds::new(law.clone(), field.clone(), 0.0, 1.0).map_err(err("bonds"))?;
+    let bonds =
+        MortarBonds::new(law.clone(), field.clone(), 0.0, 1.0, 0.0).map_err(err("bonds"))?;
     let m = Material::new(1.0e7, 0.3, 2650.0)
         .and_then(|m| m.with_friction(0.5))
         .map_err(derr("material"))?;
@@ -422,6 +423,19 @@ fn threads(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     )])
 }
 
+/// The temperature tolerances of the mortar law's reuse the overhead bench times beside
+/// the exact one (0), K.
+const OVERHEAD_TOLERANCES: [f64; 2] = [0.01, 0.1];
+
+/// The CPU time this thread has run, s (Linux `/proc/thread-self/schedstat`; 0 where it
+/// cannot be read).
+fn thread_cpu_seconds() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(0.0, |ns| ns * 1e-9)
+}
+
 fn overhead(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let (nx, ny, layers) = if ctx.full() { (40, 40, 6) } else { (12, 12, 3) };
     let cycles = if ctx.full() { 300 } else { 30 };
@@ -430,59 +444,125 @@ fn overhead(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let mut c = case(60.0);
     c.induction_rise = Some(30.0);
     for &t in &ctx.threads {
-        let (moving, fixed, bonds, split) =
-            on_threads(t, || -> Result<(f64, f64, usize, f64), CaseError> {
+        let (times, bonds, split) =
+            on_threads(t, || -> Result<(Vec<f64>, usize, f64), CaseError> {
                 let mut run = CaseRun::new(&sc, &c, &sp, &g).map_err(err("setup"))?;
                 run.advance(cycles / 3).map_err(err("warm"))?;
-                // Both runs step clones of the same world with the same formation rule
+                // All runs step clones of the same world with the same formation rule
                 // (the scene's re-glue gap) through the same loop; they differ only in
                 // the bond hook: the mortar law at the field's temperature for every bond
-                // every cycle, or one fixed set of properties (the first bond's). Before,
-                // the mortar run went through `CaseRun::advance` (records, air-void counts)
-                // and the fixed one re-glued at a zero gap, so the figure compared
-                // different work.
+                // every cycle (exactly, or reused within a temperature tolerance), or one
+                // fixed set of properties (the first bond's). Before, the mortar run went
+                // through `CaseRun::advance` (records, air-void counts) and the fixed one
+                // re-glued at a zero gap, so the figure compared different work.
                 let bonds = run.world().bonds().len();
                 let props = (0..bonds).find_map(|k| run.world().bonds().properties(k).copied());
                 let Some(props) = props else {
                     return Err(CaseError("no bond properties".into()));
                 };
                 let rule = Arc::new(GapRule::new(sc.mortar.reglue_gap).map_err(derr("rule"))?);
-                let hooks = BondHooks::fixed(props, rule).map_err(derr("hooks"))?;
-                let p_mortar = run.params().clone();
-                let p_fixed = run.params().clone().with_bond_hooks(hooks);
-                let time = |p: &dem_core::Params| -> Result<(f64, f64), CaseError> {
-                    let mut w = run.world().clone();
-                    let stage = |t: dem_core::Timings| (t.contacts + t.bonds).as_secs_f64();
-                    let before = stage(w.timings());
-                    let t0 = Instant::now();
-                    for _ in 0..cycles {
-                        step(p, &mut w).map_err(derr("step"))?;
-                    }
-                    Ok((
-                        t0.elapsed().as_secs_f64() / cycles as f64,
-                        stage(w.timings()) - before,
-                    ))
-                };
-                // Alternate the two, three times each, and keep the medians: the host's
-                // speed drifts, so the two must be timed side by side.
-                let (mut m, mut f, mut sp_m) = (Vec::new(), Vec::new(), Vec::new());
-                for _ in 0..3 {
-                    let (a, sa) = time(&p_mortar)?;
-                    m.push(a);
-                    sp_m.push(sa);
-                    f.push(time(&p_fixed)?.0);
+                let fixed = BondHooks::fixed(props, rule.clone()).map_err(derr("hooks"))?;
+                // the case's field with the law reused within each tolerance, then the
+                // uniform field of a case without induction (exact), then fixed bonds
+                let mut params = vec![run.params().clone()];
+                let uniform = TemperatureField::Uniform { t0: 60.0 };
+                let variants = OVERHEAD_TOLERANCES
+                    .iter()
+                    .map(|&tol| (run.state().field.clone(), tol))
+                    .chain([(uniform, 0.0)]);
+                for (field, tol) in variants {
+                    let m = MortarBonds::new(
+                        mortar_law(&sc).map_err(err("law"))?,
+                        Arc::new(field),
+                        sc.mortar.modulus_floor,
+                        sc.mortar.moment_factor,
+                        tol,
+                    )
+                    .map_err(err("bonds"))?;
+                    let hooks = BondHooks::new(Arc::new(m), rule.clone());
+                    params.push(run.params().clone().with_bond_hooks(hooks));
                 }
-                let median = |v: &mut Vec<f64>| {
+                params.push(run.params().clone().with_bond_hooks(fixed));
+                // Each variant steps its own clone of the world; the variants take turns
+                // in blocks of a few cycles, and each variant's time per cycle is the
+                // median over its blocks: the host's speed drifts by tens of per cent
+                // within a minute, and turns this short hit every variant alike.
+                let block = (cycles / 10).max(1);
+                let mut worlds: Vec<_> = params.iter().map(|_| run.world().clone()).collect();
+                let mut samples = vec![Vec::new(); params.len()];
+                let mut cpu = vec![0.0; params.len()];
+                let mut split = Vec::new();
+                let stage = |t: dem_core::Timings| (t.contacts + t.bonds).as_secs_f64();
+                for _ in 0..5 * cycles / block {
+                    for (v, (p, w)) in params.iter().zip(worlds.iter_mut()).enumerate() {
+                        let before = stage(w.timings());
+                        let (t0, c0) = (Instant::now(), thread_cpu_seconds());
+                        for _ in 0..block {
+                            step(p, w).map_err(derr("step"))?;
+                        }
+                        cpu[v] += thread_cpu_seconds() - c0;
+                        samples[v].push(t0.elapsed().as_secs_f64() / block as f64);
+                        if v == 0 {
+                            split.push(stage(w.timings()) - before);
+                        }
+                    }
+                }
+                let median = |mut v: Vec<f64>| {
                     v.sort_by(f64::total_cmp);
                     v[v.len() / 2]
                 };
-                let (moving, fixed, split) = (median(&mut m), median(&mut f), median(&mut sp_m));
-                Ok((moving, fixed, bonds, split))
+                let times: Vec<f64> = samples.into_iter().map(median).collect();
+                let per_cycle = (5 * cycles / block * block) as f64;
+                let cpu: Vec<f64> = cpu.into_iter().map(|c| c / per_cycle).collect();
+                let times = times.into_iter().chain(cpu).collect();
+                Ok((times, bonds, median(split)))
             })??;
-        rows.push(Row::measured("cycle_time_mortar_field", moving, "s").with_threads(t));
+        // wall-clock medians first, then the mean CPU time of the calling thread per
+        // cycle (all of the work on one thread)
+        let (times, cpu) = times.split_at(times.len() / 2);
+        let fixed = times[times.len() - 1];
+        if t == 1 {
+            let f = cpu[cpu.len() - 1];
+            for (k, q) in [
+                "mortar_field",
+                "tolerance_0.01K",
+                "tolerance_0.1K",
+                "uniform",
+            ]
+            .iter()
+            .enumerate()
+            {
+                rows.push(Row::measured(
+                    &format!("coupling_share_cpu_{q}"),
+                    (cpu[k] - f) / cpu[k],
+                    "1",
+                ));
+            }
+        }
+        rows.push(Row::measured("cycle_time_mortar_field", times[0], "s").with_threads(t));
         rows.push(Row::measured("cycle_time_fixed_bonds", fixed, "s").with_threads(t));
         // Signed: a negative share says the two are within the timing noise.
-        rows.push(Row::measured("coupling_share", (moving - fixed) / moving, "1").with_threads(t));
+        rows.push(
+            Row::measured("coupling_share", (times[0] - fixed) / times[0], "1").with_threads(t),
+        );
+        for (k, tol) in OVERHEAD_TOLERANCES.iter().enumerate() {
+            let m = times[k + 1];
+            rows.push(
+                Row::measured(&format!("cycle_time_mortar_field_tolerance_{tol}K"), m, "s")
+                    .with_threads(t),
+            );
+            rows.push(
+                Row::measured(
+                    &format!("coupling_share_tolerance_{tol}K"),
+                    (m - fixed) / m,
+                    "1",
+                )
+                .with_threads(t),
+            );
+        }
+        let u = times[OVERHEAD_TOLERANCES.len() + 1];
+        rows.push(Row::measured("cycle_time_mortar_uniform", u, "s").with_threads(t));
+        rows.push(Row::measured("coupling_share_uniform", (u - fixed) / u, "1").with_threads(t));
         rows.push(Row::measured("bonds", bonds as f64, "1").with_threads(t));
         rows.push(Row::measured("contacts_and_bonds_time", split, "s").with_threads(t));
     }

@@ -29,7 +29,9 @@
 //! number of threads.
 
 use super::set::{BondForce, BondSet, Cache, Formed, NO_BOND, strain_energy_of};
-use super::{BondCounters, BondHooks, BondIncrement, BondQuery, FormationQuery, ParallelBond};
+use super::{
+    BondCounters, BondHooks, BondIncrement, BondMemo, BondQuery, FormationQuery, ParallelBond,
+};
 use crate::body::BodySet;
 use crate::contact::ContactList;
 use crate::error::{DemError, Result};
@@ -311,11 +313,12 @@ pub(crate) fn run<B: Branch>(
         .bonds
         .par_chunks_mut(per_item)
         .zip(set.props.par_chunks_mut(per_item))
+        .zip(set.memo.par_chunks_mut(per_item))
         .zip(set.dissipated.par_chunks_mut(per_item))
         .zip(set.armed.par_chunks_mut(per_item))
         .zip(set.cache.out.par_chunks_mut(per_item))
         .enumerate()
-        .map(|(ci, ((((bonds, props), diss), armed), outs))| {
+        .map(|(ci, (((((bonds, props), memos), diss), armed), outs))| {
             let mut counters = BondCounters::default();
             for (o, bond) in bonds.iter_mut().enumerate() {
                 let k = ci * per_item + o;
@@ -350,7 +353,7 @@ pub(crate) fn run<B: Branch>(
                             shared.get(k).copied().unwrap_or(1),
                             clock.time,
                         );
-                        match model.properties(&query) {
+                        match model.properties_memo(&query, &mut memos[o]) {
                             Ok(p) => p,
                             Err(e) => {
                                 return (counters, fail(format!("the bond model refused: {e}")));
@@ -641,32 +644,37 @@ pub(crate) fn bond_all<B: Branch>(
             continue;
         }
         // Bond sites are not known before the set is made: counted after insertion.
+        let mut memo = BondMemo::EMPTY;
         let p = hooks
             .model()
-            .properties(&stone_query(
-                branch,
-                bodies,
-                stones,
-                (i, j),
-                &g,
-                contact_point,
-                coord,
-                1,
-                clock.time,
-            ))
+            .properties_memo(
+                &stone_query(
+                    branch,
+                    bodies,
+                    stones,
+                    (i, j),
+                    &g,
+                    contact_point,
+                    coord,
+                    1,
+                    clock.time,
+                ),
+                &mut memo,
+            )
             .and_then(|p| p.check().map(|()| p))
             .map_err(|e| bond_error(key, clock.step, format!("the bond model refused: {e}")))?;
         let normal = if ida < idb { g.n } else { -g.n };
         let bond =
             ParallelBond::new(&normal).map_err(|e| bond_error(key, clock.step, e.to_string()))?;
         fresh.push((key, bond));
-        props.push((key, p));
+        props.push((key, p, memo));
     }
     let made = fresh.len();
     set.insert_sorted(fresh);
-    for (key, p) in props {
+    for (key, p, memo) in props {
         if let Ok(k) = set.ids.binary_search(&key) {
             set.props[k] = Some(p);
+            set.memo[k] = memo;
         }
     }
     Ok(made)

@@ -10,7 +10,8 @@
 //! decides.
 //!
 //! This module holds the per-bond kernel ([`ParallelBond`]), the per-cycle property hook
-//! ([`BondModel`], with [`ConstantBondModel`]), the re-gluing rule
+//! ([`BondModel`], with [`ConstantBondModel`], and the record a model may keep at each
+//! bond between cycles, [`BondMemo`]), the re-gluing rule
 //! ([`BondFormationRule`], with [`GapRule`]) and the counters ([`BondCounters`]).
 //!
 //! **In the engine.** [`crate::Params::with_bonds`] turns bonds on with a model and a
@@ -159,14 +160,63 @@ pub struct BondQuery {
     pub time: f64,
 }
 
+/// What a [`BondModel`] keeps at one bond from one update to the next: its own record,
+/// for example the temperature and coordination it last evaluated a law at and the
+/// law's answer, or the mesh cell its sampling point was found in.
+///
+/// The engine stores one memo beside each bond, hands it to
+/// [`BondModel::properties_memo`] at every update of that bond (and at the bond's
+/// formation), moves it with the bond when the bond arrays are renumbered, saves it in
+/// checkpoints (so a resumed run continues bit for bit, whatever the model keeps) and
+/// starts it [`BondMemo::EMPTY`] for a new bond, including one that re-glues. The
+/// engine never reads it.
+///
+/// **Invariant.** The slots hold finite numbers (a JSON checkpoint cannot store a NaN):
+/// a model marks a memo as used by its `tag`, not by a NaN.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BondMemo {
+    /// The model's mark: 0 for an empty memo; what other values mean is the model's.
+    pub tag: u32,
+    /// The model's numbers (finite).
+    pub slots: [f64; 7],
+}
+
+impl BondMemo {
+    /// The memo of a bond the model has not yet seen.
+    pub const EMPTY: BondMemo = BondMemo {
+        tag: 0,
+        slots: [0.0; 7],
+    };
+}
+
+impl Default for BondMemo {
+    fn default() -> Self {
+        BondMemo::EMPTY
+    }
+}
+
 /// The per-cycle bond-update hook: bond properties from the bond's place and time.
 ///
 /// Called every cycle for every bond, so an implementation should be cheap and pure
 /// (same inputs, same output). It must return finite, admissible properties or an error;
 /// the engine checks them with [`BondProperties::check`] before use.
+///
+/// The engine calls [`BondModel::properties_memo`], which by default ignores the memo
+/// and calls [`BondModel::properties`]. A model whose answer is costly overrides it to
+/// keep what it needs at the bond between cycles ([`BondMemo`]). The result must remain
+/// a function of the query and the memo alone (never of the thread or of the order
+/// of the bonds), so that a run gives the same bits on any number of threads.
 pub trait BondModel: Send + Sync {
     /// The properties of the bond described by `query`.
     fn properties(&self, query: &BondQuery) -> Result<BondProperties>;
+
+    /// The properties of the bond described by `query`, with `memo` the record this
+    /// model left at the bond at its previous update ([`BondMemo::EMPTY`] at the first);
+    /// the model may rewrite it. The default ignores it: [`BondModel::properties`].
+    fn properties_memo(&self, query: &BondQuery, memo: &mut BondMemo) -> Result<BondProperties> {
+        let _ = memo;
+        self.properties(query)
+    }
 }
 
 /// A [`BondModel`] that returns the same properties for every bond and time.

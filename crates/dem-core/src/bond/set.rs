@@ -9,8 +9,8 @@
 //! body `a`. Walls are never bonded.
 
 use super::{
-    BondBreak, BondCounters, BondFormationRule, BondModel, BondProperties, ConstantBondModel,
-    ParallelBond,
+    BondBreak, BondCounters, BondFormationRule, BondMemo, BondModel, BondProperties,
+    ConstantBondModel, ParallelBond,
 };
 use crate::body::BodySet;
 use crate::error::Result;
@@ -175,6 +175,7 @@ struct Entry {
     key: [u64; 2],
     bond: ParallelBond,
     props: Option<BondProperties>,
+    memo: BondMemo,
     armed: bool,
     dissipated: f64,
 }
@@ -252,6 +253,10 @@ pub struct BondSet {
     pub(crate) bonds: Vec<ParallelBond>,
     /// The properties of each bond's last update (`None` before its first).
     pub(crate) props: Vec<Option<BondProperties>>,
+    /// The bond model's record at each bond ([`BondMemo`]; empty in a checkpoint of a
+    /// build before it, filled at load).
+    #[serde(default)]
+    pub(crate) memo: Vec<BondMemo>,
     /// A broken bond may re-glue only once its pair has been seen outside the
     /// formation rule since it broke (the gap must *fall* to `g_s`).
     pub(crate) armed: Vec<bool>,
@@ -314,6 +319,20 @@ impl BondSet {
     /// The properties the bond `k` (key order) was last updated with.
     pub fn properties(&self, k: usize) -> Option<&BondProperties> {
         self.props.get(k).and_then(|p| p.as_ref())
+    }
+
+    /// The bond model's record at bond `k` (key order) after its last update
+    /// ([`BondMemo`]).
+    pub fn memo(&self, k: usize) -> Option<&BondMemo> {
+        self.memo.get(k)
+    }
+
+    /// Fills the memos of a set decoded from a checkpoint written before they existed
+    /// (all empty: the model starts afresh at each bond).
+    pub(crate) fn fill_memos(&mut self) {
+        if self.memo.is_empty() {
+            self.memo = vec![BondMemo::EMPTY; self.ids.len()];
+        }
     }
 
     /// The counters of the last step (intact at its end; breaks, re-gluings and new
@@ -405,6 +424,7 @@ impl BondSet {
         retain_kept(&mut self.ids, &keep);
         retain_kept(&mut self.bonds, &keep);
         retain_kept(&mut self.props, &keep);
+        retain_kept(&mut self.memo, &keep);
         retain_kept(&mut self.armed, &keep);
         retain_kept(&mut self.dissipated, &keep);
         self.cache.out.clear();
@@ -414,6 +434,7 @@ impl BondSet {
                     key: r.key,
                     bond: ParallelBond::broken_in(r.normal, r.broke),
                     props: None,
+                    memo: BondMemo::EMPTY,
                     armed: true,
                     dissipated: 0.0,
                 })
@@ -433,6 +454,7 @@ impl BondSet {
                     key,
                     bond,
                     props: None,
+                    memo: BondMemo::EMPTY,
                     armed: false,
                     dissipated: 0.0,
                 })
@@ -484,6 +506,7 @@ impl BondSet {
                     key: f.key,
                     bond: f.bond,
                     props: None,
+                    memo: BondMemo::EMPTY,
                     armed: false,
                     dissipated: 0.0,
                 })
@@ -596,6 +619,7 @@ impl BondSet {
         let old_ids = std::mem::take(&mut self.ids);
         let old_bonds = std::mem::take(&mut self.bonds);
         let old_props = std::mem::take(&mut self.props);
+        let old_memo = std::mem::take(&mut self.memo);
         let old_armed = std::mem::take(&mut self.armed);
         let old_diss = std::mem::take(&mut self.dissipated);
         let mut old_out = std::mem::take(&mut self.cache.out);
@@ -605,12 +629,13 @@ impl BondSet {
         self.ids.reserve(n);
         self.bonds.reserve(n);
         self.props.reserve(n);
+        self.memo.reserve(n);
         self.armed.reserve(n);
         self.dissipated.reserve(n);
         let mut old = old_ids
             .into_iter()
             .zip(old_bonds)
-            .zip(old_props)
+            .zip(old_props.into_iter().zip(old_memo))
             .zip(old_armed)
             .zip(old_diss)
             .peekable();
@@ -618,15 +643,15 @@ impl BondSet {
             while let Some(((((k, _), _), _), _)) = old.peek()
                 && *k < e.key
             {
-                let ((((k, b), p), a), d) = old.next().expect("peeked");
-                self.push(k, b, p, a, d);
+                let ((((k, b), (p, m)), a), d) = old.next().expect("peeked");
+                self.push(k, b, (p, m), a, d);
                 out.push(old_out.next().unwrap_or_default());
             }
-            self.push(e.key, e.bond, e.props, e.armed, e.dissipated);
+            self.push(e.key, e.bond, (e.props, e.memo), e.armed, e.dissipated);
             out.push(BondForce::default());
         }
-        for ((((k, b), p), a), d) in old {
-            self.push(k, b, p, a, d);
+        for ((((k, b), (p, m)), a), d) in old {
+            self.push(k, b, (p, m), a, d);
             out.push(old_out.next().unwrap_or_default());
         }
         self.cache.out = out;
@@ -634,10 +659,18 @@ impl BondSet {
         self.cache.shared_valid = false;
     }
 
-    fn push(&mut self, k: [u64; 2], b: ParallelBond, p: Option<BondProperties>, a: bool, d: f64) {
+    fn push(
+        &mut self,
+        k: [u64; 2],
+        b: ParallelBond,
+        (p, m): (Option<BondProperties>, BondMemo),
+        a: bool,
+        d: f64,
+    ) {
         self.ids.push(k);
         self.bonds.push(b);
         self.props.push(p);
+        self.memo.push(m);
         self.armed.push(a);
         self.dissipated.push(d);
     }

@@ -463,6 +463,107 @@ mod tests {
         )
     }
 
+    /// A bond model that keeps, in each bond's memo, the contact point of its last update
+    /// and the number of its updates, and refuses a memo whose point is not near the
+    /// bond's (a memo handed to another bond: contact points of distinct bonds lie a
+    /// pebble apart, a bond's own moves by far less than its radius in a step).
+    struct Follower(BondProperties);
+
+    impl crate::bond::BondModel for Follower {
+        fn properties(&self, _q: &crate::bond::BondQuery) -> crate::Result<BondProperties> {
+            Ok(self.0)
+        }
+        fn properties_memo(
+            &self,
+            q: &crate::bond::BondQuery,
+            memo: &mut crate::bond::BondMemo,
+        ) -> crate::Result<BondProperties> {
+            let p = q.contact_point;
+            if memo.tag == 7 {
+                let kept = Point3::new(memo.slots[0], memo.slots[1], memo.slots[2]);
+                // a tenth of the smallest pebble radius (0.6 mm)
+                if (p - kept).norm() > 6.0e-5 {
+                    return Err(crate::DemError::InvalidParameter {
+                        field: "memo",
+                        value: (p - kept).norm(),
+                        reason: "the memo of another bond",
+                    });
+                }
+            } else {
+                assert_eq!(*memo, crate::bond::BondMemo::EMPTY, "a new bond's memo");
+            }
+            let count = if memo.tag == 7 { memo.slots[3] } else { 0.0 };
+            *memo = crate::bond::BondMemo {
+                tag: 7,
+                slots: [p.x, p.y, p.z, count + 1.0, 0.0, 0.0, 0.0],
+            };
+            Ok(self.0)
+        }
+    }
+
+    #[test]
+    fn a_bond_memo_follows_its_bond_through_formations_and_checkpoints() {
+        let mut w = bed_after(4_000);
+        let props = BondProperties {
+            normal_stiffness: 1.0e9,
+            shear_stiffness: 4.0e8,
+            radius: 3.0e-4,
+            tensile_strength: 1.0e5,
+            cohesion: 1.0e5,
+            friction_angle: 0.5,
+            moment_factor: 1.0,
+            normal_viscosity: 0.0,
+        };
+        // the formation scene of the test above: bonds form between builds, so the
+        // bond arrays are renumbered while the memos must stay with their bonds
+        let p = Params::new(
+            2.0e-6,
+            ContactModel::Linear(LinearSpringDashpot::hooke(1.0).unwrap()),
+        )
+        .unwrap()
+        .with_gravity(Vector3::new(0.0, 0.0, -9.81))
+        .unwrap()
+        .with_skin(2.0e-4)
+        .unwrap()
+        .with_bonds(
+            Arc::new(Follower(props)),
+            Arc::new(GapRule::new(2.0e-5).unwrap()),
+        );
+        crate::split::set_divisor(1 << 20);
+        let (mut formed_between_builds, mut first) = (0, std::collections::BTreeMap::new());
+        for _ in 0..1_500 {
+            let (builds, formed) = (w.verlet.builds, w.bonds.totals().formed);
+            step(&p, &mut w).unwrap();
+            if w.verlet.builds == builds && w.bonds.totals().formed > formed {
+                formed_between_builds += 1;
+            }
+            // every intact bond's memo counts the cycles since its first update
+            for (k, key) in w.bonds.ids.iter().enumerate() {
+                let m = w.bonds.memo(k).unwrap();
+                if m.tag == 7 && w.bonds.bonds[k].is_intact() {
+                    let since = *first.entry(*key).or_insert(w.steps - m.slots[3] as u64);
+                    assert_eq!(m.slots[3] as u64, w.steps - since, "bond {key:?}");
+                }
+            }
+        }
+        crate::split::set_divisor(1);
+        assert!(formed_between_builds >= 5, "{formed_between_builds}");
+        // a checkpoint holds the memos, and the run goes on from them bit for bit
+        for bytes in [
+            crate::io::checkpoint::to_bytes(&w).unwrap(),
+            crate::io::checkpoint::to_json_bytes(&w).unwrap(),
+        ] {
+            let mut back = crate::io::checkpoint::from_bytes(&bytes, "memory").unwrap();
+            assert_eq!(back.bonds.memo, w.bonds.memo);
+            let mut ahead = w.clone();
+            for _ in 0..50 {
+                step(&p, &mut back).unwrap();
+                step(&p, &mut ahead).unwrap();
+            }
+            assert_eq!(back.bonds.memo, ahead.bonds.memo);
+        }
+    }
+
     #[test]
     fn a_bond_cycle_reuses_its_buffers() {
         let mut w = bed();

@@ -112,6 +112,17 @@ impl World {
         let nb = bonds.ids.len();
         same_len("bonds.bonds", bonds.bonds.len(), nb, "bonds")?;
         same_len("bonds.props", bonds.props.len(), nb, "bonds")?;
+        // a checkpoint of a build before the memos holds none (filled at restore)
+        if !bonds.memo.is_empty() {
+            same_len("bonds.memo", bonds.memo.len(), nb, "bonds")?;
+        }
+        if let Some(m) = bonds
+            .memo
+            .iter()
+            .find(|m| m.slots.iter().any(|v| !v.is_finite()))
+        {
+            return Err(format!("a bond memo holds a non-finite number: {m:?}"));
+        }
         same_len("bonds.armed", bonds.armed.len(), nb, "bonds")?;
         same_len("bonds.dissipated", bonds.dissipated.len(), nb, "bonds")?;
         for &[i, j] in &bonds.ids {

@@ -365,6 +365,7 @@ impl World {
         self.bodies.reindex();
         self.bodies.fill_owners();
         self.clumps.reindex();
+        self.bonds.fill_memos();
         for list in [&mut self.contacts, &mut self.wall_contacts] {
             list.out = vec![Default::default(); list.pairs.len()];
         }
