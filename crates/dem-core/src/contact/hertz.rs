@@ -130,10 +130,35 @@ pub fn restitution_for_damping(c: f64, h: f64) -> f64 {
 
 /// The dimensionless Hertz damping `c` that gives restitution `e` (in (0, 1]); `0` for
 /// `e = 1`. Bisection on the monotone `e(c)` to `|Δe| < 10⁻⁹`.
+///
+/// Each answer costs some 40 integrations of the impact (tens of milliseconds) and every
+/// [`crate::MaterialTable`] asks it for each pair of materials, so the answers are kept
+/// for the process (the function is pure: a kept answer has the bits of a fresh one).
 pub fn damping_for_restitution(e: f64) -> f64 {
     if e >= 1.0 {
         return 0.0;
     }
+    // A handful of restitutions per process; past this many the answers are not kept.
+    const KEPT: usize = 64;
+    static ANSWERS: std::sync::Mutex<Vec<(u64, f64)>> = std::sync::Mutex::new(Vec::new());
+    let key = e.to_bits();
+    if let Ok(kept) = ANSWERS.lock()
+        && let Some(&(_, c)) = kept.iter().find(|(k, _)| *k == key)
+    {
+        return c;
+    }
+    let c = bisect_damping(e);
+    if let Ok(mut kept) = ANSWERS.lock()
+        && kept.len() < KEPT
+        && !kept.iter().any(|(k, _)| *k == key)
+    {
+        kept.push((key, c));
+    }
+    c
+}
+
+/// [`damping_for_restitution`] computed afresh, for `e < 1`.
+fn bisect_damping(e: f64) -> f64 {
     const H: f64 = 2.0e-4;
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
     while restitution_for_damping(hi, H) > e && hi < 1.0e3 {
@@ -174,6 +199,16 @@ mod tests {
             assert!((fine - e).abs() < 1e-5, "e = {e}: fine step gives {fine}");
         }
         assert_eq!(damping_for_restitution(1.0), 0.0);
+    }
+
+    #[test]
+    fn a_kept_damping_has_the_bits_of_a_fresh_one() {
+        for &e in &[0.3, 0.61, 0.3] {
+            assert_eq!(
+                damping_for_restitution(e).to_bits(),
+                bisect_damping(e).to_bits()
+            );
+        }
     }
 
     #[test]
