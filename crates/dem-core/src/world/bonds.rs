@@ -380,35 +380,40 @@ mod tests {
     /// cache kept in place by the insertion (storage indices, storage-key order, the
     /// bond of each listed pair, per-body entries) equals the one a full refresh builds,
     /// and the insertion took that path (the cache stayed valid) on many cycles.
-    #[test]
-    fn a_formation_cycle_keeps_the_cache_a_refresh_would_build() {
-        let mut w = bed_after(4_000);
-        let p = Params::new(
+    /// Bonds strong enough not to break in the formation tests' bed.
+    fn formation_props() -> BondProperties {
+        BondProperties {
+            normal_stiffness: 1.0e9,
+            shear_stiffness: 4.0e8,
+            radius: 3.0e-4,
+            tensile_strength: 1.0e5,
+            cohesion: 1.0e5,
+            friction_angle: 0.5,
+            moment_factor: 1.0,
+            normal_viscosity: 0.0,
+        }
+    }
+
+    /// The formation tests' parameters: the bed's fall with bonds of `model` and a skin
+    /// ten times the re-gluing gap, so that pairs listed at a build close to `g_s`
+    /// between builds.
+    fn formation_params(model: Arc<dyn crate::bond::BondModel>) -> Params {
+        Params::new(
             2.0e-6,
             ContactModel::Linear(LinearSpringDashpot::hooke(1.0).unwrap()),
         )
         .unwrap()
         .with_gravity(Vector3::new(0.0, 0.0, -9.81))
         .unwrap()
-        // A skin ten times the gap: pairs listed at a build close to g_s between builds.
         .with_skin(2.0e-4)
         .unwrap()
-        .with_bonds(
-            Arc::new(
-                ConstantBondModel::new(BondProperties {
-                    normal_stiffness: 1.0e9,
-                    shear_stiffness: 4.0e8,
-                    radius: 3.0e-4,
-                    tensile_strength: 1.0e5,
-                    cohesion: 1.0e5,
-                    friction_angle: 0.5,
-                    moment_factor: 1.0,
-                    normal_viscosity: 0.0,
-                })
-                .unwrap(),
-            ),
-            Arc::new(GapRule::new(2.0e-5).unwrap()),
-        );
+        .with_bonds(model, Arc::new(GapRule::new(2.0e-5).unwrap()))
+    }
+
+    #[test]
+    fn a_formation_cycle_keeps_the_cache_a_refresh_would_build() {
+        let mut w = bed_after(4_000);
+        let p = formation_params(Arc::new(ConstantBondModel::new(formation_props()).unwrap()));
         crate::split::set_divisor(1 << 20);
         let mut kept = 0;
         for _ in 0..3_000 {
@@ -504,31 +509,9 @@ mod tests {
     #[test]
     fn a_bond_memo_follows_its_bond_through_formations_and_checkpoints() {
         let mut w = bed_after(4_000);
-        let props = BondProperties {
-            normal_stiffness: 1.0e9,
-            shear_stiffness: 4.0e8,
-            radius: 3.0e-4,
-            tensile_strength: 1.0e5,
-            cohesion: 1.0e5,
-            friction_angle: 0.5,
-            moment_factor: 1.0,
-            normal_viscosity: 0.0,
-        };
         // the formation scene of the test above: bonds form between builds, so the
         // bond arrays are renumbered while the memos must stay with their bonds
-        let p = Params::new(
-            2.0e-6,
-            ContactModel::Linear(LinearSpringDashpot::hooke(1.0).unwrap()),
-        )
-        .unwrap()
-        .with_gravity(Vector3::new(0.0, 0.0, -9.81))
-        .unwrap()
-        .with_skin(2.0e-4)
-        .unwrap()
-        .with_bonds(
-            Arc::new(Follower(props)),
-            Arc::new(GapRule::new(2.0e-5).unwrap()),
-        );
+        let p = formation_params(Arc::new(Follower(formation_props())));
         crate::split::set_divisor(1 << 20);
         let (mut formed_between_builds, mut first) = (0, std::collections::BTreeMap::new());
         for _ in 0..1_500 {
