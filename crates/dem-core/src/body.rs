@@ -9,7 +9,7 @@ use crate::error::{DemError, Result, finite_vec, positive};
 use crate::material::MaterialTable;
 use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
+use crate::fast_hash::FastMap;
 
 /// The owner of a free sphere in the body → clump index ([`BodySet::clump_of`]).
 pub(crate) const FREE: u32 = u32::MAX;
@@ -137,8 +137,10 @@ pub struct BodySet {
     #[serde(default)]
     pub(crate) slot: Vec<u32>,
     next_id: u64,
+    /// Global id → storage index, with the engine's fast hash: the bond stage looks
+    /// up both bodies of every bond at each list build ([`crate::fast_hash`]).
     #[serde(skip)]
-    index: HashMap<u64, usize>,
+    index: FastMap<u64, usize>,
 }
 
 impl BodySet {

@@ -615,64 +615,44 @@ impl BondSet {
             return;
         }
         fresh.sort_by_key(|e| e.key);
-        let n = self.ids.len() + fresh.len();
-        let old_ids = std::mem::take(&mut self.ids);
-        let old_bonds = std::mem::take(&mut self.bonds);
-        let old_props = std::mem::take(&mut self.props);
-        let old_memo = std::mem::take(&mut self.memo);
-        let old_armed = std::mem::take(&mut self.armed);
-        let old_diss = std::mem::take(&mut self.dissipated);
-        let mut old_out = std::mem::take(&mut self.cache.out);
-        old_out.resize(old_ids.len(), BondForce::default());
-        let mut out = Vec::with_capacity(n);
-        let mut old_out = old_out.into_iter();
-        self.ids.reserve(n);
-        self.bonds.reserve(n);
-        self.props.reserve(n);
-        self.memo.reserve(n);
-        self.armed.reserve(n);
-        self.dissipated.reserve(n);
-        let mut old = old_ids
-            .into_iter()
-            .zip(old_bonds)
-            .zip(old_props.into_iter().zip(old_memo))
-            .zip(old_armed)
-            .zip(old_diss)
-            .peekable();
-        for e in fresh {
-            while let Some(((((k, _), _), _), _)) = old.peek()
-                && *k < e.key
-            {
-                let ((((k, b), (p, m)), a), d) = old.next().expect("peeked");
-                self.push(k, b, (p, m), a, d);
-                out.push(old_out.next().unwrap_or_default());
-            }
-            self.push(e.key, e.bond, (e.props, e.memo), e.armed, e.dissipated);
-            out.push(BondForce::default());
+        // Where each new key goes among the old ones. Each array is merged by moving
+        // each old run once ([`insert_at`], one memmove per run), the arrays side by
+        // side on the pool. (A merge element by element, one iterator over all six
+        // arrays, moved every bond through the stack: 12 % of the samples of the full
+        // slab's compaction, 86,000 stones, where bonds form at nearly every cycle.)
+        let at: Vec<usize> = fresh
+            .iter()
+            .map(|e| self.ids.partition_point(|k| *k < e.key))
+            .collect();
+        fn placed<T>(at: &[usize], fresh: &[Entry], f: impl Fn(&Entry) -> T) -> Vec<(usize, T)> {
+            at.iter().zip(fresh).map(|(&a, e)| (a, f(e))).collect()
         }
-        for ((((k, b), (p, m)), a), d) in old {
-            self.push(k, b, (p, m), a, d);
-            out.push(old_out.next().unwrap_or_default());
-        }
-        self.cache.out = out;
+        let n = self.ids.len();
+        self.cache.out.resize(n, BondForce::default());
+        let (ids, bonds, props, memo) = (
+            &mut self.ids,
+            &mut self.bonds,
+            &mut self.props,
+            &mut self.memo,
+        );
+        let (armed, diss, out) = (&mut self.armed, &mut self.dissipated, &mut self.cache.out);
+        let fresh = &fresh;
+        let at = &at;
+        rayon::join(
+            || {
+                insert_at(bonds, &placed(at, fresh, |e| e.bond));
+                insert_at(ids, &placed(at, fresh, |e| e.key));
+            },
+            || {
+                insert_at(props, &placed(at, fresh, |e| e.props));
+                insert_at(memo, &placed(at, fresh, |e| e.memo));
+                insert_at(armed, &placed(at, fresh, |e| e.armed));
+                insert_at(diss, &placed(at, fresh, |e| e.dissipated));
+                insert_at(out, &placed(at, fresh, |_| BondForce::default()));
+            },
+        );
         self.cache.valid = false;
         self.cache.shared_valid = false;
-    }
-
-    fn push(
-        &mut self,
-        k: [u64; 2],
-        b: ParallelBond,
-        (p, m): (Option<BondProperties>, BondMemo),
-        a: bool,
-        d: f64,
-    ) {
-        self.ids.push(k);
-        self.bonds.push(b);
-        self.props.push(p);
-        self.memo.push(m);
-        self.armed.push(a);
-        self.dissipated.push(d);
     }
 
     /// Adds this cycle's bond loads on body `i` to `f` and `t`, in bond order.
