@@ -6,10 +6,10 @@
 //! checkpoints, output and (later) subdomains, and [`BodySet::index_of`] maps it back.
 
 use crate::error::{DemError, Result, finite_vec, positive};
+use crate::fast_hash::FastMap;
 use crate::material::MaterialTable;
 use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
-use crate::fast_hash::FastMap;
 
 /// The owner of a free sphere in the body → clump index ([`BodySet::clump_of`]).
 pub(crate) const FREE: u32 = u32::MAX;

@@ -67,6 +67,12 @@ pub fn cases() -> Vec<Case> {
             "The default scene of `ihc run` (reduced slab), case 2 (induction at 60 C): wall time, cycles, bodies, bonds, peak memory, time split; quick: a lattice slab.",
             compaction_default,
         ),
+        Case::bench(
+            KRATE,
+            "compaction-paper",
+            "The full 50 x 50 x 8 cm slab of `scenes/paper.toml` (86,207 spheres), case 1 (60 C), 10 passes, at mass scaling 400 (within 0.22 points of air voids of mass scaling 10 on the reduced slab): wall time per pass and in all, cycles, bodies, bonds, peak memory, time split, air voids per pass; quick: the reduced default slab, 1 pass.",
+            compaction_paper,
+        ),
     ]
 }
 
@@ -569,6 +575,80 @@ fn overhead(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     Ok(rows)
 }
 
+/// The full slab of the paper (`scenes/paper.toml`), at the knob settings the target
+/// allows: mass scaling 400 (`docs/speed-accuracy-compaction.md`: +0.22 points of air
+/// voids after three passes against mass scaling 10, the most accurate setting run).
+const PAPER_SCENE: &str = include_str!("../../../scenes/paper.toml");
+
+/// The mass scaling of the `compaction-paper` bench.
+const PAPER_MASS_SCALE: f64 = 400.0;
+
+fn compaction_paper(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let mut scene = if ctx.full() {
+        Scene::from_toml(PAPER_SCENE).map_err(err("scenes/paper.toml"))?
+    } else {
+        let mut s = Scene::default();
+        s.roller.passes = 1;
+        s
+    };
+    scene.dem.mass_scale = PAPER_MASS_SCALE;
+    scene.validate().map_err(err("scene"))?;
+    let threads = ctx.threads.iter().copied().max().unwrap_or(1);
+    let c = scene.case("case1").map_err(err("case"))?.clone();
+    on_threads(threads, || -> Result<Vec<Row>, CaseError> {
+        let t0 = Instant::now();
+        let packed = pack_specimen(&scene, &mut |_| {}).map_err(err("pack"))?;
+        let pack_time = t0.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let mut run =
+            CaseRun::new(&scene, &c, &packed.specimen, &packed.geometry).map_err(err("setup"))?;
+        let setup_time = t.elapsed().as_secs_f64();
+        let per_pass = run.state().schedule.steps_per_pass;
+        let mut rows = vec![
+            Row::measured("pack_time", pack_time, "s").with_threads(threads),
+            Row::measured("setup_time", setup_time, "s").with_threads(threads),
+            Row::measured("bodies", run.world().bodies().len() as f64, "1"),
+            Row::measured("initial_bonds", run.world().bonds().intact() as f64, "1"),
+            Row::measured("cycles_per_pass", per_pass as f64, "1"),
+            Row::measured("dt", run.state().dt, "s"),
+        ];
+        let mut last = Instant::now();
+        for pass in 1..=scene.roller.passes {
+            run.advance(per_pass).map_err(err("run"))?;
+            let end = run
+                .state()
+                .passes
+                .last()
+                .map(|p| p.end.air_voids)
+                .unwrap_or(f64::NAN);
+            rows.push(
+                Row::measured(
+                    &format!("pass_{pass}_time"),
+                    last.elapsed().as_secs_f64(),
+                    "s",
+                )
+                .with_threads(threads),
+            );
+            rows.push(Row::measured(&format!("pass_{pass}_air_voids"), end, "1"));
+            last = Instant::now();
+        }
+        let tm = run.world().timings();
+        rows.extend([
+            Row::measured("case_time", t.elapsed().as_secs_f64(), "s").with_threads(threads),
+            Row::measured("cycles", run.world().steps() as f64, "1"),
+            Row::measured("bonds_stored", run.world().bonds().len() as f64, "1"),
+            Row::measured("bonds_intact", run.world().bonds().intact() as f64, "1"),
+            Row::measured("time_search", tm.search.as_secs_f64(), "s").with_threads(threads),
+            Row::measured("time_contacts", tm.contacts.as_secs_f64(), "s").with_threads(threads),
+            Row::measured("time_bonds_coupling", tm.bonds.as_secs_f64(), "s").with_threads(threads),
+            Row::measured("time_integration", tm.integration.as_secs_f64(), "s")
+                .with_threads(threads),
+            Row::measured("peak_rss", crate::driver::peak_rss_bytes(), "B"),
+        ]);
+        Ok(rows)
+    })?
+}
+
 fn compaction_default(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let t0 = Instant::now();
     let (scene, specimen, geometry) = if ctx.full() {
@@ -613,12 +693,8 @@ fn compaction_default(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         Row::measured("bodies", bodies as f64, "1"),
         Row::measured("bonds", bonds as f64, "1"),
         Row::measured("time_search", tm.search.as_secs_f64(), "s").with_threads(threads),
-        Row::measured(
-            "time_contacts_bonds_coupling",
-            tm.contacts.as_secs_f64(),
-            "s",
-        )
-        .with_threads(threads),
+        Row::measured("time_contacts", tm.contacts.as_secs_f64(), "s").with_threads(threads),
+        Row::measured("time_bonds_coupling", tm.bonds.as_secs_f64(), "s").with_threads(threads),
         Row::measured("time_integration", tm.integration.as_secs_f64(), "s").with_threads(threads),
         Row::measured("final_air_voids", last, "1"),
         Row::measured("peak_rss", crate::driver::peak_rss_bytes(), "B"),

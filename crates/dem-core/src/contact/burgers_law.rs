@@ -61,7 +61,6 @@ use super::burgers::{Burgers, BurgersContact, BurgersModel, BurgersQuery, Step};
 use super::{Coefficients, ContactForce, ContactLaw, ContactList, ContactState, Kinematics};
 use super::{PairProperties, release};
 use crate::body::BodySet;
-use crate::bond::BondSet;
 use crate::error::{DemError, Result};
 use crate::periodic::Branch;
 use crate::wall::{Wall, WallKind};
@@ -614,8 +613,8 @@ pub(crate) fn critical_timestep(
     mass_scale: f64,
     contacts: &ContactList,
     wall_contacts: &ContactList,
-    bonds: &BondSet,
-    builds: u64,
+    bonds: &crate::world::BondRows,
+    bonded: bool,
 ) -> Option<(f64, String)> {
     let b = bodies;
     let s = mass_scale;
@@ -642,7 +641,7 @@ pub(crate) fn critical_timestep(
         bound[i] += stiffness(wall_contacts, k) / (s * b.mass[i]);
         count[i] += 1;
     }
-    bonds.add_bounds(b, s, builds, &mut bound, &mut zeta, &mut count);
+    bonds.add_to(&mut bound, &mut zeta, &mut count);
     let mut best: Option<(f64, usize)> = None;
     for i in (0..n).filter(|&i| movable(i) && bound[i] > 0.0) {
         let z = zeta[i];
@@ -656,7 +655,7 @@ pub(crate) fn critical_timestep(
             step,
             format!(
                 "the Burgers contacts{} of body {} ({} listed)",
-                if bonds.is_empty() { "" } else { " and bonds" },
+                if bonded { " and bonds" } else { "" },
                 b.id[i],
                 count[i]
             ),

@@ -1,4 +1,12 @@
 //! The critical time step: the per-body bound of the listed contacts and bonds, the driven walls' bound, and the estimate before any contact exists.
+//!
+//! **Invariant.** The bonds' rows of the bound ([`BondRows`]) checked after a list
+//! build are those of the bonds at the last build of the body list: a rebuild of the
+//! wall lists alone (the roller moving over a still bed) changes no bond, so it checks
+//! the new wall rows against the kept bond rows instead of evaluating every bond again
+//! (on a still bonded lattice under the drum that evaluation was a fifth of the cycle).
+//! Bonds formed, broken or given new properties since the body list's build enter at
+//! its next build, as every change of the bonds between builds does.
 
 use super::{Params, World};
 use crate::clump::motion as clump_motion;
@@ -17,6 +25,41 @@ impl World {
     /// each contact and no dashpot term ([`crate::contact::burgers_law`]); other laws:
     /// the smallest per-contact step (Rayleigh for Hertz).
     pub fn critical_timestep(&self, params: &Params) -> Option<(f64, String)> {
+        self.critical_timestep_with(params, &self.bond_rows_now())
+    }
+
+    /// The bonds' rows of the critical-step bound now ([`BondSet::add_bounds`]; empty
+    /// without bonds), tagged with the current list build.
+    ///
+    /// [`BondSet::add_bounds`]: crate::bond::BondSet
+    pub(super) fn bond_rows_now(&self) -> BondRows {
+        let n = self.bodies.len();
+        let mut rows = BondRows {
+            builds: Some(self.verlet.builds),
+            ..BondRows::default()
+        };
+        if !self.bonds.is_empty() {
+            rows.bound = vec![0.0; n];
+            rows.zeta = vec![0.0; n];
+            rows.count = vec![0; n];
+            self.bonds.add_bounds(
+                &self.bodies,
+                self.mass_scale,
+                self.verlet.builds,
+                &mut rows.bound,
+                &mut rows.zeta,
+                &mut rows.count,
+            );
+        }
+        rows
+    }
+
+    /// [`World::critical_timestep`] with the bonds' rows `bonds` (module docs).
+    pub(super) fn critical_timestep_with(
+        &self,
+        params: &Params,
+        bonds: &BondRows,
+    ) -> Option<(f64, String)> {
         if let ContactModel::Burgers(b) = &params.model {
             return burgers_law::critical_timestep(
                 b,
@@ -25,14 +68,13 @@ impl World {
                 self.mass_scale,
                 &self.contacts,
                 &self.wall_contacts,
-                &self.bonds,
-                self.verlet.builds,
+                bonds,
+                !self.bonds.is_empty(),
             );
         }
         let law = params.model.law();
         let name = law.name();
         let b = &self.bodies;
-        let s = self.mass_scale;
         if law.constant_stiffness() {
             let n = b.len();
             let (mut bound, mut zeta, mut count) = if self.csr_is_current() {
@@ -40,8 +82,7 @@ impl World {
             } else {
                 self.contact_bounds_scattered()
             };
-            self.bonds
-                .add_bounds(b, s, self.verlet.builds, &mut bound, &mut zeta, &mut count);
+            bonds.add_to(&mut bound, &mut zeta, &mut count);
             clump_motion::gather_bounds(&self.clumps, &mut bound, &mut zeta, &mut count);
             let movable = |i: usize| !(b.flags[i].fixed || b.flags[i].ghost);
             // The smallest step, the first body among equals (the serial scan's choice).
@@ -82,12 +123,9 @@ impl World {
             };
         }
         let mut best: Option<(f64, String)> = None;
-        if !self.bonds.is_empty() {
-            let n = b.len();
-            let (mut bound, mut zeta, mut count) = (vec![0.0; n], vec![0.0; n], vec![0u32; n]);
-            self.bonds
-                .add_bounds(b, s, self.verlet.builds, &mut bound, &mut zeta, &mut count);
-            for i in (0..n).filter(|&i| bound[i] > 0.0) {
+        if !bonds.bound.is_empty() {
+            let (bound, zeta, count) = (&bonds.bound, &bonds.zeta, &bonds.count);
+            for i in (0..bound.len()).filter(|&i| bound[i] > 0.0) {
                 let z = zeta[i];
                 let dt = 2.0 / bound[i].sqrt() * ((1.0 + z * z).sqrt() - z);
                 if best.as_ref().is_none_or(|b| dt < b.0) {
@@ -313,6 +351,41 @@ impl World {
             }
         }
         dt
+    }
+}
+
+/// The bonds' rows of the critical-step bound ([`World::critical_timestep`]): per body,
+/// the `ω²` row sum of its intact bonds (1/s²), their largest damping ratio and their
+/// count, at list build `builds` (module docs; all empty without bonds).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct BondRows {
+    /// The list build the rows were taken at (`None`: never).
+    pub builds: Option<u64>,
+    /// Row sums, 1/s².
+    pub bound: Vec<f64>,
+    /// Largest damping ratio.
+    pub zeta: Vec<f64>,
+    /// Bonds per body.
+    pub count: Vec<u32>,
+}
+
+impl BondRows {
+    /// Adds the rows to a bound of the same bodies (nothing when empty).
+    pub(crate) fn add_to(&self, bound: &mut [f64], zeta: &mut [f64], count: &mut [u32]) {
+        if self.bound.len() != bound.len() {
+            return;
+        }
+        bound
+            .par_iter_mut()
+            .zip(zeta.par_iter_mut())
+            .zip(count.par_iter_mut())
+            .with_min_len(crate::split::len(crate::split::BODIES))
+            .enumerate()
+            .for_each(|(i, ((b, z), c))| {
+                *b += self.bound[i];
+                *z = z.max(self.zeta[i]);
+                *c += self.count[i];
+            });
     }
 }
 

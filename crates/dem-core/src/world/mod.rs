@@ -50,6 +50,7 @@ mod rebuild;
 mod sort;
 mod walls;
 
+pub(crate) use critical::BondRows;
 pub use energy::Energy;
 pub use params::{Params, Timings, Warning};
 pub use pipeline::{evaluate, step};
@@ -104,6 +105,10 @@ pub struct World {
     clumps: ClumpSet,
     #[serde(skip)]
     csr: Csr,
+    /// The bonds' rows of the critical-step bound at the last body-list build
+    /// ([`critical`]'s invariant).
+    #[serde(skip)]
+    bond_rows: BondRows,
     #[serde(skip)]
     timings: Timings,
 }
@@ -135,6 +140,7 @@ impl World {
             periodic: PeriodicDomain::open(),
             clumps: ClumpSet::default(),
             csr: Csr::default(),
+            bond_rows: BondRows::default(),
             timings: Timings::default(),
         }
     }

@@ -244,9 +244,18 @@ impl World {
 
     /// The time-step check that follows every build: refuses (or warns of, once) a step
     /// above the critical step of the listed contacts and bonds, by the policy of `p`.
+    /// The bonds' rows are evaluated once per build of the body list (each counts in
+    /// `verlet.builds`) and kept; a build of the wall lists alone uses the kept rows
+    /// ([`super::critical`]'s invariant).
     fn check_step(&mut self, p: &Params) -> Result<()> {
         let t0 = Instant::now();
-        let critical = self.critical_timestep(p);
+        let kept = &self.bond_rows;
+        let current = kept.builds == Some(self.verlet.builds)
+            && (self.bonds.is_empty() || kept.bound.len() == self.bodies.len());
+        if !current {
+            self.bond_rows = self.bond_rows_now();
+        }
+        let critical = self.critical_timestep_with(p, &self.bond_rows);
         self.timings.search += t0.elapsed();
         if let Some((critical, limit)) = critical
             && p.dt > critical
@@ -455,6 +464,84 @@ mod tests {
         // The sphere past half a skin from the body list's build: everything.
         w.bodies.position[0].x -= 0.1 * s;
         assert_eq!(w.needs_rebuild(&p), Rebuild::Everything);
+    }
+
+    /// The step check after a rebuild of the wall lists alone reads the bond rows kept
+    /// from the body list's build; a body-list build takes them afresh
+    /// ([`crate::world::critical`]'s invariant). Two bonded spheres, a plane wall moving
+    /// away from them; after a build every bond's properties are made 100 times
+    /// stiffer in place (as a temperature change between builds would), and the step is
+    /// set between the soft and the stiff critical steps. The wall-only rebuild must
+    /// pass (it would refuse had it evaluated the bonds again), the body-list build
+    /// must refuse, naming the bonds (it would pass had it kept the old rows).
+    #[test]
+    fn a_wall_rebuild_checks_the_kept_bond_rows_and_a_body_build_fresh_ones() {
+        use crate::bond::{BondProperties, ConstantBondModel, GapRule};
+        use crate::error::DemError;
+        use std::sync::Arc;
+        let r = 1.0e-3;
+        let m = Material::new(1.0e7, 0.3, 2500.0).unwrap();
+        let mut w = World::new(MaterialTable::new(vec![m]).unwrap());
+        for x in [-r, r] {
+            w.add_body(BodyBuilder::sphere(r).position(Point3::new(x, 0.0, 0.0)))
+                .unwrap();
+        }
+        let plane = PlaneWall::new(Point3::new(0.0, 0.0, -0.1), Vector3::z(), 0)
+            .unwrap()
+            .with_velocity(Vector3::new(0.0, 0.0, -1.0))
+            .unwrap();
+        w.add_wall(WallKind::Plane(plane)).unwrap();
+        let soft = BondProperties {
+            normal_stiffness: 1.0e9,
+            shear_stiffness: 4.0e8,
+            radius: 5.0e-4,
+            tensile_strength: 1.0e9,
+            cohesion: 1.0e9,
+            friction_angle: 0.5,
+            moment_factor: 1.0,
+            normal_viscosity: 0.0,
+        };
+        let law = LinearSpringDashpot::fixed(1.0e3, 1.0e3).unwrap();
+        let skin = 1.0e-4;
+        let params = |dt: f64| {
+            Params::new(dt, ContactModel::Linear(law))
+                .unwrap()
+                .with_skin(skin)
+                .unwrap()
+                .with_bonds(
+                    Arc::new(ConstantBondModel::new(soft).unwrap()),
+                    Arc::new(GapRule::new(0.0).unwrap()),
+                )
+        };
+        let p = params(1.0e-9);
+        evaluate(&p, &mut w).unwrap();
+        w.bond_touching(&p).unwrap();
+        crate::step(&p, &mut w).unwrap();
+        w.verlet.stale = true;
+        crate::step(&p, &mut w).unwrap();
+        assert_eq!(w.bonds.intact(), 1);
+        let (soft_dt, _) = w.critical_timestep(&p).unwrap();
+        // Every bond 100 times stiffer: its critical step falls about tenfold.
+        for q in w.bonds.props.iter_mut().flatten() {
+            q.normal_stiffness *= 100.0;
+            q.shear_stiffness *= 100.0;
+        }
+        let (stiff_dt, _) = w.critical_timestep(&p).unwrap();
+        assert!(stiff_dt < 0.2 * soft_dt, "{stiff_dt} against {soft_dt}");
+        let p = params((soft_dt * stiff_dt).sqrt());
+        // The wall has moved more than half a skin: its lists alone are rebuilt.
+        w.walls.advance(0.6 * skin);
+        assert_eq!(w.needs_rebuild(&p), Rebuild::Walls);
+        w.rebuild_walls(p.model.law(), &p).unwrap();
+        match w.rebuild(p.model.law(), &p) {
+            Err(DemError::TimeStepAboveCritical {
+                critical, limit, ..
+            }) => {
+                assert_eq!(critical, stiff_dt);
+                assert!(limit.contains("bonds"), "{limit}");
+            }
+            other => panic!("the body-list build must refuse: {other:?}"),
+        }
     }
 
     fn co(kn: f64) -> Coefficients {
