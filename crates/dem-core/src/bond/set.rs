@@ -702,7 +702,6 @@ impl BondSet {
         zeta: &mut [f64],
         count: &mut [u32],
     ) {
-        use rayon::prelude::*;
         let c = &self.cache;
         let n = bodies.len();
         if !(c.valid && c.built_at == builds && c.start.len() == n + 1) {
@@ -720,24 +719,18 @@ impl BondSet {
             }
             return;
         }
-        bound
-            .par_iter_mut()
-            .zip(zeta.par_iter_mut())
-            .zip(count.par_iter_mut())
-            .with_min_len(crate::split::len(crate::split::BODIES))
-            .enumerate()
-            .for_each(|(x, ((bound, zeta), count))| {
-                for &e in &c.entries[c.start[x] as usize..c.start[x + 1] as usize] {
-                    let k = (e >> 1) as usize;
-                    let [i, j] = c.index[k].map(|v| v as usize);
-                    let y = if e & 1 == 0 { j } else { i };
-                    if let Some((row, z)) = self.bound_row(k, (i, j), (x, y), bodies, mass_scale) {
-                        *bound += row;
-                        *zeta = f64::max(*zeta, z);
-                        *count += 1;
-                    }
+        crate::world::for_each_row(bound, zeta, count, |x, bound, zeta, count| {
+            for &e in &c.entries[c.start[x] as usize..c.start[x + 1] as usize] {
+                let k = (e >> 1) as usize;
+                let [i, j] = c.index[k].map(|v| v as usize);
+                let y = if e & 1 == 0 { j } else { i };
+                if let Some((row, z)) = self.bound_row(k, (i, j), (x, y), bodies, mass_scale) {
+                    *bound += row;
+                    *zeta = f64::max(*zeta, z);
+                    *count += 1;
                 }
-            });
+            }
+        });
     }
 
     /// The row bond `k` (storage `(i, j)`) adds to body `x` (its partner `y`) and the

@@ -266,13 +266,11 @@ impl World {
                 ]
             })
             .collect();
-        bound
-            .par_iter_mut()
-            .zip(zeta.par_iter_mut())
-            .zip(count.par_iter_mut())
-            .with_min_len(crate::split::len(crate::split::BODIES))
-            .enumerate()
-            .for_each(|(a, ((bound, zeta), count))| {
+        for_each_row(
+            &mut bound,
+            &mut zeta,
+            &mut count,
+            |a, bound, zeta, count| {
                 for &e in &csr.entries[csr.start[a] as usize..csr.start[a + 1] as usize] {
                     let t = &terms[(e >> 1) as usize];
                     *bound += t[(e & 1) as usize];
@@ -293,7 +291,8 @@ impl World {
                         *count += features.max(1) as u32;
                     }
                 }
-            });
+            },
+        );
         (bound, zeta, count)
     }
 
@@ -375,18 +374,30 @@ impl BondRows {
         if self.bound.len() != bound.len() {
             return;
         }
-        bound
-            .par_iter_mut()
-            .zip(zeta.par_iter_mut())
-            .zip(count.par_iter_mut())
-            .with_min_len(crate::split::len(crate::split::BODIES))
-            .enumerate()
-            .for_each(|(i, ((b, z), c))| {
-                *b += self.bound[i];
-                *z = z.max(self.zeta[i]);
-                *c += self.count[i];
-            });
+        for_each_row(bound, zeta, count, |i, b, z, c| {
+            *b += self.bound[i];
+            *z = z.max(self.zeta[i]);
+            *c += self.count[i];
+        });
     }
+}
+
+/// Runs `f(body, row, damping ratio, count)` on every body's row of a critical-step
+/// bound, in parallel over the bodies; each row alone, so its bits do not depend on
+/// the split.
+pub(crate) fn for_each_row(
+    bound: &mut [f64],
+    zeta: &mut [f64],
+    count: &mut [u32],
+    f: impl Fn(usize, &mut f64, &mut f64, &mut u32) + Sync + Send,
+) {
+    bound
+        .par_iter_mut()
+        .zip(zeta.par_iter_mut())
+        .zip(count.par_iter_mut())
+        .with_min_len(crate::split::len(crate::split::BODIES))
+        .enumerate()
+        .for_each(|(i, ((b, z), c))| f(i, b, z, c));
 }
 
 /// The damping ratio `γ_n/(2√(k_n m_eff))` of a body contact and its cross term

@@ -50,7 +50,7 @@ mod rebuild;
 mod sort;
 mod walls;
 
-pub(crate) use critical::BondRows;
+pub(crate) use critical::{BondRows, for_each_row};
 pub use energy::Energy;
 pub use params::{Params, Timings, Warning};
 pub use pipeline::{evaluate, step};
