@@ -251,6 +251,22 @@ fn geometry<B: Branch>(branch: &B, bodies: &BodySet, i: usize, j: usize) -> Opti
     })
 }
 
+/// Whether bodies `i` and `j` are surely farther apart than gap `g_max` (m): their
+/// squared distance exceeds `(R_i + R_j + g_max)²` by a relative margin of 10⁻⁹, far
+/// above the rounding of the gap `|x_j − x_i| − R_i − R_j` that [`geometry`] computes
+/// (a few ulps of the distance), so that a pair passed over here is one whose computed
+/// gap exceeds `g_max`: a rule with that largest gap refuses it. No square root, so the
+/// formation pass skips most listed pairs (within the skin, not touching) for the cost
+/// of a squared distance. False for non-finite positions (left to [`geometry`]).
+#[inline]
+fn beyond_gap<B: Branch>(branch: &B, bodies: &BodySet, i: usize, j: usize, g_max: f64) -> bool {
+    let far = bodies.radius[i] + bodies.radius[j] + g_max;
+    let d2 = branch
+        .branch(bodies.position[j] - bodies.position[i])
+        .norm_squared();
+    far > 0.0 && d2 > far * far * (1.0 + 1.0e-9)
+}
+
 /// One cycle of bond work (see the module documentation). `coord` holds the touching
 /// contacts per body (storage order; may be empty with fixed properties). `advance` is
 /// false for the first force evaluation of a run (no motion has happened yet: zero
@@ -468,6 +484,7 @@ fn form<B: Branch>(
 ) -> Result<()> {
     let rule = hooks.rule();
     let rule_bounded = rule.max_gap().is_some();
+    let reach = rule.max_gap().filter(|g| g.is_finite());
     let (pair_bond, bonds) = (&set.cache.pair_bond, &set.bonds);
     let per_item = crate::split::len(PAIRS);
     let mut offers = std::mem::take(&mut set.cache.offers);
@@ -490,6 +507,16 @@ fn form<B: Branch>(
                 }
                 if bodies.flags[i].ghost || bodies.flags[j].ghost {
                     return None;
+                }
+                if let Some(g_max) = reach
+                    && beyond_gap(branch, bodies, i, j, g_max)
+                {
+                    // The rule cannot form a bond this far apart: no frame is needed.
+                    return bonded.map(|k| Offer::Broken {
+                        k,
+                        forms: false,
+                        normal: Vector3::zeros(),
+                    });
                 }
                 // Coincident centres: no frame, nothing offered.
                 let g = geometry(branch, bodies, i, j)?;
@@ -678,4 +705,67 @@ pub(crate) fn bond_all<B: Branch>(
         }
     }
     Ok(made)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{beyond_gap, geometry};
+    use crate::bond::{BondFormationRule, FormationQuery, GapRule};
+    use crate::periodic::Open;
+    use crate::{BodyBuilder, BodySet, Material, MaterialTable};
+    use nalgebra::{Point3, Vector3};
+
+    /// The formation pass's cheap test never passes over a pair the rule would bond:
+    /// pairs of radii from 0.1 mm to 10 mm at gaps within a few ulps of the rule's `g_s`
+    /// (and at `g_s` ± 10⁻⁹ of the distance and beyond), along skewed directions, with
+    /// `g_s` negative, zero and positive. For each, a pair passed over must have a
+    /// computed gap above `g_s` (the rule refuses it), and a pair 10⁻⁶ of its distance
+    /// beyond the gap must be passed over (the test skips work at all).
+    #[test]
+    fn a_pair_passed_over_is_one_the_rule_refuses() {
+        let m = Material::new(1.0e7, 0.3, 2500.0).unwrap();
+        let materials = MaterialTable::new(vec![m]).unwrap();
+        let (mut checked, mut skipped) = (0, 0);
+        for &g_s in &[-1.0e-5, 0.0, 1.0e-6, 3.0e-4] {
+            let rule = GapRule::new(g_s).unwrap();
+            for (a, &(ri, rj)) in [(1.0e-4, 1.0e-4), (1.0e-3, 7.3e-3), (1.0e-2, 2.0e-3)]
+                .iter()
+                .enumerate()
+            {
+                let dir = Vector3::new(1.0, 0.37 * a as f64, -0.21).normalize();
+                let target = ri + rj + g_s;
+                for rel in [-1.0e-6, -3.0e-16, 0.0, 2.0e-16, 5.0e-16, 1.0e-9, 1.0e-6] {
+                    for ulps in -4i64..=4 {
+                        let dist = f64::from_bits(
+                            (target * (1.0 + rel)).to_bits().wrapping_add(ulps as u64),
+                        );
+                        let mut b = BodySet::new();
+                        let xi = Point3::new(0.013, -0.2, 0.07);
+                        b.insert(BodyBuilder::sphere(ri).position(xi), &materials)
+                            .unwrap();
+                        b.insert(
+                            BodyBuilder::sphere(rj).position(Point3::from(xi.coords + dir * dist)),
+                            &materials,
+                        )
+                        .unwrap();
+                        let g = geometry(&Open, &b, 0, 1).unwrap();
+                        let forms = rule.forms(&FormationQuery {
+                            gap: g.gap,
+                            contact_point: xi,
+                            was_bonded: false,
+                            time: 0.0,
+                        });
+                        if beyond_gap(&Open, &b, 0, 1, g_s) {
+                            assert!(!forms, "passed over at gap {} ≤ g_s {g_s}", g.gap);
+                            skipped += 1;
+                        } else if rel >= 1.0e-6 {
+                            panic!("not passed over 1e-6 beyond the gap (g_s {g_s})");
+                        }
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(skipped > 0 && skipped < checked, "{skipped} of {checked}");
+    }
 }

@@ -265,8 +265,10 @@ pub trait BondFormationRule: Send + Sync {
 
     /// The largest gap (m) at which the rule can form a bond, if it has one. The engine
     /// asks the rule only about listed pairs; it extends the neighbour list's reach by
-    /// this gap (skin + gap) so that every pair within it is asked at every cycle. With
-    /// `None` (the default) only pairs within the Verlet skin are asked.
+    /// this gap (skin + gap) so that every pair within it is asked at every cycle, and
+    /// it does not ask about a pair surely farther apart than this gap (its squared
+    /// centre distance against `(R_i + R_j + gap)²`: no frame computed). With `None`
+    /// (the default) every pair within the Verlet skin is asked.
     fn max_gap(&self) -> Option<f64> {
         None
     }
