@@ -126,7 +126,6 @@ pub struct RollerScene {
     /// slab; a real roller's frame and suspension do not. Not in the paper; the default
     /// 20 ms stops the bouncing that otherwise dilates the slab at low mass scaling
     /// (docs/speed-accuracy-compaction.md), while 5 ms already holds the drum up.
-    #[serde(default)]
     pub damping_time: f64,
     /// The drum's surface: 0 (default) the analytic cylinder
     /// ([`dem_core::wall::CylinderWall`]); `N` (3 to 4096) a faceted shell of `N` flat
@@ -135,7 +134,6 @@ pub struct RollerScene {
     /// caps), as
     /// the paper's PFC3D drum is a polyhedral shell. The facets lie inside the circle
     /// by at most the sagitta `R(1 − cos(π/N))` (0.6 mm for `R` = 0.5 m and `N` = 64).
-    #[serde(default)]
     pub drum_facets: u32,
 }
 
@@ -482,11 +480,26 @@ pub fn paper_cases() -> Vec<CaseScene> {
 }
 
 impl Scene {
-    /// Parses a TOML scene; missing fields keep the defaults, unknown keys and bad
-    /// values are refused with the key and line ([`CouplingError::Scene`]), and the
+    /// Parses a TOML scene; every key left out keeps the value of the default scene
+    /// ([`Scene::default`], printed by `ihc scene --print-default`), unknown keys and
+    /// bad values are refused with the key and line ([`CouplingError::Scene`]), and the
     /// result is validated.
+    ///
+    /// The text is read twice. The first reading checks it as written, so an error
+    /// names the line. The second reads it laid over the default scene's table, key by
+    /// key: serde's defaults alone would fill a key left out of a section that *is*
+    /// given from that section type's own `Default` (a `[specimen.pack]` without
+    /// `skin` would take `PackOptions::default().skin`, not the default scene's), and
+    /// a field-level `#[serde(default)]` from the type's zero. Arrays (the cases)
+    /// replace the default's whole.
     pub fn from_toml(text: &str) -> Result<Scene> {
-        let scene: Scene = toml::from_str(text).map_err(|e| CouplingError::Scene(e.to_string()))?;
+        let scene_error = |e: toml::de::Error| CouplingError::Scene(e.to_string());
+        let given: toml::Table = toml::from_str(text).map_err(scene_error)?;
+        let _checked: Scene = toml::from_str(text).map_err(scene_error)?;
+        let mut merged: toml::Table =
+            toml::from_str(&Scene::default().to_toml()).map_err(scene_error)?;
+        overlay(&mut merged, given);
+        let scene: Scene = merged.try_into().map_err(scene_error)?;
         scene.validate()?;
         Ok(scene)
     }
@@ -739,6 +752,19 @@ impl Scene {
     }
 }
 
+/// Lays `given` over `base`: tables merge key by key, any other value (arrays too)
+/// replaces the base's.
+fn overlay(base: &mut toml::Table, given: toml::Table) {
+    for (k, v) in given {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(g)) => overlay(b, g),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -749,6 +775,71 @@ mod tests {
         s.validate().unwrap();
         let back = Scene::from_toml(&s.to_toml()).unwrap();
         assert_eq!(back, s);
+    }
+
+    /// Every leaf key of a TOML table, as its path of names.
+    fn leaf_paths(table: &toml::Table, prefix: &mut Vec<String>, out: &mut Vec<Vec<String>>) {
+        for (k, v) in table {
+            prefix.push(k.clone());
+            match v {
+                toml::Value::Table(t) => leaf_paths(t, prefix, out),
+                // Array entries (the cases) have no defaults to fall back to.
+                toml::Value::Array(_) => {}
+                _ => out.push(prefix.clone()),
+            }
+            prefix.pop();
+        }
+    }
+
+    #[test]
+    fn a_key_left_out_keeps_the_default_scene_s_value_or_is_refused_by_name() {
+        // A field-level `#[serde(default)]` inside a section would fill an omitted key
+        // with the type's zero instead of the section's default: a scene that gives
+        // `[roller]` without `damping_time` once ran with no drum damper. Every key is
+        // dropped in turn, with its section still present.
+        let text = Scene::default().to_toml();
+        let full: toml::Table = toml::from_str(&text).unwrap();
+        let mut paths = Vec::new();
+        leaf_paths(&full, &mut Vec::new(), &mut paths);
+        assert!(paths.len() > 60, "{} keys", paths.len());
+        for path in &paths {
+            let mut t = full.clone();
+            let mut section = &mut t;
+            for name in &path[..path.len() - 1] {
+                section = section.get_mut(name).unwrap().as_table_mut().unwrap();
+            }
+            let leaf = path.last().unwrap();
+            section.remove(leaf);
+            let dotted = path.join(".");
+            match Scene::from_toml(&toml::to_string(&t).unwrap()) {
+                Ok(s) => assert_eq!(s, Scene::default(), "{dotted} left out"),
+                Err(e) => assert!(e.to_string().contains(leaf.as_str()), "{dotted}: {e}"),
+            }
+        }
+    }
+
+    #[test]
+    fn a_partial_section_keeps_the_default_scene_s_other_keys_and_cases_replace_whole() {
+        // The default scene's packing differs from `PackOptions::default()` (skin 0.2
+        // against 0.5, no growth damping against 0.01): the scene's values must win.
+        let d = Scene::default();
+        assert_ne!(
+            d.specimen.pack.skin,
+            pavement_gen::PackOptions::default().skin
+        );
+        let text = "[specimen.pack]\nrelax_steps = 200\n[roller]\npasses = 2\n\
+                    [[cases]]\nname = \"hot\"\nt0 = 120.0\n";
+        let s = Scene::from_toml(text).unwrap();
+        assert_eq!(s.specimen.pack.relax_steps, 200);
+        assert_eq!(s.specimen.pack.skin, d.specimen.pack.skin);
+        assert_eq!(
+            s.specimen.pack.growth_damping,
+            d.specimen.pack.growth_damping
+        );
+        assert_eq!(s.roller.passes, 2);
+        assert_eq!(s.roller.damping_time, d.roller.damping_time);
+        assert_eq!(s.cases.len(), 1);
+        assert_eq!(s.cases[0].name, "hot");
     }
 
     #[test]
