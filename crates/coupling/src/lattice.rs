@@ -5,7 +5,7 @@
 //! enough for tests.
 
 use dem_core::na::{Point3, UnitQuaternion};
-use pavement_gen::{MixDesign, Slab, Specimen, Stone, StoneModel};
+use pavement_gen::{MixDesign, Sides, Slab, Specimen, Stone, StoneModel};
 use std::f64::consts::PI;
 
 /// Squeeze of the lattice spacing (relative) so that neighbours overlap slightly and
@@ -15,8 +15,27 @@ pub const SQUEEZE: f64 = 1.0e-3;
 /// A box of `nx × ny × layers` spheres of diameter `d` (m), spaced `(1 − SQUEEZE)·d`,
 /// the first layer on the floor; the slab takes the box's size and the PA 0/16 mix.
 pub fn lattice(nx: usize, ny: usize, layers: usize, d: f64) -> crate::Result<Specimen> {
-    let (l, w, h) = (nx as f64 * d, ny as f64 * d, layers as f64 * d);
+    lattice_with_sides(nx, ny, layers, d, Sides::Walls)
+}
+
+/// [`lattice`] with the slab's sides `sides`. Across a periodic width the period is
+/// `W = ny·(1 − SQUEEZE)·d`, so that the spheres of the rows `j = 0` and `j = ny − 1`
+/// touch through the side as every other pair of neighbours does: every sphere then has
+/// two neighbours along `y`, and the lattice's `nx·ny·layers` bonds along `y` (against
+/// `nx·(ny − 1)·layers` between walls) are known in closed form.
+pub fn lattice_with_sides(
+    nx: usize,
+    ny: usize,
+    layers: usize,
+    d: f64,
+    sides: Sides,
+) -> crate::Result<Specimen> {
     let s = (1.0 - SQUEEZE) * d;
+    let w = match sides {
+        Sides::Walls => ny as f64 * d,
+        Sides::Periodic => ny as f64 * s,
+    };
+    let (l, h) = (nx as f64 * d, layers as f64 * d);
     let mut stones = Vec::with_capacity(nx * ny * layers);
     let mut origin = Vec::with_capacity(nx * ny * layers);
     for k in 0..layers {
@@ -39,7 +58,7 @@ pub fn lattice(nx: usize, ny: usize, layers: usize, d: f64) -> crate::Result<Spe
     let n = stones.len();
     Ok(Specimen {
         mix: MixDesign::pa_0_16(),
-        slab: Slab::new(l, w, h, 0.2, 0.25)?,
+        slab: Slab::new(l, w, h, 0.2, 0.25)?.with_sides(sides),
         model: StoneModel::Spheres,
         seed: 0,
         box_size: [l, w, h],
@@ -67,12 +86,25 @@ pub fn lattice_scene(
     layers: usize,
     d: f64,
 ) -> crate::Result<(crate::Scene, Specimen, pavement_gen::StoneGeometry)> {
-    let sp = lattice(nx, ny, layers, d)?;
+    lattice_scene_with_sides(nx, ny, layers, d, Sides::Walls)
+}
+
+/// [`lattice_scene`] on [`lattice_with_sides`]: the scene's `specimen.sides` is
+/// `sides`.
+pub fn lattice_scene_with_sides(
+    nx: usize,
+    ny: usize,
+    layers: usize,
+    d: f64,
+    sides: Sides,
+) -> crate::Result<(crate::Scene, Specimen, pavement_gen::StoneGeometry)> {
+    let sp = lattice_with_sides(nx, ny, layers, d, sides)?;
     let [l, w, h] = sp.box_size;
     let mut s = crate::Scene::default();
     s.specimen.length = l;
     s.specimen.width = w;
     s.specimen.thickness = h;
+    s.specimen.sides = sides;
     s.roller.passes = 2;
     s.roller.settle_time = 0.002;
     s.roller.margin = 0.2;

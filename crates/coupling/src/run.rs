@@ -725,7 +725,8 @@ pub fn pack_specimen(scene: &Scene, progress: &mut dyn FnMut(&PackProgress)) -> 
         s.thickness,
         s.target_air_voids,
         s.initial_air_voids,
-    )?;
+    )?
+    .with_sides(s.sides);
     let model = if s.pebbles == 0 {
         StoneModel::Spheres
     } else {

@@ -15,7 +15,7 @@
 
 use crate::error::{CouplingError, Result, in_range, non_negative, positive};
 use mortar_model::PaperLawParams;
-use pavement_gen::PackOptions;
+use pavement_gen::{MixDesign, PackOptions, Sides};
 use serde::{Deserialize, Serialize};
 
 /// A compaction scene (module docs).
@@ -62,6 +62,12 @@ pub struct SpecimenScene {
     pub pebbles: usize,
     /// Seed of the stones and their placement.
     pub seed: u64,
+    /// The slab's sides along the travel, `y = 0` and `y = W`: `"walls"` (the default,
+    /// the paper's mould) or `"periodic"` (one period `W` of a lane repeating across
+    /// its width, [`Sides::Periodic`]: no side walls, the drum spanning the period).
+    /// Periodic sides need the analytic drum and `width ≥ 2 D_max + 2 mm` (4.7 cm for
+    /// PA 0/16: the engine's minimum image, twice the search cutoff).
+    pub sides: Sides,
     /// The packing procedure (Fig. 8).
     pub pack: PackOptions,
 }
@@ -78,6 +84,7 @@ impl Default for SpecimenScene {
             initial_air_voids: 0.25,
             pebbles: 0,
             seed: 1,
+            sides: Sides::Walls,
             // The packing of the figures in docs/reproduction.md and
             // docs/speed-accuracy-compaction.md: no growth damping and a skin of a
             // fifth of the smallest radius, stones in the order drawn (pavement-gen's
@@ -574,6 +581,34 @@ impl Scene {
                 reason: "must be 0 (the analytic drum) or 3 to 4096 facets",
             });
         }
+        if self.specimen.sides == Sides::Periodic {
+            if r.drum_facets > 0 {
+                return Err(CouplingError::InvalidParameter {
+                    field: "roller.drum_facets",
+                    value: f64::from(r.drum_facets),
+                    reason: "a faceted drum cannot span a periodic width (its facets' \
+                             end caps do not repeat): use 0, the analytic drum",
+                });
+            }
+            // Twice the search cutoff 2·R_max + skin: the largest stone's diameter
+            // plus a millimetre for the skin, which dem-core checks exactly by name.
+            let d_max_mm = MixDesign::pa_0_16()
+                .gradation
+                .classes()
+                .iter()
+                .find(|c| c.mass_fraction > 0.0)
+                .map_or(0.0, |c| c.upper_mm);
+            let d_max = d_max_mm * 1e-3;
+            let least = 2.0 * d_max + 2e-3;
+            if self.specimen.width < least {
+                return Err(CouplingError::InvalidParameter {
+                    field: "specimen.width",
+                    value: self.specimen.width,
+                    reason: "a periodic width must be at least 2 D_max + 2 mm \
+                             (0.0468 m for PA 0/16)",
+                });
+            }
+        }
         let m = &self.mortar;
         m.law.validate()?;
         non_negative("mortar.modulus_floor", m.modulus_floor)?;
@@ -840,6 +875,21 @@ mod tests {
         assert_eq!(s.roller.damping_time, d.roller.damping_time);
         assert_eq!(s.cases.len(), 1);
         assert_eq!(s.cases[0].name, "hot");
+    }
+
+    #[test]
+    fn periodic_sides_refuse_a_faceted_drum_and_a_width_under_two_stones() {
+        let ok = Scene::from_toml("[specimen]\nsides = \"periodic\"\n").unwrap();
+        assert_eq!(ok.specimen.sides, Sides::Periodic);
+        let e = Scene::from_toml("[specimen]\nsides = \"periodic\"\n[roller]\ndrum_facets = 64\n")
+            .unwrap_err();
+        assert!(e.to_string().contains("roller.drum_facets"), "{e}");
+        // PA 0/16's largest stones pass 22.4 mm: 2 × 22.4 + 2 = 46.8 mm at least.
+        let e = Scene::from_toml("[specimen]\nsides = \"periodic\"\nwidth = 0.0467\n").unwrap_err();
+        assert!(e.to_string().contains("specimen.width"), "{e}");
+        Scene::from_toml("[specimen]\nsides = \"periodic\"\nwidth = 0.0469\n").unwrap();
+        let e = Scene::from_toml("[specimen]\nsides = \"open\"\n").unwrap_err();
+        assert!(e.to_string().contains("sides"), "{e}");
     }
 
     #[test]

@@ -40,7 +40,8 @@ fn footer(s: &mut String) {
     s.push_str("</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
 }
 
-/// Every bond of the run as a line between the two bodies' centres, with cell data
+/// Every bond of the run as a line between the two bodies' centres (through the nearest
+/// image across a periodic side), with cell data
 /// `intact` (1/0) and `temperature` (°C, the field at the line's midpoint now).
 pub fn bonds_vtu(run: &CaseRun) -> String {
     let w = run.world();
@@ -53,6 +54,12 @@ pub fn bonds_vtu(run: &CaseRun) -> String {
             Some((b.index_of(ids[0])?, b.index_of(ids[1])?, bond.is_intact()))
         })
         .collect();
+    // The second end through the nearest image: a bond across a periodic side is drawn
+    // as the short line it is, out past the side, not across the slab.
+    let ends = |i: usize, j: usize| {
+        let a = b.position(i);
+        (a, a + w.periodic().min_image(b.position(j) - a))
+    };
     let m = lines.len();
     let mut s = String::new();
     header(&mut s, 2 * m, m);
@@ -62,7 +69,7 @@ pub fn bonds_vtu(run: &CaseRun) -> String {
         "position",
         3,
         lines.iter().flat_map(|&(i, j, _)| {
-            let (a, c) = (b.position(i), b.position(j));
+            let (a, c) = ends(i, j);
             [a.x, a.y, a.z, c.x, c.y, c.z]
         }),
     );
@@ -76,8 +83,8 @@ pub fn bonds_vtu(run: &CaseRun) -> String {
         "temperature",
         1,
         lines.iter().map(|&(i, j, _)| {
-            let mid = nalgebra::Point3::from(0.5 * (b.position(i).coords + b.position(j).coords));
-            run.state().field.at(&mid, t)
+            let (a, c) = ends(i, j);
+            run.state().field.at(&nalgebra::center(&a, &c), t)
         }),
     );
     ints(

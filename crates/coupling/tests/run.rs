@@ -125,9 +125,47 @@ fn the_faceted_drum_carries_its_weight_and_rolls_at_the_set_speed() {
     ));
 }
 
+/// A lattice periodic across its width bonds through the side in closed form, and the
+/// drum spanning the period carries its weight and rolls as over walls.
+#[test]
+fn a_periodic_lattice_bonds_through_its_sides_and_carries_the_drum() {
+    let (nx, ny, nz) = (8, 5, 3);
+    let (sc, sp, g) = coupling::lattice::lattice_scene_with_sides(
+        nx,
+        ny,
+        nz,
+        0.01,
+        pavement_gen::Sides::Periodic,
+    )
+    .unwrap();
+    let w = sp.box_size[1];
+    let run = CaseRun::new(&sc, &case(60.0), &sp, &g).unwrap();
+    let world = run.world();
+    // Floor, the two ends and the drum: no side walls.
+    assert_eq!(world.walls().len(), 4);
+    // Face neighbours along x, along y through the side too, and along z.
+    let want = (nx - 1) * ny * nz + nx * ny * nz + nx * ny * (nz - 1);
+    assert_eq!(world.bonds().intact(), want);
+    let b = world.bodies();
+    let across = world
+        .bonds()
+        .iter()
+        .filter(|(ids, _)| {
+            let (i, j) = (b.index_of(ids[0]).unwrap(), b.index_of(ids[1]).unwrap());
+            (b.position(j).y - b.position(i).y).abs() > 0.5 * w
+        })
+        .count();
+    assert_eq!(across, nx * nz);
+    check_drum_on(sc, sp, g, 0);
+}
+
 fn check_drum(facets: u32) -> CaseRun {
+    let (sc, sp, g) = setup();
+    check_drum_on(sc, sp, g, facets)
+}
+
+fn check_drum_on(mut sc: Scene, sp: Specimen, g: StoneGeometry, facets: u32) -> CaseRun {
     use dem_core::wall::WallMotion;
-    let (mut sc, sp, g) = setup();
     sc.roller.drum_facets = facets;
     // A long rest: the drum's vertical mode is damped only by the contact dashpots of
     // light stones, so it rings for a while; the mean over 0.5 s averages it out.

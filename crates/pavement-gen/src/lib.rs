@@ -25,6 +25,6 @@ pub use polyhedron::Polyhedron;
 pub use report::PackReport;
 pub use scene::{PackMeasure, PackScene};
 pub use shape::{AggregateShape, FittedClump, StoneModel, fit_clump};
-pub use slab::{Slab, StoneBudget};
+pub use slab::{Sides, Slab, StoneBudget};
 pub use specimen::{DemSettings, Specimen, StoneGeometry, Walls};
 pub use stones::{Stone, draw_stones};

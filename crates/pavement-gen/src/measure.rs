@@ -17,6 +17,10 @@
 //! holding the stone volume `V_s` has the air voids `n = 1 − V_s/(φ_s V)`; `V_s` is the
 //! stones' true volume (polyhedra, not pebbles) inside the region.
 //!
+//! Across a periodic width ([`crate::Sides::Periodic`]) a stone straddling a side is
+//! counted whole: the layers of the plan take all of its slices, the voxel count adds
+//! its image across the period, and a lens is taken through the nearest image.
+//!
 //! - **Exact** (spheres, regions spanning the box's plan `[0, L] × [0, W]`): a sphere of
 //!   radius `R` at height `z_c` holds between `z₀` and `z₁` the volume
 //!   `π [R² t − t³/3]` over `t = z − z_c` clipped to `[−R, R]` (the slice areas
@@ -156,8 +160,11 @@ pub fn air_voids_exact(specimen: &Specimen, world: &World, region: &Region) -> R
         }
         let (i, j) = c.pair(k);
         let (r1, r2) = (bodies.radius(i), bodies.radius(j));
-        let (p1, p2) = (bodies.position(i), bodies.position(j));
-        let d = (p2 - p1).norm();
+        let p1 = bodies.position(i);
+        // Through the nearest image across a periodic width (the identity otherwise).
+        let branch = world.periodic().min_image(bodies.position(j) - p1);
+        let p2 = p1 + branch;
+        let d = branch.norm();
         if d <= 0.0 || d >= r1 + r2 {
             continue;
         }
@@ -248,42 +255,53 @@ fn voxel_volume(
                 .fold(0.0, f64::max)
         })
         .collect();
+    // Across a periodic width a stone near one side also fills the cells of its image
+    // near the other: each stone is counted at `o`, `o − W e_y` and `o + W e_y`, the
+    // images that miss the region costing nothing (their cell ranges are empty).
+    let width = specimen.box_size[1];
+    let images: &[f64] = if specimen.slab.is_periodic() {
+        &[0.0, -width, width]
+    } else {
+        &[0.0]
+    };
     for (i, s) in specimen.stones.iter().enumerate() {
-        let o = specimen.origin[i];
-        let (rad, inv_q) = match specimen.model {
-            StoneModel::Spheres => (0.5 * s.size, None),
-            StoneModel::Clumps { .. } => (
-                reach[s.shape as usize] * s.size,
-                Some(specimen.orientation[i].inverse()),
-            ),
-        };
-        let mut lo = [0usize; 3];
-        let mut hi = [0usize; 3];
-        for k in 0..3 {
-            let a = ((o[k] - rad - region.lo[k]) / h[k]).floor();
-            let b = ((o[k] + rad - region.lo[k]) / h[k]).ceil();
-            lo[k] = a.clamp(0.0, n[k] as f64) as usize;
-            hi[k] = b.clamp(0.0, n[k] as f64) as usize;
-        }
-        for iz in lo[2]..hi[2] {
-            for iy in lo[1]..hi[1] {
-                for ix in lo[0]..hi[0] {
-                    let x = Point3::new(
-                        region.lo.x + (ix as f64 + 0.5) * h.x,
-                        region.lo.y + (iy as f64 + 0.5) * h.y,
-                        region.lo.z + (iz as f64 + 0.5) * h.z,
-                    );
-                    let inside = match inv_q {
-                        None => (x - o).norm_squared() <= rad * rad,
-                        Some(q) => {
-                            let y = Point3::from(q * (x - o) / s.size);
-                            Polyhedron::contains(&planes[s.shape as usize], &y)
+        for &shift in images {
+            let o = specimen.origin[i] + Vector3::new(0.0, shift, 0.0);
+            let (rad, inv_q) = match specimen.model {
+                StoneModel::Spheres => (0.5 * s.size, None),
+                StoneModel::Clumps { .. } => (
+                    reach[s.shape as usize] * s.size,
+                    Some(specimen.orientation[i].inverse()),
+                ),
+            };
+            let mut lo = [0usize; 3];
+            let mut hi = [0usize; 3];
+            for k in 0..3 {
+                let a = ((o[k] - rad - region.lo[k]) / h[k]).floor();
+                let b = ((o[k] + rad - region.lo[k]) / h[k]).ceil();
+                lo[k] = a.clamp(0.0, n[k] as f64) as usize;
+                hi[k] = b.clamp(0.0, n[k] as f64) as usize;
+            }
+            for iz in lo[2]..hi[2] {
+                for iy in lo[1]..hi[1] {
+                    for ix in lo[0]..hi[0] {
+                        let x = Point3::new(
+                            region.lo.x + (ix as f64 + 0.5) * h.x,
+                            region.lo.y + (iy as f64 + 0.5) * h.y,
+                            region.lo.z + (iz as f64 + 0.5) * h.z,
+                        );
+                        let inside = match inv_q {
+                            None => (x - o).norm_squared() <= rad * rad,
+                            Some(q) => {
+                                let y = Point3::from(q * (x - o) / s.size);
+                                Polyhedron::contains(&planes[s.shape as usize], &y)
+                            }
+                        };
+                        if inside {
+                            own += 1;
+                            let idx = (iz * n[1] + iy) * n[0] + ix;
+                            bits[idx / 64] |= 1u64 << (idx % 64);
                         }
-                    };
-                    if inside {
-                        own += 1;
-                        let idx = (iz * n[1] + iy) * n[0] + ix;
-                        bits[idx / 64] |= 1u64 << (idx % 64);
                     }
                 }
             }

@@ -7,7 +7,8 @@
 //!    rounding of the counts to whole stones), closed by a lid (the mould).
 //! 2. Every stone is placed at a uniformly random point of the box with a uniformly
 //!    random orientation (Shoemake 1992), overlaps allowed, shrunk by the factor
-//!    `S` (50 in the paper).
+//!    `S` (50 in the paper). Across a periodic width ([`crate::Sides::Periodic`]) the
+//!    box has no side walls: `y` is uniform over the whole period.
 //! 3. `N` times (10 in the paper) all stones grow by `S^(1/N)` about their centres and
 //!    the DEM relaxes the overlaps: elastic contacts without friction or bonds,
 //!    local damping and a light global viscous damping (below), no gravity, for at
@@ -298,12 +299,18 @@ pub fn pack(
     let mut origin = Vec::with_capacity(stones.len());
     let mut orientation = Vec::with_capacity(stones.len());
     for st in &stones {
-        // Keep the shrunken stone inside: a margin of its bounding radius at scale s0.
+        // Keep the shrunken stone inside: a margin of its bounding radius at scale s0,
+        // but across a periodic width, where any y of the period is inside.
         let reach = s0 * st.size * bounding_factor(&geometry, st.shape as usize);
         let mut p = [0.0; 3];
         for k in 0..3 {
-            let span = (box_size[k] - 2.0 * reach).max(0.0);
-            p[k] = reach + rng.random::<f64>() * span;
+            let margin = if k == 1 && slab.is_periodic() {
+                0.0
+            } else {
+                reach
+            };
+            let span = (box_size[k] - 2.0 * margin).max(0.0);
+            p[k] = margin + rng.random::<f64>() * span;
         }
         origin.push(Point3::new(p[0], p[1], p[2]));
         orientation.push(random_rotation(&mut rng));

@@ -96,6 +96,7 @@ impl Default for PackScene {
                 thickness: 0.08,
                 target_air_voids: 0.20,
                 initial_air_voids: 0.25,
+                sides: crate::slab::Sides::Walls,
             },
             mix: MixDesign::pa_0_16(),
             pack: PackOptions::default(),

@@ -17,7 +17,30 @@ use crate::gradation::SieveClass;
 use crate::mix::{MixDesign, Volumetrics};
 use serde::{Deserialize, Serialize};
 
-/// The slab: plan, compacted thickness, target and initial air voids.
+/// How the slab is bounded on its two sides along the roller's travel, `y = 0` and
+/// `y = W`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Sides {
+    /// Rigid frictional plane walls, as the mould of the paper's model (the default).
+    #[default]
+    Walls,
+    /// Periodic across the width: the slab is one period `W` of a lane that repeats
+    /// along `y` ([`dem_core::PeriodicDomain`] with `y ∈ [0, W)`), so no stone meets a
+    /// side wall, a stone leaving through `y = W` enters at `y = 0`, and contacts and
+    /// bonds act across. The period must be at least twice the search cutoff
+    /// (`2 D_max` plus the skin: 4.5 cm for PA 0/16), which dem-core checks by name.
+    Periodic,
+}
+
+impl Sides {
+    /// Whether the sides are walls (the default, left out of the written form).
+    pub fn is_walls(&self) -> bool {
+        *self == Sides::Walls
+    }
+}
+
+/// The slab: plan, compacted thickness, target and initial air voids, and its sides.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Slab {
@@ -32,6 +55,10 @@ pub struct Slab {
     /// Air voids of the loose, uncompacted layer (fraction, `target ≤ initial < 0.7`):
     /// the state the packing makes.
     pub initial_air_voids: f64,
+    /// The sides `y = 0` and `y = W` ([`Sides::Walls`] unless set; left out of the
+    /// written form when walls, so walled specimens keep their bytes).
+    #[serde(default, skip_serializing_if = "Sides::is_walls")]
+    pub sides: Sides,
 }
 
 impl Slab {
@@ -45,10 +72,22 @@ impl Slab {
             thickness: 0.08,
             target_air_voids: 0.20,
             initial_air_voids: 0.25,
+            sides: Sides::Walls,
         }
     }
 
-    /// A validated slab.
+    /// The slab with its sides `sides`.
+    pub fn with_sides(mut self, sides: Sides) -> Slab {
+        self.sides = sides;
+        self
+    }
+
+    /// Whether the slab is periodic across its width ([`Sides::Periodic`]).
+    pub fn is_periodic(&self) -> bool {
+        self.sides == Sides::Periodic
+    }
+
+    /// A validated slab with walls on its sides ([`Slab::with_sides`] for others).
     pub fn new(length: f64, width: f64, thickness: f64, target: f64, initial: f64) -> Result<Slab> {
         let s = Slab {
             length,
@@ -56,6 +95,7 @@ impl Slab {
             thickness,
             target_air_voids: target,
             initial_air_voids: initial,
+            sides: Sides::Walls,
         };
         s.validate()?;
         Ok(s)

@@ -16,7 +16,7 @@ use crate::slab::Slab;
 use crate::stones::Stone;
 use dem_core::clump::{ClumpBuilder, ClumpShape, ClumpTemplate, Pebble};
 use dem_core::na::{Point3, UnitQuaternion, Vector3};
-use dem_core::{BodyBuilder, Material, MaterialTable, PlaneWall, WallKind, World};
+use dem_core::{BodyBuilder, Material, MaterialTable, PeriodicDomain, PlaneWall, WallKind, World};
 use serde::{Deserialize, Serialize};
 
 /// Grid cells along a stone at which dem-core computes each shape's clump mass
@@ -198,7 +198,9 @@ impl Specimen {
     }
 
     /// A world of this specimen's stones at `scale` (1 = full size), at rest, in the box
-    /// (floor and four sides; a lid as given), with friction `friction`.
+    /// (floor, the ends `x = 0` and `x = L`, the sides `y = 0` and `y = W` as walls or
+    /// a periodic domain of period `W` as [`Slab::sides`] says; a lid as given), with
+    /// friction `friction`.
     pub fn world(
         &self,
         geometry: &StoneGeometry,
@@ -209,13 +211,17 @@ impl Specimen {
     ) -> Result<World> {
         let mut world = World::new(dem.materials(self.mix.stone_density, friction)?);
         let [l, w, _] = self.box_size;
-        let planes = [
+        let mut planes = vec![
             (Point3::origin(), Vector3::z()),
             (Point3::origin(), Vector3::x()),
             (Point3::new(l, 0.0, 0.0), -Vector3::x()),
-            (Point3::origin(), Vector3::y()),
-            (Point3::new(0.0, w, 0.0), -Vector3::y()),
         ];
+        if self.slab.is_periodic() {
+            world.set_periodic(PeriodicDomain::open().with_y(0.0, w)?);
+        } else {
+            planes.push((Point3::origin(), Vector3::y()));
+            planes.push((Point3::new(0.0, w, 0.0), -Vector3::y()));
+        }
         for (p, n) in planes {
             world.add_wall(WallKind::Plane(PlaneWall::new(p, n, 0)?))?;
         }

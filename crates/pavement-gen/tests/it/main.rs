@@ -3,4 +3,5 @@
 mod mix;
 mod output;
 mod pack;
+mod periodic;
 mod shape;
