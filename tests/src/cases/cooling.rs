@@ -1,13 +1,19 @@
 //! Verification and benchmark cases of the column heat model of `coupling` (the lift
 //! cooling during and between passes): the lift with no coil against Carslaw and
 //! Jaeger's finite slab with a convective surface; the field with no losses against
-//! the adiabatic induction field; the cost of a sample against the adiabatic table.
+//! the adiabatic induction field; the field against heat-fem's conduction in the
+//! `x`–`z` section of the lift under the moving coil (the lateral conduction the
+//! column leaves out); the cost of a sample against the adiabatic table.
 
 use crate::case::{Case, CaseError, Context};
 use crate::record::Row;
-use coupling::induction::RiseTable;
-use coupling::{CoolingParams, CoolingTable, PassSchedule, TemperatureField};
+use coupling::induction::{RiseTable, calibrated_rise};
+use coupling::{CoolingParams, CoolingTable, PassSchedule, Scene, TemperatureField};
 use dem_core::na::Point3;
+use fem_core::{Constant, FeFunction, FunctionSpace, Locator, Order, ScalarField, generate};
+use heat_fem::{Boundary, HeatProblem, HeatSolver, Material, Scheme};
+use std::collections::BTreeMap;
+use std::sync::Arc;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
@@ -28,6 +34,12 @@ pub fn cases() -> Vec<Case> {
             "coupling-cooling-adiabatic-limit",
             "The column field with no surface loss and no conduction against the adiabatic induction field over two heated passes of three (rest, rolling, passes gone by): equal to the column's discretisation error.",
             adiabatic_limit,
+        ),
+        Case::verify(
+            KRATE,
+            "coupling-cooling-lateral",
+            "The column field as the bonds sample it (default scene's coil calibrated to +30 K at 60 C, its surface loss) against heat-fem's transient conduction in the x-z section of a 0.3 m lift under the moving coil (P1, the column's depth nodes, 1 mm along x, backward Euler in 0.5 ms steps; quick: 4 mm and 2 ms): at three points along the slab, nine depths, during the coil's passage and up to 60 s after it (quick: 10 s). For a coil long across the lane this section is the 3D field; the difference is the lateral conduction the column leaves out plus both discretisations.",
+            lateral,
         ),
         Case::bench(
             KRATE,
@@ -236,6 +248,163 @@ fn adiabatic_limit(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         Row::range("max_abs_difference", worst, None, Some(1e-6), "K"),
         // The fields compared span both heated passes: 60 °C to 120 °C.
         Row::range("temperature_span", span.1 - span.0, Some(55.0), None, "K"),
+    ])
+}
+
+fn herr(doing: &str) -> impl Fn(heat_fem::HeatError) -> CaseError + '_ {
+    move |e| CaseError::from_err(doing, e)
+}
+
+fn ferr(doing: &str) -> impl Fn(fem_core::FemError) -> CaseError + '_ {
+    move |e| CaseError::from_err(doing, e)
+}
+
+/// The coil's Joule heat in the lab frame, averaged over the backward-Euler step that
+/// ends at `t` (the column model's source, module [`coupling::cooling`]):
+/// `q̄ = ρc [ΔT(x − x_c(t), d) − ΔT(x − x_c(t − δ), d)]/δ` with `x_c(t) = x_0 + v t`
+/// and the depth `d = −y` of the section's point `(x, y)`. Summed over the steps it
+/// telescopes to the adiabatic rise at every quadrature point.
+struct StepDeposit {
+    rise: RiseTable,
+    rho_c: f64,
+    /// Coil centre at `t = 0`, m.
+    x0: f64,
+    /// Coil speed, m/s.
+    speed: f64,
+    /// Backward-Euler step the deposit is averaged over, s.
+    step: f64,
+}
+
+impl StepDeposit {
+    fn rise_at(&self, p: &Point3<f64>, t: f64) -> f64 {
+        if t <= 0.0 {
+            0.0
+        } else {
+            self.rise.rise(p.x - (self.x0 + self.speed * t), -p.y)
+        }
+    }
+}
+
+impl ScalarField for StepDeposit {
+    fn value(&self, p: &Point3<f64>, t: f64) -> f64 {
+        self.rho_c * (self.rise_at(p, t) - self.rise_at(p, t - self.step)) / self.step
+    }
+}
+
+fn lateral(ctx: &Context) -> Result<Vec<Row>, CaseError> {
+    let (dx, dt, after) = if ctx.full() {
+        (1.0e-3, 0.5e-3, 60.0)
+    } else {
+        (4.0e-3, 2.0e-3, 10.0)
+    };
+    let scene = Scene::default();
+    let (t0, target, length) = (60.0, 30.0, 0.3);
+    let thickness = scene.specimen.thickness;
+    let (speed, rho_c) = (scene.roller.speed, scene.induction.heat_capacity);
+    let (rise, _) =
+        calibrated_rise(&scene.induction, thickness, speed, target).map_err(err("rise"))?;
+    let last = rise.xi0 + rise.dxi * (rise.nxi - 1) as f64;
+    // The coil (lead 0: the drum's centre is the coil's) starts with its heat ahead of
+    // the slab and ends with it behind: ΔT(ξ) is 0 for ξ ≥ last and ΔT_∞ for ξ ≤ ξ0.
+    let (x_start, x_end) = (-last, length - rise.xi0);
+    let passage = (x_end - x_start) / speed;
+    let schedule = PassSchedule::new(x_start, x_end, speed, 0.0, 1.0e-4);
+    let p = scene
+        .cooling
+        .params(thickness, rho_c, t0 + 0.5 * target);
+    let clock_end = schedule.pass_duration() + after;
+    let table = CoolingTable::build(&p, t0, Some(&rise), speed, clock_end, clock_end + 1.0)
+        .map_err(err("table"))?;
+    let depth_axis = table.base.depth;
+    let column = TemperatureField::Column {
+        t0,
+        table,
+        schedule,
+        lead: 0.0,
+        heated_passes: 1,
+        surface: 0.0,
+        return_time: 0.0,
+    };
+    // The section: x along the travel, y = −depth, on the column's depth nodes with
+    // two elements per interval (as the column has), the surface losing heat as the
+    // column's does, every other side insulated (a mould on a rigid base).
+    let mut ys: Vec<f64> = Vec::new();
+    for i in (0..depth_axis.n).rev() {
+        let d = depth_axis.node(i);
+        if let Some(&above) = ys.last() {
+            ys.push(0.5 * (above - d));
+        }
+        ys.push(-d);
+    }
+    ys.sort_by(f64::total_cmp);
+    ys.dedup();
+    let nx = (length / dx).round() as usize;
+    let xs: Vec<f64> = (0..=nx).map(|i| length * i as f64 / nx as f64).collect();
+    let mesh = Arc::new(generate::rectangle_from_axes(&xs, &ys).map_err(ferr("mesh"))?);
+    let space = Arc::new(FunctionSpace::new(mesh, Order::P1));
+    let locator = Arc::new(Locator::new(space.mesh().clone()));
+    let material = Material::new(p.conductivity, 1.0, p.rho_c).map_err(herr("material"))?;
+    let source = Arc::new(StepDeposit {
+        rise,
+        rho_c,
+        x0: x_start,
+        speed,
+        step: dt,
+    });
+    let problem = HeatProblem::new(
+        space.clone(),
+        BTreeMap::from([(1, material)]),
+        vec![Boundary::convection(generate::YMAX, p.h, p.air)],
+    )
+    .and_then(|q| q.with_source(source, speed))
+    .map_err(herr("problem"))?;
+    let mut solver = HeatSolver::new(problem, Scheme::BackwardEuler, &Constant(t0), 0.0)
+        .map_err(herr("solver"))?;
+    let probes_x = [0.1, 0.15, 0.2];
+    let depths = [0.0, 0.5e-3, 1e-3, 2e-3, 5e-3, 10e-3, 20e-3, 40e-3, thickness];
+    let (mut during, mut later, mut span) = (0.0f64, 0.0f64, (f64::INFINITY, f64::NEG_INFINITY));
+    let mut compare = |solver: &HeatSolver, worst: &mut f64| -> Result<(), CaseError> {
+        let u = FeFunction::new(space.clone(), locator.clone(), solver.temperature().to_vec())
+            .map_err(ferr("field"))?;
+        let t = solver.time();
+        for &x in &probes_x {
+            for &d in &depths {
+                let section = u.value(&Point3::new(x, -d, 0.0), t);
+                let field = column.at(&Point3::new(x, 0.0, -d), t);
+                *worst = worst.max((section - field).abs());
+                span = (span.0.min(section), span.1.max(section));
+            }
+        }
+        Ok(())
+    };
+    // The passage in backward-Euler steps of δ (the step the deposit is averaged over,
+    // so that it telescopes), compared every 5 steps; then the cooling in steps growing
+    // by 1.2 from δ, compared after each.
+    let steps = (passage / dt).ceil() as usize;
+    for k in 1..=steps {
+        solver.step(dt).map_err(herr("step"))?;
+        if k % 5 == 0 {
+            compare(&solver, &mut during)?;
+        }
+    }
+    // The cooling in BDF2 from the state at the passage's end (its first step is
+    // backward Euler): backward Euler's first-order error in the surface's cooling
+    // would be larger than the lateral conduction measured.
+    let state = FeFunction::new(space.clone(), locator.clone(), solver.temperature().to_vec())
+        .map_err(ferr("state"))?;
+    let mut solver = HeatSolver::new(solver.problem().clone(), Scheme::Bdf2, &state, solver.time())
+        .map_err(herr("cooling solver"))?;
+    let mut h = dt;
+    while solver.time() < passage + after {
+        h = (1.2 * h).min(passage + after - solver.time()).max(1e-9);
+        solver.step(h).map_err(herr("cooling step"))?;
+        compare(&solver, &mut later)?;
+    }
+    Ok(vec![
+        Row::measured("max_abs_difference_during_passage", during, "K"),
+        Row::measured("max_abs_difference_after", later, "K"),
+        // The comparison covers the heating: the section spans 60 °C to above 85 °C.
+        Row::range("temperature_span", span.1 - span.0, Some(25.0), None, "K"),
     ])
 }
 
