@@ -12,10 +12,10 @@ use coupling::{CoolingParams, CoolingTable, PassSchedule, Scene, TemperatureFiel
 use dem_core::na::Point3;
 use fem_core::{Constant, FeFunction, FunctionSpace, Locator, Order, ScalarField, generate};
 use heat_fem::{Boundary, HeatProblem, HeatSolver, Material, Scheme};
-use std::collections::BTreeMap;
-use std::sync::Arc;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::collections::BTreeMap;
+use std::sync::Arc;
 use std::time::Instant;
 
 const KRATE: &str = "coupling";
@@ -309,9 +309,7 @@ fn lateral(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let (x_start, x_end) = (-last, length - rise.xi0);
     let passage = (x_end - x_start) / speed;
     let schedule = PassSchedule::new(x_start, x_end, speed, 0.0, 1.0e-4);
-    let p = scene
-        .cooling
-        .params(thickness, rho_c, t0 + 0.5 * target);
+    let p = scene.cooling.params(thickness, rho_c, t0 + 0.5 * target);
     let clock_end = schedule.pass_duration() + after;
     let table = CoolingTable::build(&p, t0, Some(&rise), speed, clock_end, clock_end + 1.0)
         .map_err(err("table"))?;
@@ -361,11 +359,17 @@ fn lateral(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let mut solver = HeatSolver::new(problem, Scheme::BackwardEuler, &Constant(t0), 0.0)
         .map_err(herr("solver"))?;
     let probes_x = [0.1, 0.15, 0.2];
-    let depths = [0.0, 0.5e-3, 1e-3, 2e-3, 5e-3, 10e-3, 20e-3, 40e-3, thickness];
+    let depths = [
+        0.0, 0.5e-3, 1e-3, 2e-3, 5e-3, 10e-3, 20e-3, 40e-3, thickness,
+    ];
     let (mut during, mut later, mut span) = (0.0f64, 0.0f64, (f64::INFINITY, f64::NEG_INFINITY));
     let mut compare = |solver: &HeatSolver, worst: &mut f64| -> Result<(), CaseError> {
-        let u = FeFunction::new(space.clone(), locator.clone(), solver.temperature().to_vec())
-            .map_err(ferr("field"))?;
+        let u = FeFunction::new(
+            space.clone(),
+            locator.clone(),
+            solver.temperature().to_vec(),
+        )
+        .map_err(ferr("field"))?;
         let t = solver.time();
         for &x in &probes_x {
             for &d in &depths {
@@ -390,10 +394,19 @@ fn lateral(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     // The cooling in BDF2 from the state at the passage's end (its first step is
     // backward Euler): backward Euler's first-order error in the surface's cooling
     // would be larger than the lateral conduction measured.
-    let state = FeFunction::new(space.clone(), locator.clone(), solver.temperature().to_vec())
-        .map_err(ferr("state"))?;
-    let mut solver = HeatSolver::new(solver.problem().clone(), Scheme::Bdf2, &state, solver.time())
-        .map_err(herr("cooling solver"))?;
+    let state = FeFunction::new(
+        space.clone(),
+        locator.clone(),
+        solver.temperature().to_vec(),
+    )
+    .map_err(ferr("state"))?;
+    let mut solver = HeatSolver::new(
+        solver.problem().clone(),
+        Scheme::Bdf2,
+        &state,
+        solver.time(),
+    )
+    .map_err(herr("cooling solver"))?;
     let mut h = dt;
     while solver.time() < passage + after {
         h = (1.2 * h).min(passage + after - solver.time()).max(1e-9);
@@ -401,8 +414,27 @@ fn lateral(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         compare(&solver, &mut later)?;
     }
     Ok(vec![
-        Row::measured("max_abs_difference_during_passage", during, "K"),
-        Row::measured("max_abs_difference_after", later, "K"),
+        // Lateral conduction under the coil is of order α/(v ℓ) ≈ 10⁻⁶/(1 · 0.01) of the
+        // 30 K rise, 3·10⁻³ K; what the rows measure beyond it is the section's
+        // discretisation: 0.050 K at quick (4 mm, 2 ms), 0.017 K at full (1 mm, 0.5 ms),
+        // falling as the first-order step does. 0.1 K holds both with a factor of two
+        // over quick and fails on an error of the column's clock: the column's coil put
+        // 1 mm (1 ms of age) off the section's gives 0.135 K at quick.
+        Row::range(
+            "max_abs_difference_during_passage",
+            during,
+            None,
+            Some(0.1),
+            "K",
+        ),
+        // After the passage the field is uniform along x but for the 0.3 s between the
+        // probes' heating, so the section and the column differ only by their
+        // discretisations: 0.0084 K over 10 s (quick), 0.019 K over 60 s (full); the
+        // section's step does not enter (steps growing by 1.05 instead of 1.2 move the
+        // quick row by 10⁻⁵ K). 0.05 K fails on the radiation left out of one side's
+        // surface coefficient (h ≈ 26 W/(m²·K), 7–8 of it radiation): the section's h
+        // cut by 30 % gives 1.43 K here (and 0.41 K during the passage) at quick.
+        Row::range("max_abs_difference_after", later, None, Some(0.05), "K"),
         // The comparison covers the heating: the section spans 60 °C to above 85 °C.
         Row::range("temperature_span", span.1 - span.0, Some(25.0), None, "K"),
     ])
