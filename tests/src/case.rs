@@ -78,6 +78,12 @@ impl CaseError {
     }
 }
 
+/// The `map_err` adapter of every case: any displayable error wrapped by
+/// [`CaseError::from_err`] with what was being done (`.map_err(err("mesh"))?`).
+pub fn err<E: std::fmt::Display>(doing: &str) -> impl Fn(E) -> CaseError + '_ {
+    move |e| CaseError::from_err(doing, e)
+}
+
 /// The function of a case.
 pub type CaseFn = fn(&Context) -> Result<Vec<Row>, CaseError>;
 

@@ -18,7 +18,7 @@
 //! Quick and full fidelity differ only in the number of load increments (the overshoot of
 //! a break is one increment: 1/2000 at quick, 1/20000 at full).
 
-use crate::case::{Case, CaseError, Context, Kind};
+use crate::case::{Case, CaseError, Context, Kind, err};
 use crate::record::Row;
 use dem_core::bond::{
     BondBreak, BondFormationRule, BondIncrement, BondOutcome, BondProperties, FormationQuery,
@@ -27,10 +27,6 @@ use dem_core::bond::{
 use dem_core::contact::burgers::{Burgers, BurgersState};
 use dem_core::na::{Point3, Vector3};
 use std::f64::consts::PI;
-
-fn err(doing: &str) -> impl Fn(dem_core::DemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
 
 /// Mortar-like bond: `E* = 1 GPa` over `L = 10 mm` gives `k̄_n = 1e11 Pa/m`, `R̄ = 2 mm`,
 /// `σ̄_c = 1 MPa`, `c̄ = 2 MPa`, `φ̄ = 30°`, `β̄ = 1`, no dashpot.

@@ -14,7 +14,7 @@
 //!   tension switch on the force follows the Burgers law into tension (reference: RK4
 //!   of `u̇_k = (f − K_k u_k)/C_k`, `ḟ = K_m(u̇ − u̇_k − f/C_m)`); off, it never pulls.
 
-use crate::case::{Case, CaseError, Context};
+use crate::case::{Case, CaseError, Context, err};
 use crate::record::Row;
 use dem_core::contact::burgers::{Burgers, BurgersContact};
 use dem_core::na::{Point3, Vector3};
@@ -23,10 +23,6 @@ use dem_core::{
     WallKind, World, step,
 };
 use std::f64::consts::PI;
-
-fn err(doing: &str) -> impl Fn(dem_core::DemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
 
 /// The constants of one element.
 #[derive(Clone, Copy)]

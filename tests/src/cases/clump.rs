@@ -18,7 +18,7 @@ pub mod engine;
 pub mod peer;
 pub mod slab;
 
-use crate::case::{Case, CaseError, Context};
+use crate::case::{Case, CaseError, Context, err};
 use crate::record::Row;
 use dem_core::clump::{ClumpTemplate, Pebble, principal_axes};
 use dem_core::integrate::rotation::{PrincipalMoments, RigidRotor};
@@ -27,10 +27,6 @@ use dem_core::wall::cylinder::CylinderWall;
 use std::f64::consts::PI;
 
 const RHO: f64 = 2650.0;
-
-fn err(doing: &str) -> impl Fn(dem_core::DemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()

@@ -5,7 +5,7 @@
 //! `x`–`z` section of the lift under the moving coil (the lateral conduction the
 //! column leaves out); the cost of a sample against the adiabatic table.
 
-use crate::case::{Case, CaseError, Context};
+use crate::case::{Case, CaseError, Context, err};
 use crate::record::Row;
 use coupling::induction::{RiseTable, calibrated_rise};
 use coupling::{CoolingParams, CoolingTable, PassSchedule, Scene, TemperatureField};
@@ -48,10 +48,6 @@ pub fn cases() -> Vec<Case> {
             cost,
         ),
     ]
-}
-
-fn err(doing: &str) -> impl Fn(coupling::CouplingError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
 }
 
 /// `θ/θ₀` of a slab `0 ≤ x ≤ l` insulated at `x = 0` and cooling into a medium at 0
@@ -251,14 +247,6 @@ fn adiabatic_limit(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     ])
 }
 
-fn herr(doing: &str) -> impl Fn(heat_fem::HeatError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
-
-fn ferr(doing: &str) -> impl Fn(fem_core::FemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
-
 /// The coil's Joule heat in the lab frame, averaged over the backward-Euler step that
 /// ends at `t` (the column model's source, module [`coupling::cooling`]):
 /// `q̄ = ρc [ΔT(x − x_c(t), d) − ΔT(x − x_c(t − δ), d)]/δ` with `x_c(t) = x_0 + v t`
@@ -338,10 +326,10 @@ fn lateral(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     ys.dedup();
     let nx = (length / dx).round() as usize;
     let xs: Vec<f64> = (0..=nx).map(|i| length * i as f64 / nx as f64).collect();
-    let mesh = Arc::new(generate::rectangle_from_axes(&xs, &ys).map_err(ferr("mesh"))?);
+    let mesh = Arc::new(generate::rectangle_from_axes(&xs, &ys).map_err(err("mesh"))?);
     let space = Arc::new(FunctionSpace::new(mesh, Order::P1));
     let locator = Arc::new(Locator::new(space.mesh().clone()));
-    let material = Material::new(p.conductivity, 1.0, p.rho_c).map_err(herr("material"))?;
+    let material = Material::new(p.conductivity, 1.0, p.rho_c).map_err(err("material"))?;
     let source = Arc::new(StepDeposit {
         rise,
         rho_c,
@@ -355,9 +343,9 @@ fn lateral(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         vec![Boundary::convection(generate::YMAX, p.h, p.air)],
     )
     .and_then(|q| q.with_source(source, speed))
-    .map_err(herr("problem"))?;
+    .map_err(err("problem"))?;
     let mut solver = HeatSolver::new(problem, Scheme::BackwardEuler, &Constant(t0), 0.0)
-        .map_err(herr("solver"))?;
+        .map_err(err("solver"))?;
     let probes_x = [0.1, 0.15, 0.2];
     let depths = [
         0.0, 0.5e-3, 1e-3, 2e-3, 5e-3, 10e-3, 20e-3, 40e-3, thickness,
@@ -369,7 +357,7 @@ fn lateral(ctx: &Context) -> Result<Vec<Row>, CaseError> {
             locator.clone(),
             solver.temperature().to_vec(),
         )
-        .map_err(ferr("field"))?;
+        .map_err(err("field"))?;
         let t = solver.time();
         for &x in &probes_x {
             for &d in &depths {
@@ -386,7 +374,7 @@ fn lateral(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     // by 1.2 from δ, compared after each.
     let steps = (passage / dt).ceil() as usize;
     for k in 1..=steps {
-        solver.step(dt).map_err(herr("step"))?;
+        solver.step(dt).map_err(err("step"))?;
         if k % 5 == 0 {
             compare(&solver, &mut during)?;
         }
@@ -399,18 +387,18 @@ fn lateral(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         locator.clone(),
         solver.temperature().to_vec(),
     )
-    .map_err(ferr("state"))?;
+    .map_err(err("state"))?;
     let mut solver = HeatSolver::new(
         solver.problem().clone(),
         Scheme::Bdf2,
         &state,
         solver.time(),
     )
-    .map_err(herr("cooling solver"))?;
+    .map_err(err("cooling solver"))?;
     let mut h = dt;
     while solver.time() < passage + after {
         h = (1.2 * h).min(passage + after - solver.time()).max(1e-9);
-        solver.step(h).map_err(herr("cooling step"))?;
+        solver.step(h).map_err(err("cooling step"))?;
         compare(&solver, &mut later)?;
     }
     Ok(vec![

@@ -4,7 +4,7 @@
 //! weight and rolls at the set speed; 1 and 2 threads give the same bits; the cost of
 //! the per-cycle bond update; the default compaction scene.
 
-use crate::case::{Case, CaseError, Context};
+use crate::case::{Case, CaseError, Context, err};
 use crate::cases::dem::bench::on_threads;
 use crate::record::Row;
 use coupling::induction::RiseTable;
@@ -76,14 +76,6 @@ pub fn cases() -> Vec<Case> {
     ]
 }
 
-fn err(doing: &str) -> impl Fn(coupling::CouplingError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
-
-fn derr(doing: &str) -> impl Fn(dem_core::DemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
-
 fn bond_temperature(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let cycles = if ctx.full() { 2000 } else { 300 };
     let r = 5.0e-3;
@@ -121,28 +113,27 @@ fn bond_temperature(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         MortarBonds::new(law.clone(), field.clone(), 0.0, 1.0, 0.0).map_err(err("bonds"))?;
     let m = Material::new(1.0e7, 0.3, 2650.0)
         .and_then(|m| m.with_friction(0.5))
-        .map_err(derr("material"))?;
-    let mut w = World::new(MaterialTable::new(vec![m]).map_err(derr("materials"))?);
+        .map_err(err("material"))?;
+    let mut w = World::new(MaterialTable::new(vec![m]).map_err(err("materials"))?);
     let gap = 1.0e-7;
     for x in [-r, r - gap] {
         w.add_body(BodyBuilder::sphere(r).position(Point3::new(x, 0.0, -0.01)))
-            .map_err(derr("body"))?;
+            .map_err(err("body"))?;
     }
-    let model =
-        ContactModel::Linear(LinearSpringDashpot::fixed(1.0e4, 1.0e4).map_err(derr("law"))?);
+    let model = ContactModel::Linear(LinearSpringDashpot::fixed(1.0e4, 1.0e4).map_err(err("law"))?);
     let p = Params::new(dt, model)
         .and_then(|p| p.with_skin(1e-4))
-        .map_err(derr("params"))?
+        .map_err(err("params"))?
         .with_bonds(
             Arc::new(bonds),
-            Arc::new(GapRule::new(0.0).map_err(derr("rule"))?),
+            Arc::new(GapRule::new(0.0).map_err(err("rule"))?),
         );
-    w.set_mass_scale(1.0e12).map_err(derr("mass scale"))?;
-    dem_core::evaluate(&p, &mut w).map_err(derr("evaluate"))?;
-    w.bond_touching(&p).map_err(derr("bond"))?;
+    w.set_mass_scale(1.0e12).map_err(err("mass scale"))?;
+    dem_core::evaluate(&p, &mut w).map_err(err("evaluate"))?;
+    w.bond_touching(&p).map_err(err("bond"))?;
     let (mut worst, mut worst_t, mut t_lo, mut t_hi) = (0.0f64, 0.0f64, f64::INFINITY, 0.0f64);
     for _ in 0..cycles {
-        step(&p, &mut w).map_err(derr("step"))?;
+        step(&p, &mut w).map_err(err("step"))?;
         let t = w.time();
         let (xi, xj) = (w.bodies().position(0), w.bodies().position(1));
         let xc = Point3::from(0.5 * (xi.coords + xj.coords));
@@ -207,7 +198,7 @@ fn case(t0: f64) -> CaseScene {
 }
 
 fn bits(run: &CaseRun) -> Result<Vec<u8>, CaseError> {
-    dem_core::io::checkpoint::to_bytes(run.world()).map_err(derr("bytes"))
+    dem_core::io::checkpoint::to_bytes(run.world()).map_err(err("bytes"))
 }
 
 fn zero_current(ctx: &Context) -> Result<Vec<Row>, CaseError> {
@@ -233,7 +224,7 @@ fn zero_current(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         surface: sp.box_size[2],
     };
     let world =
-        dem_core::io::checkpoint::from_bytes(&bits(&start)?, "start").map_err(derr("copy"))?;
+        dem_core::io::checkpoint::from_bytes(&bits(&start)?, "start").map_err(err("copy"))?;
     let mut zero = CaseRun::resume(&sc, &sp, &g, state, world).map_err(err("zero"))?;
     let n = uniform.total_cycles();
     uniform.advance(n).map_err(err("advance"))?;
@@ -466,8 +457,8 @@ fn overhead(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                 let Some(props) = props else {
                     return Err(CaseError("no bond properties".into()));
                 };
-                let rule = Arc::new(GapRule::new(sc.mortar.reglue_gap).map_err(derr("rule"))?);
-                let fixed = BondHooks::fixed(props, rule.clone()).map_err(derr("hooks"))?;
+                let rule = Arc::new(GapRule::new(sc.mortar.reglue_gap).map_err(err("rule"))?);
+                let fixed = BondHooks::fixed(props, rule.clone()).map_err(err("hooks"))?;
                 // the case's field with the law reused within each tolerance, then the
                 // uniform field of a case without induction (exact), then fixed bonds
                 let mut params = vec![run.params().clone()];
@@ -504,7 +495,7 @@ fn overhead(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                         let before = stage(w.timings());
                         let (t0, c0) = (Instant::now(), thread_cpu_seconds());
                         for _ in 0..block {
-                            step(p, w).map_err(derr("step"))?;
+                            step(p, w).map_err(err("step"))?;
                         }
                         cpu[v] += thread_cpu_seconds() - c0;
                         samples[v].push(t0.elapsed().as_secs_f64() / block as f64);

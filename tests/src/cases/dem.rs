@@ -13,7 +13,7 @@
 pub mod accuracy;
 pub mod bench;
 
-use crate::case::{Case, CaseError, Context, Kind};
+use crate::case::{Case, CaseError, Context, Kind, err};
 use crate::record::Row;
 use dem_core::na::{Point3, Vector3};
 use dem_core::{
@@ -24,10 +24,6 @@ use dem_core::{
 /// `t_c·v/δ_max` of an undamped Hertz impact: `2·(2/5)·B(2/5, 1/2)` (Γ-function
 /// identity, evaluated to 7 digits).
 const HERTZ_TIME: f64 = 2.943_275;
-
-fn err(doing: &str) -> impl Fn(dem_core::DemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
 
 /// Elastic constants and density of a test material.
 #[derive(Clone, Copy)]

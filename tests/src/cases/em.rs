@@ -8,7 +8,7 @@
 //! - a circular coil over a conducting half-space and over a plate (the Dodd & Deeds
 //!   1968 integrals, evaluated with a quadrature whose convergence the case reports).
 
-use crate::case::{Case, CaseError, Context, Kind};
+use crate::case::{Case, CaseError, Context, Kind, err};
 use crate::record::Row;
 use em_fem::{Coil, Drive, EddyProblemBuilder, EddySolution, Formulation, Material, c64};
 use fem_core::{Dim, Mesh, Order, generate};
@@ -60,14 +60,6 @@ pub fn cases() -> Vec<Case> {
             dodd_deeds_plate,
         ),
     ]
-}
-
-fn eerr(doing: &str) -> impl Fn(em_fem::EmError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
-
-fn ferr(doing: &str) -> impl Fn(fem_core::FemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
 }
 
 fn zero() -> c64 {
@@ -157,17 +149,17 @@ fn halfspace_skin_depth(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         let width = delta / 4.0;
         let mesh = Arc::new(
             generate::rectangle([0.0, -depth], [width, 0.0], [1, ny], None)
-                .map_err(ferr("column mesh"))?,
+                .map_err(err("column mesh"))?,
         );
         let sol = EddyProblemBuilder::new(Formulation::Planar)
             .order(order)
             .frequency(f)
-            .material(1, Material::new(sigma, 1.0).map_err(eerr("material"))?)
+            .material(1, Material::new(sigma, 1.0).map_err(err("material"))?)
             .dirichlet(generate::YMAX, c64::new(a0, 0.0))
             .dirichlet(generate::YMIN, zero())
             .build(mesh.clone())
             .and_then(|p| p.solve())
-            .map_err(eerr("half-space solve"))?;
+            .map_err(err("half-space solve"))?;
         // fit ln|A| and arg A over the nodes of the x = 0 edge within 3δ of the surface
         let (mut d, mut la, mut ph) = (Vec::new(), Vec::new(), Vec::new());
         let a = sol.potential();
@@ -317,7 +309,7 @@ fn polar_disk(a: f64, big_r: f64, m: usize) -> Result<(Mesh, Vec<f64>), CaseErro
         facets.extend_from_slice(&[id(kl, i), id(kl, i + 1)]);
     }
     let mesh = Mesh::new(Dim::Two, nodes, cells, regions, facets, vec![1; m])
-        .map_err(ferr("polar mesh"))?;
+        .map_err(err("polar mesh"))?;
     Ok((mesh, radii))
 }
 
@@ -337,12 +329,12 @@ fn wire_biot_savart(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                 1.0,
                 Drive::Current(c64::new(current, 0.0)),
             )
-            .map_err(eerr("coil"))?,
+            .map_err(err("coil"))?,
         )
         .dirichlet(1, zero())
         .build(Arc::new(mesh))
         .and_then(|p| p.solve())
-        .map_err(eerr("wire solve"))?;
+        .map_err(err("wire solve"))?;
     let mut rows = Vec::new();
     for (name, rho) in [
         ("2a", 2.0 * a),
@@ -433,22 +425,22 @@ fn pair_over_plate(sigma: f64, f: f64, h: f64, h_surf: f64) -> Result<EddySoluti
         &[(h, h), (h, h), (h, h), (h, 0.05)],
         1.15,
     )
-    .map_err(ferr("x axis"))?;
+    .map_err(err("x axis"))?;
     let mut xs: Vec<f64> = right.iter().rev().map(|x| -x).collect();
     xs.extend_from_slice(&right[1..]);
     // into the plate from its surface: h_surf, growing by 1.2 (4 cells per skin depth at
     // the surface); above it, in the air, from h/10 to h over the gap and the pair
     let down = generate::axis_segments(&[0.0, PEC_T, far], &[(h_surf, h), (h, 0.05)], 1.2)
-        .map_err(ferr("y axis below"))?;
+        .map_err(err("y axis below"))?;
     let up = generate::axis_segments(
         &[0.0, PEC_GAP, PEC_GAP + PEC_B, 0.1, far],
         &[(h / 10.0, h), (h, h), (h, h), (h, 0.05)],
         1.15,
     )
-    .map_err(ferr("y axis above"))?;
+    .map_err(err("y axis above"))?;
     let mut ys: Vec<f64> = down.iter().rev().map(|y| -y).collect();
     ys.extend_from_slice(&up[1..]);
-    let mut mesh = generate::rectangle_from_axes(&xs, &ys).map_err(ferr("mesh"))?;
+    let mut mesh = generate::rectangle_from_axes(&xs, &ys).map_err(err("mesh"))?;
     let band = PEC_GAP..PEC_GAP + PEC_B;
     mesh.retag_regions(|c, _| {
         if c.y < 0.0 && c.y > -PEC_T {
@@ -465,7 +457,7 @@ fn pair_over_plate(sigma: f64, f: f64, h: f64, h_surf: f64) -> Result<EddySoluti
         .order(Order::P2)
         .frequency(f)
         .material(1, Material::air())
-        .material(2, Material::new(sigma, 1.0).map_err(eerr("plate"))?)
+        .material(2, Material::new(sigma, 1.0).map_err(err("plate"))?)
         .coil(
             Coil::new(
                 "pair",
@@ -473,7 +465,7 @@ fn pair_over_plate(sigma: f64, f: f64, h: f64, h_surf: f64) -> Result<EddySoluti
                 1.0,
                 Drive::Current(c64::new(1.0, 0.0)),
             )
-            .map_err(eerr("coil"))?,
+            .map_err(err("coil"))?,
         );
     for tag in [
         generate::XMIN,
@@ -485,7 +477,7 @@ fn pair_over_plate(sigma: f64, f: f64, h: f64, h_surf: f64) -> Result<EddySoluti
     }
     b.build(Arc::new(mesh))
         .and_then(|p| p.solve())
-        .map_err(eerr("pair solve"))
+        .map_err(err("pair solve"))
 }
 
 /// Relative L2 distance of the FE `B` from the image solution over the probes.
@@ -565,10 +557,10 @@ fn cylinder_in_solenoid(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         &[(h, h), (h, h), (h, h), (h, 4.0 * h)],
         1.2,
     )
-    .map_err(ferr("r axis"))?;
-    let ys = generate::axis_segments(&[0.0, hz], &[(hz / 2.0, hz / 2.0)], 1.0)
-        .map_err(ferr("z axis"))?;
-    let mut mesh = generate::rectangle_from_axes(&xs, &ys).map_err(ferr("mesh"))?;
+    .map_err(err("r axis"))?;
+    let ys =
+        generate::axis_segments(&[0.0, hz], &[(hz / 2.0, hz / 2.0)], 1.0).map_err(err("z axis"))?;
+    let mut mesh = generate::rectangle_from_axes(&xs, &ys).map_err(err("mesh"))?;
     mesh.retag_regions(|c, _| {
         if c.x < a {
             2
@@ -582,7 +574,7 @@ fn cylinder_in_solenoid(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let sol = EddyProblemBuilder::new(Formulation::Axisymmetric)
         .frequency(f)
         .material(1, Material::air())
-        .material(2, Material::new(sigma, 1.0).map_err(eerr("material"))?)
+        .material(2, Material::new(sigma, 1.0).map_err(err("material"))?)
         .coil(
             Coil::new(
                 "solenoid",
@@ -590,11 +582,11 @@ fn cylinder_in_solenoid(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                 1.0,
                 Drive::Current(c64::new(1.0, 0.0)),
             )
-            .map_err(eerr("coil"))?,
+            .map_err(err("coil"))?,
         )
         .build(Arc::new(mesh))
         .and_then(|p| p.solve())
-        .map_err(eerr("solenoid solve"))?;
+        .map_err(err("solenoid solve"))?;
     let h0 = 1.0 / hz;
     let p_fe = sol.region_power(2) / hz;
     // k² = −jωμσ; P' = −πa Re(k J1(ka) / (σ J0(ka))) |H0|² (Poynting at r = a)
@@ -717,7 +709,7 @@ fn dd_fe(
         &[(hc, hc), (hc, hc), (hc, 0.02)],
         1.15,
     )
-    .map_err(ferr("r axis"))?;
+    .map_err(err("r axis"))?;
     // below the surface: fine at z = 0, growing downward (built upward, then mirrored)
     // (a plate's far face is meshed as finely as its top: the field leaks through it)
     let down = generate::axis_segments(
@@ -725,17 +717,17 @@ fn dd_fe(
         &[(h_surf, 0.02), (h_surf, 0.02)],
         1.15,
     )
-    .map_err(ferr("z axis below"))?;
+    .map_err(err("z axis below"))?;
     let up = generate::axis_segments(
         &[0.0, coil.l1, coil.l2, big],
         &[(h_surf, hc), (hc, hc), (hc, 0.02)],
         1.15,
     )
-    .map_err(ferr("z axis above"))?;
+    .map_err(err("z axis above"))?;
     let mut ys: Vec<f64> = down.iter().rev().map(|z| -z).collect();
     ys.extend_from_slice(&up[1..]);
     let mesh = {
-        let mut m = generate::rectangle_from_axes(&xs, &ys).map_err(ferr("mesh"))?;
+        let mut m = generate::rectangle_from_axes(&xs, &ys).map_err(err("mesh"))?;
         m.retag_regions(|c, _| {
             if c.y < 0.0 && c.y > -depth {
                 2
@@ -751,7 +743,7 @@ fn dd_fe(
         let mut b = EddyProblemBuilder::new(Formulation::Axisymmetric)
             .frequency(f)
             .material(1, Material::air())
-            .material(2, Material::new(s, 1.0).map_err(eerr("material"))?)
+            .material(2, Material::new(s, 1.0).map_err(err("material"))?)
             .coil(
                 Coil::new(
                     "coil",
@@ -759,14 +751,14 @@ fn dd_fe(
                     coil.turns,
                     Drive::Current(c64::new(1.0, 0.0)),
                 )
-                .map_err(eerr("coil"))?,
+                .map_err(err("coil"))?,
             );
         for tag in [generate::XMAX, generate::YMIN, generate::YMAX] {
             b = b.dirichlet(tag, zero());
         }
         b.build(mesh.clone())
             .and_then(|p| p.solve())
-            .map_err(eerr("coil solve"))
+            .map_err(err("coil solve"))
     };
     let z0 = solve(0.0)?.impedance(0).z;
     let z = solve(sigma)?.impedance(0).z;

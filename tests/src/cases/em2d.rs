@@ -25,7 +25,7 @@
 //! so its power is multiplied by 2π here and differs from ours by a quadrature error
 //! that vanishes with `h` (a measured row).
 
-use crate::case::{Case, CaseError, Context, Kind};
+use crate::case::{Case, CaseError, Context, Kind, err};
 use crate::record::Row;
 use em_fem::{Coil, Drive, EddyProblem, EddyProblemBuilder, EmSolver, Formulation, Material, c64};
 use fem_core::{Mesh, Order, generate};
@@ -43,14 +43,6 @@ pub fn cases() -> Vec<Case> {
         summary: "The paper's single-turn coil (10 x 10 mm sections, 15 mm over an 80 mm lift, σ = 1e4 S/m, 70 kHz) in cross-section (planar, go and return 0.2 m apart) and as a circular turn (axisymmetric, R = 0.1 m), graded triangle meshes of growing size: build + LU solve time on 1 and 2 threads, peak memory, P1 and P2 power error against the finest P2 run; GetDP on the same P1 mesh side by side (time, power; planar power to 1e-6 of ours); the 10^5-unknown target (under 2 s).",
         run: bench_solve_2d,
     }]
-}
-
-fn eerr(doing: &str) -> impl Fn(em_fem::EmError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
-
-fn ferr(doing: &str) -> impl Fn(fem_core::FemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
 }
 
 /// Side of a conductor section, m (the paper's coil height).
@@ -93,22 +85,22 @@ fn scene_mesh(form: Formulation, h: f64) -> Result<Mesh, CaseError> {
         &[(h, h), (h, h), (h, h), (h, h_far)],
         GROWTH,
     )
-    .map_err(ferr("x axis"))?;
+    .map_err(err("x axis"))?;
     let xs = match form {
         Formulation::Axisymmetric => right,
         _ => mirrored(&right),
     };
     let down = generate::axis_segments(&[0.0, DEPTH, FAR], &[(h, h), (h, h_far)], GROWTH)
-        .map_err(ferr("y axis below"))?;
+        .map_err(err("y axis below"))?;
     let up = generate::axis_segments(
         &[0.0, GAP, GAP + B, FAR],
         &[(h, h), (h, h), (h, h_far)],
         GROWTH,
     )
-    .map_err(ferr("y axis above"))?;
+    .map_err(err("y axis above"))?;
     let mut ys: Vec<f64> = down.iter().rev().map(|y| -y).collect();
     ys.extend_from_slice(&up[1..]);
-    let mut mesh = generate::rectangle_from_axes(&xs, &ys).map_err(ferr("mesh"))?;
+    let mut mesh = generate::rectangle_from_axes(&xs, &ys).map_err(err("mesh"))?;
     let planar = form == Formulation::Planar;
     mesh.retag_regions(|c, _| {
         let in_band = c.y > GAP && c.y < GAP + B;
@@ -157,17 +149,17 @@ fn scene_problem(
         _ => &[(GO, 1.0), (RETURN, -1.0)],
     };
     let coil = Coil::new("turn", sections, 1.0, Drive::Current(c64::new(1.0, 0.0)))
-        .map_err(eerr("coil"))?;
+        .map_err(err("coil"))?;
     let mut b = EddyProblemBuilder::new(form)
         .order(order)
         .frequency(FREQ)
         .material(AIR, Material::air())
-        .material(LIFT, Material::new(SIGMA, 1.0).map_err(eerr("lift"))?)
+        .material(LIFT, Material::new(SIGMA, 1.0).map_err(err("lift"))?)
         .coil(coil);
     for tag in far_tags(form) {
         b = b.dirichlet(tag, c64::new(0.0, 0.0));
     }
-    b.build(mesh).map_err(eerr("build"))
+    b.build(mesh).map_err(err("build"))
 }
 
 /// Builds and solves the scene on `mesh` with `solver`; returns (unknowns, power W or
@@ -180,7 +172,7 @@ fn solve_scene(
 ) -> Result<(usize, f64, f64), CaseError> {
     let t0 = Instant::now();
     let p = scene_problem(form, mesh.clone(), order)?;
-    let s = p.solve_with(solver).map_err(eerr("solve"))?;
+    let s = p.solve_with(solver).map_err(err("solve"))?;
     let power = s.total_power();
     Ok((p.n_dofs(), power, t0.elapsed().as_secs_f64()))
 }

@@ -9,7 +9,7 @@
 //!   (`A_φ`, P1) and 3D (`A*`, Nédélec, on a quarter of the cylinder extruded from a polar
 //!   mesh), on the same r–z grid lines: Joule power and impedance compared.
 
-use crate::case::{Case, CaseError, Context, Kind};
+use crate::case::{Case, CaseError, Context, Kind, err};
 use crate::record::Row;
 use em_fem::{Coil, CoilPath, Drive, EddyProblemBuilder, Formulation, Material, c64};
 use fem_core::edge_space::{add_curl_curl, add_edge_mass, edge_load, integrate_edge};
@@ -50,14 +50,6 @@ pub fn cases() -> Vec<Case> {
     ]
 }
 
-fn eerr(doing: &str) -> impl Fn(em_fem::EmError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
-
-fn ferr(doing: &str) -> impl Fn(fem_core::FemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
-
 /// Least-squares slope of `y` against `x`.
 fn slope(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len() as f64;
@@ -90,14 +82,14 @@ pub fn mms_errors(
     mass_scale: f64,
 ) -> Result<(f64, f64, f64), CaseError> {
     let (nu, kappa) = (1.0, 10.0);
-    let mesh = Arc::new(generate::cuboid([0.0; 3], [1.0; 3], [n; 3], None).map_err(ferr("mesh"))?);
+    let mesh = Arc::new(generate::cuboid([0.0; 3], [1.0; 3], [n; 3], None).map_err(err("mesh"))?);
     let space = EdgeSpace::new(mesh);
     let mut a = assembly::pattern(&space);
-    add_curl_curl(&space, &mut a, curl_scale, |_, _| nu).map_err(ferr("curl-curl"))?;
-    add_edge_mass(&space, &mut a, mass_scale, |_, _| kappa).map_err(ferr("mass"))?;
+    add_curl_curl(&space, &mut a, curl_scale, |_, _| nu).map_err(err("curl-curl"))?;
+    add_edge_mass(&space, &mut a, mass_scale, |_, _| kappa).map_err(err("mass"))?;
     // f is smooth: a degree-4 rule makes its quadrature error (h⁴) invisible at h¹
     let mut b =
-        edge_load(&space, 4, |_, x| mms_e(x) * (nu * PI * PI + kappa)).map_err(ferr("load"))?;
+        edge_load(&space, 4, |_, x| mms_e(x) * (nu * PI * PI + kappa)).map_err(err("load"))?;
     // n×E = n×E_exact on the boundary: the interpolated edge moments, eliminated
     let exact = space.interpolate(mms_e);
     let nd = space.n_dofs();
@@ -116,19 +108,19 @@ pub fn mms_errors(
         b[i] = if fixed[i] { g[i] } else { b[i] - cg[i] };
     }
     let e = LinearSolver::new(&a, SolverOptions::default())
-        .map_err(ferr("factorisation"))?
+        .map_err(err("factorisation"))?
         .solve(&b)
-        .map_err(ferr("solve"))?;
+        .map_err(err("solve"))?;
     // the errors by a degree-4 rule per cell (the integrands are smooth on each cell)
     let l2 = integrate_edge(&space, 4, |cv, q| {
         (cv.value_at(&e, q) - mms_e(&cv.points[q])).norm_squared()
     })
-    .map_err(ferr("L2 error"))?
+    .map_err(err("L2 error"))?
     .sqrt();
     let curl = integrate_edge(&space, 4, |cv, q| {
         (cv.curl_at(&e, q) - mms_curl(&cv.points[q])).norm_squared()
     })
-    .map_err(ferr("curl error"))?
+    .map_err(err("curl error"))?
     .sqrt();
     Ok((1.0 / n as f64, l2, curl))
 }
@@ -267,7 +259,7 @@ fn quarter_cylinder(radii: &[f64], m: usize, zs: &[f64]) -> Result<Mesh, CaseErr
         facets,
         vec![1; nf],
     )
-    .map_err(ferr("quarter cylinder"))
+    .map_err(err("quarter cylinder"))
 }
 
 /// The coil and plate of `em-axi-vs-3d`.
@@ -302,7 +294,7 @@ impl AxiCase {
             1.0,
             Drive::Current(c64::new(1.0, 0.0)),
         )
-        .map_err(eerr("coil"))?;
+        .map_err(err("coil"))?;
         if form == Formulation::ThreeD {
             coil = coil
                 .with_path(CoilPath::Circular {
@@ -312,15 +304,12 @@ impl AxiCase {
                     z1: self.z1,
                     z2: self.z2,
                 })
-                .map_err(eerr("coil path"))?;
+                .map_err(err("coil path"))?;
         }
         Ok(EddyProblemBuilder::new(form)
             .frequency(self.f)
             .material(AIR, Material::air())
-            .material(
-                PLATE,
-                Material::new(self.sigma, 1.0).map_err(eerr("plate"))?,
-            )
+            .material(PLATE, Material::new(self.sigma, 1.0).map_err(err("plate"))?)
             .coil(coil))
     }
 }
@@ -337,14 +326,14 @@ fn axi_axes(c: &AxiCase, h: f64) -> Result<(Vec<f64>, Vec<f64>), CaseError> {
         &[(h, h), (h, h), (h, 6.0 * h)],
         1.3,
     )
-    .map_err(ferr("r axis"))?;
+    .map_err(err("r axis"))?;
     let hz = h / 2.0;
     let zs = generate::axis_segments(
         &[-0.2, -c.plate, 0.0, c.z1, c.z2, big],
         &[(6.0 * h, hz), (hz, hz), (hz, hz), (hz, h), (h, 6.0 * h)],
         1.3,
     )
-    .map_err(ferr("z axis"))?;
+    .map_err(err("z axis"))?;
     Ok((rs, zs))
 }
 
@@ -356,13 +345,13 @@ fn problem_3d(c: &AxiCase, h: f64, m: usize) -> Result<em_fem::EddyProblem, Case
     c.builder(Formulation::ThreeD)?
         .dirichlet(1, c64::new(0.0, 0.0))
         .build(Arc::new(mesh))
-        .map_err(eerr("3D build"))
+        .map_err(err("3D build"))
 }
 
 fn axi_and_3d(c: &AxiCase, h: f64, m: usize) -> Result<(PowerZ, PowerZ, usize), CaseError> {
     let (rs, zs) = axi_axes(c, h)?;
     // axisymmetric on the r–z grid
-    let mut axi_mesh = generate::rectangle_from_axes(&rs, &zs).map_err(ferr("r-z mesh"))?;
+    let mut axi_mesh = generate::rectangle_from_axes(&rs, &zs).map_err(err("r-z mesh"))?;
     axi_mesh.retag_regions(|p, _| c.region(p.x, p.y));
     let mut b = c.builder(Formulation::Axisymmetric)?;
     for tag in [generate::XMAX, generate::YMIN, generate::YMAX] {
@@ -371,11 +360,11 @@ fn axi_and_3d(c: &AxiCase, h: f64, m: usize) -> Result<(PowerZ, PowerZ, usize), 
     let axi = b
         .build(Arc::new(axi_mesh))
         .and_then(|p| p.solve())
-        .map_err(eerr("axisymmetric solve"))?;
+        .map_err(err("axisymmetric solve"))?;
     // 3D on the quarter cylinder with the same radial and vertical grid lines
     let p3 = problem_3d(c, h, m)?;
     let n3 = p3.n_dofs();
-    let s3 = p3.solve().map_err(eerr("3D solve"))?;
+    let s3 = p3.solve().map_err(err("3D solve"))?;
     Ok((
         (axi.total_power(), axi.impedance(0).z),
         (4.0 * s3.total_power(), s3.impedance(0).z * 4.0),
@@ -447,7 +436,7 @@ fn frame_mesh(h: f64) -> Result<Mesh, CaseError> {
             &[(h, h), (h, h), (h, 2.0 * h), (2.0 * h, 8.0 * h)],
             g,
         )
-        .map_err(ferr("axis"))
+        .map_err(err("axis"))
     };
     let (xs, ys) = (axis([0.04, 0.06])?, axis([0.06, 0.08])?);
     let zs = generate::axis_segments(
@@ -462,8 +451,8 @@ fn frame_mesh(h: f64) -> Result<Mesh, CaseError> {
         ],
         g,
     )
-    .map_err(ferr("z axis"))?;
-    let mut mesh = generate::cuboid_from_axes(&xs, &ys, &zs).map_err(ferr("mesh"))?;
+    .map_err(err("z axis"))?;
+    let mut mesh = generate::cuboid_from_axes(&xs, &ys, &zs).map_err(err("mesh"))?;
     mesh.retag_regions(|c, _| {
         let in_frame = c.x < 0.06 && c.y < 0.08 && (c.x > 0.04 || c.y > 0.06);
         if (-0.08..0.0).contains(&c.z) && c.x < 0.15 && c.y < 0.15 {
@@ -489,19 +478,19 @@ fn frame_over_lift(mesh: Arc<Mesh>) -> Result<em_fem::EddyProblem, CaseError> {
         Drive::Current(c64::new(1.0, 0.0)),
     )
     .and_then(|c| c.with_path(FRAME))
-    .map_err(eerr("coil"))?;
+    .map_err(err("coil"))?;
     let mut b = EddyProblemBuilder::new(Formulation::ThreeD)
         .frequency(70e3)
         .material(AIR, Material::air())
         .material(
             FRAME_LIFT,
-            Material::new(FRAME_LIFT_SIGMA, 1.0).map_err(eerr("lift"))?,
+            Material::new(FRAME_LIFT_SIGMA, 1.0).map_err(err("lift"))?,
         )
         .coil(coil);
     for tag in 1..=6 {
         b = b.dirichlet(tag, c64::new(0.0, 0.0));
     }
-    b.build(mesh).map_err(eerr("3D build"))
+    b.build(mesh).map_err(err("3D build"))
 }
 
 /// What the FEniCSx peer reports for one mesh.
@@ -683,7 +672,7 @@ fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
             let t0 = Instant::now();
             let s = pool
                 .install(|| p.solve_with(EmSolver::iterative()))
-                .map_err(eerr("iterative solve"))?;
+                .map_err(err("iterative solve"))?;
             let dt = t0.elapsed().as_secs_f64();
             rows.push(Row::measured(&format!("time_iterative_{i}"), dt, "s").with_threads(t));
             if t == 1 {
@@ -765,7 +754,7 @@ fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                 }
             }
         }
-        let estimate = p.estimated_factor_bytes().map_err(eerr("LU estimate"))?;
+        let estimate = p.estimated_factor_bytes().map_err(err("LU estimate"))?;
         rows.push(Row::measured(&format!("lu_estimate_{i}"), estimate, "B"));
         rows.push(Row::measured(
             &format!("peak_rss_after_iterative_{i}"),
@@ -782,7 +771,7 @@ fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         let t0 = Instant::now();
         let d = p
             .solve_with(EmSolver::direct())
-            .map_err(eerr("direct solve"))?;
+            .map_err(err("direct solve"))?;
         rows.push(Row::measured(
             &format!("time_direct_{i}"),
             t0.elapsed().as_secs_f64(),
@@ -815,7 +804,7 @@ fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                     max_iter: 2000,
                     cycle: Cycle::Multiplicative,
                 })
-                .map_err(eerr("knob solve"))?;
+                .map_err(err("knob solve"))?;
             let dt = t0.elapsed().as_secs_f64();
             let tag = format!("{rtol:.0e}");
             rows.push(Row::measured(&format!("knob_time_rtol_{tag}"), dt, "s"));
@@ -832,7 +821,7 @@ fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                 max_iter: 2000,
                 cycle: Cycle::Additive,
             })
-            .map_err(eerr("additive solve"))?;
+            .map_err(err("additive solve"))?;
         rows.push(Row::measured(
             "knob_time_additive_cycle",
             t0.elapsed().as_secs_f64(),

@@ -4,7 +4,7 @@
 //! manufactured solutions (Roache 2002), the constant-flux half-space and the convective
 //! slab series (Carslaw & Jaeger 1959, §2.9 and §3.11), and energy conservation.
 
-use crate::case::{Case, CaseError, Context, Kind};
+use crate::case::{Case, CaseError, Context, Kind, err};
 use crate::record::Row;
 use fem_core::assembly;
 use fem_core::generate::{self, Grading};
@@ -120,14 +120,6 @@ pub fn cases() -> Vec<Case> {
     ]
 }
 
-fn err(doing: &str) -> impl Fn(heat_fem::HeatError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
-
-fn ferr(doing: &str) -> impl Fn(fem_core::FemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
-
 fn unit_material() -> BTreeMap<u32, Material> {
     BTreeMap::from([(
         1,
@@ -146,7 +138,7 @@ fn l2_error(
         let d = cv.value_at(uh, q) - exact(&cv.points[q]);
         d * d
     })
-    .map_err(ferr("L2 error"))?;
+    .map_err(err("L2 error"))?;
     Ok(e2.sqrt())
 }
 
@@ -165,7 +157,7 @@ fn mms_steady(three_d: bool, order: Order, ns: &[usize]) -> Result<Vec<f64>, Cas
         } else {
             generate::rectangle([0.0; 2], [1.0; 2], [n, n], None)
         }
-        .map_err(ferr("mesh"))?;
+        .map_err(err("mesh"))?;
         let tags: Vec<u32> = if three_d {
             (1..=6).collect()
         } else {
@@ -251,7 +243,7 @@ fn mms_time(ctx: &Context, scheme: Scheme, expected: f64) -> Result<Vec<Row>, Ca
     let g = |t: f64| 1.0 + (2.0 * t).sin();
     let phi = |p: &Point3<f64>| p.x * (1.0 - p.x);
     let mesh =
-        Arc::new(generate::rectangle([0.0; 2], [1.0; 2], [2, 2], None).map_err(ferr("mesh"))?);
+        Arc::new(generate::rectangle([0.0; 2], [1.0; 2], [2, 2], None).map_err(err("mesh"))?);
     let space = Arc::new(FunctionSpace::new(mesh, Order::P2));
     let bcs = vec![
         Boundary::Dirichlet {
@@ -353,7 +345,7 @@ fn semi_infinite_flux(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     };
     let mesh = Arc::new(
         generate::rectangle([0.0, 0.0], [depth, 0.01], [n, 1], Some(grading))
-            .map_err(ferr("mesh"))?,
+            .map_err(err("mesh"))?,
     );
     let space = Arc::new(FunctionSpace::new(mesh, Order::P2));
     let mats = BTreeMap::from([(1, Material::new(k, rho, c).map_err(err("material"))?)]);
@@ -378,7 +370,7 @@ fn semi_infinite_flux(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         Arc::new(fem_core::Locator::new(space.mesh().clone())),
         s.temperature().to_vec(),
     )
-    .map_err(ferr("field"))?;
+    .map_err(err("field"))?;
     let sq = (alpha * t_end).sqrt();
     let mut rows = Vec::new();
     for z in [0.0, 0.01, 0.02] {
@@ -439,7 +431,7 @@ fn slab_convection(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     // L = 1, k = 1, ρc = 1: Fo = t, Bi = h; insulated at x = 0, convection at x = 1
     let (n, steps_per_unit) = if ctx.full() { (80, 4000) } else { (20, 400) };
     let mesh =
-        Arc::new(generate::rectangle([0.0, 0.0], [1.0, 0.05], [n, 1], None).map_err(ferr("mesh"))?);
+        Arc::new(generate::rectangle([0.0, 0.0], [1.0, 0.05], [n, 1], None).map_err(err("mesh"))?);
     let space = Arc::new(FunctionSpace::new(mesh, Order::P2));
     let loc = Arc::new(fem_core::Locator::new(space.mesh().clone()));
     let mut rows = Vec::new();
@@ -464,7 +456,7 @@ fn slab_convection(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                 done += 1;
             }
             let u = fem_core::FeFunction::new(space.clone(), loc.clone(), s.temperature().to_vec())
-                .map_err(ferr("field"))?;
+                .map_err(err("field"))?;
             for (name, x) in [("centre", 0.0), ("surface", 1.0)] {
                 let v = u.value(&Point3::new(x, 0.025, 0.0), s.time());
                 rows.push(slab_row(bi, fo, name, x, v));
@@ -518,7 +510,7 @@ fn energy_run(
                 ratio: 4.0,
             }),
         )
-        .map_err(ferr("mesh"))?,
+        .map_err(err("mesh"))?,
     );
     let space = Arc::new(FunctionSpace::new(mesh, Order::P1));
     let mats = BTreeMap::from([(1, mat)]);
@@ -613,7 +605,7 @@ fn energy_balance_variable_capacity(ctx: &Context) -> Result<Vec<Row>, CaseError
         })
         .map_err(err("cell material"))?;
     let mesh = Arc::new(
-        generate::rectangle([0.0, 0.0], [1.0, 1.0], [4, 4], None).map_err(ferr("cell mesh"))?,
+        generate::rectangle([0.0, 0.0], [1.0, 1.0], [4, 4], None).map_err(err("cell mesh"))?,
     );
     let space = Arc::new(FunctionSpace::new(mesh, Order::P2));
     let problem = HeatProblem::new(space, BTreeMap::from([(1, cell)]), vec![])
@@ -756,7 +748,7 @@ fn moving_source(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         [nx, ns, ns],
         &[gy, gz],
     )
-    .map_err(ferr("mesh"))?;
+    .map_err(err("mesh"))?;
     let space = Arc::new(FunctionSpace::new(Arc::new(mesh), Order::P2));
     let src = Arc::new(fem_core::Moving::new(
         FnField(move |p: &Point3<f64>, _t: f64| q0 * (-(p.coords.norm_squared()) / (a * a)).exp()),
@@ -791,7 +783,7 @@ fn moving_source(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         Arc::new(fem_core::Locator::new(space.mesh().clone())),
         s.temperature().to_vec(),
     )
-    .map_err(ferr("field"))?;
+    .map_err(err("field"))?;
     let t_ref = if ctx.full() {
         f64::INFINITY
     } else {
@@ -848,7 +840,7 @@ fn pool(threads: usize) -> Result<rayon::ThreadPool, CaseError> {
 }
 
 fn unit_cube(n: usize, order: Order) -> Result<Arc<FunctionSpace>, CaseError> {
-    let mesh = generate::cuboid([0.0; 3], [1.0; 3], [n, n, n], None).map_err(ferr("mesh"))?;
+    let mesh = generate::cuboid([0.0; 3], [1.0; 3], [n, n, n], None).map_err(err("mesh"))?;
     Ok(Arc::new(FunctionSpace::new(Arc::new(mesh), order)))
 }
 
@@ -874,8 +866,8 @@ fn bench_assembly(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                     let t0 = std::time::Instant::now();
                     let mut a = assembly::pattern(&space);
                     assembly::add_stiffness(&space, &mut a, 1.0, |_, _| 1.0)
-                        .map_err(ferr("stiffness"))?;
-                    assembly::add_mass(&space, &mut a, 1.0, |_, _| 1.0).map_err(ferr("mass"))?;
+                        .map_err(err("stiffness"))?;
+                    assembly::add_mass(&space, &mut a, 1.0, |_, _| 1.0).map_err(err("mass"))?;
                     best = best.min(t0.elapsed().as_secs_f64());
                     nnz = a.nnz();
                 }
@@ -900,9 +892,8 @@ fn bench_assembly(ctx: &Context) -> Result<Vec<Row>, CaseError> {
 fn bench_radiation_reassembly(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let n = if ctx.full() { [40, 20, 18] } else { [10, 5, 6] };
     let (top, depth) = (0.18, 0.02);
-    let mesh = Arc::new(
-        generate::cuboid([0.0, 0.0, 0.0], [0.4, 0.2, top], n, None).map_err(ferr("mesh"))?,
-    );
+    let mesh =
+        Arc::new(generate::cuboid([0.0, 0.0, 0.0], [0.4, 0.2, top], n, None).map_err(err("mesh"))?);
     let space = Arc::new(FunctionSpace::new(mesh, Order::P1));
     let bc = vec![Boundary::Surface {
         tag: generate::ZMAX,
@@ -1049,9 +1040,9 @@ fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         let t_mesh = t0.elapsed().as_secs_f64();
         // M + Δt K on one pattern
         let mut a = assembly::pattern(&space);
-        assembly::add_mass(&space, &mut a, 1.0, |_, _| 1.0).map_err(ferr("mass"))?;
-        assembly::add_stiffness(&space, &mut a, 1e-3, |_, _| 1.0).map_err(ferr("stiffness"))?;
-        let b = assembly::load(&space, &Constant(1.0), 0.0).map_err(ferr("load"))?;
+        assembly::add_mass(&space, &mut a, 1.0, |_, _| 1.0).map_err(err("mass"))?;
+        assembly::add_stiffness(&space, &mut a, 1e-3, |_, _| 1.0).map_err(err("stiffness"))?;
+        let b = assembly::load(&space, &Constant(1.0), 0.0).map_err(err("load"))?;
         let t_asm = t0.elapsed().as_secs_f64();
         let nd = space.n_dofs();
         let tag = format!("n{nd}");
@@ -1078,7 +1069,7 @@ fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         )];
         // The factor's size from the symbolic analysis, at every size: it says why the
         // direct solver is not run at 1e6 DOFs (16 B per nonzero: value + row index).
-        let factor_nnz = fem_core::cholesky_factor_nonzeros(&a).map_err(ferr("symbolic"))?;
+        let factor_nnz = fem_core::cholesky_factor_nonzeros(&a).map_err(err("symbolic"))?;
         rows.push(Row::measured(
             &format!("cholesky_factor_nonzeros_{tag}"),
             factor_nnz as f64,
@@ -1107,9 +1098,9 @@ fn bench_solve_3d(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         for (name, kind, threads) in runs {
             let t1 = std::time::Instant::now();
             let solver = fem_core::LinearSolver::new(&a, fem_core::SolverOptions { kind, threads })
-                .map_err(ferr("factor"))?;
+                .map_err(err("factor"))?;
             let mut x = vec![0.0; nd];
-            let info = solver.solve_into(&b, &mut x).map_err(ferr("solve"))?;
+            let info = solver.solve_into(&b, &mut x).map_err(err("solve"))?;
             let secs = t1.elapsed().as_secs_f64();
             rows.push(
                 Row::measured(&format!("solve_s_{name}_{tag}"), secs, "s").with_threads(threads),
@@ -1230,7 +1221,7 @@ fn cooling_3d(
     let sc = CoolingScene::new();
     let top_z = sc.lift + sc.base;
     let mut mesh =
-        generate::cuboid([0.0; 3], [0.2, 0.2, top_z], [1, 1, nz], None).map_err(ferr("mesh"))?;
+        generate::cuboid([0.0; 3], [0.2, 0.2, top_z], [1, 1, nz], None).map_err(err("mesh"))?;
     let lift_bottom = sc.base;
     mesh.retag_regions(|c, _| if c.z > lift_bottom { 1 } else { 2 });
     let space = Arc::new(FunctionSpace::new(Arc::new(mesh), order));
@@ -1252,7 +1243,7 @@ fn cooling_3d(
         Arc::new(fem_core::Locator::new(space.mesh().clone())),
         s.temperature().to_vec(),
     )
-    .map_err(ferr("field"))?;
+    .map_err(err("field"))?;
     Ok(u.value(&Point3::new(0.1, 0.1, top_z - sc.lift / 2.0), 0.0))
 }
 
@@ -1260,7 +1251,7 @@ fn cooling_3d(
 fn cooling_3d_dofs(order: Order, nz: usize) -> Result<usize, CaseError> {
     let sc = CoolingScene::new();
     let mesh = generate::cuboid([0.0; 3], [0.2, 0.2, sc.lift + sc.base], [1, 1, nz], None)
-        .map_err(ferr("mesh"))?;
+        .map_err(err("mesh"))?;
     Ok(FunctionSpace::new(Arc::new(mesh), order).n_dofs())
 }
 
@@ -1351,7 +1342,7 @@ fn bench_field_sampling(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let values = space.interpolate(|p| 20.0 + 100.0 * p.x * p.y * (1.0 - p.z));
     let loc = Arc::new(fem_core::Locator::new(space.mesh().clone()));
     let field =
-        fem_core::FeFunction::new(space.clone(), loc.clone(), values).map_err(ferr("field"))?;
+        fem_core::FeFunction::new(space.clone(), loc.clone(), values).map_err(err("field"))?;
     let pts: Vec<Point3<f64>> = (0..npts)
         .map(|i| {
             let h = halton(i);
@@ -1502,7 +1493,7 @@ fn cooling_field(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let nz = if ctx.full() { 140 } else { 35 };
     let top_z = sc.lift + sc.base;
     let mut mesh =
-        generate::cuboid([0.0; 3], [0.2, 0.2, top_z], [2, 2, nz], None).map_err(ferr("mesh"))?;
+        generate::cuboid([0.0; 3], [0.2, 0.2, top_z], [2, 2, nz], None).map_err(err("mesh"))?;
     let lift_bottom = sc.base;
     mesh.retag_regions(|c, _| if c.z > lift_bottom { 1 } else { 2 });
     let space = Arc::new(FunctionSpace::new(Arc::new(mesh), Order::P1));
@@ -1522,7 +1513,7 @@ fn cooling_field(ctx: &Context) -> Result<Vec<Row>, CaseError> {
             }
         }
         let u = fem_core::FeFunction::new(space.clone(), loc.clone(), s.temperature().to_vec())
-            .map_err(ferr("field"))?;
+            .map_err(err("field"))?;
         y3.push((u.value(&probe, 0.0) - sc.air).log10());
     }
     let s3 = slope(&minutes, &y3);

@@ -3,7 +3,7 @@
 //! clump fits against their polyhedra, voxel air voids against the closed form for
 //! spheres, and eq. (1) fitted to synthetic and simulated series.
 
-use crate::case::{Case, CaseError, Context};
+use crate::case::{Case, CaseError, Context, err};
 use crate::cases::dem::bench::on_threads;
 use crate::record::Row;
 use pavement_gen::calibrate::{CalibrationOptions, calibrate, fit_eq1};
@@ -76,10 +76,6 @@ pub fn cases() -> Vec<Case> {
             bench_full,
         ),
     ]
-}
-
-fn err(doing: &str) -> impl Fn(pavement_gen::PavementError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
 }
 
 fn gradation(_ctx: &Context) -> Result<Vec<Row>, CaseError> {

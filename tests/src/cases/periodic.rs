@@ -12,7 +12,7 @@
 //!   momentum along `x` and `y` (pair forces are equal and opposite, and no wall acts
 //!   along those axes) to round-off, and, elastic and frictionless, its energy.
 
-use crate::case::{Case, CaseError, Context};
+use crate::case::{Case, CaseError, Context, err};
 use crate::record::Row;
 use dem_core::bond::{BondModel, BondProperties, BondQuery, ConstantBondModel, GapRule};
 use dem_core::na::{Point3, Vector3};
@@ -23,10 +23,6 @@ use dem_core::{
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::sync::{Arc, Mutex};
-
-fn err(doing: &str) -> impl Fn(dem_core::DemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
 
 fn verify(name: &'static str, summary: &'static str, run: crate::case::CaseFn) -> Case {
     Case::verify("dem-core", name, summary, run)

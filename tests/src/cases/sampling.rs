@@ -6,7 +6,7 @@
 //! triangles) by a random displacement per cycle and times, per point and cycle, the
 //! [`MovingPoints`] walk against the tree search of [`ScalarField::value`] per point.
 
-use crate::case::{Case, CaseError, Context, Kind};
+use crate::case::{Case, CaseError, Context, Kind, err};
 use crate::record::Row;
 use fem_core::generate;
 use fem_core::{FeFunction, FunctionSpace, Locator, Mesh, MovingPoints, Order, ScalarField};
@@ -26,10 +26,6 @@ pub fn cases() -> Vec<Case> {
         summary: "A P1 temperature field sampled at 1e6 points moving ±5 µm per axis per cycle for 20 cycles, in a 50 × 50 × 8 cm slab of 1 cm tetrahedra and a 50 × 50 cm square of triangles: ns per point per cycle for the moving-point cache (walk from the previous cell, tree-search fallback) and for per-point tree search, on 1 and 2 threads; fallback fraction.",
         run: bench_field_sampling_moving,
     }]
-}
-
-fn ferr(doing: &str) -> impl Fn(fem_core::FemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
 }
 
 fn pool(threads: usize) -> Result<rayon::ThreadPool, CaseError> {
@@ -175,7 +171,7 @@ fn run_scene(
         20.0 + 120.0 * (-((p.x - 0.25).powi(2) + (p.y - 0.25).powi(2)) / 0.01).exp() - 300.0 * p.z
     });
     let field = FeFunction::new(space.clone(), loc, values)
-        .map_err(ferr("field"))?
+        .map_err(err("field"))?
         .with_outside(20.0);
     let mut rows = vec![
         Row::measured(&format!("{tag}_points"), n_points as f64, "1"),
@@ -283,15 +279,13 @@ fn bench_field_sampling_moving(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let slab = Scene {
         tag: "tet3d",
         mesh: Arc::new(
-            generate::cuboid([0.0; 3], [0.5, 0.5, 0.08], n3, None).map_err(ferr("slab"))?,
+            generate::cuboid([0.0; 3], [0.5, 0.5, 0.08], n3, None).map_err(err("slab"))?,
         ),
         hi: [0.5, 0.5, 0.08],
     };
     let square = Scene {
         tag: "tri2d",
-        mesh: Arc::new(
-            generate::rectangle([0.0; 2], [0.5, 0.5], n2, None).map_err(ferr("square"))?,
-        ),
+        mesh: Arc::new(generate::rectangle([0.0; 2], [0.5, 0.5], n2, None).map_err(err("square"))?),
         hi: [0.5, 0.5, 0.0],
     };
     let (mut rows, same3) = run_scene(ctx, &slab, n_points, cycles, tree_cycles)?;

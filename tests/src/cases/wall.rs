@@ -23,7 +23,7 @@
 //!   `ζ_d = ζ √(n m/M)` from the bed's dashpots) has decayed; rolling, its mean
 //!   reaction is `M g + M Δv_z/T` (momentum of its free axis).
 
-use crate::case::{Case, CaseError, Context, Kind};
+use crate::case::{Case, CaseError, Context, Kind, err};
 use crate::record::Row;
 use dem_core::na::{Point3, UnitQuaternion, Vector3};
 use dem_core::wall::{CylinderWall, DrivenMotion, MeshFeature, MeshWall, WallMotion};
@@ -33,10 +33,6 @@ use dem_core::{
 };
 use std::f64::consts::PI;
 use std::time::Instant;
-
-fn err(doing: &str) -> impl Fn(dem_core::DemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
 
 /// Hertz normal force of a sphere r on a flat wall (R* = r), E* = 1 GPa, N.
 fn hertz(r: f64, delta: f64) -> f64 {

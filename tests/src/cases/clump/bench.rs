@@ -3,7 +3,7 @@
 //! of one elongated shape does to the packing and the cost).
 
 use super::peer::{BedSpec, lammps_clumps};
-use crate::case::{Case, CaseError, Context};
+use crate::case::{Case, CaseError, Context, err};
 use crate::cases::dem::bench::add_walls;
 use crate::cases::dem::bench::{bed_height, on_threads, peer_installed, run_peer, time_on_threads};
 use crate::driver::peak_rss_bytes;
@@ -16,10 +16,6 @@ use dem_core::{
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
-
-fn err(doing: &str) -> impl Fn(dem_core::DemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
 
 /// Aggregate-like density, kg/m³.
 const RHO: f64 = 2650.0;

@@ -10,7 +10,7 @@
 //! - elastic, frictionless clumps keep kinetic + elastic + gravitational energy, up to
 //!   the bounded `O(Δt²)` error of velocity Verlet.
 
-use crate::case::{Case, CaseError, Context};
+use crate::case::{Case, CaseError, Context, err};
 use crate::cases::dem::bench::add_walls;
 use crate::record::Row;
 use dem_core::clump::{ClumpBuilder, ClumpTemplate};
@@ -23,10 +23,6 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 const RHO: f64 = 2650.0;
-
-fn err(doing: &str) -> impl Fn(dem_core::DemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
 
 fn materials(e: f64, mu: f64) -> Result<MaterialTable, CaseError> {
     let m = Material::new(1.0e7, 0.3, RHO)

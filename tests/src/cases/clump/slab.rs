@@ -4,7 +4,7 @@
 //! of `checkpoint-size-time`.
 
 use super::bench::clump_bed;
-use crate::case::{CaseError, Context};
+use crate::case::{CaseError, Context, err};
 use crate::cases::dem::bench::{on_threads, time_split_rows};
 use crate::driver::{peak_rss_bytes, rss_bytes};
 use crate::record::Row;
@@ -17,10 +17,6 @@ use dem_core::{
 };
 use std::sync::Arc;
 use std::time::Instant;
-
-fn err(doing: &str) -> impl Fn(dem_core::DemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
 
 /// Bond formation gap and Verlet skin of the slab, m.
 const GAP: f64 = 0.0004;

@@ -9,7 +9,7 @@
 //! the wall-clock time.
 
 use super::bench::{bed_height, settle_scene};
-use crate::case::{CaseError, Context};
+use crate::case::{CaseError, Context, err};
 use crate::record::Row;
 use dem_core::na::{Point3, Vector3};
 use dem_core::{
@@ -17,10 +17,6 @@ use dem_core::{
     PlaneWall, WallKind, World, step,
 };
 use std::time::Instant;
-
-fn err(doing: &str) -> impl Fn(dem_core::DemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
 
 struct Setting {
     label: String,

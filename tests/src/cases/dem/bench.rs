@@ -1,7 +1,7 @@
 //! Benchmarks of `dem-core`: `settle-30k` (LIGGGHTS side by side) and
 //! `settle-pa016-spheres`.
 
-use crate::case::{CaseError, Context};
+use crate::case::{CaseError, Context, err};
 use crate::driver::peak_rss_bytes;
 use crate::record::Row;
 use dem_core::na::{Point3, Vector3};
@@ -15,10 +15,6 @@ use std::time::Instant;
 
 /// The LIGGGHTS input of `settle-30k` (the scene this file rebuilds).
 pub const LIGGGHTS_SETTLE: &str = include_str!("../../../peers/liggghts-settle.in");
-
-fn err(doing: &str) -> impl Fn(dem_core::DemError) -> CaseError + '_ {
-    move |e| CaseError::from_err(doing, e)
-}
 
 /// Material and law of the settle scenes: E = 5 MPa, ν = 0.3, e = 0.5, μ = 0.5,
 /// ρ = 2500 kg/m³, Hooke stiffness at V_c = 1 m/s (LIGGGHTS `model hooke`).
