@@ -70,7 +70,7 @@ pub fn cases() -> Vec<Case> {
         Case::bench(
             KRATE,
             "compaction-paper",
-            "The full 50 x 50 x 8 cm slab of `scenes/paper.toml` (86,207 spheres), case 1 (60 C), 10 passes, at mass scaling 400 (within 0.22 points of air voids of mass scaling 10 on the reduced slab): wall time per pass and in all, cycles, bodies, bonds, peak memory, time split, air voids per pass; quick: the reduced default slab, 1 pass.",
+            "The full 50 x 50 x 8 cm slab of `scenes/paper.toml` (86,207 spheres), case 1 (60 C), 10 passes, at mass scaling 400 (within 0.22 points of air voids of mass scaling 10 on the reduced slab): wall time per pass and in all, cycles, bodies, bonds, peak memory, time split, air voids per pass (the whole slab, its midpoint region, its top and bottom thirds); quick: the reduced default slab, 1 pass.",
             compaction_paper,
         ),
     ]
@@ -606,12 +606,8 @@ fn compaction_paper(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         let mut last = Instant::now();
         for pass in 1..=scene.roller.passes {
             run.advance(per_pass).map_err(err("run"))?;
-            let end = run
-                .state()
-                .passes
-                .last()
-                .map(|p| p.end.air_voids)
-                .unwrap_or(f64::NAN);
+            let end = run.state().passes.last().map(|p| &p.end);
+            let voids = |f: fn(&coupling::measure::Record) -> f64| end.map(f).unwrap_or(f64::NAN);
             rows.push(
                 Row::measured(
                     &format!("pass_{pass}_time"),
@@ -620,7 +616,31 @@ fn compaction_paper(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                 )
                 .with_threads(threads),
             );
-            rows.push(Row::measured(&format!("pass_{pass}_air_voids"), end, "1"));
+            // The whole slab, its midpoint region and its top and bottom thirds
+            // (coupling::measure::air_voids): a dilation of the whole slab that the
+            // midpoint region does not share is the shoved end of the roll.
+            rows.extend([
+                Row::measured(
+                    &format!("pass_{pass}_air_voids"),
+                    voids(|r| r.air_voids),
+                    "1",
+                ),
+                Row::measured(
+                    &format!("pass_{pass}_air_voids_mid"),
+                    voids(|r| r.air_voids_mid),
+                    "1",
+                ),
+                Row::measured(
+                    &format!("pass_{pass}_air_voids_top"),
+                    voids(|r| r.air_voids_top),
+                    "1",
+                ),
+                Row::measured(
+                    &format!("pass_{pass}_air_voids_bottom"),
+                    voids(|r| r.air_voids_bottom),
+                    "1",
+                ),
+            ]);
             last = Instant::now();
         }
         let tm = run.world().timings();

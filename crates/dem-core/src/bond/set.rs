@@ -497,21 +497,21 @@ impl BondSet {
         let pairs: Vec<[u32; 2]> = fresh.iter().map(|f| f.pair).collect();
         let contacts: Vec<u32> = fresh.iter().map(|f| f.contact).collect();
         let mut cache = std::mem::take(&mut self.cache);
-        // This cycle's loads go through insert_entries with their bonds.
+        // This cycle's loads go through the merge with their bonds, at the positions
+        // found above (the keys are sorted).
         self.cache.out = std::mem::take(&mut cache.out);
-        self.insert_entries(
-            fresh
-                .into_iter()
-                .map(|f| Entry {
-                    key: f.key,
-                    bond: f.bond,
-                    props: None,
-                    memo: BondMemo::EMPTY,
-                    armed: false,
-                    dissipated: 0.0,
-                })
-                .collect(),
-        );
+        let entries: Vec<Entry> = fresh
+            .into_iter()
+            .map(|f| Entry {
+                key: f.key,
+                bond: f.bond,
+                props: None,
+                memo: BondMemo::EMPTY,
+                armed: false,
+                dissipated: 0.0,
+            })
+            .collect();
+        self.insert_entries_at(&entries, &at);
         cache.out = std::mem::take(&mut self.cache.out);
         cache.shared_valid = false;
         if !current {
@@ -615,15 +615,25 @@ impl BondSet {
             return;
         }
         fresh.sort_by_key(|e| e.key);
-        // Where each new key goes among the old ones. Each array is merged by moving
-        // each old run once ([`insert_at`], one memmove per run), the arrays side by
-        // side on the pool. (A merge element by element, one iterator over all six
-        // arrays, moved every bond through the stack: 12 % of the samples of the full
-        // slab's compaction, 86,000 stones, where bonds form at nearly every cycle.)
+        // Where each new key goes among the old ones.
         let at: Vec<usize> = fresh
             .iter()
             .map(|e| self.ids.partition_point(|k| *k < e.key))
             .collect();
+        self.insert_entries_at(&fresh, &at);
+    }
+
+    /// Merges `fresh` (sorted, distinct keys, none present) into the key-sorted arrays,
+    /// `at[e]` being the number of old keys below `fresh[e]`'s. Each array is merged by
+    /// moving each old run once ([`insert_at`], one memmove per run), the arrays side by
+    /// side on the pool. (A merge element by element, one iterator over all six arrays,
+    /// moved every bond through the stack: 12 % of the samples of the full slab's
+    /// compaction, 86,000 stones, where bonds form at nearly every cycle.)
+    fn insert_entries_at(&mut self, fresh: &[Entry], at: &[usize]) {
+        debug_assert_eq!(fresh.len(), at.len());
+        if fresh.is_empty() {
+            return;
+        }
         fn placed<T>(at: &[usize], fresh: &[Entry], f: impl Fn(&Entry) -> T) -> Vec<(usize, T)> {
             at.iter().zip(fresh).map(|(&a, e)| (a, f(e))).collect()
         }
@@ -636,8 +646,6 @@ impl BondSet {
             &mut self.memo,
         );
         let (armed, diss, out) = (&mut self.armed, &mut self.dissipated, &mut self.cache.out);
-        let fresh = &fresh;
-        let at = &at;
         rayon::join(
             || {
                 insert_at(bonds, &placed(at, fresh, |e| e.bond));
