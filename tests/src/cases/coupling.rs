@@ -574,6 +574,9 @@ const PAPER_SCENE: &str = include_str!("../../../scenes/paper.toml");
 /// The mass scaling of the `compaction-paper` bench.
 const PAPER_MASS_SCALE: f64 = 400.0;
 
+/// One quantity of a pass's closing record (the air voids of one region).
+type RecordValue = fn(&coupling::measure::Record) -> f64;
+
 fn compaction_paper(ctx: &Context) -> Result<Vec<Row>, CaseError> {
     let mut scene = if ctx.full() {
         Scene::from_toml(PAPER_SCENE).map_err(err("scenes/paper.toml"))?
@@ -607,7 +610,7 @@ fn compaction_paper(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         for pass in 1..=scene.roller.passes {
             run.advance(per_pass).map_err(err("run"))?;
             let end = run.state().passes.last().map(|p| &p.end);
-            let voids = |f: fn(&coupling::measure::Record) -> f64| end.map(f).unwrap_or(f64::NAN);
+            let voids = |f: RecordValue| end.map(f).unwrap_or(f64::NAN);
             rows.push(
                 Row::measured(
                     &format!("pass_{pass}_time"),
@@ -619,28 +622,16 @@ fn compaction_paper(ctx: &Context) -> Result<Vec<Row>, CaseError> {
             // The whole slab, its midpoint region and its top and bottom thirds
             // (coupling::measure::air_voids): a dilation of the whole slab that the
             // midpoint region does not share is the shoved end of the roll.
-            rows.extend([
-                Row::measured(
-                    &format!("pass_{pass}_air_voids"),
-                    voids(|r| r.air_voids),
-                    "1",
-                ),
-                Row::measured(
-                    &format!("pass_{pass}_air_voids_mid"),
-                    voids(|r| r.air_voids_mid),
-                    "1",
-                ),
-                Row::measured(
-                    &format!("pass_{pass}_air_voids_top"),
-                    voids(|r| r.air_voids_top),
-                    "1",
-                ),
-                Row::measured(
-                    &format!("pass_{pass}_air_voids_bottom"),
-                    voids(|r| r.air_voids_bottom),
-                    "1",
-                ),
-            ]);
+            let regions: [(&str, RecordValue); 4] = [
+                ("", |r| r.air_voids),
+                ("_mid", |r| r.air_voids_mid),
+                ("_top", |r| r.air_voids_top),
+                ("_bottom", |r| r.air_voids_bottom),
+            ];
+            for (suffix, f) in regions {
+                let name = format!("pass_{pass}_air_voids{suffix}");
+                rows.push(Row::measured(&name, voids(f), "1"));
+            }
             last = Instant::now();
         }
         let tm = run.world().timings();
