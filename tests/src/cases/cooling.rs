@@ -405,7 +405,7 @@ fn lateral(ctx: &Context) -> Result<Vec<Row>, CaseError> {
         // Lateral conduction under the coil is of order α/(v ℓ) ≈ 10⁻⁶/(1 · 0.01) of the
         // 30 K rise, 3·10⁻³ K; what the rows measure beyond it is the section's
         // discretisation: 0.050 K at quick (4 mm, 2 ms), 0.017 K at full (1 mm, 0.5 ms),
-        // falling as the first-order step does. 0.1 K holds both with a factor of two
+        // falling roughly as the first-order step does. 0.1 K holds both with a factor of two
         // over quick and fails on an error of the column's clock: the column's coil put
         // 1 mm (1 ms of age) off the section's gives 0.135 K at quick.
         Row::range(
@@ -415,7 +415,7 @@ fn lateral(ctx: &Context) -> Result<Vec<Row>, CaseError> {
             Some(0.1),
             "K",
         ),
-        // After the passage the field is uniform along x but for the 0.3 s between the
+        // After the passage the field is uniform along x but for the 0.1 s between the
         // probes' heating, so the section and the column differ only by their
         // discretisations: 0.0084 K over 10 s (quick), 0.019 K over 60 s (full); the
         // section's step does not enter (steps growing by 1.05 instead of 1.2 move the
