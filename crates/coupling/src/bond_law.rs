@@ -181,6 +181,7 @@ impl MortarBonds {
     /// The bond properties at temperature `t_c` for `query`, reusing the law's terms kept
     /// in `memo` when they were evaluated at the same `n_c` and within the tolerance of
     /// `t_c`, and keeping fresh ones otherwise (module docs).
+    #[inline]
     pub fn properties_at_memo(
         &self,
         t_c: f64,

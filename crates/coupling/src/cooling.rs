@@ -170,7 +170,7 @@ impl Axis {
         } else {
             (self.n1 - 1, (a - a1) / self.h2)
         };
-        let i = (base + u.floor() as usize).min(self.n - 2);
+        let i = (base + crate::lookup::floor_index(u)).min(self.n - 2);
         let f = (u - (i - base) as f64).clamp(0.0, 1.0);
         (i, f)
     }

@@ -57,6 +57,14 @@ pub struct RiseTable {
     pub values: Vec<f64>,
 }
 
+/// A depth located in a [`RiseTable`] ([`RiseTable::row`]): interval `j`, fraction
+/// `fv` into it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Row {
+    j: usize,
+    fv: f64,
+}
+
 impl RiseTable {
     /// Checks a table that was not made by the calibration (read from a run state, or
     /// written by hand): a finite `xi0`, spacings finite and > 0, at least two `ξ`
@@ -104,29 +112,56 @@ impl RiseTable {
     /// The rise at coil-frame coordinate `xi` (m) and depth `depth` (m; negative depths,
     /// above the surface, take the surface's value), K.
     pub fn rise(&self, xi: f64, depth: f64) -> f64 {
-        let last = self.xi0 + self.dxi * (self.nxi - 1) as f64;
-        if xi >= last {
-            return 0.0;
-        }
-        let u = ((xi - self.xi0) / self.dxi).max(0.0);
-        let i = (u.floor() as usize).min(self.nxi - 2);
-        let fu = (u - i as f64).clamp(0.0, 1.0);
+        self.rise_in(xi, self.row(depth))
+    }
+
+    /// The rise far behind the coil at `depth`, `ΔT_∞(d)`, K: the first column
+    /// (`ξ = ξ_0`), interpolated in depth.
+    pub fn behind(&self, depth: f64) -> f64 {
+        self.behind_in(self.row(depth))
+    }
+
+    /// The depth interval `j` holding `depth` (m) and the fraction `f_v` into it, in
+    /// [0, 1] (0 with a single depth node): what [`RiseTable::rise`] and
+    /// [`RiseTable::behind`] at one depth share, so that a field sampling both at a
+    /// point locates the depth once.
+    pub(crate) fn row(&self, depth: f64) -> Row {
         let v = (depth.max(0.0) / self.dd).min((self.nd - 1) as f64);
-        let j = (v.floor() as usize).min(self.nd.saturating_sub(2));
+        let j = crate::lookup::floor_index(v).min(self.nd.saturating_sub(2));
         let fv = if self.nd > 1 {
             (v - j as f64).clamp(0.0, 1.0)
         } else {
             0.0
         };
-        let at = |i: usize, j: usize| self.values[j.min(self.nd - 1) * self.nxi + i];
-        let a = at(i, j) * (1.0 - fu) + at(i + 1, j) * fu;
-        let b = at(i, j + 1) * (1.0 - fu) + at(i + 1, j + 1) * fu;
+        Row { j, fv }
+    }
+
+    /// The value at node `(i, j)`, the depth index clamped to the deepest row.
+    fn node(&self, i: usize, j: usize) -> f64 {
+        self.values[j.min(self.nd - 1) * self.nxi + i]
+    }
+
+    /// [`RiseTable::rise`] at the depth of `row`: bilinear in `(ξ, d)`.
+    pub(crate) fn rise_in(&self, xi: f64, row: Row) -> f64 {
+        let last = self.xi0 + self.dxi * (self.nxi - 1) as f64;
+        if xi >= last {
+            return 0.0;
+        }
+        let u = ((xi - self.xi0) / self.dxi).max(0.0);
+        let i = crate::lookup::floor_index(u).min(self.nxi - 2);
+        let fu = (u - i as f64).clamp(0.0, 1.0);
+        let Row { j, fv } = row;
+        let a = self.node(i, j) * (1.0 - fu) + self.node(i + 1, j) * fu;
+        let b = self.node(i, j + 1) * (1.0 - fu) + self.node(i + 1, j + 1) * fu;
         a * (1.0 - fv) + b * fv
     }
 
-    /// The rise far behind the coil at `depth`, `ΔT_∞(d)`, K.
-    pub fn behind(&self, depth: f64) -> f64 {
-        self.rise(self.xi0, depth)
+    /// [`RiseTable::behind`] at the depth of `row`. This is `rise_in(ξ_0, row)` with its
+    /// `ξ` weight 0 taken out: the same value (up to the sign of a zero), one column
+    /// read instead of two.
+    pub(crate) fn behind_in(&self, row: Row) -> f64 {
+        let Row { j, fv } = row;
+        self.node(0, j) * (1.0 - fv) + self.node(0, j + 1) * fv
     }
 
     /// The table with every value multiplied by `factor`.

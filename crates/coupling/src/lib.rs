@@ -7,6 +7,7 @@ pub mod cooling;
 pub mod error;
 pub mod induction;
 pub mod lattice;
+mod lookup;
 pub mod measure;
 pub mod run;
 pub mod scene;

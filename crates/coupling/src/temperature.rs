@@ -122,8 +122,9 @@ impl PassSchedule {
     /// The pass (0-based) and the time into it at time `t` (s).
     pub fn pass_at(&self, t: f64) -> (u64, f64) {
         let tp = self.pass_duration();
-        let k = (t / tp).floor().max(0.0);
-        (k as u64, t - k * tp)
+        // ⌊t/tp⌋, 0 before the first pass ([`crate::lookup::floor_index`]).
+        let k = crate::lookup::floor_index(t / tp) as u64;
+        (k, t - k as f64 * tp)
     }
 
     /// Whether step `n` of a pass (0-based, counted from the pass's start) is rolling.
@@ -133,7 +134,12 @@ impl PassSchedule {
 
     /// The drum centre's `x` at time `t`, m.
     pub fn drum_x(&self, t: f64) -> f64 {
-        let (_, tau) = self.pass_at(t);
+        self.drum_x_in_pass(self.pass_at(t).1)
+    }
+
+    /// The drum centre's `x` at time `tau` (s) into a pass ([`PassSchedule::pass_at`]'s
+    /// second value), m.
+    fn drum_x_in_pass(&self, tau: f64) -> f64 {
         let roll = (tau - self.settle_steps as f64 * self.dt).max(0.0);
         (self.x_start + self.speed * roll).min(self.x_end)
     }
@@ -238,7 +244,20 @@ impl TemperatureField {
     }
 
     /// The temperature at `x` and time `t`, °C.
+    ///
+    /// Inlined into the bond model, so that the uniform field of a case without
+    /// induction costs a load; the coil-driven fields are one call further.
+    #[inline]
     pub fn at(&self, x: &Point3<f64>, t: f64) -> f64 {
+        match self {
+            TemperatureField::Uniform { t0 } => *t0,
+            _ => self.moving_at(x, t),
+        }
+    }
+
+    /// [`TemperatureField::at`] for the fields that move with the coil (and `T0` for
+    /// the uniform one).
+    fn moving_at(&self, x: &Point3<f64>, t: f64) -> f64 {
         match self {
             TemperatureField::Uniform { t0 } => *t0,
             TemperatureField::Induction {
@@ -249,12 +268,14 @@ impl TemperatureField {
                 heated_passes,
                 surface,
             } => {
-                let depth = surface - x.z;
-                let (k, _) = schedule.pass_at(t);
+                // The pass, the drum and the depth row located once for the two
+                // lookups (this runs at every bond every cycle).
+                let row = rise.row(surface - x.z);
+                let (k, tau) = schedule.pass_at(t);
                 let n = u64::from(*heated_passes);
-                let full = k.min(n) as f64 * rise.behind(depth);
+                let full = k.min(n) as f64 * rise.behind_in(row);
                 let current = if k < n {
-                    rise.rise(x.x - (schedule.drum_x(t) + lead), depth)
+                    rise.rise_in(x.x - (schedule.drum_x_in_pass(tau) + lead), row)
                 } else {
                     0.0
                 };
@@ -270,12 +291,13 @@ impl TemperatureField {
                 ..
             } => {
                 let depth = surface - x.z;
-                let (k, _) = schedule.pass_at(t);
+                let (k, tau) = schedule.pass_at(t);
                 let v = schedule.speed;
                 let mut temp = table.base(depth, t + k as f64 * return_time);
                 let n = u64::from(*heated_passes);
                 if k < n {
-                    temp += table.deposit(depth, (schedule.drum_x(t) + lead - x.x) / v);
+                    let drum = schedule.drum_x_in_pass(tau);
+                    temp += table.deposit(depth, (drum + lead - x.x) / v);
                 }
                 let tp = schedule.pass_duration();
                 let head = (schedule.x_start + lead - x.x) / v
@@ -365,5 +387,104 @@ mod tests {
         // Pass 2 and later: two heated passes held, no coil.
         assert!((f.at(&ahead, 2.0 * tp + 0.3) - 80.0).abs() < 1e-12);
         assert_eq!(f.range(), (60.0, 80.0));
+    }
+
+    /// The induction field of the definition, written out with `floor` and one lookup
+    /// per term: `T0 + min(k, n)·ΔT(ξ_0, d) + [k < n]·ΔT(x − x_coil(t), d)`, `k` the
+    /// pass at `t`, `ΔT` the bilinear table (0 ahead of it, clamped behind and below).
+    fn induction_by_definition(
+        rise: &RiseTable,
+        s: &PassSchedule,
+        (t0, lead, heated, surface): (f64, f64, u64, f64),
+        x: &Point3<f64>,
+        t: f64,
+    ) -> f64 {
+        let bilinear = |xi: f64, depth: f64| {
+            if xi >= rise.xi0 + rise.dxi * (rise.nxi - 1) as f64 {
+                return 0.0;
+            }
+            let u = ((xi - rise.xi0) / rise.dxi).max(0.0);
+            let i = (u.floor() as usize).min(rise.nxi - 2);
+            let fu = (u - i as f64).clamp(0.0, 1.0);
+            let v = (depth.max(0.0) / rise.dd).min((rise.nd - 1) as f64);
+            let j = (v.floor() as usize).min(rise.nd.saturating_sub(2));
+            let fv = if rise.nd > 1 {
+                (v - j as f64).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let at = |i: usize, j: usize| rise.values[j.min(rise.nd - 1) * rise.nxi + i];
+            let a = at(i, j) * (1.0 - fu) + at(i + 1, j) * fu;
+            let b = at(i, j + 1) * (1.0 - fu) + at(i + 1, j + 1) * fu;
+            a * (1.0 - fv) + b * fv
+        };
+        let tp = s.steps_per_pass as f64 * s.dt;
+        let k = (t / tp).floor().max(0.0);
+        let tau = t - k * tp;
+        let roll = (tau - s.settle_steps as f64 * s.dt).max(0.0);
+        let drum = (s.x_start + s.speed * roll).min(s.x_end);
+        let depth = surface - x.z;
+        let k = k as u64;
+        let full = k.min(heated) as f64 * bilinear(rise.xi0, depth);
+        let current = if k < heated {
+            bilinear(x.x - (drum + lead), depth)
+        } else {
+            0.0
+        };
+        t0 + full + current
+    }
+
+    #[test]
+    fn the_induction_field_is_its_definition_bit_for_bit() {
+        // An uneven table (no symmetry that could hide a swapped index), sampled ahead of,
+        // over and behind the coil, above the surface and below the deepest row, in the
+        // rest and the roll of every pass, heated and not. The field locates the pass, the
+        // drum and the depth once and truncates instead of calling floor; the values must
+        // be the definition's to the last bit (the same run, not merely a close one).
+        let (nxi, nd) = (7, 4);
+        let values = (0..nxi * nd)
+            .map(|k| 12.0 + 7.0 * (0.7 * k as f64).sin() + 0.3 * (k % nxi) as f64)
+            .collect();
+        let rise = RiseTable {
+            xi0: -0.13,
+            dxi: 0.031,
+            nxi,
+            dd: 0.017,
+            nd,
+            values,
+        };
+        let s = PassSchedule::new(0.05, 0.45, 1.3, 0.004, 7.0e-4);
+        let (t0, lead, heated, surface) = (60.0, 0.21, 2, 0.08);
+        let f = TemperatureField::Induction {
+            t0,
+            rise: rise.clone(),
+            schedule: s,
+            lead,
+            heated_passes: heated,
+            surface,
+        };
+        let tp = s.pass_duration();
+        for pass in 0..4 {
+            for it in 0..23 {
+                let t = pass as f64 * tp + tp * it as f64 / 22.0;
+                for ix in 0..41 {
+                    for iz in 0..9 {
+                        let x = Point3::new(
+                            -0.2 + 1.1 * ix as f64 / 40.0,
+                            0.0,
+                            0.1 - 0.012 * iz as f64,
+                        );
+                        let want = induction_by_definition(
+                            &rise,
+                            &s,
+                            (t0, lead, u64::from(heated), surface),
+                            &x,
+                            t,
+                        );
+                        assert_eq!(f.at(&x, t).to_bits(), want.to_bits(), "x = {x:?}, t = {t}");
+                    }
+                }
+            }
+        }
     }
 }

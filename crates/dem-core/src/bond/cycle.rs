@@ -602,6 +602,7 @@ fn form<B: Branch>(
 /// The [`BondQuery`] of the bond between bodies `i` and `j`: at the stone level when
 /// the world has clumps (the query's docs), else the two spheres'.
 #[allow(clippy::too_many_arguments)]
+#[inline]
 fn stone_query<B: Branch>(
     branch: &B,
     bodies: &BodySet,
