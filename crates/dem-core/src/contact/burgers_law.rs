@@ -377,6 +377,7 @@ pub(crate) fn pair_forces<B: Branch>(
         table,
         state,
         out,
+        touching,
         burgers,
     } = list;
     let (pairs, ids, table) = (&*pairs, &*ids, &*table);
@@ -385,10 +386,12 @@ pub(crate) fn pair_forces<B: Branch>(
         .par_chunks_mut(per_item)
         .zip(out.par_chunks_mut(per_item))
         .zip(burgers.par_chunks_mut(per_item))
+        .zip(touching.par_chunks_mut(per_item))
         .enumerate()
-        .map(|(ci, ((chunk, outs), hist))| {
+        .map(|(ci, (((chunk, outs), hist), touch))| {
             let base = ci * per_item;
-            for (o, ((s, f), h)) in chunk.iter_mut().zip(outs.iter_mut()).zip(hist).enumerate() {
+            let entries = chunk.iter_mut().zip(outs.iter_mut()).zip(hist).zip(touch);
+            for (o, (((s, f), h), t)) in entries.enumerate() {
                 let kx = base + o;
                 let [i, j] = pairs[kx];
                 let (i, j) = (i as usize, j as usize);
@@ -405,6 +408,7 @@ pub(crate) fn pair_forces<B: Branch>(
                     } else if !cy.advance {
                         *f = ContactForce::default();
                     }
+                    *t = s.overlap > 0.0;
                     continue;
                 }
                 let dist = d2.sqrt();
@@ -432,9 +436,9 @@ pub(crate) fn pair_forces<B: Branch>(
                     w_rel: omega[i] - omega[j],
                 };
                 let c = &table[ids[kx] as usize];
-                if let Some(quantity) =
-                    respond_burgers(law.tension, &e, c, s, h, f, &kin, dt, cy.advance)
-                {
+                let failed = respond_burgers(law.tension, &e, c, s, h, f, &kin, dt, cy.advance);
+                *t = s.overlap > 0.0;
+                if let Some(quantity) = failed {
                     return Some(DemError::ContactNonFinite {
                         quantity,
                         body: id[i],
@@ -474,6 +478,7 @@ pub(crate) fn wall_forces(
         table,
         state,
         out,
+        touching,
         burgers,
     } = list;
     let (pairs, ids, table) = (&*pairs, &*ids, &*table);
@@ -482,10 +487,12 @@ pub(crate) fn wall_forces(
         .par_chunks_mut(per_item)
         .zip(out.par_chunks_mut(per_item))
         .zip(burgers.par_chunks_mut(per_item))
+        .zip(touching.par_chunks_mut(per_item))
         .enumerate()
-        .map(|(ci, ((chunk, outs), hist))| {
+        .map(|(ci, (((chunk, outs), hist), touch))| {
             let base = ci * per_item;
-            for (o, ((s, f), h)) in chunk.iter_mut().zip(outs.iter_mut()).zip(hist).enumerate() {
+            let entries = chunk.iter_mut().zip(outs.iter_mut()).zip(hist).zip(touch);
+            for (o, (((s, f), h), t)) in entries.enumerate() {
                 let kx = base + o;
                 let [i, wk] = pairs[kx];
                 let i = i as usize;
@@ -501,6 +508,7 @@ pub(crate) fn wall_forces(
                     } else if !cy.advance {
                         *f = ContactForce::default();
                     }
+                    *t = s.overlap > 0.0;
                     continue;
                 }
                 let a_i = rad[i] - overlap;
@@ -525,9 +533,9 @@ pub(crate) fn wall_forces(
                 };
                 let f_prev = s.force;
                 let c = &table[ids[kx] as usize];
-                if let Some(quantity) =
-                    respond_burgers(law.tension, &e, c, s, h, f, &kin, dt, cy.advance)
-                {
+                let failed = respond_burgers(law.tension, &e, c, s, h, f, &kin, dt, cy.advance);
+                *t = s.overlap > 0.0;
+                if let Some(quantity) = failed {
                     return Some(DemError::ContactNonFinite {
                         quantity,
                         body: id[i],

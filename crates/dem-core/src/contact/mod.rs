@@ -251,6 +251,15 @@ pub struct ContactList {
     /// Recomputed every step before it is read; not saved.
     #[serde(skip)]
     pub(crate) out: Vec<ContactForce>,
+    /// Whether entry `k` touches: `touching[k] == (state[k].overlap > 0.0)` for every
+    /// entry at all times (the invariant). Made from the states where a list is made
+    /// ([`ContactList::from_ids`], [`ContactList::refresh_touching`] after loading),
+    /// kept in step by [`ContactList::retain_pairs`], and written by the force kernels
+    /// beside the overlap they write. The per-body coordination counts of the bond
+    /// stage read it, one byte per entry, instead of the entries' states (112 bytes
+    /// each, half of them out of order per body). Not saved.
+    #[serde(skip)]
+    pub(crate) touching: Vec<bool>,
     /// Burgers histories, one per entry under the Burgers law, empty under any other.
     #[serde(default)]
     pub(crate) burgers: Vec<burgers_law::BurgersHistory>,
@@ -301,14 +310,24 @@ impl ContactList {
         state: Vec<ContactState>,
     ) -> ContactList {
         let out = vec![ContactForce::default(); pairs.len()];
+        let touching = state.iter().map(|s| s.overlap > 0.0).collect();
         ContactList {
             pairs,
             ids,
             table,
             state,
             out,
+            touching,
             burgers: Vec::new(),
         }
+    }
+
+    /// Remakes [`ContactList::touching`] from the states (after deserialising, where it
+    /// is not saved).
+    pub(crate) fn refresh_touching(&mut self) {
+        self.touching.clear();
+        self.touching
+            .extend(self.state.iter().map(|s| s.overlap > 0.0));
     }
 
     /// The bit pattern of a set of constants: the key of equal constants.
@@ -343,6 +362,7 @@ impl ContactList {
         filter(&mut self.ids, &flags);
         filter(&mut self.state, &flags);
         filter(&mut self.out, &flags);
+        filter(&mut self.touching, &flags);
         filter(&mut self.burgers, &flags);
     }
 

@@ -9,9 +9,10 @@ use std::time::Instant;
 
 /// Touching contacts (body and wall) per body, storage order, in parallel over the
 /// per-body contact index, into `out` (kept between cycles): the coordination numbers
-/// the bond hook receives.
+/// the bond hook receives. Reads the lists' touching flags
+/// ([`crate::contact::ContactList`]'s invariant), not their states.
 pub(super) fn coordination(w: &World, out: &mut Vec<u32>) {
-    let (csr, cs, ws) = (&w.csr, &w.contacts.state, &w.wall_contacts.state);
+    let (csr, cs, ws) = (&w.csr, &w.contacts.touching, &w.wall_contacts.touching);
     let ms = &w.mesh_contacts;
     (0..w.bodies.len())
         .into_par_iter()
@@ -20,10 +21,10 @@ pub(super) fn coordination(w: &World, out: &mut Vec<u32>) {
             let (a, e) = (csr.start[i] as usize, csr.start[i + 1] as usize);
             let body = csr.entries[a..e]
                 .iter()
-                .filter(|&&k| cs[(k >> 1) as usize].overlap > 0.0)
+                .filter(|&&k| cs[(k >> 1) as usize])
                 .count();
             let (a, e) = (csr.wall_start[i] as usize, csr.wall_start[i + 1] as usize);
-            let wall = ws[a..e].iter().filter(|s| s.overlap > 0.0).count();
+            let wall = ws[a..e].iter().filter(|&&t| t).count();
             let mesh = if ms.is_empty() { 0 } else { ms.count_of(i) };
             (body + wall + mesh) as u32
         })
@@ -101,7 +102,7 @@ fn stone_coordination_with<const STACK: usize>(
         let (a, e) = (csr.start[body] as usize, csr.start[body + 1] as usize);
         for &k in &csr.entries[a..e] {
             let contact = (k >> 1) as usize;
-            if cs.state[contact].overlap > 0.0 {
+            if cs.touching[contact] {
                 let other = cs.pairs[contact][1 - (k & 1) as usize];
                 let b = s.of[other as usize];
                 if b != stone {
@@ -114,7 +115,7 @@ fn stone_coordination_with<const STACK: usize>(
             csr.wall_start[body + 1] as usize,
         );
         for k in a..e {
-            if ws.state[k].overlap > 0.0 {
+            if ws.touching[k] {
                 push(nstones + 1 + ws.pairs[k][1]);
             }
         }

@@ -374,6 +374,7 @@ impl World {
         self.bonds.fill_memos();
         for list in [&mut self.contacts, &mut self.wall_contacts] {
             list.out = vec![Default::default(); list.pairs.len()];
+            list.refresh_touching();
         }
         self.mesh_contacts.index(self.bodies.len());
         self.build_csr();
