@@ -235,6 +235,46 @@ impl BondModel for MortarBonds {
         let t = self.field.at(&query.contact_point, query.time);
         self.properties_at_memo(t, query, memo)
     }
+
+    /// The bonds at the cycle's time: the field's pass and drum position found once
+    /// ([`crate::FieldAt`]) for all the bonds of the cycle.
+    fn with_cycle(&self, time: f64, cycle: &mut dyn FnMut(Option<&dyn BondModel>)) {
+        cycle(Some(&MortarBondsAt {
+            bonds: self,
+            field: self.field.at_time(time),
+        }))
+    }
+}
+
+/// [`MortarBonds`] for the bonds of one cycle ([`BondModel::with_cycle`]): the field at
+/// the cycle's time. A query at another time is answered by [`MortarBonds`] itself, so
+/// that the answers are its answers whatever the engine asks.
+struct MortarBondsAt<'a> {
+    bonds: &'a MortarBonds,
+    field: crate::FieldAt<'a>,
+}
+
+impl MortarBondsAt<'_> {
+    /// The temperature at the contact point of `query`, °C.
+    #[inline]
+    fn temperature(&self, query: &BondQuery) -> f64 {
+        if query.time.to_bits() == self.field.time().to_bits() {
+            self.field.at(&query.contact_point)
+        } else {
+            self.bonds.field.at(&query.contact_point, query.time)
+        }
+    }
+}
+
+impl BondModel for MortarBondsAt<'_> {
+    fn properties(&self, query: &BondQuery) -> DemResult<BondProperties> {
+        self.bonds.properties_at(self.temperature(query), query)
+    }
+
+    fn properties_memo(&self, query: &BondQuery, memo: &mut BondMemo) -> DemResult<BondProperties> {
+        self.bonds
+            .properties_at_memo(self.temperature(query), query, memo)
+    }
 }
 
 #[cfg(test)]
@@ -272,6 +312,59 @@ mod tests {
         // Two bond sites between the same stones share the area: r/√2 each.
         let two = m.properties(&BondQuery { shared: 2, ..q }).unwrap();
         assert!((two.radius - r / 2f64.sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_cycle_model_answers_as_the_bonds_do_to_the_bit() {
+        // The induction field over two passes (the coil on in the first), bonds at
+        // points ahead of, over and behind the coil: the model that `with_cycle` hands
+        // the engine (the field's pass and drum found once) gives the properties and
+        // leaves the memo that `MortarBonds` itself gives and leaves, at the cycle's
+        // time and, through its fallback, at another.
+        let rise = crate::RiseTable {
+            xi0: -0.1,
+            dxi: 0.02,
+            nxi: 8,
+            dd: 0.02,
+            nd: 3,
+            values: (0..24).map(|k| 30.0 - 1.1 * k as f64).collect(),
+        };
+        let schedule = crate::PassSchedule::new(0.0, 0.4, 1.0, 0.002, 5.0e-4);
+        let field = Arc::new(TemperatureField::Induction {
+            t0: 60.0,
+            rise,
+            schedule,
+            lead: 0.15,
+            heated_passes: 1,
+            surface: 0.05,
+        });
+        let m = MortarBonds::new(Arc::new(PaperLaw::paper()), field, 0.0, 1.0, 0.01).unwrap();
+        let tp = schedule.pass_duration();
+        for time in [0.0, 0.1, 0.25, tp + 0.1] {
+            let mut asked = 0;
+            m.with_cycle(time, &mut |prepared| {
+                let prepared = prepared.expect("the mortar bonds prepare the cycle");
+                asked += 1;
+                for ix in 0..30 {
+                    for t_q in [time, time + 1.0e-3] {
+                        let q = BondQuery {
+                            contact_point: Point3::new(-0.1 + 0.025 * ix as f64, 0.0, 0.03),
+                            time: t_q,
+                            ..query([4, 5], 0.011)
+                        };
+                        let (mut a, mut b) = (BondMemo::EMPTY, BondMemo::EMPTY);
+                        for _ in 0..2 {
+                            let want = m.properties_memo(&q, &mut a).unwrap();
+                            let got = prepared.properties_memo(&q, &mut b).unwrap();
+                            assert_eq!(got, want, "x {ix}, t {t_q}");
+                            assert_eq!(b, a);
+                        }
+                        assert_eq!(prepared.properties(&q).unwrap(), m.properties(&q).unwrap());
+                    }
+                }
+            });
+            assert_eq!(asked, 1);
+        }
     }
 
     fn query(coordination: [u32; 2], bond_length: f64) -> BondQuery {

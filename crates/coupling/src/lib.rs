@@ -21,4 +21,4 @@ pub use induction::{InductionReport, RiseTable};
 pub use measure::Record;
 pub use run::{CaseRun, PassSummary, RunState};
 pub use scene::{CaseScene, CoolingScene, HeatModel, Scene};
-pub use temperature::{PassSchedule, TemperatureField};
+pub use temperature::{FieldAt, PassSchedule, TemperatureField};

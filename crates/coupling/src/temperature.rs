@@ -258,59 +258,29 @@ impl TemperatureField {
     /// [`TemperatureField::at`] for the fields that move with the coil (and `T0` for
     /// the uniform one).
     fn moving_at(&self, x: &Point3<f64>, t: f64) -> f64 {
-        match self {
-            TemperatureField::Uniform { t0 } => *t0,
-            TemperatureField::Induction {
-                t0,
-                rise,
-                schedule,
-                lead,
-                heated_passes,
-                surface,
-            } => {
-                // The pass, the drum and the depth row located once for the two
-                // lookups (this runs at every bond every cycle).
-                let row = rise.row(surface - x.z);
-                let (k, tau) = schedule.pass_at(t);
-                let n = u64::from(*heated_passes);
-                let full = k.min(n) as f64 * rise.behind_in(row);
-                let current = if k < n {
-                    rise.rise_in(x.x - (schedule.drum_x_in_pass(tau) + lead), row)
-                } else {
-                    0.0
-                };
-                t0 + full + current
-            }
-            TemperatureField::Column {
-                table,
-                schedule,
-                lead,
-                heated_passes,
-                surface,
-                return_time,
-                ..
-            } => {
-                let depth = surface - x.z;
-                let (k, tau) = schedule.pass_at(t);
-                let v = schedule.speed;
-                let mut temp = table.base(depth, t + k as f64 * return_time);
-                let n = u64::from(*heated_passes);
-                if k < n {
-                    let drum = schedule.drum_x_in_pass(tau);
-                    temp += table.deposit(depth, (drum + lead - x.x) / v);
-                }
-                let tp = schedule.pass_duration();
-                let head = (schedule.x_start + lead - x.x) / v
-                    - schedule.settle_steps as f64 * schedule.dt;
-                for j in 0..k.min(n) {
-                    let age = t - j as f64 * tp + head + (k - j) as f64 * return_time;
-                    temp += table.deposit(depth, age);
-                }
-                temp
-            }
-        }
+        self.at_time(t).at(x)
     }
 
+    /// The field at time `t` (s), for sampling many points at that time: the pass and
+    /// the drum's position are worked out here, once, and
+    /// [`FieldAt::at`] gives at every point the value of [`TemperatureField::at`] at
+    /// `t`, to the bit.
+    pub fn at_time(&self, t: f64) -> FieldAt<'_> {
+        let (pass, drum) = match self {
+            TemperatureField::Uniform { .. } => (0, 0.0),
+            TemperatureField::Induction { schedule, .. }
+            | TemperatureField::Column { schedule, .. } => {
+                let (k, tau) = schedule.pass_at(t);
+                (k, schedule.drum_x_in_pass(tau))
+            }
+        };
+        FieldAt {
+            field: self,
+            t,
+            pass,
+            drum,
+        }
+    }
     /// The lowest and highest temperatures the field can reach, °C.
     pub fn range(&self) -> (f64, f64) {
         match self {
@@ -336,6 +306,80 @@ impl TemperatureField {
 impl ScalarField for TemperatureField {
     fn value(&self, x: &Point3<f64>, t: f64) -> f64 {
         self.at(x, t)
+    }
+}
+
+/// A [`TemperatureField`] at one time ([`TemperatureField::at_time`]): the pass and
+/// the drum's position found once, for every point sampled at that time (the bonds of
+/// one DEM cycle).
+#[derive(Debug, Clone, Copy)]
+pub struct FieldAt<'a> {
+    field: &'a TemperatureField,
+    /// The time, s.
+    t: f64,
+    /// The pass at `t` (0-based).
+    pass: u64,
+    /// The drum centre's `x` at `t`, m.
+    drum: f64,
+}
+
+impl FieldAt<'_> {
+    /// The time of this field, s.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// The temperature at `x`, °C: [`TemperatureField::at`] at this time.
+    pub fn at(&self, x: &Point3<f64>) -> f64 {
+        let (t, k, drum) = (self.t, self.pass, self.drum);
+        match self.field {
+            TemperatureField::Uniform { t0 } => *t0,
+            TemperatureField::Induction {
+                t0,
+                rise,
+                lead,
+                heated_passes,
+                surface,
+                ..
+            } => {
+                // The depth row located once for the two lookups (this runs at every
+                // bond every cycle).
+                let row = rise.row(surface - x.z);
+                let n = u64::from(*heated_passes);
+                let full = k.min(n) as f64 * rise.behind_in(row);
+                let current = if k < n {
+                    rise.rise_in(x.x - (drum + lead), row)
+                } else {
+                    0.0
+                };
+                t0 + full + current
+            }
+            TemperatureField::Column {
+                table,
+                schedule,
+                lead,
+                heated_passes,
+                surface,
+                return_time,
+                ..
+            } => {
+                let depth = surface - x.z;
+                let v = schedule.speed;
+                let mut temp = table.base(depth, t + k as f64 * return_time);
+                let n = u64::from(*heated_passes);
+                if k < n {
+                    temp += table.deposit(depth, (drum + lead - x.x) / v);
+                }
+                let tp = schedule.pass_duration();
+                let head = (schedule.x_start + lead - x.x) / v
+                    - schedule.settle_steps as f64 * schedule.dt;
+                for j in 0..k.min(n) {
+                    let age = t - j as f64 * tp + head + (k - j) as f64 * return_time;
+                    temp += table.deposit(depth, age);
+                }
+                temp
+            }
+        }
     }
 }
 
@@ -482,6 +526,8 @@ mod tests {
                             t,
                         );
                         assert_eq!(f.at(&x, t).to_bits(), want.to_bits(), "x = {x:?}, t = {t}");
+                        let once = f.at_time(t).at(&x);
+                        assert_eq!(once.to_bits(), want.to_bits(), "x = {x:?}, t = {t}");
                     }
                 }
             }

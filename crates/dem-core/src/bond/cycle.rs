@@ -30,7 +30,8 @@
 
 use super::set::{BondForce, BondSet, Cache, Formed, NO_BOND, strain_energy_of};
 use super::{
-    BondCounters, BondHooks, BondIncrement, BondMemo, BondQuery, FormationQuery, ParallelBond,
+    BondCounters, BondHooks, BondIncrement, BondMemo, BondModel, BondQuery, FormationQuery,
+    ParallelBond,
 };
 use crate::body::BodySet;
 use crate::contact::ContactList;
@@ -316,7 +317,6 @@ pub(crate) fn run<B: Branch>(
     }
     let dt = clock.dt;
     let h = if advance { dt } else { 0.0 };
-    let model = hooks.model();
     let (vel, omega) = (&bodies.velocity, &bodies.angular_velocity);
     let ids = &set.ids;
     let index = &set.cache.index;
@@ -324,112 +324,132 @@ pub(crate) fn run<B: Branch>(
     let per_item = crate::split::len(CHUNK);
     // Reduced, not collected: nothing is allocated per cycle. The counters are integer
     // sums and the error kept is the one of the smallest bond index, so the reduction's
-    // shape (which depends on the thread count) does not change the result.
-    let (mut counters, first) = set
-        .bonds
-        .par_chunks_mut(per_item)
-        .zip(set.props.par_chunks_mut(per_item))
-        .zip(set.memo.par_chunks_mut(per_item))
-        .zip(set.dissipated.par_chunks_mut(per_item))
-        .zip(set.armed.par_chunks_mut(per_item))
-        .zip(set.cache.out.par_chunks_mut(per_item))
-        .enumerate()
-        .map(|(ci, (((((bonds, props), memos), diss), armed), outs))| {
-            let mut counters = BondCounters::default();
-            for (o, bond) in bonds.iter_mut().enumerate() {
-                let k = ci * per_item + o;
-                outs[o] = BondForce::default();
-                if !bond.is_intact() {
-                    continue;
-                }
-                let [i, j] = index[k];
-                let (i, j) = (i as usize, j as usize);
-                let fail = |reason: String| Some((k, bond_error(ids[k], clock.step, reason)));
-                let Some(g) = geometry(branch, bodies, i, j) else {
-                    return (counters, fail("coincident or non-finite centres".into()));
-                };
-                let n = g.n;
-                let v_c =
-                    (vel[j] - omega[j].cross(&n) * g.a_j) - (vel[i] + omega[i].cross(&n) * g.a_i);
-                let delta = v_c * h;
-                let opening = delta.dot(&n);
-                let p = match fixed {
-                    Some(p) => p,
-                    None => {
-                        let contact_point =
-                            Point3::from(branch.place(bodies.position[i] + n * g.a_i));
-                        let query = stone_query(
-                            branch,
-                            bodies,
-                            stones,
-                            (i, j),
-                            &g,
-                            contact_point,
-                            coord,
-                            shared.get(k).copied().unwrap_or(1),
-                            clock.time,
-                        );
-                        match model.properties_memo(&query, &mut memos[o]) {
-                            Ok(p) => p,
-                            Err(e) => {
-                                return (counters, fail(format!("the bond model refused: {e}")));
+    // shape (which depends on the thread count) does not change the result. The loop
+    // runs inside the model's `with_cycle`, with the model it prepared for this cycle.
+    let mut cycle_bonds = |model: &dyn BondModel| {
+        set.bonds
+            .par_chunks_mut(per_item)
+            .zip(set.props.par_chunks_mut(per_item))
+            .zip(set.memo.par_chunks_mut(per_item))
+            .zip(set.dissipated.par_chunks_mut(per_item))
+            .zip(set.armed.par_chunks_mut(per_item))
+            .zip(set.cache.out.par_chunks_mut(per_item))
+            .enumerate()
+            .map(|(ci, (((((bonds, props), memos), diss), armed), outs))| {
+                let mut counters = BondCounters::default();
+                for (o, bond) in bonds.iter_mut().enumerate() {
+                    let k = ci * per_item + o;
+                    outs[o] = BondForce::default();
+                    if !bond.is_intact() {
+                        continue;
+                    }
+                    let [i, j] = index[k];
+                    let (i, j) = (i as usize, j as usize);
+                    let fail = |reason: String| Some((k, bond_error(ids[k], clock.step, reason)));
+                    let Some(g) = geometry(branch, bodies, i, j) else {
+                        return (counters, fail("coincident or non-finite centres".into()));
+                    };
+                    let n = g.n;
+                    let v_c = (vel[j] - omega[j].cross(&n) * g.a_j)
+                        - (vel[i] + omega[i].cross(&n) * g.a_i);
+                    let delta = v_c * h;
+                    let opening = delta.dot(&n);
+                    let p = match fixed {
+                        Some(p) => p,
+                        None => {
+                            let contact_point =
+                                Point3::from(branch.place(bodies.position[i] + n * g.a_i));
+                            let query = stone_query(
+                                branch,
+                                bodies,
+                                stones,
+                                (i, j),
+                                &g,
+                                contact_point,
+                                coord,
+                                shared.get(k).copied().unwrap_or(1),
+                                clock.time,
+                            );
+                            match model.properties_memo(&query, &mut memos[o]) {
+                                Ok(p) => p,
+                                Err(e) => {
+                                    return (
+                                        counters,
+                                        fail(format!("the bond model refused: {e}")),
+                                    );
+                                }
                             }
                         }
-                    }
-                };
-                let inc = BondIncrement {
-                    normal: n,
-                    opening,
-                    shear: delta - n * opening,
-                    rotation: (omega[j] - omega[i]) * h,
-                    frame_spin: 0.5 * (omega[i] + omega[j]).dot(&n) * h,
-                    dt,
-                };
-                // The state before the update, for the energy a break releases: kept
-                // (a copy), its energy computed only if the bond breaks.
-                let (prior, prior_props) = (*bond.state(), props[o]);
-                let outcome = match bond.update(&p, &inc) {
-                    Ok(out) => out,
-                    Err(e) => return (counters, fail(e.to_string())),
-                };
-                let l = &outcome.load;
-                let finite = |v: &Vector3<f64>| v.iter().all(|c| c.is_finite());
-                if !(finite(&l.force_on_i) && finite(&l.moment_on_i)) {
-                    return (counters, fail("non-finite bond force or moment".into()));
-                }
-                props[o] = Some(p);
-                if p.normal_viscosity > 0.0 && advance {
-                    // Dashpot work over the step: η̄_nĀ·(Δδ_n)²/Δt.
-                    let area = std::f64::consts::PI * p.radius * p.radius;
-                    diss[o] += p.normal_viscosity * area * opening * opening / dt;
-                }
-                if outcome.broke.is_some() {
-                    // The stored strain energy is released (to within one increment).
-                    diss[o] += prior_props.map_or(0.0, |q| strain_energy_of(&prior, &q));
-                    armed[o] = false;
-                } else {
-                    let [t_i, t_j] = l.torques(&n, g.a_i, g.a_j);
-                    outs[o] = BondForce {
-                        force_a: l.force_on_i,
-                        torque_a: t_i,
-                        torque_b: t_j,
                     };
+                    let inc = BondIncrement {
+                        normal: n,
+                        opening,
+                        shear: delta - n * opening,
+                        rotation: (omega[j] - omega[i]) * h,
+                        frame_spin: 0.5 * (omega[i] + omega[j]).dot(&n) * h,
+                        dt,
+                    };
+                    // The state before the update, for the energy a break releases: kept
+                    // (a copy), its energy computed only if the bond breaks.
+                    let (prior, prior_props) = (*bond.state(), props[o]);
+                    let outcome = match bond.update(&p, &inc) {
+                        Ok(out) => out,
+                        Err(e) => return (counters, fail(e.to_string())),
+                    };
+                    let l = &outcome.load;
+                    let finite = |v: &Vector3<f64>| v.iter().all(|c| c.is_finite());
+                    if !(finite(&l.force_on_i) && finite(&l.moment_on_i)) {
+                        return (counters, fail("non-finite bond force or moment".into()));
+                    }
+                    props[o] = Some(p);
+                    if p.normal_viscosity > 0.0 && advance {
+                        // Dashpot work over the step: η̄_nĀ·(Δδ_n)²/Δt.
+                        let area = std::f64::consts::PI * p.radius * p.radius;
+                        diss[o] += p.normal_viscosity * area * opening * opening / dt;
+                    }
+                    if outcome.broke.is_some() {
+                        // The stored strain energy is released (to within one increment).
+                        diss[o] += prior_props.map_or(0.0, |q| strain_energy_of(&prior, &q));
+                        armed[o] = false;
+                    } else {
+                        let [t_i, t_j] = l.torques(&n, g.a_i, g.a_j);
+                        outs[o] = BondForce {
+                            force_a: l.force_on_i,
+                            torque_a: t_i,
+                            torque_b: t_j,
+                        };
+                    }
+                    counters.record(&outcome);
                 }
-                counters.record(&outcome);
-            }
-            (counters, None)
-        })
-        .reduce(
-            || (BondCounters::default(), None),
-            |(mut a, ea), (b, eb)| {
-                a.add(&b);
-                let e = match (ea, eb) {
-                    (Some(x), Some(y)) => Some(if y.0 < x.0 { y } else { x }),
-                    (x, y) => x.or(y),
-                };
-                (a, e)
-            },
-        );
+                (counters, None)
+            })
+            .reduce(
+                || (BondCounters::default(), None),
+                |(mut a, ea), (b, eb)| {
+                    a.add(&b);
+                    let e = match (ea, eb) {
+                        (Some(x), Some(y)) => Some(if y.0 < x.0 { y } else { x }),
+                        (x, y) => x.or(y),
+                    };
+                    (a, e)
+                },
+            )
+    };
+    let (mut result, mut calls) = (None, 0u32);
+    let model = hooks.model();
+    model.with_cycle(clock.time, &mut |prepared| {
+        calls += 1;
+        if result.is_none() {
+            result = Some(cycle_bonds(prepared.unwrap_or(model)));
+        }
+    });
+    let (Some((mut counters, first)), 1) = (result, calls) else {
+        return Err(DemError::InvalidParameter {
+            field: "bond.model",
+            value: f64::from(calls),
+            reason: "BondModel::with_cycle must run the cycle exactly once",
+        });
+    };
     if let Some((_, e)) = first {
         return Err(e);
     }

@@ -217,6 +217,22 @@ pub trait BondModel: Send + Sync {
         let _ = memo;
         self.properties(query)
     }
+
+    /// Runs `cycle` with the model to ask for every bond of one cycle at simulated time
+    /// `time` (s): `Some(model)`, or `None` for `self`. The engine calls it once per
+    /// cycle, and every query it makes of that model has `query.time == time`.
+    ///
+    /// A model whose answer has a part that depends on the time alone (where a moving
+    /// heat source is, say) overrides it to work that part out once per cycle and hand
+    /// `cycle` a model that holds it, made on the stack (nothing is allocated). The model
+    /// handed over must give the same answers as `self`, to the bit, for queries at
+    /// `time`, so that whether it is used never shows in a run. An override must call
+    /// `cycle` exactly once; the engine reports an error if it does not. The default
+    /// calls `cycle(None)`.
+    fn with_cycle(&self, time: f64, cycle: &mut dyn FnMut(Option<&dyn BondModel>)) {
+        let _ = time;
+        cycle(None)
+    }
 }
 
 /// A [`BondModel`] that returns the same properties for every bond and time.

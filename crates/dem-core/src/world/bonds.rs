@@ -448,16 +448,7 @@ mod tests {
     }
 
     fn bonded_params() -> Params {
-        let bond = BondProperties {
-            normal_stiffness: 1.0e10,
-            shear_stiffness: 4.0e9,
-            radius: 3.0e-4,
-            tensile_strength: 1.0e9,
-            cohesion: 1.0e9,
-            friction_angle: 0.5,
-            moment_factor: 1.0,
-            normal_viscosity: 0.0,
-        };
+        let bond = bonded_params_bond();
         Params::new(
             1.0e-7,
             ContactModel::Linear(LinearSpringDashpot::hooke(1.0).unwrap()),
@@ -545,6 +536,77 @@ mod tests {
                 step(&p, &mut ahead).unwrap();
             }
             assert_eq!(back.bonds.memo, ahead.bonds.memo);
+        }
+    }
+
+    /// A model whose `with_cycle` hands over another model (`Some`), calls the cycle
+    /// not at all (`None`) or twice.
+    struct Prepared {
+        calls: Option<u32>,
+        other: ConstantBondModel,
+    }
+
+    impl crate::bond::BondModel for Prepared {
+        fn properties(&self, _q: &crate::bond::BondQuery) -> crate::Result<BondProperties> {
+            Ok(bonded_params_bond())
+        }
+
+        fn with_cycle(
+            &self,
+            _time: f64,
+            cycle: &mut dyn FnMut(Option<&dyn crate::bond::BondModel>),
+        ) {
+            match self.calls {
+                Some(1) => cycle(Some(&self.other)),
+                Some(n) => (0..n).for_each(|_| cycle(None)),
+                None => {}
+            }
+        }
+    }
+
+    /// The bond properties of [`bonded_params`].
+    fn bonded_params_bond() -> BondProperties {
+        BondProperties {
+            normal_stiffness: 1.0e10,
+            shear_stiffness: 4.0e9,
+            radius: 3.0e-4,
+            tensile_strength: 1.0e9,
+            cohesion: 1.0e9,
+            friction_angle: 0.5,
+            moment_factor: 1.0,
+            normal_viscosity: 0.0,
+        }
+    }
+
+    #[test]
+    fn the_cycle_asks_the_model_that_with_cycle_hands_over_and_refuses_a_miscount() {
+        let mut w = bed();
+        w.bond_touching(&bonded_params()).unwrap();
+        assert!(!w.bonds.is_empty());
+        let other = BondProperties {
+            normal_stiffness: 2.0e10,
+            ..bonded_params_bond()
+        };
+        let with = |calls: Option<u32>| {
+            let model = Prepared {
+                calls,
+                other: ConstantBondModel::new(other).unwrap(),
+            };
+            bonded_params().with_bonds(Arc::new(model), Arc::new(GapRule::new(1.0e-6).unwrap()))
+        };
+        // handed over: every intact bond got the other model's properties this cycle
+        let mut a = w.clone();
+        step(&with(Some(1)), &mut a).unwrap();
+        let got: Vec<_> = (0..a.bonds.len())
+            .filter_map(|k| a.bonds.properties(k).copied())
+            .collect();
+        assert!(!got.is_empty());
+        assert!(got.iter().all(|p| *p == other), "{:?}", got[0]);
+        // never run, or run twice: an error naming the hook, not a silent cycle
+        for calls in [None, Some(2)] {
+            let mut b = w.clone();
+            let e = step(&with(calls), &mut b).unwrap_err().to_string();
+            assert!(e.contains("with_cycle"), "{calls:?}: {e}");
         }
     }
 
