@@ -37,6 +37,12 @@
 //! `δT = 0.01 K`). The kept temperature is the one the law was evaluated at, so the
 //! error never accumulates beyond `δT`. The memo is saved in checkpoints, so a resumed
 //! run is bit for bit the uninterrupted one at any `δT`.
+//!
+//! **The field is prepared once per cycle.** Where the coil is (the pass and the drum's
+//! position) is the same for every bond of a cycle. Through
+//! [`dem_core::bond::BondModel::with_cycle`] the bonds hand the engine the field at the
+//! cycle's time ([`crate::FieldAt`]), and each bond's sample is then only its depth and
+//! coil-frame lookups. The answers are those of [`TemperatureField::at`] to the bit.
 
 use crate::error::Result;
 use crate::temperature::TemperatureField;
