@@ -281,6 +281,7 @@ impl TemperatureField {
             drum,
         }
     }
+
     /// The lowest and highest temperatures the field can reach, °C.
     pub fn range(&self) -> (f64, f64) {
         match self {
