@@ -10,11 +10,22 @@
 //! region `|x − L/2| ≤ a` (all `y`, its own `h_s`). Air voids follow
 //! [`pavement_gen::measure`]: `n = 1 − V_s/(φ_s V)` with the stones' true volume,
 //! exact for spheres in regions spanning the plan, voxel counts otherwise.
+//!
+//! **The profile of a pass** ([`PassProfile`], before rolling and after each pass) tells
+//! a slab that loosens from a surface that roughens, which `h_s` alone cannot: the
+//! surface along `x` (per row of columns, the mean, lowest and highest column top over
+//! `y`), the quantiles and the spread of all column tops, and the air voids of layers
+//! at fixed heights from the floor (`measure.profile_layer` thick, up to the highest
+//! column top), which do not move with `h_s`. A layer below the lowest column tops that
+//! keeps its air voids while the top third's rise says the rise is the surface's; one
+//! that loosens says the skeleton dilates.
 
 use crate::error::Result;
 use dem_core::World;
 use dem_core::na::Point3;
-use pavement_gen::measure::{Region, air_voids_exact, air_voids_voxel, coordination};
+use pavement_gen::measure::{
+    Region, SurfaceStrip, air_voids_exact, air_voids_voxel, column_tops, coordination, f64_or_nan,
+};
 use pavement_gen::{Specimen, StoneGeometry, StoneModel};
 use serde::{Deserialize, Serialize};
 
@@ -66,9 +77,10 @@ pub struct Record {
     pub kinetic_energy: f64,
 }
 
-/// A number, or NaN for `null` (how `serde_json` writes a NaN).
-fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
-    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+/// Three numbers, each NaN for `null` (how `serde_json` writes a NaN).
+fn f64s_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<[f64; 3], D::Error> {
+    let v = <[Option<f64>; 3]>::deserialize(d)?;
+    Ok(v.map(|x| x.unwrap_or(f64::NAN)))
 }
 
 /// The air voids of the regions of the module docs: `(midpoint, whole, top, bottom,
@@ -100,6 +112,77 @@ pub fn air_voids(
     };
     let mid = air_voids_voxel(specimen, geometry, &mid_region, voxel)?.air_voids;
     Ok((mid, whole, top, bottom, h))
+}
+
+/// The air voids of one horizontal layer of the slab ([`PassProfile::layers`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Layer {
+    /// Bottom of the layer, m.
+    pub z0: f64,
+    /// Top of the layer, m.
+    pub z1: f64,
+    /// Air voids of the layer over the whole plan (fraction), exact for spheres, voxel
+    /// otherwise ([`pavement_gen::measure`]).
+    pub air_voids: f64,
+}
+
+/// The slab's surface and its air voids at fixed heights at one moment (module docs):
+/// before rolling (`pass` 0) and at the end of each pass.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PassProfile {
+    /// Pass just ended (0: before rolling).
+    pub pass: u32,
+    /// Surface height `h_s` over the whole slab (the mean column top), m.
+    pub height: f64,
+    /// The 10 %, 50 % and 90 % quantiles of the column tops over the plan, m (NaN when
+    /// no column holds a body).
+    #[serde(deserialize_with = "f64s_or_nan")]
+    pub quantiles: [f64; 3],
+    /// Standard deviation of the column tops about `h_s`, m.
+    pub roughness: f64,
+    /// The surface along `x`: per row of `D_max/2` columns, the mean, lowest and highest
+    /// column top over `y`, m.
+    pub surface: Vec<SurfaceStrip>,
+    /// Layers `[k·t, (k+1)·t]` from the floor, `t` = `measure.profile_layer`, up to the
+    /// highest column top.
+    pub layers: Vec<Layer>,
+}
+
+/// The profile of the world now ([`PassProfile`], module docs): layers `layer` thick
+/// (m, > 0), voxels of side `voxel` for clumps. `specimen` must hold the world's
+/// current poses.
+pub fn pass_profile(
+    specimen: &Specimen,
+    geometry: &StoneGeometry,
+    world: &World,
+    layer: f64,
+    voxel: f64,
+    pass: u32,
+) -> Result<PassProfile> {
+    let l = specimen.box_size[0];
+    let tops = column_tops(specimen, world, 0.0, l);
+    let highest = tops.filled().fold(0.0, f64::max);
+    // Whole layers up to the highest top; `ceil` of a finite ratio of two positive
+    // lengths, and at least one layer.
+    let n = ((highest / layer).ceil() as usize).max(1);
+    let mut layers = Vec::with_capacity(n);
+    for k in 0..n {
+        let (z0, z1) = (k as f64 * layer, (k + 1) as f64 * layer);
+        let r = Region::layer(specimen, z0, z1);
+        let air_voids = match specimen.model {
+            StoneModel::Spheres => air_voids_exact(specimen, world, &r)?.air_voids,
+            StoneModel::Clumps { .. } => air_voids_voxel(specimen, geometry, &r, voxel)?.air_voids,
+        };
+        layers.push(Layer { z0, z1, air_voids });
+    }
+    Ok(PassProfile {
+        pass,
+        height: tops.mean(),
+        quantiles: [tops.quantile(0.1), tops.quantile(0.5), tops.quantile(0.9)],
+        roughness: tops.roughness(),
+        surface: tops.along_x(),
+        layers,
+    })
 }
 
 /// Mean stone coordination number of the world.

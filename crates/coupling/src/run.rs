@@ -25,7 +25,9 @@ use crate::bond_law::MortarBonds;
 use crate::cooling::CoolingTable;
 use crate::error::{CouplingError, Result, state, state_finite};
 use crate::induction::{InductionReport, calibrated_rise};
-use crate::measure::{Record, air_voids, mean_coordination, surface_height};
+use crate::measure::{
+    PassProfile, Record, air_voids, mean_coordination, pass_profile, surface_height,
+};
 use crate::scene::{CaseScene, HeatModel, Scene};
 use crate::temperature::{PassSchedule, TemperatureField};
 use dem_core::bond::GapRule;
@@ -92,6 +94,11 @@ pub struct RunState {
     /// resumed run lists the frames written before the stop at their own times.
     #[serde(default)]
     pub frames: Vec<f64>,
+    /// The slab's profile before rolling (pass 0) and at the end of each pass
+    /// ([`crate::measure::PassProfile`]); empty in a checkpoint written before profiles
+    /// were kept, whose run then books only the passes it closes after resuming.
+    #[serde(default)]
+    pub profiles: Vec<PassProfile>,
 }
 
 /// A case in progress (module docs).
@@ -391,10 +398,13 @@ impl CaseRun {
                 initial_bonds,
                 initial_air_voids: 0.0,
                 frames: Vec::new(),
+                profiles: Vec::new(),
             },
         };
         let first = run.measure()?;
         run.state.initial_air_voids = first.air_voids;
+        let profile = run.profile(0)?;
+        run.state.profiles.push(profile);
         Ok(run)
     }
 
@@ -601,15 +611,30 @@ impl CaseRun {
                 let rec = self.measure()?;
                 self.state.records.push(rec);
                 if end_of_pass {
-                    self.close_pass(rec);
+                    self.close_pass(rec)?;
                 }
             }
         }
         Ok(done)
     }
 
-    /// Books the summary of the pass that ended with `end`.
-    fn close_pass(&mut self, end: Record) {
+    /// The slab's profile now ([`crate::measure::pass_profile`]), labelled `pass`.
+    /// `specimen` holds the poses of the last [`CaseRun::measure`].
+    fn profile(&self, pass: u32) -> Result<PassProfile> {
+        let me = &self.scene.measure;
+        pass_profile(
+            &self.specimen,
+            &self.geometry,
+            &self.world,
+            me.profile_layer,
+            me.voxel,
+            pass,
+        )
+    }
+
+    /// Books the summary and the profile of the pass that ended with `end` (measured
+    /// just before).
+    fn close_pass(&mut self, end: Record) -> Result<()> {
         let (b0, g0) = self
             .state
             .passes
@@ -622,6 +647,9 @@ impl CaseRun {
             broken: end.bonds_broken.saturating_sub(b0),
             reglued: end.bonds_reglued.saturating_sub(g0),
         });
+        let profile = self.profile(pass)?;
+        self.state.profiles.push(profile);
+        Ok(())
     }
 
     /// Moves the drum back to the start, at rest, just above the slab.
@@ -711,6 +739,16 @@ impl RunState {
             self.passes.len() as f64,
             self.passes.len() as u64 == closed,
             "must hold one summary per pass the world's cycle count has closed",
+        )?;
+        state(
+            "profiles",
+            self.profiles.len() as f64,
+            self.profiles.len() <= self.passes.len() + 1
+                && self
+                    .profiles
+                    .iter()
+                    .all(|p| p.pass as usize <= self.passes.len()),
+            "must hold at most one profile per closed pass and the one before rolling",
         )
     }
 }

@@ -412,11 +412,15 @@ pub struct MeasureScene {
     /// of each pass (0: only at the end of each pass); see
     /// [`crate::CaseRun::checkpoint_due`].
     pub checkpoint_every: u64,
+    /// Thickness of the fixed-height layers of the pass profiles
+    /// ([`crate::measure::PassProfile`]), m.
+    pub profile_layer: f64,
 }
 
 impl Default for MeasureScene {
     /// 40 records per pass, a 2 cm wide midpoint region, 0.5 mm voxels, VTK per pass,
-    /// checkpoints at the end of each pass.
+    /// checkpoints at the end of each pass, 5 mm profile layers (under a third of the
+    /// mix's 16 mm largest stone, so that a layer resolves the stone-scale skeleton).
     fn default() -> Self {
         MeasureScene {
             records_per_pass: 40,
@@ -424,6 +428,7 @@ impl Default for MeasureScene {
             voxel: 5e-4,
             vtk_every_record: false,
             checkpoint_every: 0,
+            profile_layer: 0.005,
         }
     }
 }
@@ -770,6 +775,7 @@ impl Scene {
             });
         }
         positive("measure.voxel", me.voxel)?;
+        positive("measure.profile_layer", me.profile_layer)?;
         if self.cases.is_empty() {
             return Err(CouplingError::InvalidParameter {
                 field: "cases",

@@ -46,6 +46,92 @@ fn a_resumed_run_repeats_the_bits_of_an_uninterrupted_one() {
     assert_eq!(world_bits(&resumed), world_bits(&whole));
     assert_eq!(resumed.state().records, whole.state().records);
     assert_eq!(resumed.state().passes.len(), 2);
+    // Compared through their JSON, which writes the NaN of an empty row of columns as
+    // `null` (NaN is unequal to itself).
+    let json = |r: &CaseRun| serde_json::to_string(&r.state().profiles).unwrap();
+    assert_eq!(json(&resumed), json(&whole));
+    // One profile before rolling and one per pass, each at its pass's end: the mean
+    // column top is the pass-end record's `h_s`, the same columns to the bit.
+    let p = &whole.state().profiles;
+    assert_eq!(p.iter().map(|p| p.pass).collect::<Vec<_>>(), vec![0, 1, 2]);
+    for (prof, pass) in p[1..].iter().zip(&whole.state().passes) {
+        assert_eq!(prof.height, pass.end.height);
+    }
+}
+
+#[test]
+fn the_profile_before_rolling_is_the_lattices_closed_form() {
+    use coupling::lattice::SQUEEZE;
+    use std::f64::consts::PI;
+    let (mut sc, sp, g) = setup();
+    // Layers that do not fall on the lattice's planes, so that spheres are cut.
+    let t = 0.004;
+    sc.measure.profile_layer = t;
+    let run = CaseRun::new(&sc, &case(60.0), &sp, &g).unwrap();
+    let p = &run.state().profiles[0];
+    assert_eq!(p.pass, 0);
+    let (nx, ny, nz, d) = (8usize, 3usize, 3usize, 0.01);
+    let (r, s) = (0.5 * d, (1.0 - SQUEEZE) * d);
+    // Every column holding a centre holds a whole stack: its top is the top layer's.
+    let top = r + (nz - 1) as f64 * s + r;
+    // Relative round-off of sums of a few dozen lengths of order 1 cm.
+    let tol = 1e-14;
+    assert!((p.height - top).abs() < tol, "{} vs {top}", p.height);
+    for q in p.quantiles {
+        assert!((q - top).abs() < tol);
+    }
+    assert!(p.roughness < tol);
+    // The columns are D_max/2 = r wide and the stacks s ≈ d apart: one filled row of
+    // columns per stack along x, each holding its centre, all at the top.
+    let filled: Vec<_> = p.surface.iter().filter(|c| c.mean.is_finite()).collect();
+    assert_eq!(filled.len(), nx);
+    for (i, c) in filled.iter().enumerate() {
+        let xc = r + i as f64 * s;
+        assert!(
+            (c.x - xc).abs() <= 0.5 * r,
+            "stack {i} at {xc}, row at {}",
+            c.x
+        );
+        for z in [c.mean, c.min, c.max] {
+            assert!((z - top).abs() < tol);
+        }
+    }
+    // Layers [k t, (k+1) t] up to the top: the sphere slices π[R²u − u³/3] over u
+    // clipped to [−R, R], less the lens of each touching face pair whose contact point
+    // (midway between the centres) lies in the layer.
+    assert_eq!(p.layers.len(), (top / t).ceil() as usize);
+    let delta = d - s;
+    let lens = PI * delta * delta * (s * s + 2.0 * s * d) / (12.0 * s);
+    let vol = sp.mix.volumetrics().unwrap();
+    let (l, w) = (sp.box_size[0], sp.box_size[1]);
+    for (k, layer) in p.layers.iter().enumerate() {
+        let (z0, z1) = (k as f64 * t, (k + 1) as f64 * t);
+        assert!((layer.z0 - z0).abs() < 1e-18 && (layer.z1 - z1).abs() < 1e-18);
+        let inside = |z: f64| z >= z0 && z < z1;
+        let mut v = 0.0;
+        for m in 0..nz {
+            let zc = r + m as f64 * s;
+            let f = |u: f64| r * r * u - u * u * u / 3.0;
+            let slice = PI * (f((z1 - zc).clamp(-r, r)) - f((z0 - zc).clamp(-r, r)));
+            v += (nx * ny) as f64 * slice;
+            // Pairs along x and y meet at the centres' height.
+            if inside(zc) {
+                v -= ((nx - 1) * ny + nx * (ny - 1)) as f64 * lens;
+            }
+            // Pairs along z meet halfway up to the next layer.
+            if m + 1 < nz && inside(zc + 0.5 * s) {
+                v -= (nx * ny) as f64 * lens;
+            }
+        }
+        let expected = vol.air_voids(v, l * w * t);
+        // The lens is 1.5·10⁻⁶ of a sphere: leaving it out moves a layer's air voids by
+        // about 10⁻⁶, far above this round-off bound.
+        assert!(
+            (layer.air_voids - expected).abs() < 1e-12,
+            "layer {k}: {} vs {expected}",
+            layer.air_voids
+        );
+    }
 }
 
 #[test]

@@ -7,6 +7,9 @@
 //! OUT/specimen.bin          the packed specimen; specimen.vtu its stones
 //! OUT/<case>/records.csv    one row per record (air voids, bonds, roller, temperature)
 //! OUT/<case>/passes.csv     one row per pass
+//! OUT/<case>/heights.csv    per pass (0: before rolling): h_s, column-top quantiles, roughness
+//! OUT/<case>/surface.csv    per pass and row of columns along x: mean, lowest, highest top
+//! OUT/<case>/layers.csv     per pass and fixed-height layer: air voids
 //! OUT/<case>/summary.json   the case's calibration, passes and timing
 //! OUT/<case>/state/         checkpoint: world.bin (dem-core binary) and run.json
 //! OUT/<case>/vtk/           stones, bonds (with temperature) and drum per pass, + .pvd
@@ -16,7 +19,7 @@
 use crate::compaction_plot as plot;
 use crate::findings;
 use coupling::run::{CaseRun, pack_specimen};
-use coupling::{PassSummary, Record, RunState, Scene};
+use coupling::{PassProfile, PassSummary, Record, RunState, Scene};
 use indicatif::{ProgressBar, ProgressStyle};
 use pavement_gen::{Specimen, StoneGeometry};
 use std::collections::BTreeMap;
@@ -121,6 +124,34 @@ fn passes_csv(passes: &[PassSummary]) -> String {
         ));
     }
     s
+}
+
+/// The three tables of the pass profiles (`heights.csv`, `surface.csv`, `layers.csv`;
+/// [`coupling::PassProfile`]).
+fn profile_csvs(profiles: &[PassProfile]) -> [(&'static str, String); 3] {
+    let mut h = String::from("pass,h_s_m,top_p10_m,top_p50_m,top_p90_m,roughness_m\n");
+    let mut s = String::from("pass,x_m,top_mean_m,top_min_m,top_max_m\n");
+    let mut l = String::from("pass,z0_m,z1_m,air_voids\n");
+    for p in profiles {
+        let [q10, q50, q90] = p.quantiles;
+        h.push_str(&format!(
+            "{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}\n",
+            p.pass, p.height, q10, q50, q90, p.roughness
+        ));
+        for c in &p.surface {
+            s.push_str(&format!(
+                "{},{:.6e},{:.6e},{:.6e},{:.6e}\n",
+                p.pass, c.x, c.mean, c.min, c.max
+            ));
+        }
+        for y in &p.layers {
+            l.push_str(&format!(
+                "{},{:.6e},{:.6e},{:.6}\n",
+                p.pass, y.z0, y.z1, y.air_voids
+            ));
+        }
+    }
+    [("heights.csv", h), ("surface.csv", s), ("layers.csv", l)]
 }
 
 /// Saves the checkpoint of `run` into `dir/state/` (world first, then the run state:
@@ -307,6 +338,9 @@ fn run_case(
         records_csv(&st.records).as_bytes(),
     )?;
     write_atomic(&dir.join("passes.csv"), passes_csv(&st.passes).as_bytes())?;
+    for (name, text) in profile_csvs(&st.profiles) {
+        write_atomic(&dir.join(name), text.as_bytes())?;
+    }
     let summary = serde_json::json!({
         "case": st.case,
         "finished": finished,

@@ -445,11 +445,133 @@ pub fn air_void_profile_to(
     Ok([one(third(0))?, one(third(1))?, one(third(2))?])
 }
 
-/// The height `h_s` of the slab's surface over `x ∈ [x0, x1]` (a free surface: the mean, over
-/// square columns of side `D_max/2` of the plan, `D_max` the largest stone, of the
-/// highest body top in each column; columns holding no body are skipped), m. For clumps
-/// the bodies are the pebbles, the surface the DEM sees. Returns 0 for an empty window.
-pub fn surface_height(specimen: &Specimen, world: &World, x0: f64, x1: f64) -> f64 {
+/// The tops of the plan's square columns over `x ∈ [x0, x1]` (all `y ∈ [0, W)`): the
+/// grid of [`surface_height`], columns of side `D_max/2` (`D_max` the largest stone)
+/// from `x0`, and in each the highest body top `z + r` (for clumps the pebbles), m.
+///
+/// **Invariant:** `tops.len() == nx · ny`, column `(ix, iy)` at `tops[iy · nx + ix]`;
+/// a column holding no body centre is `f64::NEG_INFINITY`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColumnTops {
+    /// Start of the window along `x`, m.
+    pub x0: f64,
+    /// Column side, m.
+    pub cell: f64,
+    /// Columns along `x`.
+    pub nx: usize,
+    /// Columns along `y`.
+    pub ny: usize,
+    /// Highest body top per column, m (`NEG_INFINITY`: no body).
+    pub tops: Vec<f64>,
+}
+
+/// The surface of one row of columns at one `x` ([`ColumnTops::along_x`]), m. JSON
+/// has no NaN: `serde_json` writes the NaN of an empty row as `null`, read back as NaN.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SurfaceStrip {
+    /// Centre of the columns along `x`, m.
+    pub x: f64,
+    /// Mean of the row's column tops over `y`, m (NaN when the row holds no body).
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub mean: f64,
+    /// Lowest column top of the row, m (NaN when empty).
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub min: f64,
+    /// Highest column top of the row, m (NaN when empty).
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub max: f64,
+}
+
+/// A number, or NaN for `null` (how `serde_json` writes a NaN): for a serde
+/// `deserialize_with` of a field that may hold NaN.
+pub fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+impl ColumnTops {
+    /// The filled columns' tops, in column order (`iy` major), m.
+    pub fn filled(&self) -> impl Iterator<Item = f64> + '_ {
+        self.tops.iter().copied().filter(|t| t.is_finite())
+    }
+
+    /// Mean of the filled columns' tops: the surface height `h_s`, m (0 when no
+    /// column is filled).
+    pub fn mean(&self) -> f64 {
+        let (sum, n) = self
+            .filled()
+            .fold((0.0, 0usize), |(s, n), t| (s + t, n + 1));
+        if n == 0 { 0.0 } else { sum / n as f64 }
+    }
+
+    /// The `q`-quantile (`q ∈ [0, 1]`, clamped) of the filled columns' tops, m, by
+    /// linear interpolation between order statistics (NaN when none is filled).
+    pub fn quantile(&self, q: f64) -> f64 {
+        let mut v: Vec<f64> = self.filled().collect();
+        if v.is_empty() {
+            return f64::NAN;
+        }
+        v.sort_by(f64::total_cmp);
+        let pos = q.clamp(0.0, 1.0) * (v.len() - 1) as f64;
+        let k = pos as usize;
+        let f = pos - k as f64;
+        if k + 1 < v.len() {
+            v[k] + f * (v[k + 1] - v[k])
+        } else {
+            v[k]
+        }
+    }
+
+    /// Standard deviation of the filled columns' tops about their mean, m (0 when
+    /// fewer than two are filled): the roughness of the surface.
+    pub fn roughness(&self) -> f64 {
+        let m = self.mean();
+        let (ss, n) = self
+            .filled()
+            .fold((0.0, 0usize), |(s, n), t| (s + (t - m) * (t - m), n + 1));
+        if n < 2 { 0.0 } else { (ss / n as f64).sqrt() }
+    }
+
+    /// The surface along `x`: per row of columns at one `x`, the mean, lowest and
+    /// highest top over `y` ([`SurfaceStrip`]).
+    pub fn along_x(&self) -> Vec<SurfaceStrip> {
+        (0..self.nx)
+            .map(|ix| {
+                let (mut sum, mut n) = (0.0, 0usize);
+                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                for iy in 0..self.ny {
+                    let t = self.tops[iy * self.nx + ix];
+                    if t.is_finite() {
+                        sum += t;
+                        n += 1;
+                        lo = lo.min(t);
+                        hi = hi.max(t);
+                    }
+                }
+                let x = self.x0 + (ix as f64 + 0.5) * self.cell;
+                if n == 0 {
+                    SurfaceStrip {
+                        x,
+                        mean: f64::NAN,
+                        min: f64::NAN,
+                        max: f64::NAN,
+                    }
+                } else {
+                    SurfaceStrip {
+                        x,
+                        mean: sum / n as f64,
+                        min: lo,
+                        max: hi,
+                    }
+                }
+            })
+            .collect()
+    }
+}
+
+/// The column tops of the world's bodies over `x ∈ [x0, x1]` ([`ColumnTops`]): the
+/// columns of side `D_max/2` from `x0` (the last one may reach past `x1`), a body
+/// counted in the column holding its centre.
+pub fn column_tops(specimen: &Specimen, world: &World, x0: f64, x1: f64) -> ColumnTops {
     let d_max = specimen
         .stones
         .iter()
@@ -460,7 +582,7 @@ pub fn surface_height(specimen: &Specimen, world: &World, x0: f64, x1: f64) -> f
     let [_, w, _] = specimen.box_size;
     let nx = (((x1 - x0) / cell).ceil() as usize).max(1);
     let ny = ((w / cell).ceil() as usize).max(1);
-    let mut top = vec![f64::NEG_INFINITY; nx * ny];
+    let mut tops = vec![f64::NEG_INFINITY; nx * ny];
     let b = world.bodies();
     for i in 0..b.len() {
         let p = b.position(i);
@@ -470,15 +592,96 @@ pub fn surface_height(specimen: &Specimen, world: &World, x0: f64, x1: f64) -> f
         let ix = (((p.x - x0) / cell) as usize).min(nx - 1);
         let iy = ((p.y / cell) as usize).min(ny - 1);
         let t = p.z + b.radii()[i];
-        let c = &mut top[iy * nx + ix];
+        let c = &mut tops[iy * nx + ix];
         if t > *c {
             *c = t;
         }
     }
-    let filled: Vec<f64> = top.into_iter().filter(|t| t.is_finite()).collect();
-    if filled.is_empty() {
-        0.0
-    } else {
-        filled.iter().sum::<f64>() / filled.len() as f64
+    ColumnTops {
+        x0,
+        cell,
+        nx,
+        ny,
+        tops,
+    }
+}
+
+/// The height `h_s` of the slab's surface over `x ∈ [x0, x1]` (a free surface: the mean, over
+/// square columns of side `D_max/2` of the plan, `D_max` the largest stone, of the
+/// highest body top in each column; columns holding no body are skipped), m. For clumps
+/// the bodies are the pebbles, the surface the DEM sees. Returns 0 for an empty window.
+/// The columns are [`column_tops`]; this is their [`ColumnTops::mean`].
+pub fn surface_height(specimen: &Specimen, world: &World, x0: f64, x1: f64) -> f64 {
+    column_tops(specimen, world, x0, x1).mean()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two rows along `y` of three columns along `x`; column (1, 0) is empty. The
+    /// filled tops are 1, 2, 3, 4, 5 (mm, in m).
+    fn grid() -> ColumnTops {
+        let e = f64::NEG_INFINITY;
+        ColumnTops {
+            x0: 0.1,
+            cell: 0.002,
+            nx: 3,
+            ny: 2,
+            tops: vec![1e-3, e, 3e-3, 2e-3, 4e-3, 5e-3],
+        }
+    }
+
+    #[test]
+    fn the_column_statistics_are_those_of_the_filled_columns() {
+        let g = grid();
+        // Hand sums over {1, 2, 3, 4, 5} mm; the tolerance is a few ulps of the
+        // millimetre values' sums.
+        let tol = 1e-18;
+        assert!((g.mean() - 3e-3).abs() < tol);
+        // Order statistics 1..5 mm at positions 0..4: q = 0.1 → position 0.4 → 1.4 mm;
+        // 0.5 → 3 mm; 0.9 → 3.6 → 4.6 mm; out-of-range q clamps to the extremes.
+        assert!((g.quantile(0.1) - 1.4e-3).abs() < tol);
+        assert!((g.quantile(0.5) - 3e-3).abs() < tol);
+        assert!((g.quantile(0.9) - 4.6e-3).abs() < tol);
+        assert_eq!(g.quantile(-1.0), 1e-3);
+        assert_eq!(g.quantile(2.0), 5e-3);
+        // Population deviation of 1..5: sqrt((4 + 1 + 0 + 1 + 4)/5) = sqrt(2) mm.
+        assert!((g.roughness() - 2f64.sqrt() * 1e-3).abs() < tol);
+    }
+
+    #[test]
+    fn the_surface_along_x_takes_each_row_of_columns_over_y() {
+        let s = grid().along_x();
+        assert_eq!(s.len(), 3);
+        // Column centres at x0 + (ix + 1/2) cell.
+        for (ix, c) in s.iter().enumerate() {
+            assert!((c.x - (0.1 + (ix as f64 + 0.5) * 0.002)).abs() < 1e-15);
+        }
+        // ix = 0: {1, 2} mm; ix = 1: {4} (the other empty); ix = 2: {3, 5}.
+        assert_eq!((s[0].min, s[0].max), (1e-3, 2e-3));
+        assert!((s[0].mean - 1.5e-3).abs() < 1e-18);
+        assert_eq!((s[1].mean, s[1].min, s[1].max), (4e-3, 4e-3, 4e-3));
+        assert_eq!((s[2].min, s[2].max), (3e-3, 5e-3));
+        assert!((s[2].mean - 4e-3).abs() < 1e-18);
+    }
+
+    #[test]
+    fn an_empty_window_has_no_surface() {
+        let g = ColumnTops {
+            x0: 0.0,
+            cell: 1e-3,
+            nx: 2,
+            ny: 1,
+            tops: vec![f64::NEG_INFINITY; 2],
+        };
+        assert_eq!(g.mean(), 0.0);
+        assert!(g.quantile(0.5).is_nan());
+        assert_eq!(g.roughness(), 0.0);
+        assert!(
+            g.along_x()
+                .iter()
+                .all(|c| c.mean.is_nan() && c.min.is_nan())
+        );
     }
 }

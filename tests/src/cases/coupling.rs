@@ -70,7 +70,7 @@ pub fn cases() -> Vec<Case> {
         Case::bench(
             KRATE,
             "compaction-paper",
-            "The full 50 x 50 x 8 cm slab of `scenes/paper.toml` (86,207 spheres), case 1 (60 C), 10 passes, at mass scaling 400 (within 0.22 points of air voids of mass scaling 10 on the reduced slab): wall time per pass and in all, cycles, bodies, bonds, peak memory, time split, air voids per pass (the whole slab, its midpoint region, its top and bottom thirds); quick: the reduced default slab, 1 pass.",
+            "The full 50 x 50 x 8 cm slab of `scenes/paper.toml` (86,207 spheres), case 1 (60 C), 10 passes, at mass scaling 400 (within 0.22 points of air voids of mass scaling 10 on the reduced slab): wall time per pass and in all, cycles, bodies, bonds, peak memory, time split, air voids per pass (the whole slab, its midpoint region, its top and bottom thirds), the median column top and the roughness of the surface per pass (the fixed-height layers in the scratch directory's compaction-paper-profiles.json); quick: the reduced default slab, 1 pass.",
             compaction_paper,
         ),
     ]
@@ -632,8 +632,27 @@ fn compaction_paper(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                 let name = format!("pass_{pass}_air_voids{suffix}");
                 rows.push(Row::measured(&name, voids(f), "1"));
             }
+            // The surface (coupling::measure::PassProfile): the median column top and
+            // the spread tell a rising slab from a roughening one; the fixed-height
+            // layers go to `compaction-paper-profiles.json` in the scratch directory.
+            if let Some(p) = run.state().profiles.last() {
+                rows.push(Row::measured(
+                    &format!("pass_{pass}_surface_p50"),
+                    p.quantiles[1],
+                    "m",
+                ));
+                rows.push(Row::measured(
+                    &format!("pass_{pass}_roughness"),
+                    p.roughness,
+                    "m",
+                ));
+            }
             last = Instant::now();
         }
+        std::fs::create_dir_all(&ctx.scratch).map_err(err("scratch"))?;
+        let profiles = ctx.scratch.join("compaction-paper-profiles.json");
+        let text = serde_json::to_vec_pretty(&run.state().profiles).map_err(err("profiles"))?;
+        std::fs::write(&profiles, text).map_err(err("profiles"))?;
         let tm = run.world().timings();
         rows.extend([
             Row::measured("case_time", t.elapsed().as_secs_f64(), "s").with_threads(threads),

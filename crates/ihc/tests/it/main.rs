@@ -163,12 +163,33 @@ fn a_run_stopped_and_resumed_writes_the_records_of_an_uninterrupted_run() {
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
-    // Header + 4 records per pass × 2 passes (at least); header + 2 passes.
-    for (f, lines) in [("case2/records.csv", 9), ("case2/passes.csv", 3)] {
+    // Header + 4 records per pass × 2 passes (at least); header + 2 passes; header +
+    // the profile before rolling and after each of the 2 passes.
+    for (f, lines) in [
+        ("case2/records.csv", 9),
+        ("case2/passes.csv", 3),
+        ("case2/heights.csv", 4),
+    ] {
         let a = std::fs::read_to_string(whole.join(f)).unwrap();
         let b = std::fs::read_to_string(cut.join(f)).unwrap();
         assert!(a.lines().count() >= lines, "{f}: {a}");
         assert_eq!(a, b, "{f}");
+    }
+    // The surface and the layers: the same rows, for passes 0, 1 and 2.
+    for f in ["case2/surface.csv", "case2/layers.csv"] {
+        let a = std::fs::read_to_string(whole.join(f)).unwrap();
+        let b = std::fs::read_to_string(cut.join(f)).unwrap();
+        assert_eq!(a, b, "{f}");
+        let passes: std::collections::BTreeSet<&str> = a
+            .lines()
+            .skip(1)
+            .filter_map(|l| l.split(',').next())
+            .collect();
+        assert_eq!(
+            passes.into_iter().collect::<Vec<_>>(),
+            ["0", "1", "2"],
+            "{f}"
+        );
     }
     let world = |d: &std::path::Path| std::fs::read(d.join("case2/state/world.bin")).unwrap();
     assert_eq!(world(&whole), world(&cut));
