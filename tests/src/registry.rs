@@ -16,6 +16,7 @@ pub fn cases() -> Vec<Case> {
     all.extend(cases::em2d::cases());
     all.extend(cases::dem::cases());
     all.extend(cases::bond::cases());
+    all.extend(cases::bonded_bed::cases());
     all.extend(cases::burgers::cases());
     all.extend(cases::clump::cases());
     all.extend(cases::wall::cases());

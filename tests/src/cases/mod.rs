@@ -1,6 +1,7 @@
 //! Case functions, one module per crate under test.
 
 pub mod bond;
+pub mod bonded_bed;
 pub mod burgers;
 pub mod clump;
 pub mod cooling;
