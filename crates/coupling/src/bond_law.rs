@@ -36,7 +36,9 @@
 //! a relative `α·δT` of its value (`α = 0.135 /°C` in eq. 2: 1.35·10⁻³ at
 //! `δT = 0.01 K`). The kept temperature is the one the law was evaluated at, so the
 //! error never accumulates beyond `δT`. The memo is saved in checkpoints, so a resumed
-//! run is bit for bit the uninterrupted one at any `δT`.
+//! run is bit for bit the uninterrupted one at any `δT`. A scene's default is
+//! `δT = 0.01 K` (`MortarScene::temperature_tolerance` gives why); `δT = 0` is the exact
+//! law for a check of the coupling against `mortar-model`.
 //!
 //! **The field is prepared once per cycle.** Where the coil is (the pass and the drum's
 //! position) is the same for every bond of a cycle. Through

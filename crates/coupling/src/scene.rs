@@ -194,11 +194,20 @@ pub struct MortarScene {
     /// keeps the law's terms of the temperature they were evaluated at until its
     /// temperature moves by more than `δT` ([`crate::bond_law`]; 0: only at the
     /// identical temperature, the same bits as evaluating the law every cycle).
+    ///
+    /// Default 0.01 K: half the 0.017–0.019 K by which the column field differs from 2D
+    /// conduction through the coil's passage (the `coupling-cooling-lateral`
+    /// verification case), so the reuse errs less than the field it samples; `E*` is
+    /// then within a relative `α·δT = 1.35·10⁻³` (eq. 2) of its value at the bond's
+    /// temperature. It takes the coupling's cost from about a fifth of a cycle to under
+    /// a tenth (`cargo xtask bench coupling-overhead`); on the default scene's heated
+    /// cases it moved the air voids after 1, 3 and 6 passes by at most 0.42 points, inside
+    /// the scatter of one rounding change (docs/speed-accuracy-compaction.md).
     pub temperature_tolerance: f64,
 }
 
 impl Default for MortarScene {
-    /// Table 3's law, no floor, `g_s = 0`, `β̄ = 1`, `μ = 0.5`.
+    /// Table 3's law, no floor, `g_s = 0`, `β̄ = 1`, `μ = 0.5`, `δT = 0.01 K`.
     fn default() -> Self {
         MortarScene {
             law: PaperLawParams::default(),
@@ -206,7 +215,7 @@ impl Default for MortarScene {
             reglue_gap: 0.0,
             moment_factor: 1.0,
             contact_friction: 0.5,
-            temperature_tolerance: 0.0,
+            temperature_tolerance: 0.01,
         }
     }
 }
