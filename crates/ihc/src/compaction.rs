@@ -10,6 +10,8 @@
 //! OUT/<case>/heights.csv    per pass (0: before rolling): h_s, column-top quantiles, roughness
 //! OUT/<case>/surface.csv    per pass and row of columns along x: mean, lowest, highest top
 //! OUT/<case>/layers.csv     per pass and fixed-height layer: air voids
+//! OUT/<case>/surface.png, layers.png   the surface and the layers before rolling and
+//!                           after the first, middle and last pass
 //! OUT/<case>/summary.json   the case's calibration, passes and timing
 //! OUT/<case>/state/         checkpoint: world.bin (dem-core binary) and run.json
 //! OUT/<case>/vtk/           stones, bonds (with temperature) and drum per pass, + .pvd
@@ -341,6 +343,7 @@ fn run_case(
     for (name, text) in profile_csvs(&st.profiles) {
         write_atomic(&dir.join(name), text.as_bytes())?;
     }
+    plot::profiles(&dir, &case.name, &st.profiles)?;
     let summary = serde_json::json!({
         "case": st.case,
         "finished": finished,

@@ -2,7 +2,7 @@
 //! (a) the midpoint's air voids against time, (b) air voids per pass for every case,
 //! (c), (d) the top and bottom thirds per pass for Cases 2 and 4 (or any case).
 
-use coupling::{PassSummary, Record};
+use coupling::{PassProfile, PassSummary, Record};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -161,6 +161,77 @@ pub fn fig11cd(path: &Path, label: &str, case: &str, passes: &[PassSummary]) -> 
             ("top third".into(), top, colour(1)),
             ("bottom third".into(), bottom, colour(0)),
         ],
+        true,
+    )
+}
+
+/// The passes a profile plot shows: before rolling, after the first, the middle and the
+/// last pass (each once).
+fn shown(profiles: &[PassProfile]) -> Vec<&PassProfile> {
+    let n = profiles.len();
+    let mut k: Vec<usize> = [0, 1, n / 2, n.saturating_sub(1)]
+        .into_iter()
+        .filter(|&i| i < n)
+        .collect();
+    k.dedup();
+    k.into_iter().map(|i| &profiles[i]).collect()
+}
+
+fn pass_label(p: &PassProfile) -> String {
+    if p.pass == 0 {
+        "before rolling".into()
+    } else {
+        format!("after pass {}", p.pass)
+    }
+}
+
+/// The slab's surface along `x` (the mean column top over `y` of each row of columns,
+/// mm, against `x`, cm) and the air voids (%) of its fixed-height layers against their
+/// mid-height (mm) up to the layer holding `h_s`, before rolling and after the first,
+/// middle and last pass ([`coupling::PassProfile`]): `surface.png` and `layers.png` in
+/// `dir`.
+pub fn profiles(dir: &Path, case: &str, profiles: &[PassProfile]) -> Result<(), String> {
+    let shown = shown(profiles);
+    let surface: Vec<Series> = shown
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let pts = p
+                .surface
+                .iter()
+                .filter(|c| c.mean.is_finite())
+                .map(|c| (100.0 * c.x, 1000.0 * c.mean))
+                .collect();
+            (pass_label(p), pts, colour(k))
+        })
+        .collect();
+    lines(
+        &dir.join("surface.png"),
+        &format!("surface along the slab (mean column top), {case}"),
+        "x (cm)",
+        "surface height (mm)",
+        &surface,
+        false,
+    )?;
+    let layers: Vec<Series> = shown
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let pts = p
+                .layers
+                .iter()
+                .filter(|l| l.z0 < p.height)
+                .map(|l| (500.0 * (l.z0 + l.z1), 100.0 * l.air_voids))
+                .collect();
+            (pass_label(p), pts, colour(k))
+        })
+        .collect();
+    lines(
+        &dir.join("layers.png"),
+        &format!("air voids of fixed-height layers, {case}"),
+        "layer mid-height (mm)",
+        "air voids (%)",
+        &layers,
         true,
     )
 }

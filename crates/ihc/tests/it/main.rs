@@ -191,6 +191,10 @@ fn a_run_stopped_and_resumed_writes_the_records_of_an_uninterrupted_run() {
             "{f}"
         );
     }
+    for f in ["case2/surface.png", "case2/layers.png"] {
+        let png = std::fs::read(whole.join(f)).unwrap();
+        assert!(png.starts_with(b"\x89PNG"), "{f} is not a PNG");
+    }
     let world = |d: &std::path::Path| std::fs::read(d.join("case2/state/world.bin")).unwrap();
     assert_eq!(world(&whole), world(&cut));
     // The VTK collections list the same frames at the same times: the frames written
