@@ -24,9 +24,9 @@ use crate::error::Result;
 use dem_core::World;
 use dem_core::na::Point3;
 use pavement_gen::measure::{
-    Region, SurfaceStrip, air_voids_exact, air_voids_voxel, column_tops, coordination, f64_or_nan,
+    Region, SurfaceStrip, air_voids_layer, air_voids_voxel, column_tops, coordination, f64_or_nan,
 };
-use pavement_gen::{Specimen, StoneGeometry, StoneModel};
+use pavement_gen::{Specimen, StoneGeometry};
 use serde::{Deserialize, Serialize};
 
 /// The height `h_s` of the slab's surface over `x ∈ [x0, x1]` (module docs), m: moved
@@ -97,11 +97,7 @@ pub fn air_voids(
     let (m0, m1) = (0.5 * l - half_width, 0.5 * l + half_width);
     let hm = surface_height(specimen, world, m0, m1);
     let span = |z0: f64, z1: f64| -> Result<f64> {
-        let r = Region::layer(specimen, z0, z1);
-        Ok(match specimen.model {
-            StoneModel::Spheres => air_voids_exact(specimen, world, &r)?.air_voids,
-            StoneModel::Clumps { .. } => air_voids_voxel(specimen, geometry, &r, voxel)?.air_voids,
-        })
+        Ok(air_voids_layer(specimen, world, geometry, voxel, z0, z1)?.air_voids)
     };
     let whole = span(0.0, h)?;
     let bottom = span(0.0, h / 3.0)?;
@@ -168,11 +164,7 @@ pub fn pass_profile(
     let mut layers = Vec::with_capacity(n);
     for k in 0..n {
         let (z0, z1) = (k as f64 * layer, (k + 1) as f64 * layer);
-        let r = Region::layer(specimen, z0, z1);
-        let air_voids = match specimen.model {
-            StoneModel::Spheres => air_voids_exact(specimen, world, &r)?.air_voids,
-            StoneModel::Clumps { .. } => air_voids_voxel(specimen, geometry, &r, voxel)?.air_voids,
-        };
+        let air_voids = air_voids_layer(specimen, world, geometry, voxel, z0, z1)?.air_voids;
         layers.push(Layer { z0, z1, air_voids });
     }
     Ok(PassProfile {

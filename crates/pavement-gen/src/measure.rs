@@ -419,7 +419,21 @@ pub fn air_voids_to(
     cell: f64,
     top: f64,
 ) -> Result<AirVoids> {
-    let r = Region::layer(specimen, 0.0, top);
+    air_voids_layer(specimen, world, geometry, cell, 0.0, top)
+}
+
+/// Air voids of the layer `z ∈ [z0, z1]` (m) over the whole plan, exact for spheres,
+/// voxel (cells `cell`) otherwise: the one dispatch between the two methods for layers
+/// of the plan.
+pub fn air_voids_layer(
+    specimen: &Specimen,
+    world: &World,
+    geometry: &StoneGeometry,
+    cell: f64,
+    z0: f64,
+    z1: f64,
+) -> Result<AirVoids> {
+    let r = Region::layer(specimen, z0, z1);
     match specimen.model {
         StoneModel::Spheres => air_voids_exact(specimen, world, &r),
         StoneModel::Clumps { .. } => air_voids_voxel(specimen, geometry, &r, cell),
@@ -437,12 +451,11 @@ pub fn air_void_profile_to(
     top: f64,
 ) -> Result<[AirVoids; 3]> {
     let h = top;
-    let third = |k: usize| Region::layer(specimen, h * k as f64 / 3.0, h * (k + 1) as f64 / 3.0);
-    let one = |r: Region| match specimen.model {
-        StoneModel::Spheres => air_voids_exact(specimen, world, &r),
-        StoneModel::Clumps { .. } => air_voids_voxel(specimen, geometry, &r, cell),
+    let third = |k: usize| {
+        let (z0, z1) = (h * k as f64 / 3.0, h * (k + 1) as f64 / 3.0);
+        air_voids_layer(specimen, world, geometry, cell, z0, z1)
     };
-    Ok([one(third(0))?, one(third(1))?, one(third(2))?])
+    Ok([third(0)?, third(1)?, third(2)?])
 }
 
 /// The tops of the plan's square columns over `x ∈ [x0, x1]` (all `y ∈ [0, W)`): the
