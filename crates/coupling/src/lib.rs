@@ -18,7 +18,7 @@ pub use bond_law::MortarBonds;
 pub use cooling::{CoolingParams, CoolingTable};
 pub use error::{CouplingError, Result};
 pub use induction::{InductionReport, RiseTable};
-pub use measure::{Layer, PassProfile, Record};
+pub use measure::{Band, Layer, PassProfile, Record};
 pub use run::{CaseRun, PassSummary, RunState};
 pub use scene::{CaseScene, CoolingScene, HeatModel, Scene};
 pub use temperature::{FieldAt, PassSchedule, TemperatureField};

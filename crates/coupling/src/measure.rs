@@ -16,9 +16,10 @@
 //! surface along `x` (per row of columns, the mean, lowest and highest column top over
 //! `y`), the quantiles and the spread of all column tops, and the air voids of layers
 //! at fixed heights from the floor (`measure.profile_layer` thick, up to the highest
-//! column top), which do not move with `h_s`. A layer below the lowest column tops that
-//! keeps its air voids while the top third's rise says the rise is the surface's; one
-//! that loosens says the skeleton dilates.
+//! column top), which do not move with `h_s`, and the stones' volume in bands along
+//! `x`. A layer below the lowest column tops that keeps its air voids while the top
+//! third's rise says the rise is the surface's; one that loosens says the skeleton
+//! dilates; bands that gain or lose stones say the drum carries them along the slab.
 
 use crate::error::Result;
 use dem_core::World;
@@ -26,7 +27,7 @@ use dem_core::na::Point3;
 use pavement_gen::measure::{
     Region, SurfaceStrip, air_voids_layer, air_voids_voxel, column_tops, coordination, f64_or_nan,
 };
-use pavement_gen::{Specimen, StoneGeometry};
+use pavement_gen::{Specimen, StoneGeometry, StoneModel};
 use serde::{Deserialize, Serialize};
 
 /// The height `h_s` of the slab's surface over `x ∈ [x0, x1]` (module docs), m: moved
@@ -122,6 +123,21 @@ pub struct Layer {
     pub air_voids: f64,
 }
 
+/// The stones of one band of the slab along `x` ([`PassProfile::bands`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Band {
+    /// Start of the band, m.
+    pub x0: f64,
+    /// End of the band, m.
+    pub x1: f64,
+    /// Share of all the stones' true volume whose stones' centres of mass lie in the
+    /// band (fraction; the bands of a profile sum to 1).
+    pub volume_share: f64,
+    /// Volume-weighted mean height of those centres, m (NaN when the band is empty).
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub mean_height: f64,
+}
+
 /// The slab's surface and its air voids at fixed heights at one moment (module docs):
 /// before rolling (`pass` 0) and at the end of each pass.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -142,16 +158,60 @@ pub struct PassProfile {
     /// Layers `[k·t, (k+1)·t]` from the floor, `t` = `measure.profile_layer`, up to the
     /// highest column top.
     pub layers: Vec<Layer>,
+    /// The stones along the slab: bands `[k·b, (k+1)·b]` from `x = 0`, `b` the
+    /// midpoint region's width `2a`, the last one cut at `L`. Mass moved along the slab
+    /// (the drum carrying stones ahead of it or behind it) shows here, at constant
+    /// total. Empty in a checkpoint written before bands were kept.
+    #[serde(default)]
+    pub bands: Vec<Band>,
+}
+
+/// The stones' volume shares and mean heights in bands of width `band` (m, > 0) along
+/// the slab ([`PassProfile::bands`]), by each stone's centre of mass (a sphere's centre;
+/// a clump's centre of mass in `world`), a centre outside `[0, L]` counted in the end
+/// band it is nearest.
+pub fn bands_along_x(specimen: &Specimen, world: &World, band: f64) -> Vec<Band> {
+    let l = specimen.box_size[0];
+    // At least one band; `ceil` of a finite ratio of two positive lengths.
+    let n = ((l / band).ceil() as usize).max(1);
+    let mut vol = vec![0.0; n];
+    let mut moment = vec![0.0; n];
+    let mut total = 0.0;
+    for (i, stone) in specimen.stones.iter().enumerate() {
+        let c = match specimen.model {
+            StoneModel::Spheres => world.bodies().position(i),
+            StoneModel::Clumps { .. } => world.clumps().position(i),
+        };
+        // The float-to-integer cast saturates: a centre before x = 0 lands in band 0.
+        let k = ((c.x / band) as usize).min(n - 1);
+        vol[k] += stone.volume;
+        moment[k] += stone.volume * c.z;
+        total += stone.volume;
+    }
+    (0..n)
+        .map(|k| Band {
+            x0: k as f64 * band,
+            x1: ((k + 1) as f64 * band).min(l),
+            volume_share: if total > 0.0 { vol[k] / total } else { 0.0 },
+            mean_height: if vol[k] > 0.0 {
+                moment[k] / vol[k]
+            } else {
+                f64::NAN
+            },
+        })
+        .collect()
 }
 
 /// The profile of the world now ([`PassProfile`], module docs): layers `layer` thick
-/// (m, > 0), voxels of side `voxel` for clumps. `specimen` must hold the world's
-/// current poses.
+/// (m, > 0), bands along the slab `band` wide (m, > 0), voxels of side `voxel` for
+/// clumps. `specimen` must hold the world's current poses.
+#[allow(clippy::too_many_arguments)]
 pub fn pass_profile(
     specimen: &Specimen,
     geometry: &StoneGeometry,
     world: &World,
     layer: f64,
+    band: f64,
     voxel: f64,
     pass: u32,
 ) -> Result<PassProfile> {
@@ -174,6 +234,7 @@ pub fn pass_profile(
         roughness: tops.roughness(),
         surface: tops.along_x(),
         layers,
+        bands: bands_along_x(specimen, world, band),
     })
 }
 

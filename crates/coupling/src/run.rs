@@ -627,6 +627,7 @@ impl CaseRun {
             &self.geometry,
             &self.world,
             me.profile_layer,
+            2.0 * me.midpoint_half_width,
             me.voxel,
             pass,
         )

@@ -56,6 +56,10 @@ fn a_resumed_run_repeats_the_bits_of_an_uninterrupted_one() {
     assert_eq!(p.iter().map(|p| p.pass).collect::<Vec<_>>(), vec![0, 1, 2]);
     for (prof, pass) in p[1..].iter().zip(&whole.state().passes) {
         assert_eq!(prof.height, pass.end.height);
+        // The bands hold every stone, however the drum moved them (round-off of a sum
+        // of 72 equal shares).
+        let total: f64 = prof.bands.iter().map(|b| b.volume_share).sum();
+        assert!((total - 1.0).abs() < 1e-14, "{total}");
     }
 }
 
@@ -95,6 +99,16 @@ fn the_profile_before_rolling_is_the_lattices_closed_form() {
         for z in [c.mean, c.min, c.max] {
             assert!((z - top).abs() < tol);
         }
+    }
+    // Bands of the midpoint region's width (half the slab here): stacks 0–3 have their
+    // centres in the first, 4–7 in the second; equal spheres, so half the volume each,
+    // at the mean of the three layers' heights, r + s.
+    let half = 2.0 * sc.measure.midpoint_half_width;
+    assert_eq!(p.bands.len(), 2);
+    for (k, b) in p.bands.iter().enumerate() {
+        assert!((b.x0 - k as f64 * half).abs() < 1e-18);
+        assert!((b.volume_share - 0.5).abs() < tol, "{b:?}");
+        assert!((b.mean_height - (r + s)).abs() < tol, "{b:?}");
     }
     // Layers [k t, (k+1) t] up to the top: the sphere slices π[R²u − u³/3] over u
     // clipped to [−R, R], less the lens of each touching face pair whose contact point

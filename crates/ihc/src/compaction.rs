@@ -10,6 +10,7 @@
 //! OUT/<case>/heights.csv    per pass (0: before rolling): h_s, column-top quantiles, roughness
 //! OUT/<case>/surface.csv    per pass and row of columns along x: mean, lowest, highest top
 //! OUT/<case>/layers.csv     per pass and fixed-height layer: air voids
+//! OUT/<case>/bands.csv      per pass and band along x: stones' volume share, mean height
 //! OUT/<case>/surface.png, layers.png   the surface and the layers before rolling and
 //!                           after the first, middle and last pass
 //! OUT/<case>/summary.json   the case's calibration, passes and timing
@@ -128,12 +129,14 @@ fn passes_csv(passes: &[PassSummary]) -> String {
     s
 }
 
-/// The three tables of the pass profiles (`heights.csv`, `surface.csv`, `layers.csv`;
+/// The four tables of the pass profiles (`heights.csv`, `surface.csv`, `layers.csv`,
+/// `bands.csv`;
 /// [`coupling::PassProfile`]).
-fn profile_csvs(profiles: &[PassProfile]) -> [(&'static str, String); 3] {
+fn profile_csvs(profiles: &[PassProfile]) -> [(&'static str, String); 4] {
     let mut h = String::from("pass,h_s_m,top_p10_m,top_p50_m,top_p90_m,roughness_m\n");
     let mut s = String::from("pass,x_m,top_mean_m,top_min_m,top_max_m\n");
     let mut l = String::from("pass,z0_m,z1_m,air_voids\n");
+    let mut b = String::from("pass,x0_m,x1_m,volume_share,mean_height_m\n");
     for p in profiles {
         let [q10, q50, q90] = p.quantiles;
         h.push_str(&format!(
@@ -146,6 +149,12 @@ fn profile_csvs(profiles: &[PassProfile]) -> [(&'static str, String); 3] {
                 p.pass, c.x, c.mean, c.min, c.max
             ));
         }
+        for y in &p.bands {
+            b.push_str(&format!(
+                "{},{:.6e},{:.6e},{:.6},{:.6e}\n",
+                p.pass, y.x0, y.x1, y.volume_share, y.mean_height
+            ));
+        }
         for y in &p.layers {
             l.push_str(&format!(
                 "{},{:.6e},{:.6e},{:.6}\n",
@@ -153,7 +162,12 @@ fn profile_csvs(profiles: &[PassProfile]) -> [(&'static str, String); 3] {
             ));
         }
     }
-    [("heights.csv", h), ("surface.csv", s), ("layers.csv", l)]
+    [
+        ("heights.csv", h),
+        ("surface.csv", s),
+        ("layers.csv", l),
+        ("bands.csv", b),
+    ]
 }
 
 /// Saves the checkpoint of `run` into `dir/state/` (world first, then the run state:

@@ -175,8 +175,8 @@ fn a_run_stopped_and_resumed_writes_the_records_of_an_uninterrupted_run() {
         assert!(a.lines().count() >= lines, "{f}: {a}");
         assert_eq!(a, b, "{f}");
     }
-    // The surface and the layers: the same rows, for passes 0, 1 and 2.
-    for f in ["case2/surface.csv", "case2/layers.csv"] {
+    // The surface, the layers and the bands: the same rows, for passes 0, 1 and 2.
+    for f in ["case2/surface.csv", "case2/layers.csv", "case2/bands.csv"] {
         let a = std::fs::read_to_string(whole.join(f)).unwrap();
         let b = std::fs::read_to_string(cut.join(f)).unwrap();
         assert_eq!(a, b, "{f}");
