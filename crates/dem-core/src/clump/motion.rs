@@ -77,7 +77,7 @@ pub(crate) fn kick_drift(
             *x += *v * dt;
             domain.wrap(x);
             rotor.drift(dt);
-            *frame = Frame::of(rotor);
+            *frame = Frame::of(rotor, *x, *v);
             finite(x) && rotor.orientation.coords.iter().all(|c| c.is_finite())
         })
         .reduce(|| true, |a, b| a && b);
@@ -106,18 +106,14 @@ pub(crate) fn kick_drift(
 /// bodies; with `drift = Some(dt)` the positions too, and the velocity is then the
 /// chord velocity of the step (see the module docs).
 pub(crate) fn place_pebbles(
-    clumps: &ClumpSet,
+    clumps: &mut ClumpSet,
     bodies: &mut BodySet,
     domain: &PeriodicDomain,
     drift: Option<f64>,
 ) {
-    let (owner, slot) = (&bodies.owner, &bodies.slot);
-    let (xc, vc, frame, offset) = (
-        &clumps.position,
-        &clumps.velocity,
-        &clumps.frame,
-        &clumps.offset,
-    );
+    clumps.refresh_levers(bodies);
+    let owner = &bodies.owner;
+    let (frame, lever) = (&clumps.frame, &clumps.lever);
     bodies
         .position
         .par_iter_mut()
@@ -130,17 +126,16 @@ pub(crate) fn place_pebbles(
             if c == FREE {
                 return;
             }
-            let c = c as usize;
-            let f = &frame[c];
-            let r = f.rotation * offset[slot[i] as usize];
+            let f = &frame[c as usize];
+            let r = f.rotation * lever[i];
             let w = f.omega;
             match drift {
                 Some(dt) => {
-                    let x_new = xc[c] + r;
+                    let x_new = f.centre + r;
                     *v = domain.min_image(x_new - *x) / dt;
                     *x = domain.wrapped(x_new);
                 }
-                None => *v = vc[c] + w.cross(&r),
+                None => *v = f.velocity + w.cross(&r),
             }
             *om = w;
         });
@@ -231,6 +226,7 @@ pub(crate) fn sum_and_kick(
                 *v += f * (half / (s * mass[c]));
                 rot.kick(&t, half / s);
                 fr.omega = fr.rotation * rot.body_angular_velocity();
+                fr.velocity = *v;
             }
             ok
         })

@@ -226,26 +226,39 @@ pub struct ClumpSet {
     next_id: u64,
     #[serde(skip)]
     index: HashMap<u64, usize>,
-    /// Rotation matrix and space angular velocity of each clump, recomputed by every
-    /// pass of [`crate::clump::motion`] that moves or kicks it (not saved).
+    /// Rotation matrix, space angular velocity, centre and velocity of each clump,
+    /// recomputed by every pass of [`crate::clump::motion`] that moves or kicks it (not
+    /// saved).
     #[serde(skip)]
     pub(crate) frame: Vec<Frame>,
+    /// Principal-frame centre `p_k` of every body in body storage order (zero for free
+    /// bodies): `offset` gathered through the pebble slots, so that placing the pebbles
+    /// reads it in the bodies' order. **Invariant:** current when its length is the
+    /// body count; cleared by every change of the slots or of the body order (insert,
+    /// remap), rebuilt by [`ClumpSet::refresh_levers`] (not saved).
+    #[serde(skip)]
+    pub(crate) lever: Vec<Vector3<f64>>,
 }
 
-/// The rotation matrix `R(q)` and angular velocity `ω` (rad/s) of a clump, for placing
-/// its pebbles.
+/// The rotation matrix `R(q)`, angular velocity `ω` (rad/s), centre of mass `x_c` (m)
+/// and velocity `v_c` (m/s) of a clump, side by side for placing its pebbles (one
+/// clump's data in two adjacent cache lines).
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct Frame {
     pub rotation: Matrix3<f64>,
     pub omega: Vector3<f64>,
+    pub centre: Vector3<f64>,
+    pub velocity: Vector3<f64>,
 }
 
 impl Frame {
-    pub(crate) fn of(rotor: &RigidRotor) -> Frame {
+    pub(crate) fn of(rotor: &RigidRotor, centre: Vector3<f64>, velocity: Vector3<f64>) -> Frame {
         let rotation = *rotor.orientation.to_rotation_matrix().matrix();
         Frame {
             rotation,
             omega: rotation * rotor.body_angular_velocity(),
+            centre,
+            velocity,
         }
     }
 }
@@ -346,7 +359,8 @@ impl ClumpSet {
         self.force.push(Vector3::zeros());
         self.torque.push(Vector3::zeros());
         self.damping_dissipated.push(0.0);
-        self.frame.push(Frame::of(&rotor));
+        self.frame.push(Frame::of(&rotor, b.position, b.velocity));
+        self.lever.clear();
         self.start.push(first as u32);
         self.index.insert(id, c);
         self.next_id = self.next_id.max(id + 1);
@@ -366,6 +380,7 @@ impl ClumpSet {
         }
         self.member.truncate(first);
         self.offset.truncate(first);
+        self.lever.clear();
     }
 
     /// Rebuilds the id → index map (after deserialising).
@@ -377,6 +392,29 @@ impl ClumpSet {
     pub(crate) fn remap(&mut self, new_of: &[u32]) {
         for m in &mut self.member {
             *m = new_of[*m as usize];
+        }
+        self.lever.clear();
+    }
+
+    /// Rebuilds [`ClumpSet::lever`] for `bodies` unless it is current (its invariant).
+    pub(crate) fn refresh_levers(&mut self, bodies: &BodySet) {
+        if self.lever.len() == bodies.len() {
+            return;
+        }
+        self.lever.clear();
+        self.lever.resize(bodies.len(), Vector3::zeros());
+        for (&i, p) in self.member.iter().zip(&self.offset) {
+            self.lever[i as usize] = *p;
+        }
+    }
+
+    /// Every clump's [`Frame`] from its rotor, centre and velocity, when the frames are
+    /// not one per clump (after a checkpoint load, until the first drift).
+    pub(crate) fn ensure_frames(&mut self) {
+        if self.frame.len() != self.id.len() {
+            self.frame = (0..self.id.len())
+                .map(|c| Frame::of(&self.rotor[c], self.position[c], self.velocity[c]))
+                .collect();
         }
     }
 

@@ -130,22 +130,25 @@ impl RigidRotor {
     /// `sin_cos` and a few products do it.
     #[inline(always)]
     fn sub_rotation<const K: usize>(&mut self, rate: f64) {
-        let k = K;
-        let theta = rate * self.body_momentum[k];
+        let l = &mut self.body_momentum;
+        let theta = rate * l[K];
         let (s, c) = sin_cos(0.5 * theta);
         let q = self.orientation.quaternion();
-        let (w, v) = (q.w, q.imag());
-        let mut e = Vector3::zeros();
-        e[k] = s;
-        let vv = v * c + e * w + v.cross(&e);
-        let ww = w * c - v[k] * s;
-        self.orientation = UnitQuaternion::new_unchecked(Quaternion::from_parts(ww, vv));
+        let (w, x, y, z) = (q.w, q.i, q.j, q.k);
+        // q ⊗ (c + s e_K), its zero terms left out: with `v = (x, y, z)`,
+        // `w' = w c − v_K s` and `v' = v c + w s e_K + v × (s e_K)`.
+        let (ww, xx, yy, zz) = match K {
+            0 => (w * c - x * s, x * c + w * s, y * c + z * s, z * c - y * s),
+            1 => (w * c - y * s, x * c - z * s, y * c + w * s, z * c + x * s),
+            _ => (w * c - z * s, x * c + y * s, y * c - x * s, z * c + w * s),
+        };
+        self.orientation = UnitQuaternion::new_unchecked(Quaternion::new(ww, xx, yy, zz));
         // cos θ, sin θ from the half angle.
         let (ct, st) = (c * c - s * s, 2.0 * s * c);
-        let (a, b) = ((k + 1) % 3, (k + 2) % 3);
-        let (la, lb) = (self.body_momentum[a], self.body_momentum[b]);
-        self.body_momentum[a] = ct * la + st * lb;
-        self.body_momentum[b] = ct * lb - st * la;
+        let (a, b) = ((K + 1) % 3, (K + 2) % 3);
+        let (la, lb) = (l[a], l[b]);
+        l[a] = ct * la + st * lb;
+        l[b] = ct * lb - st * la;
     }
 }
 

@@ -68,17 +68,13 @@ impl World {
         self.clumps.rotor[c] =
             RigidRotor::from_angular_velocity(r.moments, r.orientation, angular_velocity)?;
         self.clumps.velocity[c] = velocity;
-        // The cached rotation and angular velocity that place the pebbles (empty after a
-        // checkpoint load until the first drift).
-        let n = self.clumps.len();
-        let frames = &mut self.clumps.frame;
-        if frames.len() != n {
-            let rotors = &self.clumps.rotor;
-            *frames = rotors.iter().map(Frame::of).collect();
-        }
-        frames[c] = Frame::of(&self.clumps.rotor[c]);
+        // The cached frames that place the pebbles (empty after a checkpoint load until
+        // the first drift).
+        self.clumps.ensure_frames();
+        let cs = &mut self.clumps;
+        cs.frame[c] = Frame::of(&cs.rotor[c], cs.position[c], velocity);
         let domain = self.periodic;
-        motion::place_pebbles(&self.clumps, &mut self.bodies, &domain, None);
+        motion::place_pebbles(&mut self.clumps, &mut self.bodies, &domain, None);
         self.primed = false;
         Ok(())
     }
