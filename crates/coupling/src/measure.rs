@@ -16,10 +16,13 @@
 //! surface along `x` (per row of columns, the mean, lowest and highest column top over
 //! `y`), the quantiles and the spread of all column tops, and the air voids of layers
 //! at fixed heights from the floor (`measure.profile_layer` thick, up to the highest
-//! column top), which do not move with `h_s`, and the stones' volume in bands along
-//! `x`. A layer below the lowest column tops that keeps its air voids while the top
-//! third's rise says the rise is the surface's; one that loosens says the skeleton
-//! dilates; bands that gain or lose stones say the drum carries them along the slab.
+//! column top), which do not move with `h_s`, and bands along `x` with the stones'
+//! volume in each and the band's air voids to its own surface. A layer below the
+//! lowest column tops that keeps its air voids while the top third's rise says the
+//! rise is the surface's; one that loosens says the skeleton dilates; bands that gain
+//! or lose stones say the drum carries them along the slab, and their air voids, each
+//! to its own `h_s` as the midpoint region's are, say whether a band densifies where
+//! one mean `h_s` over a tilted slab cannot.
 
 use crate::error::Result;
 use dem_core::World;
@@ -93,22 +96,43 @@ pub fn air_voids(
     half_width: f64,
     voxel: f64,
 ) -> Result<(f64, f64, f64, f64, f64)> {
-    let [l, w, _] = specimen.box_size;
+    let l = specimen.box_size[0];
     let h = surface_height(specimen, world, 0.0, l);
-    let (m0, m1) = (0.5 * l - half_width, 0.5 * l + half_width);
-    let hm = surface_height(specimen, world, m0, m1);
     let span = |z0: f64, z1: f64| -> Result<f64> {
         Ok(air_voids_layer(specimen, world, geometry, voxel, z0, z1)?.air_voids)
     };
     let whole = span(0.0, h)?;
     let bottom = span(0.0, h / 3.0)?;
     let top = span(2.0 * h / 3.0, h)?;
-    let mid_region = Region {
-        lo: Point3::new(m0, 0.0, 0.0),
-        hi: Point3::new(m1, w, hm),
-    };
-    let mid = air_voids_voxel(specimen, geometry, &mid_region, voxel)?.air_voids;
+    let (m0, m1) = (0.5 * l - half_width, 0.5 * l + half_width);
+    let (mid, _) = window_air_voids(specimen, geometry, world, m0, m1, voxel)?;
     Ok((mid, whole, top, bottom, h))
+}
+
+/// The air voids of the slab over `x ∈ [x0, x1]` (all `y`) from the floor to its own
+/// surface height there (module docs): `(air voids, h_s)`, the air voids a fraction
+/// counted on voxels of side `voxel` (m), `h_s` the mean column top of the window (m).
+/// A window holding no stone gives `(NaN, 0)`.
+pub fn window_air_voids(
+    specimen: &Specimen,
+    geometry: &StoneGeometry,
+    world: &World,
+    x0: f64,
+    x1: f64,
+    voxel: f64,
+) -> Result<(f64, f64)> {
+    let h = surface_height(specimen, world, x0, x1);
+    if h <= 0.0 {
+        return Ok((f64::NAN, h));
+    }
+    let region = Region {
+        lo: Point3::new(x0, 0.0, 0.0),
+        hi: Point3::new(x1, specimen.box_size[1], h),
+    };
+    Ok((
+        air_voids_voxel(specimen, geometry, &region, voxel)?.air_voids,
+        h,
+    ))
 }
 
 /// The air voids of one horizontal layer of the slab ([`PassProfile::layers`]).
@@ -136,6 +160,21 @@ pub struct Band {
     /// Volume-weighted mean height of those centres, m (NaN when the band is empty).
     #[serde(deserialize_with = "f64_or_nan")]
     pub mean_height: f64,
+    /// The band's own surface height `h_s` (the mean column top over the band), m (0
+    /// when no stone is there; NaN in a checkpoint written before it was kept).
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
+    pub height: f64,
+    /// Air voids of the band from the floor to its own `height`, voxel-counted as the
+    /// midpoint region is ([`window_air_voids`]; fraction, NaN for an empty band or a
+    /// checkpoint written before it was kept). A slab the drum tilts reads as loosening
+    /// to one mean `h_s` (a heap at one end lifts it over the hollow at the other);
+    /// each band to its own surface does not.
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
+    pub air_voids: f64,
+}
+
+fn nan() -> f64 {
+    f64::NAN
 }
 
 /// The slab's surface and its air voids at fixed heights at one moment (module docs):
@@ -161,7 +200,8 @@ pub struct PassProfile {
     /// The stones along the slab: bands `[k·b, (k+1)·b]` from `x = 0`, `b` the
     /// midpoint region's width `2a`, the last one cut at `L`. Mass moved along the slab
     /// (the drum carrying stones ahead of it or behind it) shows here, at constant
-    /// total. Empty in a checkpoint written before bands were kept.
+    /// total, and each band's air voids to its own surface. Empty in a checkpoint
+    /// written before bands were kept.
     #[serde(default)]
     pub bands: Vec<Band>,
 }
@@ -169,8 +209,15 @@ pub struct PassProfile {
 /// The stones' volume shares and mean heights in bands of width `band` (m, > 0) along
 /// the slab ([`PassProfile::bands`]), by each stone's centre of mass (a sphere's centre;
 /// a clump's centre of mass in `world`), a centre outside `[0, L]` counted in the end
-/// band it is nearest.
-pub fn bands_along_x(specimen: &Specimen, world: &World, band: f64) -> Vec<Band> {
+/// band it is nearest; and each band's surface height and air voids to it
+/// ([`window_air_voids`], voxels of side `voxel`, m).
+pub fn bands_along_x(
+    specimen: &Specimen,
+    geometry: &StoneGeometry,
+    world: &World,
+    band: f64,
+    voxel: f64,
+) -> Result<Vec<Band>> {
     let l = specimen.box_size[0];
     // At least one band; `ceil` of a finite ratio of two positive lengths.
     let n = ((l / band).ceil() as usize).max(1);
@@ -189,15 +236,21 @@ pub fn bands_along_x(specimen: &Specimen, world: &World, band: f64) -> Vec<Band>
         total += stone.volume;
     }
     (0..n)
-        .map(|k| Band {
-            x0: k as f64 * band,
-            x1: ((k + 1) as f64 * band).min(l),
-            volume_share: if total > 0.0 { vol[k] / total } else { 0.0 },
-            mean_height: if vol[k] > 0.0 {
-                moment[k] / vol[k]
-            } else {
-                f64::NAN
-            },
+        .map(|k| {
+            let (x0, x1) = (k as f64 * band, ((k + 1) as f64 * band).min(l));
+            let (air_voids, height) = window_air_voids(specimen, geometry, world, x0, x1, voxel)?;
+            Ok(Band {
+                x0,
+                x1,
+                volume_share: if total > 0.0 { vol[k] / total } else { 0.0 },
+                mean_height: if vol[k] > 0.0 {
+                    moment[k] / vol[k]
+                } else {
+                    f64::NAN
+                },
+                height,
+                air_voids,
+            })
         })
         .collect()
 }
@@ -234,7 +287,7 @@ pub fn pass_profile(
         roughness: tops.roughness(),
         surface: tops.along_x(),
         layers,
-        bands: bands_along_x(specimen, world, band),
+        bands: bands_along_x(specimen, geometry, world, band, voxel)?,
     })
 }
 

@@ -602,3 +602,73 @@ fn a_record_without_intact_bonds_survives_the_json_of_a_checkpoint() {
     assert!(back.records.last().unwrap().bond_temperature.is_nan());
     assert_eq!(back.records[0], state.records[0]);
 }
+
+#[test]
+fn each_band_of_a_stepped_lattice_is_measured_to_its_own_surface() {
+    use coupling::lattice::SQUEEZE;
+    use pavement_gen::measure::{Region, air_voids_voxel};
+    use std::f64::consts::PI;
+    let (mut sc, mut sp, g) = setup();
+    let (nx, ny, nz, d) = (8usize, 3usize, 3usize, 0.01);
+    // A step: the top layer of stacks 4–7 taken away, so the second band stands one
+    // layer lower than the first and the slab's mean column top lies between the two.
+    let keep: Vec<bool> = (0..nx * ny * nz)
+        .map(|n| !(n / (nx * ny) == nz - 1 && n % nx >= nx / 2))
+        .collect();
+    let mut k = keep.iter();
+    sp.stones.retain(|_| *k.next().unwrap());
+    let mut k = keep.iter();
+    sp.origin.retain(|_| *k.next().unwrap());
+    let mut k = keep.iter();
+    sp.orientation.retain(|_| *k.next().unwrap());
+    // Voxels of R/20, so that the count of each sphere is close to its volume.
+    let voxel = 2.5e-4;
+    sc.measure.voxel = voxel;
+    let run = CaseRun::new(&sc, &case(60.0), &sp, &g).unwrap();
+    let p = &run.state().profiles[0];
+    let (r, s) = (0.5 * d, (1.0 - SQUEEZE) * d);
+    let (l, w) = (sp.box_size[0], sp.box_size[1]);
+    // Bands of the midpoint region's width, half the slab: stacks 0–3 and 4–7.
+    assert_eq!(p.bands.len(), 2);
+    let tops = [r + 2.0 * s + r, r + s + r];
+    // Relative round-off of sums of a few lengths of order 1 cm.
+    let tol = 1e-14;
+    // Stack 4's spheres reach across x = L/2 by the cap of height 4·10⁻³ d (its centre
+    // sits at d/2 + 4s), which the voxel count gives to the first band.
+    let cap_h = 0.5 * l - (0.5 * d + 4.0 * s - r);
+    let cap = PI * cap_h * cap_h * (3.0 * r - cap_h) / 3.0;
+    let sphere = PI * d * d * d / 6.0;
+    let solid = [
+        (4 * ny * nz) as f64 * sphere + (ny * (nz - 1)) as f64 * cap,
+        (4 * ny * (nz - 1)) as f64 * sphere - (ny * (nz - 1)) as f64 * cap,
+    ];
+    let vol = sp.mix.volumetrics().unwrap();
+    for (k, b) in p.bands.iter().enumerate() {
+        assert!((b.height - tops[k]).abs() < tol, "band {k}: {b:?}");
+        // The band's count is the voxel count of its own window up to its own top.
+        let region = Region {
+            lo: dem_core::na::Point3::new(b.x0, 0.0, 0.0),
+            hi: dem_core::na::Point3::new(b.x1, w, tops[k]),
+        };
+        let direct = air_voids_voxel(&sp, &g, &region, voxel).unwrap().air_voids;
+        assert!(
+            (b.air_voids - direct).abs() < 1e-12,
+            "band {k}: {b:?} vs {direct}"
+        );
+        // And the closed form: each stone counts its own cells (the voxel method), so
+        // the squeezed lattice's lenses count twice. Cell centres of side R/20 count a
+        // sphere within 0.04–0.08 % of its volume here (2.8·10⁻⁴ and 5.6·10⁻⁴ of air
+        // voids in the two bands, measured), so 10⁻³ bounds it; measured to the slab's
+        // mean surface instead, the bands would be 0.14 off.
+        let exact = vol.air_voids(solid[k], 0.5 * l * w * tops[k]);
+        assert!(
+            (b.air_voids - exact).abs() < 1e-3,
+            "band {k}: {} vs closed form {exact}",
+            b.air_voids
+        );
+    }
+    // The slab's mean column top lies between the two bands' (half the columns at
+    // each), a quarter above the lower one.
+    let h_mean = 0.5 * (tops[0] + tops[1]);
+    assert!((p.height - h_mean).abs() < tol, "{} vs {h_mean}", p.height);
+}

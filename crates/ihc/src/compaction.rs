@@ -10,9 +10,10 @@
 //! OUT/<case>/heights.csv    per pass (0: before rolling): h_s, column-top quantiles, roughness
 //! OUT/<case>/surface.csv    per pass and row of columns along x: mean, lowest, highest top
 //! OUT/<case>/layers.csv     per pass and fixed-height layer: air voids
-//! OUT/<case>/bands.csv      per pass and band along x: stones' volume share, mean height
-//! OUT/<case>/surface.png, layers.png   the surface and the layers before rolling and
-//!                           after the first, middle and last pass
+//! OUT/<case>/bands.csv      per pass and band along x: stones' volume share, mean height,
+//!                           the band's own h_s and its air voids to it
+//! OUT/<case>/surface.png, layers.png, bands.png   the surface, the layers and the
+//!                           bands before rolling and after the first, middle and last pass
 //! OUT/<case>/summary.json   the case's calibration, passes and timing
 //! OUT/<case>/state/         checkpoint: world.bin (dem-core binary) and run.json
 //! OUT/<case>/vtk/           stones, bonds (with temperature) and drum per pass, + .pvd
@@ -136,7 +137,7 @@ fn profile_csvs(profiles: &[PassProfile]) -> [(&'static str, String); 4] {
     let mut h = String::from("pass,h_s_m,top_p10_m,top_p50_m,top_p90_m,roughness_m\n");
     let mut s = String::from("pass,x_m,top_mean_m,top_min_m,top_max_m\n");
     let mut l = String::from("pass,z0_m,z1_m,air_voids\n");
-    let mut b = String::from("pass,x0_m,x1_m,volume_share,mean_height_m\n");
+    let mut b = String::from("pass,x0_m,x1_m,volume_share,mean_height_m,h_s_m,air_voids\n");
     for p in profiles {
         let [q10, q50, q90] = p.quantiles;
         h.push_str(&format!(
@@ -151,8 +152,8 @@ fn profile_csvs(profiles: &[PassProfile]) -> [(&'static str, String); 4] {
         }
         for y in &p.bands {
             b.push_str(&format!(
-                "{},{:.6e},{:.6e},{:.6},{:.6e}\n",
-                p.pass, y.x0, y.x1, y.volume_share, y.mean_height
+                "{},{:.6e},{:.6e},{:.6},{:.6e},{:.6e},{:.6}\n",
+                p.pass, y.x0, y.x1, y.volume_share, y.mean_height, y.height, y.air_voids
             ));
         }
         for y in &p.layers {

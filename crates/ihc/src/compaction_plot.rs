@@ -187,24 +187,27 @@ fn pass_label(p: &PassProfile) -> String {
 
 /// The slab's surface along `x` (the mean column top over `y` of each row of columns,
 /// mm, against `x`, cm) and the air voids (%) of its fixed-height layers against their
-/// mid-height (mm) up to the layer holding `h_s`, before rolling and after the first,
-/// middle and last pass ([`coupling::PassProfile`]): `surface.png` and `layers.png` in
-/// `dir`.
+/// mid-height (mm) up to the layer holding `h_s`, and the air voids (%) of the bands
+/// along the slab, each to its own surface, against the band centre (cm), before
+/// rolling and after the first, middle and last pass ([`coupling::PassProfile`]):
+/// `surface.png`, `layers.png` and `bands.png` in `dir`.
 pub fn profiles(dir: &Path, case: &str, profiles: &[PassProfile]) -> Result<(), String> {
     let shown = shown(profiles);
-    let surface: Vec<Series> = shown
-        .iter()
-        .enumerate()
-        .map(|(k, p)| {
-            let pts = p
-                .surface
-                .iter()
-                .filter(|c| c.mean.is_finite())
-                .map(|c| (100.0 * c.x, 1000.0 * c.mean))
-                .collect();
-            (pass_label(p), pts, colour(k))
-        })
-        .collect();
+    // One series per shown pass, its points from `points`.
+    let series = |points: &dyn Fn(&PassProfile) -> Vec<(f64, f64)>| -> Vec<Series> {
+        shown
+            .iter()
+            .enumerate()
+            .map(|(k, p)| (pass_label(p), points(p), colour(k)))
+            .collect()
+    };
+    let surface = series(&|p| {
+        p.surface
+            .iter()
+            .filter(|c| c.mean.is_finite())
+            .map(|c| (100.0 * c.x, 1000.0 * c.mean))
+            .collect()
+    });
     lines(
         &dir.join("surface.png"),
         &format!("surface along the slab (mean column top), {case}"),
@@ -213,19 +216,13 @@ pub fn profiles(dir: &Path, case: &str, profiles: &[PassProfile]) -> Result<(), 
         &surface,
         false,
     )?;
-    let layers: Vec<Series> = shown
-        .iter()
-        .enumerate()
-        .map(|(k, p)| {
-            let pts = p
-                .layers
-                .iter()
-                .filter(|l| l.z0 < p.height)
-                .map(|l| (500.0 * (l.z0 + l.z1), 100.0 * l.air_voids))
-                .collect();
-            (pass_label(p), pts, colour(k))
-        })
-        .collect();
+    let layers = series(&|p| {
+        p.layers
+            .iter()
+            .filter(|l| l.z0 < p.height)
+            .map(|l| (500.0 * (l.z0 + l.z1), 100.0 * l.air_voids))
+            .collect()
+    });
     lines(
         &dir.join("layers.png"),
         &format!("air voids of fixed-height layers, {case}"),
@@ -233,5 +230,20 @@ pub fn profiles(dir: &Path, case: &str, profiles: &[PassProfile]) -> Result<(), 
         "air voids (%)",
         &layers,
         true,
+    )?;
+    let bands = series(&|p| {
+        p.bands
+            .iter()
+            .filter(|b| b.air_voids.is_finite())
+            .map(|b| (50.0 * (b.x0 + b.x1), 100.0 * b.air_voids))
+            .collect()
+    });
+    lines(
+        &dir.join("bands.png"),
+        &format!("air voids of bands along the slab, each to its own surface, {case}"),
+        "band centre x (cm)",
+        "air voids (%)",
+        &bands,
+        false,
     )
 }

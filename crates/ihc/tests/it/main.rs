@@ -191,7 +191,7 @@ fn a_run_stopped_and_resumed_writes_the_records_of_an_uninterrupted_run() {
             "{f}"
         );
     }
-    for f in ["case2/surface.png", "case2/layers.png"] {
+    for f in ["case2/surface.png", "case2/layers.png", "case2/bands.png"] {
         let png = std::fs::read(whole.join(f)).unwrap();
         assert!(png.starts_with(b"\x89PNG"), "{f} is not a PNG");
     }
