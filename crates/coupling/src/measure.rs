@@ -206,6 +206,32 @@ pub struct PassProfile {
     pub bands: Vec<Band>,
 }
 
+impl PassProfile {
+    /// The air voids of the bands lying within `x ∈ [x0, x1]` (m) taken together, each
+    /// to its own surface (fraction): their solids over their boxes,
+    /// `n = 1 − Σ_k (1 − n_k) V_k / Σ_k V_k` with `V_k = (x1_k − x0_k)·W·h_k` (from
+    /// `n_k = 1 − V_{s,k}/(φ_s V_k)`, the width `W` cancelling). Bands without a
+    /// surface or air voids (empty, or a checkpoint written before they were kept) are
+    /// left out; NaN when none is left. Over the whole slab this is the density a tilted
+    /// surface does not hide (module docs).
+    pub fn banded_air_voids(&self, x0: f64, x1: f64) -> f64 {
+        let (mut solid, mut boxes) = (0.0, 0.0);
+        for b in &self.bands {
+            if b.x0 < x0 || b.x1 > x1 || !(b.air_voids.is_finite() && b.height > 0.0) {
+                continue;
+            }
+            let v = (b.x1 - b.x0) * b.height;
+            solid += (1.0 - b.air_voids) * v;
+            boxes += v;
+        }
+        if boxes > 0.0 {
+            1.0 - solid / boxes
+        } else {
+            f64::NAN
+        }
+    }
+}
+
 /// The stones' volume shares and mean heights in bands of width `band` (m, > 0) along
 /// the slab ([`PassProfile::bands`]), by each stone's centre of mass (a sphere's centre;
 /// a clump's centre of mass in `world`), a centre outside `[0, L]` counted in the end

@@ -667,6 +667,15 @@ fn each_band_of_a_stepped_lattice_is_measured_to_its_own_surface() {
             b.air_voids
         );
     }
+    // Both bands together: their solids over their boxes, within the voxel bound
+    // above; a window holding the first band alone gives the first band's figure.
+    let together = vol.air_voids(solid[0] + solid[1], 0.5 * l * w * (tops[0] + tops[1]));
+    let banded = p.banded_air_voids(0.0, l);
+    assert!((banded - together).abs() < 1e-3, "{banded} vs {together}");
+    // (One band's solid over its box, `1 − (1 − n)V/V`: n to a few ulps.)
+    let first = p.banded_air_voids(0.0, 0.5 * l);
+    assert!((first - p.bands[0].air_voids).abs() < 1e-15, "{first}");
+    assert!(p.banded_air_voids(0.1 * l, 0.9 * l).is_nan());
     // The slab's mean column top lies between the two bands' (half the columns at
     // each), a quarter above the lower one.
     let h_mean = 0.5 * (tops[0] + tops[1]);

@@ -7,7 +7,8 @@
 //! OUT/specimen.bin          the packed specimen; specimen.vtu its stones
 //! OUT/<case>/records.csv    one row per record (air voids, bonds, roller, temperature)
 //! OUT/<case>/passes.csv     one row per pass
-//! OUT/<case>/heights.csv    per pass (0: before rolling): h_s, column-top quantiles, roughness
+//! OUT/<case>/heights.csv    per pass (0: before rolling): h_s, column-top quantiles, roughness,
+//!                           the air voids of all bands, each to its own surface
 //! OUT/<case>/surface.csv    per pass and row of columns along x: mean, lowest, highest top
 //! OUT/<case>/layers.csv     per pass and fixed-height layer: air voids
 //! OUT/<case>/bands.csv      per pass and band along x: stones' volume share, mean height,
@@ -134,15 +135,22 @@ fn passes_csv(passes: &[PassSummary]) -> String {
 /// `bands.csv`;
 /// [`coupling::PassProfile`]).
 fn profile_csvs(profiles: &[PassProfile]) -> [(&'static str, String); 4] {
-    let mut h = String::from("pass,h_s_m,top_p10_m,top_p50_m,top_p90_m,roughness_m\n");
+    let mut h =
+        String::from("pass,h_s_m,top_p10_m,top_p50_m,top_p90_m,roughness_m,air_voids_bands\n");
     let mut s = String::from("pass,x_m,top_mean_m,top_min_m,top_max_m\n");
     let mut l = String::from("pass,z0_m,z1_m,air_voids\n");
     let mut b = String::from("pass,x0_m,x1_m,volume_share,mean_height_m,h_s_m,air_voids\n");
     for p in profiles {
         let [q10, q50, q90] = p.quantiles;
         h.push_str(&format!(
-            "{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}\n",
-            p.pass, p.height, q10, q50, q90, p.roughness
+            "{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6}\n",
+            p.pass,
+            p.height,
+            q10,
+            q50,
+            q90,
+            p.roughness,
+            p.banded_air_voids(f64::NEG_INFINITY, f64::INFINITY)
         ));
         for c in &p.surface {
             s.push_str(&format!(

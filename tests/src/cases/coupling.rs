@@ -70,7 +70,7 @@ pub fn cases() -> Vec<Case> {
         Case::bench(
             KRATE,
             "compaction-paper",
-            "The full 50 x 50 x 8 cm slab of `scenes/paper.toml` (86,207 spheres), case 1 (60 C), 10 passes, at mass scaling 400 (within 0.22 points of air voids of mass scaling 10 on the reduced slab): wall time per pass and in all, cycles, bodies, bonds, peak memory, time split, air voids per pass (the whole slab, its midpoint region, its top and bottom thirds), the median column top and the roughness of the surface per pass (the fixed-height layers in the scratch directory's compaction-paper-profiles.json); quick: the reduced default slab, 1 pass.",
+            "The full 50 x 50 x 8 cm slab of `scenes/paper.toml` (86,207 spheres), case 1 (60 C), 10 passes, at mass scaling 400 (within 0.22 points of air voids of mass scaling 10 on the reduced slab): wall time per pass and in all, cycles, bodies, bonds, peak memory, time split, air voids per pass (the whole slab, its midpoint region, its top and bottom thirds), the median column top and the roughness of the surface per pass, the air voids band by band (bands of the midpoint region's width, each to its own surface: all of them and those of the middle half) (the fixed-height layers in the scratch directory's compaction-paper-profiles.json); quick: the reduced default slab, 1 pass.",
             compaction_paper,
         ),
     ]
@@ -645,6 +645,20 @@ fn compaction_paper(ctx: &Context) -> Result<Vec<Row>, CaseError> {
                     &format!("pass_{pass}_roughness"),
                     p.roughness,
                     "m",
+                ));
+                // Band by band, each band to its own surface: the slab's density that
+                // a tilted surface does not hide, over the whole slab and its middle
+                // half.
+                let l = scene.specimen.length;
+                rows.push(Row::measured(
+                    &format!("pass_{pass}_air_voids_bands"),
+                    p.banded_air_voids(0.0, l),
+                    "1",
+                ));
+                rows.push(Row::measured(
+                    &format!("pass_{pass}_air_voids_bands_inner"),
+                    p.banded_air_voids(0.25 * l, 0.75 * l),
+                    "1",
                 ));
             }
             last = Instant::now();
