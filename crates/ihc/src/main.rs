@@ -45,13 +45,24 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match cli.command {
+    // The command runs on a worker of one thread pool (its size from
+    // RAYON_NUM_THREADS, else one thread per core). A parallel loop started on a worker
+    // runs in place; one started from outside the pool is queued to it and waited for,
+    // a wake-up and a hand-back per loop, and a DEM cycle runs dozens of loops.
+    let pool = match rayon::ThreadPoolBuilder::new().build() {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: cannot start the thread pool: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    pool.install(|| match cli.command {
         cli::Command::Mortar(args) => mortar(&args),
         cli::Command::Run(args) => run(&args),
         cli::Command::Scene(args) => scene(&args),
         cli::Command::Pack(args) => pack(&args),
         cli::Command::Calibrate(args) => calibrate(&args),
-    }
+    })
 }
 
 fn calibrate(args: &cli::CalibrateArgs) -> ExitCode {
