@@ -23,16 +23,7 @@
 //! - `primed` is true when the forces of the current state have been evaluated; any
 //!   change of state from outside (bodies, walls, mass scale, periodic domain) clears
 //!   it, and the next step evaluates the forces once without advancing any history.
-//!
-//! # Threads
-//!
-//! A step runs its loops on the rayon pool it is called from: the global pool, or the
-//! one of an enclosing `ThreadPool::install`. Call [`step`] from a worker of the pool
-//! (inside `install`): a loop started there runs in place, while one started from
-//! another thread is queued to the pool and waited for, and a step runs dozens of
-//! loops. `ihc run` does so; on the 24 cm reduced slab (3,150 stones), 5,000 cycles
-//! took 1.34 times as long, on 1 and on 2 threads, when stepped from the main thread
-//! (the same bits).
+//! - A step runs its loops on the rayon pool it is called from ([`step`], "Threads").
 
 use crate::body::{BodyBuilder, BodySet};
 use crate::bond::{BondSet, cycle};

@@ -16,6 +16,16 @@ use std::time::Instant;
 /// [`crate::integrate`]). Stops with an error naming the body and step when a force,
 /// torque or position becomes non-finite, and (by default) when the step exceeds the
 /// critical step of a contact.
+///
+/// # Threads
+///
+/// A step runs its loops on the rayon pool it is called from: the global pool, or the
+/// one of an enclosing `ThreadPool::install`; the bits do not depend on its size. Call
+/// it from a worker of the pool (inside `install`): a loop started there runs in
+/// place, while one started from another thread is queued to the pool and waited for,
+/// and a step runs dozens of loops. `ihc run` does so; on the 24 cm reduced slab
+/// (3,150 stones), 5,000 cycles took 1.34 times as long, on 1 and on 2 threads, when
+/// stepped from the main thread.
 pub fn step(params: &Params, world: &mut World) -> Result<()> {
     match &params.model {
         ContactModel::Linear(l) => step_with(l, params, world),
